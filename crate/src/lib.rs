@@ -1,0 +1,12 @@
+//! meshmark: invisible, robust watermarks for 3D triangle meshes by spectral decomposition.
+//! Pure Rust, compiled natively and to WebAssembly; every front (app, npm library, CLI) runs this core.
+
+pub mod error;
+pub mod formats;
+pub mod key;
+pub mod mesh;
+pub mod payload;
+
+pub use error::{MeshmarkError, Result};
+pub mod pipeline;
+pub mod wasm;

@@ -1,0 +1,426 @@
+//! Indexed triangle meshes: the raw mesh a file gives, and the welded, canonical mesh every
+//! computation runs on (coincident positions merged, vertices numbered by position so results
+//! do not depend on the file's vertex order, unreferenced vertices and bad faces set aside).
+
+use crate::error::{MeshmarkError, Result};
+use std::cmp::Ordering;
+
+/// Sentinel in [`WeldedMesh::raw_to_welded`] for a raw vertex no face uses.
+pub const UNREFERENCED: u32 = u32::MAX;
+
+/// A mesh as read from a file: every vertex the file lists, faces already triangulated.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RawMesh {
+    /// Vertex positions in file order.
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl RawMesh {
+    /// Checks indices and coordinates: every index in range, every referenced coordinate finite.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.positions.len();
+        let mut used = vec![false; n];
+        for (f, t) in self.triangles.iter().enumerate() {
+            for &i in t {
+                if i as usize >= n {
+                    return Err(MeshmarkError::IndexOutOfRange {
+                        face: f,
+                        index: i as i64,
+                        vertices: n,
+                    });
+                }
+                used[i as usize] = true;
+            }
+        }
+        for (v, p) in self.positions.iter().enumerate() {
+            if used[v] && !p.iter().all(|c| c.is_finite()) {
+                return Err(MeshmarkError::NonFinite { vertex: v });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Orders positions lexicographically (x, then y, then z); `-0.0` equals `0.0`.
+fn cmp_pos(a: &[f64; 3], b: &[f64; 3]) -> Ordering {
+    for k in 0..3 {
+        match (a[k] + 0.0).total_cmp(&(b[k] + 0.0)) {
+            Ordering::Equal => continue,
+            o => return o,
+        }
+    }
+    Ordering::Equal
+}
+
+/// The welded, canonical mesh: one vertex per distinct referenced position, numbered in
+/// lexicographic position order; triangles canonical (smallest index first), sorted,
+/// without degenerate or duplicate faces.
+#[derive(Debug, Clone)]
+pub struct WeldedMesh {
+    /// Distinct positions, sorted lexicographically.
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles over `positions`, canonical and sorted.
+    pub triangles: Vec<[u32; 3]>,
+    /// For each raw vertex its welded vertex, or [`UNREFERENCED`].
+    pub raw_to_welded: Vec<u32>,
+}
+
+impl WeldedMesh {
+    /// Welds a raw mesh. Fails on bad indices, non-finite coordinates or no usable face.
+    pub fn weld(raw: &RawMesh) -> Result<Self> {
+        raw.validate()?;
+        let n = raw.positions.len();
+        let mut used = vec![false; n];
+        for t in &raw.triangles {
+            for &i in t {
+                used[i as usize] = true;
+            }
+        }
+        let mut order: Vec<u32> = (0..n as u32).filter(|&i| used[i as usize]).collect();
+        order.sort_by(|&a, &b| {
+            cmp_pos(&raw.positions[a as usize], &raw.positions[b as usize]).then(a.cmp(&b))
+        });
+        let mut raw_to_welded = vec![UNREFERENCED; n];
+        let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
+        for &r in &order {
+            let p = raw.positions[r as usize];
+            let p = [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0];
+            if positions
+                .last()
+                .is_none_or(|q| cmp_pos(q, &p) != Ordering::Equal)
+            {
+                positions.push(p);
+            }
+            raw_to_welded[r as usize] = (positions.len() - 1) as u32;
+        }
+        let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(raw.triangles.len());
+        for t in &raw.triangles {
+            let w = [
+                raw_to_welded[t[0] as usize],
+                raw_to_welded[t[1] as usize],
+                raw_to_welded[t[2] as usize],
+            ];
+            if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
+                continue;
+            }
+            triangles.push(canonical_rotation(w));
+        }
+        triangles.sort_unstable();
+        triangles.dedup();
+        // A face listed twice with opposite orientations is one face for the computation.
+        let mut seen = std::collections::HashSet::with_capacity(triangles.len());
+        triangles.retain(|t| seen.insert(sorted3(*t)));
+        if triangles.is_empty() {
+            return Err(MeshmarkError::NoFaces);
+        }
+        // Vertices only used by degenerate faces stay in `positions` (they have no neighbours);
+        // drop them so every welded vertex belongs to a face.
+        let mut has_face = vec![false; positions.len()];
+        for t in &triangles {
+            for &i in t {
+                has_face[i as usize] = true;
+            }
+        }
+        if has_face.iter().any(|&h| !h) {
+            let mut remap = vec![UNREFERENCED; positions.len()];
+            let mut kept = Vec::with_capacity(positions.len());
+            for (i, p) in positions.iter().enumerate() {
+                if has_face[i] {
+                    remap[i] = kept.len() as u32;
+                    kept.push(*p);
+                }
+            }
+            for t in &mut triangles {
+                *t = [
+                    remap[t[0] as usize],
+                    remap[t[1] as usize],
+                    remap[t[2] as usize],
+                ];
+            }
+            for w in &mut raw_to_welded {
+                if *w != UNREFERENCED {
+                    *w = remap[*w as usize];
+                }
+            }
+            positions = kept;
+        }
+        Ok(WeldedMesh {
+            positions,
+            triangles,
+            raw_to_welded,
+        })
+    }
+
+    /// Number of welded vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Writes welded positions back to every raw vertex; unreferenced raw vertices keep theirs.
+    /// Every duplicate of a seam vertex gets the same new position, so no crack opens.
+    pub fn unweld(&self, raw_positions: &[[f64; 3]], welded: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        raw_positions
+            .iter()
+            .zip(&self.raw_to_welded)
+            .map(|(p, &w)| {
+                if w == UNREFERENCED {
+                    *p
+                } else {
+                    welded[w as usize]
+                }
+            })
+            .collect()
+    }
+
+    /// Vertex adjacency in compressed rows, each row sorted.
+    pub fn adjacency(&self) -> Adjacency {
+        Adjacency::from_triangles(self.positions.len(), &self.triangles)
+    }
+
+    /// Length of the diagonal of the axis-aligned bounding box.
+    pub fn bbox_diagonal(&self) -> f64 {
+        bbox_diagonal(&self.positions)
+    }
+
+    /// Area-weighted vertex normals (unit length; zero where undefined).
+    pub fn vertex_normals(&self) -> Vec<[f64; 3]> {
+        vertex_normals(&self.positions, &self.triangles)
+    }
+}
+
+/// Rotates a triangle so its smallest index comes first, keeping orientation.
+fn canonical_rotation(t: [u32; 3]) -> [u32; 3] {
+    if t[0] <= t[1] && t[0] <= t[2] {
+        t
+    } else if t[1] <= t[2] {
+        [t[1], t[2], t[0]]
+    } else {
+        [t[2], t[0], t[1]]
+    }
+}
+
+fn sorted3(mut t: [u32; 3]) -> [u32; 3] {
+    t.sort_unstable();
+    t
+}
+
+/// Bounding-box diagonal of a point set (0 for an empty set).
+pub fn bbox_diagonal(points: &[[f64; 3]]) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
+}
+
+/// Area-weighted unit vertex normals of a triangle mesh.
+pub fn vertex_normals(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
+    let mut n = vec![[0.0f64; 3]; positions.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let fnrm = cross(sub(b, a), sub(c, a));
+        for &i in t {
+            for k in 0..3 {
+                n[i as usize][k] += fnrm[k];
+            }
+        }
+    }
+    for v in &mut n {
+        let l = norm(*v);
+        if l > 0.0 {
+            *v = [v[0] / l, v[1] / l, v[2] / l];
+        }
+    }
+    n
+}
+
+/// Vertex adjacency in compressed sparse rows.
+#[derive(Debug, Clone)]
+pub struct Adjacency {
+    /// Row starts; row `i` is `neighbors[offsets[i]..offsets[i+1]]`.
+    pub offsets: Vec<usize>,
+    /// Neighbour indices, sorted within each row.
+    pub neighbors: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Builds the undirected edge graph of a triangle list over `n` vertices.
+    pub fn from_triangles(n: usize, triangles: &[[u32; 3]]) -> Self {
+        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6);
+        for t in triangles {
+            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                edges.push((a, b));
+                edges.push((b, a));
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        let mut offsets = vec![0usize; n + 1];
+        for &(a, _) in &edges {
+            offsets[a as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let neighbors = edges.into_iter().map(|(_, b)| b).collect();
+        Adjacency { offsets, neighbors }
+    }
+
+    /// Neighbours of vertex `i`, sorted.
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.neighbors[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Number of vertices.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// True when there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// `a - b`.
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `a + b`.
+pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// `a * s`.
+pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// Dot product.
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Cross product.
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Euclidean norm.
+pub fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Squared distance.
+pub fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = sub(a, b);
+    dot(d, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad_with_seam() -> RawMesh {
+        // Two triangles sharing an edge whose vertices are listed twice (a UV seam).
+        RawMesh {
+            positions: vec![
+                [0., 0., 0.],
+                [1., 0., 0.],
+                [1., 1., 0.],
+                [1., 1., 0.],
+                [0., 1., 0.],
+                [0., 0., 0.],
+                [9., 9., 9.],
+            ],
+            triangles: vec![[0, 1, 2], [3, 4, 5]],
+        }
+    }
+
+    #[test]
+    fn welds_seams_and_keeps_unreferenced() {
+        let raw = quad_with_seam();
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.vertex_count(), 4);
+        assert_eq!(w.triangles.len(), 2);
+        assert_eq!(w.raw_to_welded[6], UNREFERENCED);
+        assert_eq!(w.raw_to_welded[2], w.raw_to_welded[3]);
+        let moved: Vec<[f64; 3]> = w
+            .positions
+            .iter()
+            .map(|p| [p[0], p[1], p[2] + 0.5])
+            .collect();
+        let out = w.unweld(&raw.positions, &moved);
+        assert_eq!(out[2], out[3]);
+        assert_eq!(out[0], out[5]);
+        assert_eq!(out[6], [9., 9., 9.]);
+    }
+
+    #[test]
+    fn drops_degenerate_and_duplicate_faces() {
+        let mut raw = quad_with_seam();
+        raw.triangles.push([0, 1, 1]);
+        raw.triangles.push([1, 2, 0]);
+        raw.triangles.push([2, 1, 0]);
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.triangles.len(), 2);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let mut raw = quad_with_seam();
+        raw.triangles.push([0, 1, 99]);
+        assert!(matches!(
+            WeldedMesh::weld(&raw),
+            Err(MeshmarkError::IndexOutOfRange { .. })
+        ));
+        let mut raw = quad_with_seam();
+        raw.positions[1][0] = f64::NAN;
+        assert!(matches!(
+            WeldedMesh::weld(&raw),
+            Err(MeshmarkError::NonFinite { vertex: 1 })
+        ));
+        let raw = RawMesh {
+            positions: vec![[0.; 3]; 3],
+            triangles: vec![[0, 1, 2]],
+        };
+        assert_eq!(WeldedMesh::weld(&raw).unwrap_err(), MeshmarkError::NoFaces);
+    }
+
+    #[test]
+    fn welding_is_independent_of_vertex_order() {
+        let raw = quad_with_seam();
+        let perm = [4u32, 6, 0, 2, 5, 1, 3];
+        let mut positions = vec![[0.0; 3]; 7];
+        for (old, &new) in perm.iter().enumerate() {
+            positions[new as usize] = raw.positions[old];
+        }
+        let triangles = raw
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| perm[i as usize]))
+            .collect();
+        let a = WeldedMesh::weld(&raw).unwrap();
+        let b = WeldedMesh::weld(&RawMesh {
+            positions,
+            triangles,
+        })
+        .unwrap();
+        assert_eq!(a.positions, b.positions);
+        assert_eq!(a.triangles, b.triangles);
+    }
+}
