@@ -53,6 +53,8 @@ pub enum MeshmarkError {
         needed: usize,
         /// Referenced vertices after welding.
         vertices: usize,
+        /// Payload bits that got at least one carrier.
+        covered_bits: usize,
     },
     /// The mesh is larger than this build can process.
     TooLarge {
@@ -91,9 +93,9 @@ impl fmt::Display for MeshmarkError {
                 write!(f, "vertex {} has a coordinate that is NaN or infinite", vertex + 1)
             }
             NoFaces => write!(f, "the mesh has no usable triangles (no faces, or only degenerate ones)"),
-            TooSmall { capacity, needed, vertices } => write!(
+            TooSmall { capacity, needed, vertices, covered_bits } => write!(
                 f,
-                "the mesh is too small to carry a {needed}-bit mark: {vertices} vertices give {capacity} carriers; try a higher --strength or a denser mesh"
+                "the mesh is too small to carry a {needed}-bit mark: its {vertices} vertices give {capacity} carriers covering {covered_bits} of the {needed} bits; try a higher --strength or a denser mesh"
             ),
             TooLarge { vertices, limit } => write!(
                 f,

@@ -1,11 +1,17 @@
 //! meshmark: invisible, robust watermarks for 3D triangle meshes by spectral decomposition.
 //! Pure Rust, compiled natively and to WebAssembly; every front (app, npm library, CLI) runs this core.
 
+pub mod classic;
+pub mod correspond;
 pub mod error;
 pub mod formats;
 pub mod key;
 pub mod mesh;
+pub mod metrics;
+pub mod model;
+pub mod partition;
 pub mod payload;
+pub mod spectral;
 
 pub use error::{MeshmarkError, Result};
 pub mod pipeline;

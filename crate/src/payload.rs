@@ -177,51 +177,84 @@ impl Tally {
     }
 
     /// Probability that independent fair coin votes (an unmarked mesh, or a wrong key, which
-    /// whitens every vote) reach at least this tally's agreement. Exact, by convolving the
-    /// distribution of each bit's majority count.
+    /// whitens every vote) reach at least this tally's agreement. Exact (a convolution of each
+    /// bit's majority-count distribution) up to [`EXACT_VOTES`] votes; beyond, Hoeffding's bound,
+    /// which can only overstate the p-value.
     pub fn p_value(&self) -> f64 {
-        let observed = self.agreement() as usize;
-        // Distribution of the summed majority, kept in log space.
-        let mut dist: Vec<f64> = vec![0.0]; // ln P(sum = 0) = 0
+        let observed = self.agreement();
+        let total = self.total();
+        if total == 0 {
+            return 1.0;
+        }
+        if total > EXACT_VOTES {
+            // Each bit's majority count lies in [n/2, n]: a range of n/2.
+            let mean: f64 = self
+                .votes
+                .iter()
+                .map(|&(o, z)| majority_mean((o + z) as u64))
+                .sum();
+            let t = observed as f64 - mean;
+            if t <= 0.0 {
+                return 1.0;
+            }
+            let ranges: f64 = self
+                .votes
+                .iter()
+                .map(|&(o, z)| ((o + z) as f64 / 2.0).powi(2))
+                .sum();
+            return (-2.0 * t * t / ranges).exp();
+        }
+        let mut dist: Vec<f64> = vec![1.0];
         for &(o, z) in &self.votes {
             let n = (o + z) as u64;
             if n == 0 {
                 continue;
             }
-            let ln_half_n = -(n as f64) * std::f64::consts::LN_2;
-            // P(max(B, n-B) = m) for m in ceil(n/2)..=n.
-            let lo = n.div_ceil(2);
-            let mut pm: Vec<(usize, f64)> = Vec::new();
-            for m in lo..=n {
-                let ways = if 2 * m == n {
-                    ln_choose(n, m)
-                } else {
-                    ln_choose(n, m) + std::f64::consts::LN_2
-                };
-                pm.push((m as usize, ways + ln_half_n));
-            }
-            let mut next = vec![f64::NEG_INFINITY; dist.len() + n as usize];
-            for (s, &ls) in dist.iter().enumerate() {
-                if ls == f64::NEG_INFINITY {
+            let pm = majority_pmf(n);
+            let lo = n.div_ceil(2) as usize;
+            let mut next = vec![0.0; dist.len() + n as usize];
+            for (s, &ps) in dist.iter().enumerate() {
+                if ps == 0.0 {
                     continue;
                 }
-                for &(m, lm) in &pm {
-                    let v = &mut next[s + m];
-                    let x = ls + lm;
-                    *v = if *v == f64::NEG_INFINITY {
-                        x
-                    } else {
-                        log_sum_exp(&[*v, x])
-                    };
+                for (i, &q) in pm.iter().enumerate() {
+                    next[s + lo + i] += ps * q;
                 }
             }
             dist = next;
         }
+        let observed = observed as usize;
         if observed >= dist.len() {
             return 0.0;
         }
-        log_sum_exp(&dist[observed..]).exp().min(1.0)
+        dist[observed..].iter().sum::<f64>().min(1.0)
     }
+}
+
+/// Votes up to which [`Tally::p_value`] is computed exactly.
+pub const EXACT_VOTES: u64 = 6000;
+
+/// `P(max(B, n − B) = m)` for `B ~ Binomial(n, 1/2)`, `m = ceil(n/2) ..= n`.
+fn majority_pmf(n: u64) -> Vec<f64> {
+    let ln_half_n = -(n as f64) * std::f64::consts::LN_2;
+    (n.div_ceil(2)..=n)
+        .map(|m| {
+            let ways = if 2 * m == n {
+                ln_choose(n, m)
+            } else {
+                ln_choose(n, m) + std::f64::consts::LN_2
+            };
+            (ways + ln_half_n).exp()
+        })
+        .collect()
+}
+
+fn majority_mean(n: u64) -> f64 {
+    majority_pmf(n)
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (n.div_ceil(2) as usize + i) as f64 * p)
+        .sum()
 }
 
 #[cfg(test)]

@@ -5,7 +5,9 @@ use crate::error::{MeshmarkError, Result};
 use crate::formats;
 use crate::key::Key;
 use crate::mesh::WeldedMesh;
+use crate::model::{Model, DEFAULT_PATCH_SIZE};
 use crate::payload::{self, PAYLOAD_BITS};
+use crate::{classic, correspond, metrics};
 use serde::Serialize;
 
 /// What to embed and how.
@@ -102,25 +104,98 @@ pub fn load(name: &str, bytes: &[u8]) -> Result<(formats::Document, WeldedMesh)>
     Ok((doc, welded))
 }
 
+/// Checks the scheme name and returns it.
+fn scheme_name(scheme: &Option<String>) -> Result<&str> {
+    let name = scheme.as_deref().unwrap_or(DEFAULT_SCHEME);
+    match name {
+        "classic" => Ok(name),
+        other => Err(MeshmarkError::InvalidArgument(format!(
+            "unknown scheme '{other}'; available: classic"
+        ))),
+    }
+}
+
 /// Embeds a mark in a file; returns the new file's bytes (same format) and a report.
 pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<u8>, EmbedReport)> {
-    let _ = (
-        name,
-        bytes,
-        opts,
-        Key::from_passphrase(""),
-        payload::parse_message,
-        PAYLOAD_BITS,
+    let scheme = scheme_name(&opts.scheme)?;
+    let payload = payload::parse_message(&opts.message)?;
+    let (doc, welded) = load(name, bytes)?;
+    let key = Key::from_passphrase(&opts.key);
+    let model = Model::new(welded, DEFAULT_PATCH_SIZE)?;
+    let strength = match opts.strength {
+        Some(s) => s,
+        None => classic::default_strength(&model)?,
+    };
+    let marked = classic::embed(&model, &key, payload, strength)?;
+    let mesh = &model.mesh;
+    let d = metrics::distortion(
+        &mesh.positions,
+        &marked.positions,
+        &mesh.triangles,
+        mesh.bbox_diagonal(),
     );
-    Err(MeshmarkError::InvalidArgument(
-        "embed not implemented yet".into(),
-    ))
+    let out = doc.write(&mesh.unweld(&doc.mesh().positions, &marked.positions))?;
+    let report = EmbedReport {
+        scheme: scheme.to_string(),
+        strength,
+        capacity: marked.capacity,
+        patches: model.bases.len(),
+        vertices: doc.mesh().positions.len(),
+        welded_vertices: mesh.vertex_count(),
+        faces: mesh.triangles.len(),
+        payload: payload::payload_hex(payload),
+        mrms_percent: d.mrms_percent,
+        hausdorff_percent: d.hausdorff_percent,
+        max_displacement_percent: d.max_displacement_percent,
+        format: doc.kind().name().to_string(),
+    };
+    Ok((out, report))
 }
 
 /// Reads a mark from a suspect file, optionally against the original.
 pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<ExtractReport> {
-    let _ = (name, bytes, opts);
-    Err(MeshmarkError::InvalidArgument(
-        "extract not implemented yet".into(),
-    ))
+    let scheme = scheme_name(&opts.scheme)?;
+    let expected = opts
+        .message
+        .as_deref()
+        .map(payload::parse_message)
+        .transpose()?;
+    let (_, suspect) = load(name, bytes)?;
+    let key = Key::from_passphrase(&opts.key);
+    let (read, evidence) = match &opts.original {
+        Some((oname, obytes)) => {
+            let (_, original) = load(oname, obytes)?;
+            let model = Model::new(original, DEFAULT_PATCH_SIZE)?;
+            let mapped = correspond::nearest_vertices(&model.mesh.positions, &suspect.positions);
+            (
+                classic::extract(&model, &mapped, &key, true, None),
+                "informed",
+            )
+        }
+        None => {
+            let model = Model::new(suspect, DEFAULT_PATCH_SIZE)?;
+            let positions = model.mesh.positions.clone();
+            (
+                classic::extract(&model, &positions, &key, false, None),
+                "blind",
+            )
+        }
+    };
+    let (bits, erased) = read.tally.decide();
+    let value = payload::from_bits(&bits);
+    let bit_errors = expected.map(|m| (m ^ value).count_ones());
+    let message_p_value = bit_errors
+        .map(|e| payload::binomial_tail_half(PAYLOAD_BITS as u64, PAYLOAD_BITS as u64 - e as u64));
+    Ok(ExtractReport {
+        payload: payload::payload_hex(value),
+        message: payload::payload_text(value),
+        detected: read.p_value < payload::DETECTION_P,
+        p_value: read.p_value,
+        bit_errors,
+        message_p_value,
+        evidence: evidence.to_string(),
+        scheme: scheme.to_string(),
+        carriers: read.tally.total() as usize,
+        erased_bits: erased,
+    })
 }

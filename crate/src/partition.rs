@@ -1,0 +1,432 @@
+//! Partition of a welded mesh into connected, balanced patches of about a target size, decided
+//! from connectivity alone: vertices are ranked by colour refinement (Weisfeiler–Lehman) of the
+//! vertex graph, and seeds, growth and ties use hop distances and those ranks. So a renumbered
+//! copy, or one whose positions were moved (marked, noisy, smoothed, quantized, rotated), gets
+//! exactly the same patches.
+
+use crate::mesh::Adjacency;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
+
+/// Patches of a mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Partition {
+    /// Patch of each vertex.
+    pub labels: Vec<u32>,
+    /// Vertices of each patch, ascending.
+    pub patches: Vec<Vec<u32>>,
+}
+
+const LLOYD_ROUNDS: usize = 6;
+const REFINEMENT_ROUNDS: usize = 48;
+
+/// Splits the mesh into connected patches of about `target` vertices: each connected component
+/// gets `max(1, round(n / target))` patches.
+pub fn partition(adj: &Adjacency, target: usize) -> Partition {
+    let n = adj.len();
+    let target = target.max(1);
+    let rank = structural_rank(adj);
+    let mut comps = crate::partition::components(adj);
+    // Components in an order fixed by structure: larger first, then by their best-ranked vertex.
+    comps.sort_by_key(|c| (Reverse(c.len()), c.iter().map(|&v| rank[v as usize]).min()));
+    let mut labels = vec![u32::MAX; n];
+    let mut dist = vec![u32::MAX; n];
+    let mut next_label = 0u32;
+    for comp in &comps {
+        let k = ((comp.len() as f64 / target as f64).round() as usize).clamp(1, comp.len());
+        let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &mut dist);
+        let mut local = grow(adj, comp, &seeds, &rank, &mut labels, &mut dist, next_label);
+        for _ in 0..LLOYD_ROUNDS {
+            let moved: Vec<u32> = local
+                .iter()
+                .zip(&seeds)
+                .map(|(p, &s)| centre(adj, p, s, &rank, &labels, &mut dist))
+                .collect();
+            if moved == seeds {
+                break;
+            }
+            seeds = moved;
+            local = grow(adj, comp, &seeds, &rank, &mut labels, &mut dist, next_label);
+        }
+        next_label += seeds.len() as u32;
+    }
+    let mut patches = vec![Vec::new(); next_label as usize];
+    for (v, &l) in labels.iter().enumerate() {
+        patches[l as usize].push(v as u32);
+    }
+    Partition { labels, patches }
+}
+
+/// Connected components, each sorted, in order of their smallest vertex.
+pub fn components(adj: &Adjacency) -> Vec<Vec<u32>> {
+    let n = adj.len();
+    let mut seen = vec![false; n];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for s in 0..n {
+        if seen[s] {
+            continue;
+        }
+        seen[s] = true;
+        stack.push(s as u32);
+        let mut comp = Vec::new();
+        while let Some(v) = stack.pop() {
+            comp.push(v);
+            for &u in adj.row(v as usize) {
+                if !seen[u as usize] {
+                    seen[u as usize] = true;
+                    stack.push(u);
+                }
+            }
+        }
+        comp.sort_unstable();
+        out.push(comp);
+    }
+    out
+}
+
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A rank for every vertex from its structure alone: colour refinement, where a vertex's colour
+/// is repeatedly replaced by a hash of itself and its neighbours' sorted colours, starting from
+/// degrees. Rank = position in colour order; vertices no refinement separates (true symmetries)
+/// fall back to their welded number.
+pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
+    let n = adj.len();
+    let mut colour: Vec<u64> = (0..n).map(|v| mix(adj.row(v).len() as u64)).collect();
+    let mut distinct = 0usize;
+    let mut scratch: Vec<u64> = Vec::new();
+    for _ in 0..REFINEMENT_ROUNDS {
+        let next: Vec<u64> = (0..n)
+            .map(|v| {
+                scratch.clear();
+                scratch.extend(adj.row(v).iter().map(|&u| colour[u as usize]));
+                scratch.sort_unstable();
+                scratch
+                    .iter()
+                    .fold(mix(colour[v] ^ 0xA5A5_A5A5), |acc, &c| mix(acc ^ c))
+            })
+            .collect();
+        colour = next;
+        let mut sorted = colour.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        if sorted.len() == n || sorted.len() == distinct {
+            break;
+        }
+        distinct = sorted.len();
+    }
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_by_key(|&v| (colour[v as usize], v));
+    let mut rank = vec![0u32; n];
+    for (r, &v) in order.iter().enumerate() {
+        rank[v as usize] = r as u32;
+    }
+    rank
+}
+
+/// Breadth-first hop distances from `sources` over `allowed` vertices (`dist` is scratch, set
+/// to `u32::MAX` on entry for those vertices). Returns the vertices reached, in visit order.
+fn bfs(
+    adj: &Adjacency,
+    sources: &[u32],
+    dist: &mut [u32],
+    allowed: impl Fn(u32) -> bool,
+) -> Vec<u32> {
+    let mut q: VecDeque<u32> = VecDeque::new();
+    let mut seen = Vec::new();
+    for &s in sources {
+        if dist[s as usize] != 0 {
+            dist[s as usize] = 0;
+            q.push_back(s);
+            seen.push(s);
+        }
+    }
+    while let Some(v) = q.pop_front() {
+        let d = dist[v as usize] + 1;
+        for &u in adj.row(v as usize) {
+            if dist[u as usize] == u32::MAX && allowed(u) {
+                dist[u as usize] = d;
+                q.push_back(u);
+                seen.push(u);
+            }
+        }
+    }
+    seen
+}
+
+/// `k` seeds by farthest-point sampling in hop distance, ties to the best rank; the first seed
+/// is the vertex farthest from the component's best-ranked vertex.
+fn farthest_point_seeds(
+    adj: &Adjacency,
+    comp: &[u32],
+    k: usize,
+    rank: &[u32],
+    dist: &mut [u32],
+) -> Vec<u32> {
+    let farthest = |dist: &[u32]| {
+        *comp
+            .iter()
+            .max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize])))
+            .unwrap_or(&comp[0])
+    };
+    let start = *comp
+        .iter()
+        .min_by_key(|&&v| rank[v as usize])
+        .unwrap_or(&comp[0]);
+    for &v in comp {
+        dist[v as usize] = u32::MAX;
+    }
+    bfs(adj, &[start], dist, |_| true);
+    let first = farthest(dist);
+    for &v in comp {
+        dist[v as usize] = u32::MAX;
+    }
+    bfs(adj, &[first], dist, |_| true);
+    let mut seeds = vec![first];
+    let mut best: Vec<u32> = comp.iter().map(|&v| dist[v as usize]).collect();
+    let index_of = |v: u32| comp.binary_search(&v).unwrap_or(0);
+    while seeds.len() < k {
+        let s = *comp
+            .iter()
+            .max_by_key(|&&v| (best[index_of(v)], Reverse(rank[v as usize])))
+            .unwrap_or(&comp[0]);
+        seeds.push(s);
+        // Incremental update: only vertices that get nearer to the new seed are visited.
+        let mut q = VecDeque::from([(s, 0u32)]);
+        best[index_of(s)] = 0;
+        while let Some((v, d)) = q.pop_front() {
+            for &u in adj.row(v as usize) {
+                let iu = index_of(u);
+                if d + 1 < best[iu] {
+                    best[iu] = d + 1;
+                    q.push_back((u, d + 1));
+                }
+            }
+        }
+    }
+    seeds
+}
+
+/// Balanced region growing from `seeds`: the smallest patch claims next, taking its frontier
+/// vertex nearest its seed in hops (ties to the best rank). Every patch is connected because it
+/// only claims neighbours of its own vertices. Returns each patch's vertices.
+fn grow(
+    adj: &Adjacency,
+    comp: &[u32],
+    seeds: &[u32],
+    rank: &[u32],
+    labels: &mut [u32],
+    hops: &mut [u32],
+    base: u32,
+) -> Vec<Vec<u32>> {
+    for &v in comp {
+        labels[v as usize] = u32::MAX;
+    }
+    let k = seeds.len();
+    let mut patches: Vec<Vec<u32>> = vec![Vec::new(); k];
+    let mut heaps: Vec<BinaryHeap<Reverse<(u32, u32, u32)>>> = vec![BinaryHeap::new(); k];
+    let mut growing: BinaryHeap<Reverse<(usize, u32)>> = BinaryHeap::new();
+    for (i, &s) in seeds.iter().enumerate() {
+        labels[s as usize] = base + i as u32;
+        hops[s as usize] = 0;
+        patches[i].push(s);
+    }
+    for (i, &s) in seeds.iter().enumerate() {
+        for &u in adj.row(s as usize) {
+            if labels[u as usize] == u32::MAX {
+                heaps[i].push(Reverse((1, rank[u as usize], u)));
+            }
+        }
+        growing.push(Reverse((1, i as u32)));
+    }
+    while let Some(Reverse((_, i))) = growing.pop() {
+        let i = i as usize;
+        while let Some(Reverse((d, _, u))) = heaps[i].pop() {
+            if labels[u as usize] != u32::MAX {
+                continue;
+            }
+            labels[u as usize] = base + i as u32;
+            hops[u as usize] = d;
+            patches[i].push(u);
+            for &w in adj.row(u as usize) {
+                if labels[w as usize] == u32::MAX {
+                    heaps[i].push(Reverse((d + 1, rank[w as usize], w)));
+                }
+            }
+            growing.push(Reverse((patches[i].len(), i as u32)));
+            break;
+        }
+    }
+    for p in &mut patches {
+        p.sort_unstable();
+    }
+    patches
+}
+
+/// Lloyd step in hops: a patch's new seed is its vertex farthest from the patch's border
+/// (ties to the best rank), or the old seed when the patch has no border.
+fn centre(
+    adj: &Adjacency,
+    patch: &[u32],
+    seed: u32,
+    rank: &[u32],
+    labels: &[u32],
+    dist: &mut [u32],
+) -> u32 {
+    let own = labels[seed as usize];
+    let border: Vec<u32> = patch
+        .iter()
+        .copied()
+        .filter(|&v| {
+            adj.row(v as usize)
+                .iter()
+                .any(|&u| labels[u as usize] != own)
+        })
+        .collect();
+    if border.is_empty() {
+        return seed;
+    }
+    for &v in patch {
+        dist[v as usize] = u32::MAX;
+    }
+    let reached = bfs(adj, &border, dist, |u| labels[u as usize] == own);
+    *reached
+        .iter()
+        .max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize])))
+        .unwrap_or(&seed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{RawMesh, WeldedMesh};
+
+    /// A `w × h` grid of squares split into triangles, with a little relief.
+    fn grid(w: usize, h: usize) -> RawMesh {
+        let mut positions = Vec::new();
+        for j in 0..=h {
+            for i in 0..=w {
+                let (x, y) = (i as f64, j as f64);
+                positions.push([x, y, 0.05 * (x * 0.7).sin() * (y * 0.3).cos()]);
+            }
+        }
+        let id = |i: usize, j: usize| (j * (w + 1) + i) as u32;
+        let mut triangles = Vec::new();
+        for j in 0..h {
+            for i in 0..w {
+                triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        RawMesh {
+            positions,
+            triangles,
+        }
+    }
+
+    fn fixture(name: &str) -> WeldedMesh {
+        let path = format!(
+            "{}/../tests/fixtures/meshes/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let bytes = std::fs::read(path).unwrap();
+        WeldedMesh::weld(crate::formats::read(name, &bytes).unwrap().mesh()).unwrap()
+    }
+
+    fn assert_connected(adj: &Adjacency, patch: &[u32]) {
+        let set: std::collections::HashSet<u32> = patch.iter().copied().collect();
+        let mut seen = std::collections::HashSet::from([patch[0]]);
+        let mut stack = vec![patch[0]];
+        while let Some(v) = stack.pop() {
+            for &u in adj.row(v as usize) {
+                if set.contains(&u) && seen.insert(u) {
+                    stack.push(u);
+                }
+            }
+        }
+        assert_eq!(seen.len(), patch.len(), "patch is not connected");
+    }
+
+    #[test]
+    fn patches_are_connected_balanced_and_cover_everything() {
+        for m in [
+            WeldedMesh::weld(&grid(60, 40)).unwrap(),
+            fixture("cow.obj"),
+            fixture("fandisk.obj"),
+        ] {
+            let adj = m.adjacency();
+            let p = partition(&adj, 500);
+            assert_eq!(
+                p.patches.len(),
+                ((m.vertex_count() as f64) / 500.0).round() as usize
+            );
+            assert_eq!(
+                p.patches.iter().map(|x| x.len()).sum::<usize>(),
+                m.vertex_count()
+            );
+            let mean = m.vertex_count() as f64 / p.patches.len() as f64;
+            for patch in &p.patches {
+                assert_connected(&adj, patch);
+                assert!(
+                    (patch.len() as f64) > 0.5 * mean && (patch.len() as f64) < 1.5 * mean,
+                    "unbalanced: {} vs mean {mean}",
+                    patch.len()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn renumbering_and_moving_vertices_give_the_same_patches() {
+        let path = format!(
+            "{}/../tests/fixtures/meshes/cow.obj",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let raw = crate::formats::read("cow.obj", &std::fs::read(path).unwrap())
+            .unwrap()
+            .mesh()
+            .clone();
+        let n = raw.positions.len();
+        // A fixed scramble of vertex numbers, and a rotation plus wobble that reorders the welded
+        // (position-sorted) numbering completely.
+        let perm: Vec<u32> = (0..n as u32)
+            .map(|i| ((i as u64 * 7919 + 13) % n as u64) as u32)
+            .collect();
+        let mut positions = vec![[0.0; 3]; n];
+        for (old, &new) in perm.iter().enumerate() {
+            let p = raw.positions[old];
+            positions[new as usize] = [p[1] * 0.9 + 0.001 * (old as f64).sin(), -p[0], p[2] + 3.0];
+        }
+        let triangles = raw
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| perm[i as usize]))
+            .collect();
+        let a = WeldedMesh::weld(&raw).unwrap();
+        let b = WeldedMesh::weld(&RawMesh {
+            positions,
+            triangles,
+        })
+        .unwrap();
+        let pa = partition(&a.adjacency(), 500);
+        let pb = partition(&b.adjacency(), 500);
+        let mut a_to_b = vec![0u32; a.vertex_count()];
+        for old in 0..n {
+            if a.raw_to_welded[old] != crate::mesh::UNREFERENCED {
+                a_to_b[a.raw_to_welded[old] as usize] = b.raw_to_welded[perm[old] as usize];
+            }
+        }
+        for (v, &w) in a_to_b.iter().enumerate() {
+            assert_eq!(
+                pa.labels[v], pb.labels[w as usize],
+                "vertex {v} changed patch"
+            );
+        }
+    }
+}
