@@ -26,11 +26,13 @@ fn power(c: &[f64; 3]) -> f64 {
     c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
 }
 
-/// Carriers of one patch: frequencies whose power ranks below `floor(strength · n)`, the DC
-/// term (k = 0, the patch's position) excluded; ascending frequency order.
+/// Carriers of one patch: frequencies whose power lies strictly below the `strength` percentile
+/// of the patch's powers (linear interpolation between ranks, as numpy's percentile, so
+/// `ceil(strength · (n − 1))` of them), the DC term (k = 0, the patch's position) excluded;
+/// ascending frequency order.
 pub fn carriers(coeffs: &[[f64; 3]], strength: f64) -> Vec<usize> {
     let n = coeffs.len();
-    let count = ((strength * n as f64).floor() as usize).min(n);
+    let count = ((strength * n.saturating_sub(1) as f64).ceil().max(0.0) as usize).min(n);
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| {
         power(&coeffs[a])
@@ -105,12 +107,21 @@ fn mask(key: &Key, p: usize, n: usize) -> Vec<bool> {
     out
 }
 
+/// Spectral coefficients of every patch of the model's own mesh.
+fn model_coeffs(model: &Model) -> Vec<Vec<[f64; 3]>> {
+    model
+        .bases
+        .iter()
+        .enumerate()
+        .map(|(p, b)| b.analyze(&model.patch_coords(p, &model.mesh.positions)))
+        .collect()
+}
+
 /// Carriers each payload bit gets at `strength` (the same for every key).
-pub fn coverage(model: &Model, strength: f64) -> Vec<usize> {
+fn coverage(coeffs: &[Vec<[f64; 3]>], strength: f64) -> Vec<usize> {
     let mut per_bit = vec![0usize; PAYLOAD_BITS];
-    for (p, basis) in model.bases.iter().enumerate() {
-        let coeffs = basis.analyze(&model.patch_coords(p, &model.mesh.positions));
-        for k in carriers(&coeffs, strength) {
+    for c in coeffs {
+        for k in carriers(c, strength) {
             per_bit[k % PAYLOAD_BITS] += 1;
         }
     }
@@ -120,9 +131,10 @@ pub fn coverage(model: &Model, strength: f64) -> Vec<usize> {
 /// The default strength: the smallest of [`STRENGTH_GRID`] giving every payload bit at least
 /// [`MIN_VOTES_PER_BIT`] carriers; a `TooSmall` error when even the largest cannot cover all bits.
 pub fn default_strength(model: &Model) -> Result<f64> {
+    let coeffs = model_coeffs(model);
     let mut last = (0, 0);
     for &s in STRENGTH_GRID {
-        let cov = coverage(model, s);
+        let cov = coverage(&coeffs, s);
         if cov.iter().all(|&c| c >= MIN_VOTES_PER_BIT) {
             return Ok(s);
         }
@@ -273,12 +285,7 @@ pub fn extract(
         .map(|(p, b)| b.analyze(&model.patch_coords(p, suspect)))
         .collect();
     let select: Vec<Vec<[f64; 3]>> = if select_on_model {
-        model
-            .bases
-            .iter()
-            .enumerate()
-            .map(|(p, b)| b.analyze(&model.patch_coords(p, &model.mesh.positions)))
-            .collect()
+        model_coeffs(model)
     } else {
         read.clone()
     };

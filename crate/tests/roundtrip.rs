@@ -89,3 +89,147 @@ fn every_fixture_round_trips_exactly() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// An OBJ text of a raw mesh (for building renumbered copies).
+fn to_obj(m: &meshmark::mesh::RawMesh) -> Vec<u8> {
+    let mut s = String::new();
+    for p in &m.positions {
+        s.push_str(&format!("v {} {} {}\n", p[0], p[1], p[2]));
+    }
+    for t in &m.triangles {
+        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    s.into_bytes()
+}
+
+#[test]
+fn renumbered_copy_reads_back_blind_and_informed() {
+    let name = "spot.obj";
+    let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
+    let opts = EmbedOptions {
+        key: "renumber".into(),
+        message: "hex:a5a5f00d12345678".into(),
+        ..Default::default()
+    };
+    let (marked, _) = embed_file(name, &bytes, &opts).unwrap();
+    let doc = meshmark::formats::read(name, &marked).unwrap();
+    let m = doc.mesh();
+    let mut rng = ChaCha20Rng::seed_from_u64(7);
+    let n = m.positions.len();
+    let mut perm: Vec<u32> = (0..n as u32).collect();
+    for i in (1..n).rev() {
+        perm.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    let mut positions = vec![[0.0; 3]; n];
+    for (old, &new) in perm.iter().enumerate() {
+        positions[new as usize] = m.positions[old];
+    }
+    let mut triangles: Vec<[u32; 3]> = m
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| perm[i as usize]))
+        .collect();
+    for i in (1..triangles.len()).rev() {
+        triangles.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    let renumbered = to_obj(&meshmark::mesh::RawMesh {
+        positions,
+        triangles,
+    });
+    for original in [None, Some((name.to_string(), bytes.clone()))] {
+        let x = extract_file(
+            name,
+            &renumbered,
+            &ExtractOptions {
+                key: "renumber".into(),
+                original,
+                message: Some(opts.message.clone()),
+                scheme: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(x.bit_errors, Some(0), "{x:?}");
+        assert!(x.detected);
+    }
+}
+
+#[test]
+fn unmarked_meshes_are_not_detected() {
+    let mut rng = ChaCha20Rng::seed_from_u64(99);
+    for (name, bytes) in fixtures() {
+        let (key, _) = random_case(&mut rng);
+        for original in [None, Some((name.clone(), bytes.clone()))] {
+            let x = extract_file(
+                &name,
+                &bytes,
+                &ExtractOptions {
+                    key: key.clone(),
+                    original,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert!(!x.detected, "{name}: unmarked mesh detected: {x:?}");
+        }
+    }
+}
+
+#[test]
+fn classic_reproduces_the_seed_on_the_bunny() {
+    // The seed's table: strength 0.01 on the Stanford bunny gives 0 bit errors and ~420 carriers.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/meshes/stanford-bunny.obj");
+    let bytes = std::fs::read(path).unwrap();
+    let opts = EmbedOptions {
+        key: "bunny".into(),
+        message: "hex:0123456789abcdef".into(),
+        strength: Some(0.01),
+        scheme: Some("classic".into()),
+    };
+    let (marked, report) = embed_file("stanford-bunny.obj", &bytes, &opts).unwrap();
+    assert!(
+        (300..=480).contains(&report.capacity),
+        "capacity {}",
+        report.capacity
+    );
+    assert_eq!(report.patches, 70);
+    let x = extract_file(
+        "stanford-bunny.obj",
+        &marked,
+        &ExtractOptions {
+            key: "bunny".into(),
+            message: Some(opts.message.clone()),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(x.bit_errors, Some(0), "{x:?}");
+    assert!(x.detected);
+    // The 1,113 unreferenced vertices come out unchanged.
+    let before = meshmark::formats::read("a.obj", &bytes).unwrap();
+    let after = meshmark::formats::read("a.obj", &marked).unwrap();
+    let welded = meshmark::mesh::WeldedMesh::weld(before.mesh()).unwrap();
+    let unreferenced: Vec<usize> = (0..before.mesh().positions.len())
+        .filter(|&i| welded.raw_to_welded[i] == meshmark::mesh::UNREFERENCED)
+        .collect();
+    assert_eq!(unreferenced.len(), 1113);
+    for i in unreferenced {
+        assert_eq!(before.mesh().positions[i], after.mesh().positions[i]);
+    }
+}
+
+#[test]
+fn embedding_a_mark_again_changes_nothing() {
+    let name = "cow.obj";
+    let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
+    let opts = EmbedOptions {
+        key: "twice".into(),
+        message: "twice".into(),
+        strength: Some(0.2),
+        scheme: None,
+    };
+    let (once, _) = embed_file(name, &bytes, &opts).unwrap();
+    let (twice, report) = embed_file(name, &once, &opts).unwrap();
+    assert_eq!(once, twice, "re-embedding moved vertices");
+    assert_eq!(report.mrms_percent, 0.0);
+}

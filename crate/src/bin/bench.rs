@@ -12,12 +12,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let mut runs = 3usize;
     let mut scheme: Option<String> = None;
+    let mut strength: Option<f64> = None;
     let mut files = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--runs" => runs = args.next().and_then(|r| r.parse().ok()).unwrap_or(3),
             "--scheme" => scheme = args.next(),
+            "--strength" => strength = args.next().and_then(|s| s.parse().ok()),
             _ => files.push(a),
         }
     }
@@ -36,7 +38,7 @@ fn main() {
         let opts = EmbedOptions {
             key: "bench-key".into(),
             message: "hex:0123456789abcdef".into(),
-            strength: None,
+            strength,
             scheme: scheme.clone(),
         };
         let mut embed_s = Vec::new();
