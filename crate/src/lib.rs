@@ -1,6 +1,7 @@
 //! meshmark: invisible, robust watermarks for 3D triangle meshes by spectral decomposition.
 //! Pure Rust, compiled natively and to WebAssembly; every front (app, npm library, CLI) runs this core.
 
+pub mod blind;
 pub mod classic;
 pub mod correspond;
 pub mod error;
@@ -11,6 +12,7 @@ pub mod metrics;
 pub mod model;
 pub mod partition;
 pub mod payload;
+pub mod robust;
 pub mod spectral;
 
 pub use error::{MeshmarkError, Result};

@@ -7,7 +7,7 @@ use crate::key::Key;
 use crate::mesh::WeldedMesh;
 use crate::model::{Model, DEFAULT_PATCH_SIZE};
 use crate::payload::{self, PAYLOAD_BITS};
-use crate::{classic, correspond, metrics};
+use crate::{blind, classic, correspond, metrics, robust};
 use serde::Serialize;
 
 /// What to embed and how.
@@ -92,6 +92,8 @@ pub struct ExtractReport {
     pub carriers: usize,
     /// Payload bits that got no vote at all.
     pub erased_bits: usize,
+    /// `log10` of `pValue`, which stays meaningful where `pValue` itself underflows.
+    pub log10_p_value: f64,
 }
 
 /// Name of the default scheme.
@@ -108,9 +110,9 @@ pub fn load(name: &str, bytes: &[u8]) -> Result<(formats::Document, WeldedMesh)>
 fn scheme_name(scheme: &Option<String>) -> Result<&str> {
     let name = scheme.as_deref().unwrap_or(DEFAULT_SCHEME);
     match name {
-        "classic" => Ok(name),
+        "classic" | "robust" => Ok(name),
         other => Err(MeshmarkError::InvalidArgument(format!(
-            "unknown scheme '{other}'; available: classic"
+            "unknown scheme '{other}'; available: robust, classic"
         ))),
     }
 }
@@ -122,23 +124,33 @@ pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<
     let (doc, welded) = load(name, bytes)?;
     let key = Key::from_passphrase(&opts.key);
     let model = Model::new(welded, DEFAULT_PATCH_SIZE)?;
-    let strength = match opts.strength {
-        Some(s) => s,
-        None => classic::default_strength(&model)?,
+    let (strength, positions, capacity) = match scheme {
+        "classic" => {
+            let strength = match opts.strength {
+                Some(s) => s,
+                None => classic::default_strength(&model)?,
+            };
+            let m = classic::embed(&model, &key, payload, strength)?;
+            (strength, m.positions, m.capacity)
+        }
+        _ => {
+            let strength = opts.strength.unwrap_or(robust::DEFAULT_STRENGTH);
+            let m = robust::embed(&model, &key, payload, strength)?;
+            (strength, m.positions, m.capacity)
+        }
     };
-    let marked = classic::embed(&model, &key, payload, strength)?;
     let mesh = &model.mesh;
     let d = metrics::distortion(
         &mesh.positions,
-        &marked.positions,
+        &positions,
         &mesh.triangles,
         mesh.bbox_diagonal(),
     );
-    let out = doc.write(&mesh.unweld(&doc.mesh().positions, &marked.positions))?;
+    let out = doc.write(&mesh.unweld(&doc.mesh().positions, &positions))?;
     let report = EmbedReport {
         scheme: scheme.to_string(),
         strength,
-        capacity: marked.capacity,
+        capacity,
         patches: model.bases.len(),
         vertices: doc.mesh().positions.len(),
         welded_vertices: mesh.vertex_count(),
@@ -152,6 +164,16 @@ pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<
     Ok((out, report))
 }
 
+/// What a scheme's reader found, before it becomes a report.
+struct Reading {
+    payload: u64,
+    ln_p: f64,
+    ln_p_message: Option<f64>,
+    carriers: usize,
+    erased_bits: usize,
+    evidence: &'static str,
+}
+
 /// Reads a mark from a suspect file, optionally against the original.
 pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<ExtractReport> {
     let scheme = scheme_name(&opts.scheme)?;
@@ -162,40 +184,93 @@ pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<E
         .transpose()?;
     let (_, suspect) = load(name, bytes)?;
     let key = Key::from_passphrase(&opts.key);
-    let (read, evidence) = match &opts.original {
-        Some((oname, obytes)) => {
-            let (_, original) = load(oname, obytes)?;
-            let model = Model::new(original, DEFAULT_PATCH_SIZE)?;
+    let original = match &opts.original {
+        Some((oname, obytes)) => Some(Model::new(load(oname, obytes)?.1, DEFAULT_PATCH_SIZE)?),
+        None => None,
+    };
+    let r = match (scheme, original) {
+        ("classic", Some(model)) => {
             let mapped = correspond::nearest_vertices(&model.mesh.positions, &suspect.positions);
-            (
+            classic_reading(
                 classic::extract(&model, &mapped, &key, true, None),
+                expected,
                 "informed",
             )
         }
-        None => {
+        ("classic", None) => {
             let model = Model::new(suspect, DEFAULT_PATCH_SIZE)?;
             let positions = model.mesh.positions.clone();
-            (
+            classic_reading(
                 classic::extract(&model, &positions, &key, false, None),
+                expected,
                 "blind",
             )
         }
+        (_, Some(model)) => {
+            let mapped = correspond::nearest_vertices(&model.mesh.positions, &suspect.positions);
+            let valid = vec![true; mapped.len()];
+            let soft = robust::read_informed(&model, &key, &mapped, &valid);
+            Reading {
+                payload: soft.payload(),
+                ln_p: soft.ln_p_value(),
+                ln_p_message: expected.map(|m| soft.ln_p_value_for(m)),
+                carriers: soft.carriers,
+                erased_bits: soft.erased_bits,
+                evidence: "informed",
+            }
+        }
+        (_, None) => {
+            let model = Model::new(suspect, DEFAULT_PATCH_SIZE)?;
+            let positions = model.mesh.positions.clone();
+            let (read, _level, ln_p) = blind::read(&model, &key, &positions);
+            Reading {
+                payload: read.payload,
+                ln_p,
+                ln_p_message: expected.map(|m| match_ln_p(m, read.payload)),
+                carriers: read.features,
+                erased_bits: 0,
+                evidence: "blind",
+            }
+        }
     };
+    let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
+    let p_value = r.ln_p.exp().max(f64::MIN_POSITIVE);
+    Ok(ExtractReport {
+        payload: payload::payload_hex(r.payload),
+        message: payload::payload_text(r.payload),
+        detected: r.ln_p < payload::DETECTION_P.ln(),
+        p_value,
+        bit_errors,
+        message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
+        evidence: r.evidence.to_string(),
+        scheme: scheme.to_string(),
+        carriers: r.carriers,
+        erased_bits: r.erased_bits,
+        log10_p_value: r.ln_p / std::f64::consts::LN_10,
+    })
+}
+
+/// `ln P(at least this many of 64 fair coin bits match the message)`.
+fn match_ln_p(message: u64, read: u64) -> f64 {
+    let matches = PAYLOAD_BITS as u64 - (message ^ read).count_ones() as u64;
+    payload::binomial_tail_half(PAYLOAD_BITS as u64, matches)
+        .max(f64::MIN_POSITIVE)
+        .ln()
+}
+
+fn classic_reading(
+    read: classic::ClassicRead,
+    expected: Option<u64>,
+    evidence: &'static str,
+) -> Reading {
     let (bits, erased) = read.tally.decide();
     let value = payload::from_bits(&bits);
-    let bit_errors = expected.map(|m| (m ^ value).count_ones());
-    let message_p_value = bit_errors
-        .map(|e| payload::binomial_tail_half(PAYLOAD_BITS as u64, PAYLOAD_BITS as u64 - e as u64));
-    Ok(ExtractReport {
-        payload: payload::payload_hex(value),
-        message: payload::payload_text(value),
-        detected: read.p_value < payload::DETECTION_P,
-        p_value: read.p_value,
-        bit_errors,
-        message_p_value,
-        evidence: evidence.to_string(),
-        scheme: scheme.to_string(),
+    Reading {
+        payload: value,
+        ln_p: read.p_value.max(f64::MIN_POSITIVE).ln(),
+        ln_p_message: expected.map(|m| match_ln_p(m, value)),
         carriers: read.tally.total() as usize,
         erased_bits: erased,
-    })
+        evidence,
+    }
 }
