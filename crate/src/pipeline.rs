@@ -4,7 +4,7 @@
 use crate::error::{MeshmarkError, Result};
 use crate::formats;
 use crate::key::Key;
-use crate::mesh::WeldedMesh;
+use crate::mesh::{RawMesh, WeldedMesh};
 use crate::model::{Model, DEFAULT_PATCH_SIZE};
 use crate::payload::{self, PAYLOAD_BITS};
 use crate::{blind, classic, correspond, metrics, robust};
@@ -119,9 +119,18 @@ fn scheme_name(scheme: &Option<String>) -> Result<&str> {
 
 /// Embeds a mark in a file; returns the new file's bytes (same format) and a report.
 pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<u8>, EmbedReport)> {
+    let doc = formats::read(name, bytes)?;
+    let (positions, mut report) = embed_mesh(doc.mesh(), opts)?;
+    report.format = doc.kind().name().to_string();
+    Ok((doc.write(&positions)?, report))
+}
+
+/// Embeds a mark in a mesh; returns new positions for every raw vertex (unreferenced ones
+/// unchanged) and a report (its `format` left empty).
+pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
     let scheme = scheme_name(&opts.scheme)?;
     let payload = payload::parse_message(&opts.message)?;
-    let (doc, welded) = load(name, bytes)?;
+    let welded = WeldedMesh::weld(raw)?;
     let key = Key::from_passphrase(&opts.key);
     let model = Model::new(welded, DEFAULT_PATCH_SIZE)?;
     let (strength, positions, capacity) = match scheme {
@@ -146,20 +155,20 @@ pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<
         &mesh.triangles,
         mesh.bbox_diagonal(),
     );
-    let out = doc.write(&mesh.unweld(&doc.mesh().positions, &positions))?;
+    let out = mesh.unweld(&raw.positions, &positions);
     let report = EmbedReport {
         scheme: scheme.to_string(),
         strength,
         capacity,
         patches: model.bases.len(),
-        vertices: doc.mesh().positions.len(),
+        vertices: raw.positions.len(),
         welded_vertices: mesh.vertex_count(),
         faces: mesh.triangles.len(),
         payload: payload::payload_hex(payload),
         mrms_percent: d.mrms_percent,
         hausdorff_percent: d.hausdorff_percent,
         max_displacement_percent: d.max_displacement_percent,
-        format: doc.kind().name().to_string(),
+        format: String::new(),
     };
     Ok((out, report))
 }

@@ -1,0 +1,137 @@
+//! Robustness benchmark: for each mesh given, embed at the default strength with random keys and
+//! payloads, run every attack of the suite at every level, extract with and without the original,
+//! and print a table of mean and max bit error rates (plus distortion and extract time), with the
+//! classic scheme's row beside the robust one. `--json` prints one JSON line per cell instead.
+
+use meshmark::attack::{self, STANDARD};
+use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha20Rng;
+use std::time::Instant;
+
+struct Cell {
+    bers: Vec<f64>,
+    seconds: Vec<f64>,
+    detected: usize,
+}
+
+impl Cell {
+    fn new() -> Cell {
+        Cell { bers: Vec::new(), seconds: Vec::new(), detected: 0 }
+    }
+    fn mean(&self) -> f64 {
+        self.bers.iter().sum::<f64>() / self.bers.len().max(1) as f64
+    }
+    fn max(&self) -> f64 {
+        self.bers.iter().cloned().fold(0.0, f64::max)
+    }
+}
+
+fn main() {
+    let mut trials = 3usize;
+    let mut schemes = vec!["robust".to_string(), "classic".to_string()];
+    let mut only: Option<String> = None;
+    let mut files = Vec::new();
+    let mut json = false;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--trials" => trials = args.next().and_then(|t| t.parse().ok()).unwrap_or(3),
+            "--schemes" => schemes = args.next().unwrap_or_default().split(',').map(String::from).collect(),
+            "--attack" => only = args.next(),
+            "--json" => json = true,
+            _ => files.push(a),
+        }
+    }
+    let mut rng = ChaCha20Rng::seed_from_u64(20261213);
+    for path in &files {
+        let name = std::path::Path::new(path).file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let doc = meshmark::formats::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let raw = doc.mesh().clone();
+        for scheme in &schemes {
+            let mut rows: Vec<(String, Cell, Cell)> = Vec::new();
+            let mut mrms = Vec::new();
+            let mut haus = Vec::new();
+            for trial in 0..trials {
+                let key = format!("trial-{trial}-{:x}", rng.next_u64());
+                let payload = rng.next_u64();
+                let message = format!("hex:{payload:016x}");
+                let opts = EmbedOptions { key: key.clone(), message: message.clone(), strength: None, scheme: Some(scheme.clone()) };
+                let (positions, report) = match embed_mesh(&raw, &opts) {
+                    Ok(x) => x,
+                    Err(e) => {
+                        eprintln!("{name} {scheme}: {e}");
+                        break;
+                    }
+                };
+                mrms.push(report.mrms_percent);
+                haus.push(report.hausdorff_percent);
+                let marked = meshmark::mesh::RawMesh { positions, triangles: raw.triangles.clone() };
+                let mut row = 0;
+                for spec in STANDARD {
+                    if only.as_deref().is_some_and(|o| o != spec.name) {
+                        continue;
+                    }
+                    for &level in spec.levels {
+                        let label = if spec.levels.len() > 1 { format!("{} {}", spec.name, level) } else { spec.name.to_string() };
+                        if rows.len() <= row {
+                            rows.push((label.clone(), Cell::new(), Cell::new()));
+                        }
+                        let attacked = match attack::apply(spec.name, level, &marked, rng.next_u64()) {
+                            Ok(m) => m,
+                            Err(e) => {
+                                eprintln!("{name} {label}: attack failed: {e}");
+                                row += 1;
+                                continue;
+                            }
+                        };
+                        for informed in [false, true] {
+                            let xo = ExtractOptions { key: key.clone(), original: None, message: Some(message.clone()), scheme: Some(scheme.clone()) };
+                            let t = Instant::now();
+                            let r = extract_mesh(&attacked, informed.then_some(&raw), &xo);
+                            let secs = t.elapsed().as_secs_f64();
+                            let (ber, det) = match r {
+                                Ok(x) => (x.bit_errors.unwrap_or(64) as f64 / 64.0, x.detected),
+                                Err(_) => (0.5, false),
+                            };
+                            let cell = if informed { &mut rows[row].2 } else { &mut rows[row].1 };
+                            cell.bers.push(ber);
+                            cell.seconds.push(secs);
+                            cell.detected += det as usize;
+                        }
+                        row += 1;
+                    }
+                }
+            }
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+            if json {
+                for (label, blind, informed) in &rows {
+                    println!(
+                        "{{\"mesh\":\"{name}\",\"scheme\":\"{scheme}\",\"attack\":\"{label}\",\"blindMean\":{:.4},\"blindMax\":{:.4},\"informedMean\":{:.4},\"informedMax\":{:.4},\"informedSeconds\":{:.3}}}",
+                        blind.mean(), blind.max(), informed.mean(), informed.max(), mean(&informed.seconds)
+                    );
+                }
+                continue;
+            }
+            println!();
+            println!("{name} — scheme {scheme}, {trials} trials, MRMS {:.4} %, Hausdorff {:.4} % of the diagonal", mean(&mrms), mean(&haus));
+            println!("{:<24} {:>10} {:>10} {:>9} {:>12} {:>12} {:>9} {:>9}", "attack", "blind mean", "blind max", "det", "informed mean", "informed max", "det", "sec");
+            for (label, blind, informed) in &rows {
+                println!(
+                    "{:<24} {:>10.3} {:>10.3} {:>6}/{:<2} {:>12.3} {:>12.3} {:>6}/{:<2} {:>9.3}",
+                    label,
+                    blind.mean(),
+                    blind.max(),
+                    blind.detected,
+                    blind.bers.len(),
+                    informed.mean(),
+                    informed.max(),
+                    informed.detected,
+                    informed.bers.len(),
+                    mean(&informed.seconds)
+                );
+            }
+        }
+    }
+}
