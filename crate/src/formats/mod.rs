@@ -1,10 +1,18 @@
-//! Mesh file formats: detect a file's format, read it into a [`RawMesh`], and write it back with
-//! only vertex positions changed (everything else kept as the format allows).
+//! Mesh file formats: detect a file's format (extension, then content), read it into a
+//! [`RawMesh`], and write it back with only vertex positions changed, every other byte kept.
+//! One submodule per format; `common` holds the shared tokenizer, number text and edit list.
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
 
+mod common;
 pub mod obj;
+pub mod off;
+pub mod ply;
+pub mod stl;
+
+#[cfg(test)]
+mod tests;
 
 /// The formats meshmark reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,9 +50,14 @@ pub struct Document {
 #[derive(Debug, Clone)]
 enum Inner {
     Obj(obj::ObjDoc),
+    Ply(ply::PlyDoc),
+    Off(off::OffDoc),
+    Stl(stl::StlDoc),
 }
 
-/// Tells the format from the file name's extension, falling back to the first bytes.
+/// Tells the format from the file name's extension (`.obj`, `.ply`, `.off`, `.stl`, any case);
+/// when the name does not say, from the content: the `ply` magic, an `OFF` keyword, a binary
+/// STL's exact size or an ASCII `solid`, OBJ statements.
 pub fn detect(name: &str, bytes: &[u8]) -> Result<FormatKind> {
     let lower = name.to_ascii_lowercase();
     let ext = lower.rsplit_once('.').map(|(_, e)| e).unwrap_or("");
@@ -55,30 +68,61 @@ pub fn detect(name: &str, bytes: &[u8]) -> Result<FormatKind> {
         "stl" => return Ok(FormatKind::Stl),
         _ => {}
     }
-    if bytes.starts_with(b"ply") {
-        return Ok(FormatKind::Ply);
+    if let Some(kind) = sniff(bytes) {
+        return Ok(kind);
     }
     Err(MeshmarkError::UnknownFormat {
-        hint: if ext.is_empty() {
-            "no extension".into()
-        } else {
-            format!(".{ext}")
+        hint: match (ext.is_empty(), bytes.is_empty()) {
+            (_, true) => "empty file".into(),
+            (true, false) => "no extension, content not recognised".into(),
+            (false, false) => format!(".{ext}, content not recognised"),
         },
     })
 }
 
-/// Reads a file's bytes; `name` decides the format (by extension) and appears in no message.
+/// Guesses the format from the first bytes alone.
+fn sniff(bytes: &[u8]) -> Option<FormatKind> {
+    if bytes.starts_with(b"ply") && matches!(bytes.get(3), Some(b'\n' | b'\r' | b' ')) {
+        return Some(FormatKind::Ply);
+    }
+    if stl::sniff(bytes) {
+        return Some(FormatKind::Stl);
+    }
+    if off::sniff(bytes) {
+        return Some(FormatKind::Off);
+    }
+    if obj::sniff(bytes) {
+        return Some(FormatKind::Obj);
+    }
+    None
+}
+
+/// Reads a file's bytes; `name` decides the format (by extension, else by content) and appears
+/// in no message.
 pub fn read(name: &str, bytes: &[u8]) -> Result<Document> {
     let kind = detect(name, bytes)?;
+    if bytes.is_empty() {
+        return Err(MeshmarkError::Parse {
+            format: kind.name(),
+            detail: "the file is empty (0 bytes)".into(),
+        });
+    }
     let (mesh, inner) = match kind {
         FormatKind::Obj => {
             let (m, d) = obj::read(bytes)?;
             (m, Inner::Obj(d))
         }
-        other => {
-            return Err(MeshmarkError::UnknownFormat {
-                hint: format!("{} not supported yet", other.name()),
-            })
+        FormatKind::Ply => {
+            let (m, d) = ply::read(bytes)?;
+            (m, Inner::Ply(d))
+        }
+        FormatKind::Off => {
+            let (m, d) = off::read(bytes)?;
+            (m, Inner::Off(d))
+        }
+        FormatKind::Stl => {
+            let (m, d) = stl::read(bytes)?;
+            (m, Inner::Stl(d))
         }
     };
     Ok(Document { kind, mesh, inner })
@@ -96,6 +140,9 @@ impl Document {
     }
 
     /// The file again, with `positions` (one per raw vertex) in place of the original ones.
+    /// Unchanged positions give back the input byte for byte; a changed one rewrites only its
+    /// coordinates (in text, the shortest number that reads back as the exact `f64`; in binary,
+    /// the coordinate's own type) and, for STL, its facets' normals.
     pub fn write(&self, positions: &[[f64; 3]]) -> Result<Vec<u8>> {
         if positions.len() != self.mesh.positions.len() {
             return Err(MeshmarkError::InvalidArgument(format!(
@@ -104,8 +151,18 @@ impl Document {
                 positions.len()
             )));
         }
-        match &self.inner {
-            Inner::Obj(d) => Ok(d.write(positions)),
+        if let Some(v) = positions
+            .iter()
+            .position(|p| !p.iter().all(|c| c.is_finite()))
+        {
+            return Err(MeshmarkError::NonFinite { vertex: v });
         }
+        let original = &self.mesh.positions;
+        Ok(match &self.inner {
+            Inner::Obj(d) => d.write(original, positions),
+            Inner::Ply(d) => d.write(original, positions),
+            Inner::Off(d) => d.write(original, positions),
+            Inner::Stl(d) => d.write(original, positions),
+        })
     }
 }

@@ -1,143 +1,321 @@
-//! Wavefront OBJ: `v` lines are read (and rewritten in place), faces are triangulated as fans;
-//! every other byte of the file is kept verbatim on write.
+//! Wavefront OBJ: `v` lines are read (and their coordinate tokens rewritten in place), `f`/`fo`
+//! polygons are fan-triangulated; every other byte (`vt`, `vn`, groups, materials, comments,
+//! vertex colours, `w`, line continuations, CRLF) is kept verbatim on write.
 
+use super::common::{
+    apply_edits, bom_len, fan, is_blank, line_err, parse_f64, parse_i64, plain_err,
+    push_vertex_edits, show, Edit, NumText, Span,
+};
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
+
+const FORMAT: &str = "OBJ";
 
 /// Where each vertex's coordinates sit in the file, so a write touches nothing else.
 #[derive(Debug, Clone)]
 pub struct ObjDoc {
     bytes: Vec<u8>,
-    /// Byte range of the three coordinate tokens of each `v` line.
-    coord_spans: Vec<(usize, usize)>,
-    original: Vec<[f64; 3]>,
+    /// Byte ranges of the x, y and z tokens of each `v` line, in file order.
+    coord_spans: Vec<[Span; 3]>,
 }
 
-fn err(line: usize, detail: impl std::fmt::Display) -> MeshmarkError {
-    MeshmarkError::Parse {
-        format: "OBJ",
-        detail: format!("line {line}: {detail}"),
+/// Is `\` at `i` a line continuation (only `\r` may stand between it and the newline or end)?
+#[inline]
+fn is_continuation(b: &[u8], i: usize) -> bool {
+    let mut j = i + 1;
+    while j < b.len() && b[j] == b'\r' {
+        j += 1;
     }
+    j >= b.len() || b[j] == b'\n'
+}
+
+/// Scans one logical line starting at `pos` (continuations joined) into `toks`; returns the
+/// position after it. `line` is advanced past every newline consumed.
+fn scan_line(b: &[u8], mut pos: usize, toks: &mut Vec<Span>, line: &mut usize) -> usize {
+    toks.clear();
+    loop {
+        while pos < b.len() && is_blank(b[pos]) {
+            pos += 1;
+        }
+        if pos >= b.len() {
+            return pos;
+        }
+        match b[pos] {
+            b'\n' => {
+                *line += 1;
+                return pos + 1;
+            }
+            b'#' => {
+                // A comment runs to the end of the physical line.
+                return match b[pos..].iter().position(|&c| c == b'\n') {
+                    Some(i) => {
+                        *line += 1;
+                        pos + i + 1
+                    }
+                    None => b.len(),
+                };
+            }
+            b'\\' if is_continuation(b, pos) => {
+                pos += 1;
+                while pos < b.len() && b[pos] == b'\r' {
+                    pos += 1;
+                }
+                if pos < b.len() {
+                    pos += 1; // the newline
+                    *line += 1;
+                }
+            }
+            _ => {
+                let start = pos;
+                while pos < b.len() && !is_blank(b[pos]) && b[pos] != b'\n' {
+                    if b[pos] == b'\\' && is_continuation(b, pos) {
+                        break;
+                    }
+                    pos += 1;
+                }
+                toks.push(Span::new(start, pos));
+            }
+        }
+    }
+}
+
+/// Resolves an OBJ face index (1-based, or negative = relative to the vertices so far).
+#[inline]
+fn resolve(tok: &[u8], n: usize, face: usize, line: usize) -> Result<u32> {
+    let head = match tok.iter().position(|&c| c == b'/') {
+        Some(i) => &tok[..i],
+        None => tok,
+    };
+    let i = parse_i64(head)
+        .ok_or_else(|| line_err(FORMAT, line, format!("bad face index '{}'", show(tok))))?;
+    let resolved = if i > 0 {
+        i - 1
+    } else if i < 0 {
+        n as i64 + i
+    } else {
+        -1
+    };
+    if resolved < 0 || resolved >= n as i64 {
+        return Err(MeshmarkError::IndexOutOfRange {
+            face,
+            index: i,
+            vertices: n,
+        });
+    }
+    Ok(resolved as u32)
+}
+
+/// True if the first statement (after comments and blank lines) is an OBJ one.
+pub fn sniff(bytes: &[u8]) -> bool {
+    let mut toks = Vec::new();
+    let mut line = 1;
+    let mut pos = bom_len(bytes);
+    // Look at most at the first 64 KiB: comments before the first statement are short.
+    let b = &bytes[..bytes.len().min(1 << 16)];
+    while pos < b.len() {
+        pos = scan_line(b, pos, &mut toks, &mut line);
+        if let Some(t) = toks.first() {
+            return matches!(
+                &b[t.start..t.end],
+                b"v" | b"vt" | b"vn" | b"vp" | b"f" | b"o" | b"g" | b"s" | b"mtllib" | b"usemtl"
+            );
+        }
+    }
+    false
 }
 
 /// Parses OBJ bytes.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
-    let mut positions = Vec::new();
-    let mut spans = Vec::new();
-    let mut triangles = Vec::new();
+    let b = bytes;
+    // A rough capacity guess from the size (a `v` line is rarely under 20 bytes).
+    let mut positions: Vec<[f64; 3]> = Vec::with_capacity(b.len() / 64);
+    let mut spans: Vec<[Span; 3]> = Vec::with_capacity(b.len() / 64);
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(b.len() / 32);
+    let mut toks: Vec<Span> = Vec::with_capacity(16);
+    let mut poly: Vec<u32> = Vec::with_capacity(16);
     let mut face_no = 0usize;
-    let mut pos = 0usize;
-    let mut line_no = 0usize;
-    let mut poly: Vec<u32> = Vec::new();
-    while pos < bytes.len() {
-        let end = bytes[pos..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map(|e| pos + e)
-            .unwrap_or(bytes.len());
-        let line = &bytes[pos..end];
-        line_no += 1;
-        let start = pos;
-        pos = end + 1;
-        let text = std::str::from_utf8(line).map_err(|_| err(line_no, "not UTF-8 text"))?;
-        let trimmed = text.trim_start();
-        let lead = text.len() - trimmed.len();
-        let mut it = trimmed.split_ascii_whitespace();
-        match it.next() {
-            Some("v") => {
-                let after_v = lead + 1;
-                let rest = &text[after_v..];
-                let coord_start = after_v + (rest.len() - rest.trim_start().len());
+    let mut pos = bom_len(b);
+    let mut line = 1usize;
+    while pos < b.len() {
+        let line_no = line;
+        pos = scan_line(b, pos, &mut toks, &mut line);
+        let Some(first) = toks.first() else { continue };
+        match &b[first.start..first.end] {
+            b"v" => {
+                if toks.len() < 4 {
+                    return Err(line_err(FORMAT, line_no, "a vertex needs 3 coordinates"));
+                }
                 let mut p = [0.0f64; 3];
-                let mut cend = coord_start;
-                let mut cursor = coord_start;
-                for c in &mut p {
-                    let tail = &text[cursor..];
-                    let skip = tail.len() - tail.trim_start().len();
-                    let tok_start = cursor + skip;
-                    let tok_len = text[tok_start..]
-                        .find(|ch: char| ch.is_ascii_whitespace())
-                        .unwrap_or(text.len() - tok_start);
-                    let tok = &text[tok_start..tok_start + tok_len];
-                    if tok.is_empty() {
-                        return Err(err(line_no, "a vertex needs 3 coordinates"));
-                    }
-                    *c = tok
-                        .parse::<f64>()
-                        .map_err(|_| err(line_no, format!("bad coordinate '{tok}'")))?;
-                    cursor = tok_start + tok_len;
-                    cend = cursor;
+                let mut s = [Span::default(); 3];
+                for k in 0..3 {
+                    let t = toks[k + 1];
+                    let tok = &b[t.start..t.end];
+                    p[k] = parse_f64(tok).ok_or_else(|| {
+                        line_err(FORMAT, line_no, format!("bad coordinate '{}'", show(tok)))
+                    })?;
+                    s[k] = t;
+                }
+                if !p.iter().all(|c| c.is_finite()) {
+                    return Err(MeshmarkError::NonFinite {
+                        vertex: positions.len(),
+                    });
+                }
+                if positions.len() >= u32::MAX as usize {
+                    return Err(line_err(FORMAT, line_no, "more than 2^32-1 vertices"));
                 }
                 positions.push(p);
-                spans.push((start + coord_start, start + cend));
+                spans.push(s);
             }
-            Some("f") => {
+            b"f" | b"fo" => {
                 poly.clear();
-                for tok in it {
-                    let idx = tok.split('/').next().unwrap_or("");
-                    let i: i64 = idx
-                        .parse()
-                        .map_err(|_| err(line_no, format!("bad face index '{tok}'")))?;
-                    let n = positions.len() as i64;
-                    let resolved = if i > 0 {
-                        i - 1
-                    } else if i < 0 {
-                        n + i
-                    } else {
-                        -1
-                    };
-                    if resolved < 0 || resolved >= n {
-                        return Err(MeshmarkError::IndexOutOfRange {
-                            face: face_no,
-                            index: i,
-                            vertices: positions.len(),
-                        });
-                    }
-                    poly.push(resolved as u32);
+                let n = positions.len();
+                for t in &toks[1..] {
+                    poly.push(resolve(&b[t.start..t.end], n, face_no, line_no)?);
                 }
-                if poly.len() < 3 {
-                    return Err(err(line_no, "a face needs at least 3 vertices"));
-                }
-                for k in 1..poly.len() - 1 {
-                    triangles.push([poly[0], poly[k], poly[k + 1]]);
-                }
+                // Faces of 1 or 2 vertices are not surfaces; they add no triangle.
+                fan(&poly, &mut triangles);
                 face_no += 1;
             }
             _ => {}
         }
     }
-    let mesh = RawMesh {
-        positions: positions.clone(),
-        triangles,
-    };
+    if positions.is_empty() {
+        return Err(plain_err(
+            FORMAT,
+            if b.iter().all(|c| c.is_ascii_whitespace()) {
+                "the file is empty"
+            } else {
+                "no vertices ('v' lines) found"
+            },
+        ));
+    }
+    positions.shrink_to_fit();
+    triangles.shrink_to_fit();
+    spans.shrink_to_fit();
     Ok((
-        mesh,
+        RawMesh {
+            positions,
+            triangles,
+        },
         ObjDoc {
             bytes: bytes.to_vec(),
             coord_spans: spans,
-            original: positions,
         },
     ))
 }
 
 impl ObjDoc {
-    /// The file with every changed vertex's coordinates rewritten; unchanged lines stay byte-identical.
-    pub fn write(&self, positions: &[[f64; 3]]) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.bytes.len() + self.bytes.len() / 4);
-        let mut last = 0usize;
-        for ((s, e), (p, o)) in self
-            .coord_spans
-            .iter()
-            .zip(positions.iter().zip(&self.original))
-        {
-            if p == o {
-                continue;
+    /// The file with every changed coordinate rewritten (shortest text that reads back as the
+    /// exact `f64`); every other byte, unchanged coordinates included, stays as it was.
+    pub fn write(&self, original: &[[f64; 3]], positions: &[[f64; 3]]) -> Vec<u8> {
+        let mut edits: Vec<Edit> = Vec::new();
+        for ((s, o), p) in self.coord_spans.iter().zip(original).zip(positions) {
+            if o != p {
+                push_vertex_edits(&mut edits, s, o, p, [NumText::Float; 3]);
             }
-            out.extend_from_slice(&self.bytes[last..*s]);
-            out.extend_from_slice(format!("{} {} {}", p[0], p[1], p[2]).as_bytes());
-            last = *e;
         }
-        out.extend_from_slice(&self.bytes[last..]);
-        out
+        apply_edits(&self.bytes, &edits)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rd(s: &str) -> Result<(RawMesh, ObjDoc)> {
+        read(s.as_bytes())
+    }
+
+    #[test]
+    fn polygons_negative_indices_and_slash_forms() {
+        let src = "# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n\
+                   f 1/1/1 2/1/1 3/1/1 4/1/1\nf -4//1 -2//1 -1//1\nf 1/1 2/1 3/1\n";
+        let (m, _) = rd(src).unwrap();
+        assert_eq!(m.positions.len(), 4);
+        assert_eq!(
+            m.triangles,
+            vec![[0, 1, 2], [0, 2, 3], [0, 2, 3], [0, 1, 2]]
+        );
+    }
+
+    #[test]
+    fn continuation_crlf_colours_and_w() {
+        let src = "v 1 2 \\\r\n 3 0.5 0.25 0.125\r\nv 4 5 6 1.0\r\nv\t7\t8\t9\r\nf 1 2 \\\n3\r\n";
+        let (m, d) = rd(src).unwrap();
+        assert_eq!(
+            m.positions,
+            vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]
+        );
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        assert_eq!(d.write(&m.positions, &m.positions), src.as_bytes());
+        let mut p = m.positions.clone();
+        p[0][2] = 3.5;
+        p[2][0] = -0.1;
+        let out = String::from_utf8(d.write(&m.positions, &p)).unwrap();
+        assert_eq!(
+            out,
+            "v 1 2 \\\r\n 3.5 0.5 0.25 0.125\r\nv 4 5 6 1.0\r\nv\t-0.1\t8\t9\r\nf 1 2 \\\n3\r\n"
+        );
+    }
+
+    #[test]
+    fn lines_points_and_unknown_statements_are_ignored() {
+        let src = "mtllib a.mtl\no thing\ng g1\nusemtl m\ns 1\nv 0 0 0\nv 1 0 0\nv 0 1 0\n\
+                   l 1 2\np 3\nvp 0.5\nf 1 2 3 # trailing comment\nf 1 2\n";
+        let (m, _) = rd(src).unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = rd("v 0 0 0\nv 1 x 0\n").unwrap_err();
+        assert_eq!(
+            e,
+            MeshmarkError::Parse {
+                format: "OBJ",
+                detail: "line 2: bad coordinate 'x'".into()
+            }
+        );
+        let e = rd("v 0 0\n").unwrap_err();
+        assert!(e.to_string().contains("line 1"), "{e}");
+        let e = rd("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap_err();
+        assert_eq!(
+            e,
+            MeshmarkError::IndexOutOfRange {
+                face: 0,
+                index: 4,
+                vertices: 3
+            }
+        );
+        let e = rd("v 0 0 0\nf 0 1 1\n").unwrap_err();
+        assert!(matches!(e, MeshmarkError::IndexOutOfRange { index: 0, .. }));
+        let e = rd("v 0 0 0\nf -2 1 1\n").unwrap_err();
+        assert!(matches!(
+            e,
+            MeshmarkError::IndexOutOfRange { index: -2, .. }
+        ));
+        let e = rd("v 0 0 0\nf 1 a 1\n").unwrap_err();
+        assert!(e.to_string().contains("line 2: bad face index 'a'"), "{e}");
+        let e = rd("v 0 0 0\nv 0 nan 0\n").unwrap_err();
+        assert_eq!(e, MeshmarkError::NonFinite { vertex: 1 });
+        let e = rd("v inf 0 0\n").unwrap_err();
+        assert_eq!(e, MeshmarkError::NonFinite { vertex: 0 });
+        assert!(rd("").unwrap_err().to_string().contains("empty"));
+        assert!(rd("# nothing\n")
+            .unwrap_err()
+            .to_string()
+            .contains("no vertices"));
+    }
+
+    #[test]
+    fn bom_is_skipped() {
+        let (m, d) = read(b"\xEF\xBB\xBFv 1 2 3\nv 0 0 0\nv 1 1 1\nf 1 2 3\n").unwrap();
+        assert_eq!(m.positions[0], [1.0, 2.0, 3.0]);
+        let mut p = m.positions.clone();
+        p[0][0] = 9.0;
+        assert_eq!(
+            d.write(&m.positions, &p),
+            b"\xEF\xBB\xBFv 9 2 3\nv 0 0 0\nv 1 1 1\nf 1 2 3\n"
+        );
     }
 }
