@@ -79,30 +79,42 @@ fn scan_line(b: &[u8], mut pos: usize, toks: &mut Vec<Span>, line: &mut usize) -
     }
 }
 
-/// Resolves an OBJ face index (1-based, or negative = relative to the vertices so far).
+/// Resolves an OBJ face index: 1-based, or negative = relative to the vertices read so far.
+/// A positive index past the vertices so far may refer to a `v` line further down (some
+/// exporters write faces first); the largest such index is kept in `forward` and checked
+/// against the final count.
 #[inline]
-fn resolve(tok: &[u8], n: usize, face: usize, line: usize) -> Result<u32> {
+fn resolve(
+    tok: &[u8],
+    n: usize,
+    face: usize,
+    line: usize,
+    forward: &mut Option<(usize, i64)>,
+) -> Result<u32> {
     let head = match tok.iter().position(|&c| c == b'/') {
         Some(i) => &tok[..i],
         None => tok,
     };
     let i = parse_i64(head)
         .ok_or_else(|| line_err(FORMAT, line, format!("bad face index '{}'", show(tok))))?;
-    let resolved = if i > 0 {
-        i - 1
-    } else if i < 0 {
-        n as i64 + i
-    } else {
-        -1
+    let out_of_range = MeshmarkError::IndexOutOfRange {
+        face,
+        index: i,
+        vertices: n,
     };
-    if resolved < 0 || resolved >= n as i64 {
-        return Err(MeshmarkError::IndexOutOfRange {
-            face,
-            index: i,
-            vertices: n,
-        });
+    if i > 0 {
+        if i > u32::MAX as i64 {
+            return Err(out_of_range);
+        }
+        if i as usize > n && forward.is_none_or(|(_, m)| i > m) {
+            *forward = Some((face, i));
+        }
+        Ok((i - 1) as u32)
+    } else if i < 0 && -i <= n as i64 {
+        Ok((n as i64 + i) as u32)
+    } else {
+        Err(out_of_range)
     }
-    Ok(resolved as u32)
 }
 
 /// True if the first statement (after comments and blank lines) is an OBJ one.
@@ -134,6 +146,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
     let mut toks: Vec<Span> = Vec::with_capacity(16);
     let mut poly: Vec<u32> = Vec::with_capacity(16);
     let mut face_no = 0usize;
+    let mut forward: Option<(usize, i64)> = None;
     let mut pos = bom_len(b);
     let mut line = 1usize;
     while pos < b.len() {
@@ -170,7 +183,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
                 poly.clear();
                 let n = positions.len();
                 for t in &toks[1..] {
-                    poly.push(resolve(&b[t.start..t.end], n, face_no, line_no)?);
+                    poly.push(resolve(&b[t.start..t.end], n, face_no, line_no, &mut forward)?);
                 }
                 // Faces of 1 or 2 vertices are not surfaces; they add no triangle.
                 fan(&poly, &mut triangles);
@@ -188,6 +201,15 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
                 "no vertices ('v' lines) found"
             },
         ));
+    }
+    if let Some((face, index)) = forward {
+        if index as usize > positions.len() {
+            return Err(MeshmarkError::IndexOutOfRange {
+                face,
+                index,
+                vertices: positions.len(),
+            });
+        }
     }
     positions.shrink_to_fit();
     triangles.shrink_to_fit();
@@ -287,6 +309,17 @@ mod tests {
                 vertices: 3
             }
         );
+        let e = rd("f 1 2 5\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\nv 0 0 1\n").unwrap_err();
+        assert_eq!(
+            e,
+            MeshmarkError::IndexOutOfRange {
+                face: 0,
+                index: 5,
+                vertices: 4
+            }
+        );
+        let (m, _) = rd("f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]], "faces before their vertices");
         let e = rd("v 0 0 0\nf 0 1 1\n").unwrap_err();
         assert!(matches!(e, MeshmarkError::IndexOutOfRange { index: 0, .. }));
         let e = rd("v 0 0 0\nf -2 1 1\n").unwrap_err();

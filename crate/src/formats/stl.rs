@@ -17,7 +17,10 @@ fn binary_size(bytes: &[u8]) -> Option<u64> {
     Some(84 + 50 * n)
 }
 
-/// Does the file start like ASCII STL text ("solid" and no control bytes near the start)?
+/// Does the file start like ASCII STL text: "solid", and no control bytes in the first 84 bytes
+/// (where a binary file keeps its header and facet count; a binary count's bytes are all
+/// printable only past 151 million facets). Coordinates never decide, so a write cannot flip
+/// the flavour a file is read as.
 fn looks_ascii(bytes: &[u8]) -> bool {
     let b = &bytes[bom_len(bytes)..];
     let start = b
@@ -28,7 +31,7 @@ fn looks_ascii(bytes: &[u8]) -> bool {
     if b.len() < 5 || !b[..5].eq_ignore_ascii_case(b"solid") {
         return false;
     }
-    let head = &b[..b.len().min(512)];
+    let head = &bytes[..bytes.len().min(84)];
     head.iter()
         .all(|&c| c >= 0x20 || matches!(c, b'\t' | b'\n' | b'\r' | b'\x0b' | b'\x0c'))
 }
@@ -155,7 +158,7 @@ fn expect(lx: &mut Lexer, word: &str) -> Result<Span> {
     }
 }
 
-fn numbers(lx: &mut Lexer, what: &str) -> Result<([f64; 3], [Span; 3])> {
+fn vertex(lx: &mut Lexer) -> Result<([f64; 3], [Span; 3])> {
     let mut p = [0.0f64; 3];
     let mut s = [Span::default(); 3];
     for k in 0..3 {
@@ -163,7 +166,7 @@ fn numbers(lx: &mut Lexer, what: &str) -> Result<([f64; 3], [Span; 3])> {
             line_err(
                 FORMAT,
                 lx.line,
-                format!("truncated: the file ends inside a {what}"),
+                "truncated: the file ends inside a vertex",
             )
         })?;
         let tok = lx.text(t);
@@ -171,7 +174,7 @@ fn numbers(lx: &mut Lexer, what: &str) -> Result<([f64; 3], [Span; 3])> {
             line_err(
                 FORMAT,
                 lx.line,
-                format!("bad {what} number '{}'", show(tok)),
+                format!("bad vertex coordinate '{}'", show(tok)),
             )
         })?;
         s[k] = t;
@@ -213,7 +216,14 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
                 ));
             }
             expect(&mut lx, "normal")?;
-            let (_, ns) = numbers(&mut lx, "normal")?;
+            // Normals are recomputed on write and never read: any token will do (old
+            // exporters write "-1.#IND00" or "nan" for degenerate facets).
+            let mut ns = [Span::default(); 3];
+            for n in ns.iter_mut() {
+                *n = lx.next_token().ok_or_else(|| {
+                    line_err(FORMAT, lx.line, "truncated: the file ends inside a normal")
+                })?;
+            }
             expect(&mut lx, "outer")?;
             expect(&mut lx, "loop")?;
             let first = positions.len();
@@ -233,7 +243,7 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
                         format!("expected 'vertex' or 'endloop', found '{}'", show(word)),
                     ));
                 }
-                let (p, s) = numbers(&mut lx, "vertex")?;
+                let (p, s) = vertex(&mut lx)?;
                 if !p.iter().all(|c| c.is_finite()) {
                     return Err(MeshmarkError::NonFinite {
                         vertex: positions.len(),
@@ -457,7 +467,7 @@ mod tests {
         assert!(e.to_string().contains("truncated"), "{e}");
         let e = read(ASCII.replace("vertex 1 0 0", "vertex 1 0 q").as_bytes()).unwrap_err();
         assert!(
-            e.to_string().contains("line 5: bad vertex number 'q'"),
+            e.to_string().contains("line 5: bad vertex coordinate 'q'"),
             "{e}"
         );
         let e = read(ASCII.replace("outer", "inner").as_bytes()).unwrap_err();
