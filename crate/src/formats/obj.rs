@@ -183,7 +183,13 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
                 poly.clear();
                 let n = positions.len();
                 for t in &toks[1..] {
-                    poly.push(resolve(&b[t.start..t.end], n, face_no, line_no, &mut forward)?);
+                    poly.push(resolve(
+                        &b[t.start..t.end],
+                        n,
+                        face_no,
+                        line_no,
+                        &mut forward,
+                    )?);
                 }
                 // Faces of 1 or 2 vertices are not surfaces; they add no triangle.
                 fan(&poly, &mut triangles);

@@ -162,13 +162,9 @@ fn vertex(lx: &mut Lexer) -> Result<([f64; 3], [Span; 3])> {
     let mut p = [0.0f64; 3];
     let mut s = [Span::default(); 3];
     for k in 0..3 {
-        let t = lx.next_token().ok_or_else(|| {
-            line_err(
-                FORMAT,
-                lx.line,
-                "truncated: the file ends inside a vertex",
-            )
-        })?;
+        let t = lx
+            .next_token()
+            .ok_or_else(|| line_err(FORMAT, lx.line, "truncated: the file ends inside a vertex"))?;
         let tok = lx.text(t);
         p[k] = parse_f64(tok).ok_or_else(|| {
             line_err(
