@@ -206,6 +206,9 @@ fn parse_header(b: &[u8]) -> Result<Header> {
             "wrong magic: a PLY file starts with the line 'ply'",
         ));
     }
+    if !b.windows(10).any(|w| w == b"end_header") {
+        return Err(plain_err(FORMAT, "truncated header: no 'end_header' line"));
+    }
     let mut pos = 0usize;
     let mut line_no = 0usize;
     let mut encoding = None;
@@ -663,7 +666,7 @@ fn read_ascii(
                             return Err(line_err(
                                 FORMAT,
                                 lx.line,
-                                format!("list count {n} is more than the rest of the file holds"),
+                                format!("truncated: a list of {n} items does not fit in the {} bytes left", b.len() - lx.pos),
                             ));
                         }
                         let is_face = face_prop == Some(pi);

@@ -28,11 +28,18 @@ fn looks_ascii(bytes: &[u8]) -> bool {
         .position(|c| !c.is_ascii_whitespace())
         .unwrap_or(b.len());
     let b = &b[start..];
-    if b.len() < 5 || !b[..5].eq_ignore_ascii_case(b"solid") {
-        return false;
-    }
-    let head = &bytes[..bytes.len().min(84)];
-    head.iter()
+    b.len() >= 5 && b[..5].eq_ignore_ascii_case(b"solid") && text_head(bytes)
+}
+
+/// No control bytes in the first 84 bytes (header and count of a binary file).
+fn text_head(bytes: &[u8]) -> bool {
+    is_text(&bytes[..bytes.len().min(84)])
+}
+
+/// No control bytes but whitespace.
+fn is_text(bytes: &[u8]) -> bool {
+    bytes
+        .iter()
         .all(|&c| c >= 0x20 || matches!(c, b'\t' | b'\n' | b'\r' | b'\x0b' | b'\x0c'))
 }
 
@@ -77,11 +84,19 @@ impl StlDoc {
 
 /// Parses STL bytes (either flavour).
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
-    if is_binary(bytes) {
-        read_binary(bytes)
-    } else {
-        read_ascii(bytes)
+    if !is_binary(bytes) {
+        return read_ascii(bytes);
     }
+    // Text that does not start with "solid" is no binary STL either: a binary one whose first
+    // 84 bytes are all printable declares over 151 million facets (7.5 GB).
+    if binary_size(bytes) != Some(bytes.len() as u64) && is_text(&bytes[..bytes.len().min(512)]) {
+        return Err(plain_err(
+            FORMAT,
+            "wrong magic: neither ASCII STL (which starts with 'solid') nor binary STL \
+             (84 + 50 bytes per facet)",
+        ));
+    }
+    read_binary(bytes)
 }
 
 fn read_binary(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
@@ -198,10 +213,13 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
         solids += 1;
         lx.skip_line(); // the solid's name
                         // A missing final "endsolid" (the file ends after a facet) is common enough to forgive.
+        let facets_before = facets.len();
+        let mut closed = false;
         while let Some(t) = lx.next_token() {
             let word = lx.text(t);
             if word.eq_ignore_ascii_case(b"endsolid") {
                 lx.skip_line();
+                closed = true;
                 break;
             }
             if !word.eq_ignore_ascii_case(b"facet") {
@@ -266,6 +284,13 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
             }
             facets.push((first, count as u32));
             normals.push(ns);
+        }
+        if !closed && facets.len() == facets_before {
+            return Err(line_err(
+                FORMAT,
+                lx.line,
+                "truncated: the file ends before any facet or 'endsolid'",
+            ));
         }
     }
     if solids == 0 {

@@ -523,9 +523,289 @@ fn empty_and_wrong_magic() {
     let e = read("a.off", b"OFX\n").unwrap_err();
     assert!(e.to_string().contains("wrong magic"), "{e}");
     let e = read("a.stl", b"not an stl").unwrap_err();
+    assert!(e.to_string().contains("wrong magic"), "{e}");
+    let e = read("a.stl", b"\0\0binary junk").unwrap_err();
     assert!(e.to_string().contains("84-byte header"), "{e}");
     let e = read("a.obj", b"\x00\x01\x02").unwrap_err();
     assert!(e.to_string().contains("no vertices"), "{e}");
+}
+
+/// What an error must be: its variant code and a piece of its message.
+fn expect_err(name: &str, bytes: &[u8], code: &str, text: &str) {
+    let t = Instant::now();
+    let e = match read(name, bytes) {
+        Ok(_) => panic!("{name}: {:?} read as valid", String::from_utf8_lossy(bytes)),
+        Err(e) => e,
+    };
+    assert!(t.elapsed().as_secs_f64() < 0.1, "{name}: slow error");
+    assert_eq!(e.code(), code, "{name}: {e}");
+    assert!(e.to_string().contains(text), "{name}: '{e}' lacks '{text}'");
+}
+
+#[test]
+fn malformed_inputs_give_the_right_error() {
+    let tri_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let ply_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+                    property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    let ply = |body: &str| format!("{ply_head}{body}").into_bytes();
+    let off = |body: &str| format!("OFF\n3 1 0\n{body}").into_bytes();
+    let stl = |v: &str| {
+        format!(
+            "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n{v}\nendloop\nendfacet\nendsolid s\n"
+        )
+        .into_bytes()
+    };
+    let bin_le = load("formats", "cube_le.ply");
+    let bin_stl = load("formats", "cube_binary_solid_header.stl");
+    let mut bin_stl_nan = bin_stl.clone();
+    bin_stl_nan[84 + 50 * 3 + 12 + 4..84 + 50 * 3 + 12 + 8]
+        .copy_from_slice(&f32::INFINITY.to_le_bytes());
+    let mut bin_ply_nan = bin_le.clone();
+    let body = bin_le
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    bin_ply_nan[body..body + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+    let cases: Vec<(&str, Vec<u8>, &str, &str)> = vec![
+        // empty
+        ("e.obj", vec![], "PARSE", "empty"),
+        ("e.ply", vec![], "PARSE", "empty"),
+        ("e.off", vec![], "PARSE", "empty"),
+        ("e.stl", vec![], "PARSE", "empty"),
+        ("e.obj", b"\n \r\n".to_vec(), "PARSE", "empty"),
+        ("e.off", b"# only a comment\n".to_vec(), "PARSE", "empty"),
+        // truncated
+        (
+            "t.obj",
+            b"v 0 0 0\nv 1 0".to_vec(),
+            "PARSE",
+            "line 2: a vertex needs 3 coordinates",
+        ),
+        (
+            "t.ply",
+            ply_head.as_bytes()[..60].to_vec(),
+            "PARSE",
+            "end_header",
+        ),
+        (
+            "t.ply",
+            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1"),
+            "PARSE",
+            "line 13: truncated",
+        ),
+        (
+            "t.ply",
+            ply("0 0 0\n1 0 0\n0 1 0\n3 0   1  "),
+            "PARSE",
+            "line 13: truncated: the file ends inside 'face' 1 of 1",
+        ),
+        (
+            "t.ply",
+            bin_le[..body + 100].to_vec(),
+            "COUNT_TOO_LARGE",
+            "8 vertices",
+        ),
+        (
+            "t.off",
+            off("0.000 0.000 0.000\n1.000 0.000 0.000\n"),
+            "PARSE",
+            "line 5: truncated",
+        ),
+        (
+            "t.stl",
+            stl("vertex 0 1")[..70].to_vec(),
+            "PARSE",
+            "truncated",
+        ),
+        (
+            "t.stl",
+            bin_stl[..bin_stl.len() - 10].to_vec(),
+            "COUNT_TOO_LARGE",
+            "12 triangles",
+        ),
+        (
+            "t.stl",
+            bin_stl[..60].to_vec(),
+            "PARSE",
+            "line 1: truncated",
+        ),
+        // wrong magic
+        (
+            "m.ply",
+            b"PLY\nformat ascii 1.0\n".to_vec(),
+            "PARSE",
+            "wrong magic",
+        ),
+        ("m.off", b"OBJ\n3 1 0\n".to_vec(), "PARSE", "wrong magic"),
+        ("m.stl", b"hello, world".to_vec(), "PARSE", "wrong magic"),
+        (
+            "m.obj",
+            b"<html>not a mesh</html>\n".to_vec(),
+            "PARSE",
+            "no vertices",
+        ),
+        (
+            "m",
+            b"\x89PNG\r\n".to_vec(),
+            "UNKNOWN_FORMAT",
+            "not recognised",
+        ),
+        ("m.glb", b"glTF".to_vec(), "UNKNOWN_FORMAT", ".glb"),
+        // bad number
+        (
+            "n.obj",
+            b"v 0 0 0\nv 1,5 0 0\n".to_vec(),
+            "PARSE",
+            "line 2: bad coordinate '1,5'",
+        ),
+        (
+            "n.obj",
+            format!("{tri_obj}f 1 2 x\n").into_bytes(),
+            "PARSE",
+            "line 5: bad face index 'x'",
+        ),
+        (
+            "n.ply",
+            ply("0 0 0\n1 O 0\n0 1 0\n3 0 1 2\n"),
+            "PARSE",
+            "line 11: bad coordinate 'O'",
+        ),
+        (
+            "n.ply",
+            ply("0 0 0\n1 0 0\n0 1 0\nthree 0 1 2\n"),
+            "PARSE",
+            "line 13: bad list count",
+        ),
+        (
+            "n.ply",
+            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n"),
+            "PARSE",
+            "line 13: bad vertex index",
+        ),
+        (
+            "n.off",
+            off("0 0 0\n1 0 0\n0 1 -\n3 0 1 2\n"),
+            "PARSE",
+            "line 5: bad coordinate '-'",
+        ),
+        (
+            "n.off",
+            b"OFF\nthree 1 0\n".to_vec(),
+            "PARSE",
+            "line 2: bad vertex count",
+        ),
+        (
+            "n.stl",
+            stl("vertex 0 1 0x"),
+            "PARSE",
+            "line 6: bad vertex coordinate '0x'",
+        ),
+        // index out of range
+        (
+            "i.obj",
+            format!("{tri_obj}f 1 2 4\n").into_bytes(),
+            "INDEX_OUT_OF_RANGE",
+            "face 2 refers to vertex 4",
+        ),
+        (
+            "i.obj",
+            format!("{tri_obj}f 1 2 -4\n").into_bytes(),
+            "INDEX_OUT_OF_RANGE",
+            "vertex -4",
+        ),
+        (
+            "i.obj",
+            format!("{tri_obj}f 1 2 99999999999\n").into_bytes(),
+            "INDEX_OUT_OF_RANGE",
+            "99999999999",
+        ),
+        (
+            "i.ply",
+            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
+            "INDEX_OUT_OF_RANGE",
+            "vertex 3",
+        ),
+        (
+            "i.ply",
+            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n"),
+            "INDEX_OUT_OF_RANGE",
+            "vertex -1",
+        ),
+        (
+            "i.off",
+            off("0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+            "INDEX_OUT_OF_RANGE",
+            "vertex 7",
+        ),
+        // NaN / Inf
+        (
+            "f.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 NaN 0\n".to_vec(),
+            "NON_FINITE",
+            "vertex 3",
+        ),
+        ("f.obj", b"v 1e999 0 0\n".to_vec(), "NON_FINITE", "vertex 1"),
+        (
+            "f.ply",
+            ply("0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n"),
+            "NON_FINITE",
+            "vertex 2",
+        ),
+        ("f.ply", bin_ply_nan, "NON_FINITE", "vertex 1"),
+        (
+            "f.off",
+            off("0 0 0\n-inf 0 0\n0 1 0\n3 0 1 2\n"),
+            "NON_FINITE",
+            "vertex 2",
+        ),
+        ("f.stl", stl("vertex nan 1 0"), "NON_FINITE", "vertex 3"),
+        ("f.stl", bin_stl_nan, "NON_FINITE", "vertex 10"),
+        // counts that cannot fit
+        (
+            "c.ply",
+            format!(
+                "{}0 0 0\n",
+                ply_head.replace("vertex 3", "vertex 2147483648")
+            )
+            .into_bytes(),
+            "COUNT_TOO_LARGE",
+            "2147483648 vertices",
+        ),
+        (
+            "c.ply",
+            ply_head
+                .replace("vertex 3", "vertex 99999999999999999999")
+                .into_bytes(),
+            "PARSE",
+            "line 3: bad element count",
+        ),
+        (
+            "c.off",
+            b"OFF\n2147483648 1 0\n0 0 0\n".to_vec(),
+            "COUNT_TOO_LARGE",
+            "2147483648 vertices",
+        ),
+        (
+            "c.off",
+            b"OFF\n3 99999999999999999999 0\n".to_vec(),
+            "PARSE",
+            "line 2: bad face count",
+        ),
+        (
+            "c.stl",
+            {
+                let mut b = bin_stl.clone();
+                b[80..84].copy_from_slice(&0x8000_0000u32.to_le_bytes());
+                b
+            },
+            "COUNT_TOO_LARGE",
+            "2147483648 triangles",
+        ),
+    ];
+    for (name, bytes, code, text) in cases {
+        expect_err(name, &bytes, code, text);
+    }
 }
 
 #[test]
@@ -639,7 +919,7 @@ fn huge_declared_counts_fail_fast() {
     assert!(read("a.ply", src)
         .unwrap_err()
         .to_string()
-        .contains("list count"));
+        .contains("truncated: a list of 4000000000 items"));
     assert!(t.elapsed().as_secs_f64() < 0.5);
 }
 
