@@ -1,11 +1,15 @@
 //! meshmark: invisible, robust watermarks for 3D triangle meshes by spectral decomposition.
 //! Pure Rust, compiled natively and to WebAssembly; every front (app, npm library, CLI) runs this core.
 
+pub mod attack;
 pub mod error;
 pub mod formats;
 pub mod key;
 pub mod mesh;
 pub mod payload;
+pub mod register;
+pub mod resample;
+pub mod spatial;
 
 pub use error::{MeshmarkError, Result};
 pub mod pipeline;

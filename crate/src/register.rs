@@ -1,0 +1,1303 @@
+//! Registration of a suspect mesh onto the original: a similarity (rotation, translation, uniform
+//! scale) found from any starting pose by moment (PCA) candidates over the 24 proper axis
+//! orderings and signs, each refined by trimmed ICP with scale against the original's BVH.
+//!
+//! Everything runs in normalised coordinates (each mesh centred on its box and scaled to unit
+//! diagonal) so thresholds mean the same for every mesh. Only `+ − × ÷ sqrt` are used (rotation
+//! updates are normalised quaternions, not `sin`/`cos`), so results are bit-identical in wasm.
+
+use crate::error::{MeshmarkError, Result};
+use crate::mesh::{bbox_diagonal, cross, dot, sub, RawMesh};
+use crate::spatial::{KdTree, TriangleBvh};
+
+/// A similarity transform `x ↦ scale · rotation · x + translation`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Similarity {
+    /// Rotation matrix (row-major, proper: determinant +1).
+    pub rotation: [[f64; 3]; 3],
+    /// Uniform scale factor (> 0).
+    pub scale: f64,
+    /// Translation.
+    pub translation: [f64; 3],
+}
+
+const IDENTITY3: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
+}
+
+fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut c = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    c
+}
+
+fn transpose(a: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut t = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            t[i][j] = a[j][i];
+        }
+    }
+    t
+}
+
+fn det3(m: &[[f64; 3]; 3]) -> f64 {
+    dot(m[0], cross(m[1], m[2]))
+}
+
+impl Similarity {
+    /// The identity transform.
+    pub fn identity() -> Similarity {
+        Similarity {
+            rotation: IDENTITY3,
+            scale: 1.0,
+            translation: [0.0; 3],
+        }
+    }
+
+    /// Applies the transform to a point.
+    pub fn apply(&self, p: [f64; 3]) -> [f64; 3] {
+        let r = mat_vec(&self.rotation, p);
+        [
+            self.scale * r[0] + self.translation[0],
+            self.scale * r[1] + self.translation[1],
+            self.scale * r[2] + self.translation[2],
+        ]
+    }
+
+    /// The inverse transform.
+    pub fn inverse(&self) -> Similarity {
+        let rt = transpose(&self.rotation);
+        let s = 1.0 / self.scale;
+        let t = mat_vec(&rt, self.translation);
+        Similarity {
+            rotation: rt,
+            scale: s,
+            translation: [-s * t[0], -s * t[1], -s * t[2]],
+        }
+    }
+
+    /// `self` after `first`: the transform `x ↦ self(first(x))`.
+    pub fn after(&self, first: &Similarity) -> Similarity {
+        let t = self.apply(first.translation);
+        Similarity {
+            rotation: mat_mul(&self.rotation, &first.rotation),
+            scale: self.scale * first.scale,
+            translation: t,
+        }
+    }
+
+    /// Angle in degrees of the rotation taking this transform's rotation to `other`'s.
+    pub fn rotation_angle_to(&self, other: &Similarity) -> f64 {
+        let m = mat_mul(&transpose(&self.rotation), &other.rotation);
+        let c = ((m[0][0] + m[1][1] + m[2][2] - 1.0) * 0.5).clamp(-1.0, 1.0);
+        c.acos().to_degrees()
+    }
+}
+
+/// Rotation matrix of a unit quaternion `[w, x, y, z]`.
+pub fn quaternion_to_matrix(q: [f64; 4]) -> [[f64; 3]; 3] {
+    let [w, x, y, z] = q;
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+/// Eigen-decomposition of a small symmetric matrix by cyclic Jacobi rotations: eigenvalues in
+/// descending order and the matching unit eigenvectors as the *columns* of the returned matrix.
+fn sym_eigen<const N: usize>(mut a: [[f64; N]; N]) -> ([f64; N], [[f64; N]; N]) {
+    let mut v = [[0.0; N]; N];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for _sweep in 0..64 {
+        let mut off = 0.0;
+        let mut total = 0.0;
+        for i in 0..N {
+            for j in 0..N {
+                total += a[i][j] * a[i][j];
+                if i != j {
+                    off += a[i][j] * a[i][j];
+                }
+            }
+        }
+        if off <= 1e-30 * total || off == 0.0 {
+            break;
+        }
+        for p in 0..N {
+            for q in p + 1..N {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..N {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..N {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+                for row in v.iter_mut() {
+                    let (vkp, vkq) = (row[p], row[q]);
+                    row[p] = c * vkp - s * vkq;
+                    row[q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let mut order: [usize; N] = [0; N];
+    for (i, o) in order.iter_mut().enumerate() {
+        *o = i;
+    }
+    order.sort_by(|&i, &j| a[j][j].total_cmp(&a[i][i]).then(i.cmp(&j)));
+    let mut vals = [0.0; N];
+    let mut vecs = [[0.0; N]; N];
+    for (c, &i) in order.iter().enumerate() {
+        vals[c] = a[i][i];
+        for r in 0..N {
+            vecs[r][c] = v[r][i];
+        }
+    }
+    (vals, vecs)
+}
+
+/// Centroid, principal axes and shape statistics of a surface (area-weighted over triangles)
+/// or of a point set.
+#[derive(Debug, Clone, Copy)]
+struct Moments {
+    centroid: [f64; 3],
+    /// Principal axes as columns, right-handed, by decreasing variance.
+    axes: [[f64; 3]; 3],
+    /// Variances along the axes, decreasing.
+    eigen: [f64; 3],
+    /// Total variance (trace of the covariance).
+    spread: f64,
+    /// Surface area (0 for a point set).
+    area: f64,
+    /// Skewness E[u³]/σ³ of the coordinate u along each axis (sign follows the axis).
+    skew: [f64; 3],
+}
+
+impl Moments {
+    /// How unlikely it is that the suspect with moments `s` is this shape, posed so that the
+    /// suspect's axis `j` goes to this shape's axis `perm[j].0` with sign `perm[j].1`: squared
+    /// differences of scale-free statistics (log variance shares, signed skewness, log
+    /// variance/area), all unchanged by similarity transforms.
+    fn pose_distance(&self, s: &Moments, perm: &[(usize, f64); 3]) -> f64 {
+        let share = |m: &Moments, k: usize| (m.eigen[k] / m.spread).max(1e-9).ln();
+        let mut d = 0.0;
+        for (j, &(k, sign)) in perm.iter().enumerate() {
+            d += (share(s, j) - share(self, k)).powi(2);
+            d += (sign * s.skew[j] - self.skew[k]).powi(2);
+        }
+        if self.area > 0.0 && s.area > 0.0 {
+            d += ((s.spread / s.area).ln() - (self.spread / self.area).ln()).powi(2);
+        }
+        d
+    }
+}
+
+/// Area-weighted moments of a triangle surface (point moments when it has no area).
+fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
+    let mut area_sum = 0.0;
+    let mut m1 = [0.0; 3];
+    let mut m2 = [[0.0; 3]; 3];
+    let area_of = |a: [f64; 3], b: [f64; 3], c: [f64; 3]| {
+        let n = cross(sub(b, a), sub(c, a));
+        0.5 * dot(n, n).sqrt()
+    };
+    for t in triangles {
+        let [a, b, c] = t.map(|i| points[i as usize]);
+        let area = area_of(a, b, c);
+        if area == 0.0 {
+            continue;
+        }
+        let s = [a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2]];
+        area_sum += area;
+        for i in 0..3 {
+            m1[i] += area * s[i] / 3.0;
+            for j in 0..3 {
+                // ∫ x xᵀ dA over a triangle = A/12 · (Σ vᵢvᵢᵀ + s sᵀ).
+                m2[i][j] += area / 12.0 * (a[i] * a[j] + b[i] * b[j] + c[i] * c[j] + s[i] * s[j]);
+            }
+        }
+    }
+    if area_sum == 0.0 {
+        let pts: Vec<[f64; 3]> = triangles
+            .iter()
+            .flat_map(|t| t.map(|i| points[i as usize]))
+            .collect();
+        return point_moments(&pts, 0.0);
+    }
+    let mut m = finish_moments(area_sum, m1, m2, area_sum);
+    // Third moments along the axes: for a linear u over a triangle with corner values a, b, c,
+    // the mean of u³ is (Σa³ + Σa²b over ordered pairs + abc)/10.
+    let mut m3 = [0.0; 3];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| points[i as usize]);
+        let area = area_of(a, b, c);
+        for k in 0..3 {
+            let e = [m.axes[0][k], m.axes[1][k], m.axes[2][k]];
+            let (x, y, z) = (
+                dot(sub(a, m.centroid), e),
+                dot(sub(b, m.centroid), e),
+                dot(sub(c, m.centroid), e),
+            );
+            let cube = x * x * x + y * y * y + z * z * z;
+            let mixed = x * x * (y + z) + y * y * (x + z) + z * z * (x + y) + x * y * z;
+            m3[k] += area * (cube + mixed) / 10.0;
+        }
+    }
+    set_skew(&mut m, m3.map(|v| v / area_sum));
+    m
+}
+
+/// Moments of a point set with equal weights; `area` is recorded for the signature.
+fn point_moments(points: &[[f64; 3]], area: f64) -> Moments {
+    let mut m1 = [0.0; 3];
+    let mut m2 = [[0.0; 3]; 3];
+    for p in points {
+        for i in 0..3 {
+            m1[i] += p[i];
+            for j in 0..3 {
+                m2[i][j] += p[i] * p[j];
+            }
+        }
+    }
+    let mut m = finish_moments(points.len() as f64, m1, m2, area);
+    let mut m3 = [0.0; 3];
+    for p in points {
+        let d = sub(*p, m.centroid);
+        for (k, acc) in m3.iter_mut().enumerate() {
+            let u = d[0] * m.axes[0][k] + d[1] * m.axes[1][k] + d[2] * m.axes[2][k];
+            *acc += u * u * u;
+        }
+    }
+    let n = points.len().max(1) as f64;
+    set_skew(&mut m, m3.map(|v| v / n));
+    m
+}
+
+fn set_skew(m: &mut Moments, m3: [f64; 3]) {
+    for k in 0..3 {
+        let var = m.eigen[k];
+        // A flat direction has no meaningful skewness.
+        m.skew[k] = if var > 1e-9 * m.spread && var > 0.0 {
+            m3[k] / (var * var.sqrt())
+        } else {
+            0.0
+        };
+    }
+}
+
+fn finish_moments(w_sum: f64, m1: [f64; 3], m2: [[f64; 3]; 3], area: f64) -> Moments {
+    let w = w_sum.max(f64::MIN_POSITIVE);
+    let c = [m1[0] / w, m1[1] / w, m1[2] / w];
+    let mut cov = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            cov[i][j] = m2[i][j] / w - c[i] * c[j];
+        }
+    }
+    let (vals, mut axes) = sym_eigen::<3>(cov);
+    if det3(&axes) < 0.0 {
+        for row in axes.iter_mut() {
+            row[2] = -row[2];
+        }
+    }
+    let eigen = vals.map(|v| v.max(0.0));
+    Moments {
+        centroid: c,
+        axes,
+        eigen,
+        spread: eigen.iter().sum::<f64>().max(f64::MIN_POSITIVE),
+        area,
+        skew: [0.0; 3],
+    }
+}
+
+/// The 24 proper rotations that permute and flip the coordinate axes, each with the axis and
+/// sign it sends every coordinate axis to (`m·e_j = sign·e_k`).
+fn axis_candidates() -> Vec<([[f64; 3]; 3], [(usize, f64); 3])> {
+    let perms = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut out = Vec::with_capacity(24);
+    for p in perms {
+        for signs in 0..8u32 {
+            let mut m = [[0.0; 3]; 3];
+            for (r, &c) in p.iter().enumerate() {
+                m[r][c] = if signs >> r & 1 == 1 { -1.0 } else { 1.0 };
+            }
+            if det3(&m) > 0.0 {
+                let mut map = [(0usize, 1.0f64); 3];
+                for (r, &c) in p.iter().enumerate() {
+                    map[c] = (r, m[r][c]);
+                }
+                out.push((m, map));
+            }
+        }
+    }
+    out
+}
+
+/// Tuning of [`Reference::register`]; the defaults suit meshes of a few hundred to a million
+/// vertices.
+#[derive(Debug, Clone)]
+pub struct RegisterOptions {
+    /// Suspect points used to rank the starting poses (against surface samples of the original).
+    pub coarse_samples: usize,
+    /// Point-to-point ICP iterations per starting pose.
+    pub coarse_iterations: usize,
+    /// How many of the best-ranked distinct poses get a point-to-plane refinement.
+    pub refine_candidates: usize,
+    /// Suspect points used to compare the refined poses.
+    pub medium_samples: usize,
+    /// Point-to-plane iterations when comparing refined poses.
+    pub medium_iterations: usize,
+    /// Suspect points of the final refinement of the best pose.
+    pub fine_samples: usize,
+    /// Most iterations of the final refinement.
+    pub fine_iterations: usize,
+    /// Smallest share of suspect points the trimming may keep (the least overlap expected).
+    pub min_overlap: f64,
+    /// How many starting poses come from parts of the original cut off by planes (the distinct
+    /// poses whose moments best fit the suspect's), besides the 24 of the whole original: what
+    /// finds cropped suspects.
+    pub part_candidates: usize,
+}
+
+impl Default for RegisterOptions {
+    fn default() -> Self {
+        RegisterOptions {
+            coarse_samples: 128,
+            coarse_iterations: 8,
+            refine_candidates: 4,
+            medium_samples: 400,
+            medium_iterations: 10,
+            fine_samples: 2000,
+            fine_iterations: 20,
+            min_overlap: 0.3,
+            part_candidates: 48,
+        }
+    }
+}
+
+/// The result of a registration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Registration {
+    /// Maps suspect coordinates into the original's frame.
+    pub transform: Similarity,
+    /// Root mean square distance of the kept (inlier) suspect samples to the original surface,
+    /// in % of the original's bounding-box diagonal.
+    pub rms_percent: f64,
+    /// Share of suspect samples kept as inliers (the estimated overlap).
+    pub overlap: f64,
+    /// Suspect samples the refinement used.
+    pub samples: usize,
+}
+
+/// The original mesh prepared for registration: normalised copy, its BVH, uniform surface
+/// samples with a kd-tree, and the moments of the whole and of parts cut off by planes. Build it
+/// once and register many suspects against it.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    center: [f64; 3],
+    diag: f64,
+    bvh: TriangleBvh,
+    /// Unit face normals of the normalised original, by triangle index.
+    face_normals: Vec<[f64; 3]>,
+    /// kd-tree over area-uniform surface samples, for cheap ranking of starting poses.
+    samples: KdTree,
+    moments: Moments,
+    /// Moments of the parts on one side of planes (what a crop leaves).
+    parts: Vec<Moments>,
+}
+
+/// Surface samples of the original behind the pose ranking.
+const SURFACE_SAMPLES: usize = 4096;
+/// Shares of the original a plane crop may leave, for the part moments.
+const PART_SHARES: [f64; 12] = [
+    0.40, 0.45, 0.50, 0.55, 0.60, 0.65, 0.70, 0.75, 0.80, 0.85, 0.90, 0.95,
+];
+/// Surface samples behind the part moments.
+const PART_SAMPLES: usize = 2048;
+/// Noise floor of the trimmed RMS in the overlap estimate (normalised units, 0.01 % of the
+/// diagonal): an exact copy has zero residuals at every share, and the floor makes "all" win.
+const RMS_FLOOR: f64 = 1e-4;
+
+/// A similarity in normalised coordinates (kept separate from [`Similarity`] only by meaning).
+type Sim = Similarity;
+
+fn bbox_center(points: &[[f64; 3]]) -> [f64; 3] {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ]
+}
+
+/// SplitMix64 finaliser: a fixed hash, used to sample points independently of their order.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn position_hash(p: [f64; 3]) -> u64 {
+    let b = p.map(|c| (c + 0.0).to_bits());
+    mix(b[0] ^ mix(b[1] ^ mix(b[2] ^ 0x5EED)))
+}
+
+/// Distinct positions ordered by a hash of their coordinates: any prefix is a well-spread sample,
+/// and the order (so the registration) does not depend on how the suspect numbers its vertices.
+fn sample_order(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let mut keyed: Vec<(u64, [f64; 3])> = points.iter().map(|&p| (position_hash(p), p)).collect();
+    keyed.sort_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then(a.1[0].total_cmp(&b.1[0]))
+            .then(a.1[1].total_cmp(&b.1[1]))
+            .then(a.1[2].total_cmp(&b.1[2]))
+    });
+    keyed.dedup_by(|a, b| a.1 == b.1);
+    keyed.into_iter().map(|(_, p)| p).collect()
+}
+
+/// About `count` points spread uniformly by area over a triangle surface, in an order given by
+/// hashes: every triangle's share of samples and their places come from a hash of its corner
+/// positions, so neither vertex nor face numbering (nor the corner order within a face) changes
+/// the sample set, and any prefix of the result is a uniform random subset.
+///
+/// Sampling the surface rather than the vertices keeps the fit unbiased for remeshed suspects:
+/// a simplifier places vertices outside convex regions, so vertex samples would shrink the
+/// estimated scale.
+fn hashed_surface_samples(
+    points: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    count: usize,
+) -> Vec<[f64; 3]> {
+    let area = |t: &[u32; 3]| {
+        let [a, b, c] = t.map(|i| points[i as usize]);
+        let n = cross(sub(b, a), sub(c, a));
+        0.5 * dot(n, n).sqrt()
+    };
+    let total: f64 = triangles.iter().map(area).sum();
+    if !(total > 0.0) {
+        return Vec::new();
+    }
+    let unit = |h: u64| (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    let mut out: Vec<(u64, [f64; 3])> = Vec::with_capacity(count + count / 8);
+    for t in triangles {
+        let mut corners = t.map(|i| {
+            let p = points[i as usize];
+            (position_hash(p), p)
+        });
+        corners.sort_by(|a, b| {
+            a.0.cmp(&b.0)
+                .then(a.1[0].total_cmp(&b.1[0]))
+                .then(a.1[1].total_cmp(&b.1[1]))
+                .then(a.1[2].total_cmp(&b.1[2]))
+        });
+        let h = mix(corners[0].0 ^ mix(corners[1].0 ^ mix(corners[2].0)));
+        let expected = area(t) / total * count as f64;
+        let n = (expected + unit(h)).floor() as u64;
+        let (a, b, c) = (corners[0].1, corners[1].1, corners[2].1);
+        let (ab, ac) = (sub(b, a), sub(c, a));
+        for j in 0..n {
+            let k = mix(h ^ (j + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let mut r1 = unit(mix(k ^ 1));
+            let mut r2 = unit(mix(k ^ 2));
+            if r1 + r2 > 1.0 {
+                r1 = 1.0 - r1;
+                r2 = 1.0 - r2;
+            }
+            out.push((
+                k,
+                [
+                    a[0] + r1 * ab[0] + r2 * ac[0],
+                    a[1] + r1 * ab[1] + r2 * ac[1],
+                    a[2] + r1 * ab[2] + r2 * ac[2],
+                ],
+            ));
+        }
+    }
+    out.sort_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then(a.1[0].total_cmp(&b.1[0]))
+            .then(a.1[1].total_cmp(&b.1[1]))
+            .then(a.1[2].total_cmp(&b.1[2]))
+    });
+    out.into_iter().map(|(_, p)| p).collect()
+}
+
+/// Trimming by the overlap estimate of Chetverikov et al. (TrICP): the share ξ of smallest
+/// residuals minimising `rms(ξ) / ξ^1.5` (their `mse / ξ^3`), searched on a grid of
+/// ξ ≥ `min_overlap`, with [`RMS_FLOOR`] added so exact fits keep every point.
+/// Returns `(ξ, rms(ξ), d² of the last kept residual, score)`.
+fn trim(d2: &[f64], min_overlap: f64, sorted: &mut Vec<f64>) -> (f64, f64, f64, f64) {
+    sorted.clear();
+    sorted.extend_from_slice(d2);
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let mut prefix = 0.0;
+    let mut best = (1.0, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let first = ((min_overlap * n as f64).ceil() as usize).clamp(1, n);
+    let step = (n / 50).max(1);
+    for (i, &v) in sorted.iter().enumerate() {
+        prefix += v;
+        let k = i + 1;
+        if k < first || (k % step != 0 && k != n) {
+            continue;
+        }
+        let xi = k as f64 / n as f64;
+        let ms = prefix / k as f64;
+        let score = (ms + RMS_FLOOR * RMS_FLOOR).sqrt() / (xi * xi.sqrt());
+        if score < best.3 {
+            best = (xi, ms.sqrt(), v, score);
+        }
+    }
+    best
+}
+
+/// Whether two poses (normalised coordinates) differ enough to be worth trying both.
+fn distinct(a: &Sim, b: &Sim) -> bool {
+    let dt = sub(a.translation, b.translation);
+    a.rotation_angle_to(b) > 5.0
+        || (a.scale / b.scale - 1.0).abs() > 0.05
+        || dot(dt, dt) > 0.05 * 0.05
+}
+
+/// Result of refining one starting pose.
+#[derive(Debug, Clone, Copy)]
+struct Fit {
+    sim: Sim,
+    /// Trimming score divided by the scale, so it compares poses in the suspect's own units
+    /// (shrinking the suspect onto a small patch cannot look like a good fit).
+    score: f64,
+    rms: f64,
+    overlap: f64,
+}
+
+/// 162 well-spread unit directions (the vertices of an icosahedron subdivided twice, at most
+/// about 9° from any direction), symmetric under negation, for the planes of the part moments.
+fn directions() -> Vec<[f64; 3]> {
+    let phi = (1.0 + 5f64.sqrt()) / 2.0;
+    let unit = |p: [f64; 3]| {
+        let l = dot(p, p).sqrt();
+        [p[0] / l, p[1] / l, p[2] / l]
+    };
+    let mut v: Vec<[f64; 3]> = Vec::new();
+    for a in [-1.0, 1.0] {
+        for b in [-phi, phi] {
+            v.push(unit([0.0, a, b]));
+            v.push(unit([a, b, 0.0]));
+            v.push(unit([b, 0.0, a]));
+        }
+    }
+    // Faces: triples of mutually adjacent vertices (edge length of the unit icosahedron).
+    let edge2 = {
+        let d = sub(
+            v[0],
+            v[1..]
+                .iter()
+                .copied()
+                .min_by(|p, q| {
+                    let (dp, dq) = (sub(v[0], *p), sub(v[0], *q));
+                    dot(dp, dp).total_cmp(&dot(dq, dq))
+                })
+                .unwrap_or(v[0]),
+        );
+        dot(d, d)
+    };
+    let adj = |p: [f64; 3], q: [f64; 3]| {
+        let d = sub(p, q);
+        (dot(d, d) - edge2).abs() < 1e-9
+    };
+    let mut faces: Vec<[[f64; 3]; 3]> = Vec::new();
+    for i in 0..12 {
+        for j in i + 1..12 {
+            for k in j + 1..12 {
+                if adj(v[i], v[j]) && adj(v[j], v[k]) && adj(v[i], v[k]) {
+                    faces.push([v[i], v[j], v[k]]);
+                }
+            }
+        }
+    }
+    for _ in 0..2 {
+        let mut next = Vec::with_capacity(faces.len() * 4);
+        for [a, b, c] in faces {
+            // Midpoints are computed symmetrically, so shared edges give identical points.
+            let m = |p: [f64; 3], q: [f64; 3]| unit([p[0] + q[0], p[1] + q[1], p[2] + q[2]]);
+            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        faces = next;
+    }
+    let mut out: Vec<[f64; 3]> = faces.iter().flatten().copied().collect();
+    out.sort_by(|p, q| {
+        p[0].total_cmp(&q[0])
+            .then(p[1].total_cmp(&q[1]))
+            .then(p[2].total_cmp(&q[2]))
+    });
+    out.dedup();
+    out
+}
+
+/// `count` points spread uniformly by area over the surface (stratified along the cumulative
+/// area, barycentric coordinates from the R2 low-discrepancy sequence): deterministic.
+fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) -> Vec<[f64; 3]> {
+    let mut cum = Vec::with_capacity(triangles.len());
+    let mut total = 0.0;
+    for t in triangles {
+        let [a, b, c] = t.map(|i| points[i as usize]);
+        total += 0.5 * dot(cross(sub(b, a), sub(c, a)), cross(sub(b, a), sub(c, a))).sqrt();
+        cum.push(total);
+    }
+    if !(total > 0.0) {
+        return triangles.iter().map(|t| points[t[0] as usize]).collect();
+    }
+    const A1: f64 = 0.754_877_666_246_692_7;
+    const A2: f64 = 0.569_840_290_998_053_2;
+    (0..count)
+        .map(|k| {
+            let u = (k as f64 + 0.5) / count as f64 * total;
+            let f = cum.partition_point(|&c| c < u).min(triangles.len() - 1);
+            let [a, b, c] = triangles[f].map(|i| points[i as usize]);
+            let mut r1 = (0.5 + k as f64 * A1).fract();
+            let mut r2 = (0.5 + k as f64 * A2).fract();
+            if r1 + r2 > 1.0 {
+                r1 = 1.0 - r1;
+                r2 = 1.0 - r2;
+            }
+            let (ab, ac) = (sub(b, a), sub(c, a));
+            [
+                a[0] + r1 * ab[0] + r2 * ac[0],
+                a[1] + r1 * ab[1] + r2 * ac[1],
+                a[2] + r1 * ab[2] + r2 * ac[2],
+            ]
+        })
+        .collect()
+}
+
+impl Reference {
+    /// Prepares the original (positions and triangles, e.g. of a welded mesh).
+    pub fn new(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Result<Reference> {
+        if triangles.is_empty() {
+            return Err(MeshmarkError::NoFaces);
+        }
+        let mut used = vec![false; positions.len()];
+        for t in triangles {
+            for &i in t {
+                match used.get_mut(i as usize) {
+                    Some(u) => *u = true,
+                    None => {
+                        return Err(MeshmarkError::InvalidArgument(format!(
+                            "original triangle refers to vertex {i} of {}",
+                            positions.len()
+                        )))
+                    }
+                }
+            }
+        }
+        let pts: Vec<[f64; 3]> = positions
+            .iter()
+            .zip(&used)
+            .filter(|(_, &u)| u)
+            .map(|(p, _)| *p)
+            .collect();
+        let diag = bbox_diagonal(&pts);
+        if !(diag > 0.0) || !diag.is_finite() {
+            return Err(MeshmarkError::Mismatch(
+                "the original has no extent (all vertices coincide)".into(),
+            ));
+        }
+        let center = bbox_center(&pts);
+        let norm: Vec<[f64; 3]> = positions
+            .iter()
+            .map(|&p| {
+                let d = sub(p, center);
+                [d[0] / diag, d[1] / diag, d[2] / diag]
+            })
+            .collect();
+        let face_normals = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| norm[i as usize]);
+                let n = cross(sub(b, a), sub(c, a));
+                let l = dot(n, n).sqrt();
+                if l > 0.0 {
+                    [n[0] / l, n[1] / l, n[2] / l]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        let whole = surface_moments(&norm, triangles);
+        let samples = surface_samples(&norm, triangles, SURFACE_SAMPLES);
+        // Parts a plane crop could leave: for each direction, the samples below a quantile.
+        let part_samples = surface_samples(&norm, triangles, PART_SAMPLES);
+        let dirs = directions();
+        let mut parts = Vec::with_capacity(dirs.len() * PART_SHARES.len());
+        let mut keyed: Vec<(f64, u32)> = Vec::with_capacity(part_samples.len());
+        let mut subset: Vec<[f64; 3]> = Vec::with_capacity(part_samples.len());
+        for d in dirs {
+            keyed.clear();
+            keyed.extend(
+                part_samples
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &p)| (dot(p, d), i as u32)),
+            );
+            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for share in PART_SHARES {
+                let k = ((share * keyed.len() as f64).round() as usize).clamp(1, keyed.len());
+                subset.clear();
+                subset.extend(keyed[..k].iter().map(|&(_, i)| part_samples[i as usize]));
+                parts.push(point_moments(&subset, share * whole.area));
+            }
+        }
+        Ok(Reference {
+            center,
+            diag,
+            bvh: TriangleBvh::new(&norm, triangles),
+            face_normals,
+            samples: KdTree::new(&samples),
+            moments: whole,
+            parts,
+        })
+    }
+
+    /// The original's bounding-box diagonal.
+    pub fn diagonal(&self) -> f64 {
+        self.diag
+    }
+
+    /// Registers a suspect mesh (its referenced vertices; all vertices when it has no triangles)
+    /// onto the original.
+    pub fn register_mesh(&self, suspect: &RawMesh, opts: &RegisterOptions) -> Result<Registration> {
+        self.register(&suspect.positions, &suspect.triangles, opts)
+    }
+
+    /// Registers a suspect (points and triangles over them; triangles may be empty for a point
+    /// cloud) onto the original, from any pose.
+    ///
+    /// Starting poses match the suspect's principal axes, under each of the 24 proper axis
+    /// permutations and sign flips, to those of the whole original and of the parts of it (cut
+    /// by planes in 162 directions, keeping 40–95 %) whose moments fit the suspect's best;
+    /// all are ranked by a short trimmed point-to-point ICP, the best few refined by trimmed
+    /// point-to-plane ICP with scale, and the best of those refined to convergence.
+    ///
+    /// Fails with [`MeshmarkError::Mismatch`] when the suspect has fewer than 3 distinct points
+    /// or no extent, and with [`MeshmarkError::InvalidArgument`] on bad indices or coordinates.
+    pub fn register(
+        &self,
+        positions: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        opts: &RegisterOptions,
+    ) -> Result<Registration> {
+        let pts: Vec<[f64; 3]> = if triangles.is_empty() {
+            positions.to_vec()
+        } else {
+            let mut used = vec![false; positions.len()];
+            for t in triangles {
+                for &i in t {
+                    match used.get_mut(i as usize) {
+                        Some(u) => *u = true,
+                        None => {
+                            return Err(MeshmarkError::InvalidArgument(format!(
+                                "suspect triangle refers to vertex {i} of {}",
+                                positions.len()
+                            )))
+                        }
+                    }
+                }
+            }
+            positions
+                .iter()
+                .zip(&used)
+                .filter(|(_, &u)| u)
+                .map(|(p, _)| *p)
+                .collect()
+        };
+        if pts.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(MeshmarkError::InvalidArgument(
+                "suspect has a non-finite coordinate".into(),
+            ));
+        }
+        let ordered = sample_order(&pts);
+        let sdiag = bbox_diagonal(&pts);
+        if ordered.len() < 3 || !(sdiag > 0.0) {
+            return Err(MeshmarkError::Mismatch(
+                "the suspect has fewer than 3 distinct points".into(),
+            ));
+        }
+        let scenter = bbox_center(&pts);
+        let to_norm = |p: [f64; 3]| {
+            let d = sub(p, scenter);
+            [d[0] / sdiag, d[1] / sdiag, d[2] / sdiag]
+        };
+        let npos: Vec<[f64; 3]> = positions.iter().map(|&p| to_norm(p)).collect();
+        let sm = if triangles.is_empty() {
+            let pts: Vec<[f64; 3]> = ordered.iter().map(|&p| to_norm(p)).collect();
+            point_moments(&pts, 0.0)
+        } else {
+            surface_moments(&npos, triangles)
+        };
+        let mut samples = hashed_surface_samples(&npos, triangles, opts.fine_samples);
+        if samples.len() < opts.fine_samples.min(ordered.len()) / 2 {
+            // A point cloud, or a surface with (almost) no area: use the vertices.
+            samples = ordered.iter().map(|&p| to_norm(p)).collect();
+        }
+        let take = |k: usize| &samples[..k.clamp(3, samples.len())];
+
+        // Starting poses: the suspect's principal axes matched to those of the whole original
+        // under all 24 axis maps, and to those of the parts of the original whose moments fit
+        // the suspect best under the best axis maps (what finds a cropped suspect).
+        let axis_maps = axis_candidates();
+        let pose = |base: &Moments, m: &[[f64; 3]; 3]| {
+            let s0 = (base.spread / sm.spread).sqrt();
+            let r = mat_mul(&mat_mul(&base.axes, m), &transpose(&sm.axes));
+            let rc = mat_vec(&r, sm.centroid);
+            Sim {
+                rotation: r,
+                scale: s0,
+                translation: [
+                    base.centroid[0] - s0 * rc[0],
+                    base.centroid[1] - s0 * rc[1],
+                    base.centroid[2] - s0 * rc[2],
+                ],
+            }
+        };
+        let mut starts: Vec<Sim> = axis_maps
+            .iter()
+            .map(|(m, _)| pose(&self.moments, m))
+            .collect();
+        let mut ranked: Vec<(f64, u32, u8)> = Vec::with_capacity(self.parts.len() * 24);
+        for (i, part) in self.parts.iter().enumerate() {
+            for (c, (_, map)) in axis_maps.iter().enumerate() {
+                ranked.push((part.pose_distance(&sm, map), i as u32, c as u8));
+            }
+        }
+        ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+        let whole_count = starts.len();
+        for &(_, i, c) in &ranked {
+            if starts.len() >= whole_count + opts.part_candidates {
+                break;
+            }
+            let p = pose(&self.parts[i as usize], &axis_maps[c as usize].0);
+            if starts[whole_count..].iter().all(|q| distinct(q, &p)) {
+                starts.push(p);
+            }
+        }
+
+        let coarse = take(opts.coarse_samples);
+        let mut fits: Vec<Fit> = starts
+            .iter()
+            .map(|&init| self.icp_point(coarse, init, opts))
+            .collect();
+        fits.sort_by(|a, b| a.score.total_cmp(&b.score));
+        let mut chosen: Vec<Sim> = Vec::new();
+        for f in &fits {
+            if chosen.len() >= opts.refine_candidates.max(1) {
+                break;
+            }
+            if chosen.iter().all(|c| distinct(c, &f.sim)) {
+                chosen.push(f.sim);
+            }
+        }
+        let medium = take(opts.medium_samples);
+        let mut best: Option<Fit> = None;
+        for init in chosen {
+            let f = self.icp_plane(medium, init, opts.medium_iterations, opts);
+            if best.is_none_or(|b| f.score < b.score) {
+                best = Some(f);
+            }
+        }
+        let fine = take(opts.fine_samples);
+        let best = self.icp_plane(
+            fine,
+            best.expect("at least one candidate").sim,
+            opts.fine_iterations,
+            opts,
+        );
+        // Back to world coordinates: x_o = c_o + d_o·(s R (x − c_s)/d_s + t).
+        let k = self.diag / sdiag;
+        let s = best.sim.scale * k;
+        let rc = mat_vec(&best.sim.rotation, scenter);
+        let transform = Similarity {
+            rotation: best.sim.rotation,
+            scale: s,
+            translation: [
+                self.center[0] + self.diag * best.sim.translation[0] - s * rc[0],
+                self.center[1] + self.diag * best.sim.translation[1] - s * rc[1],
+                self.center[2] + self.diag * best.sim.translation[2] - s * rc[2],
+            ],
+        };
+        Ok(Registration {
+            transform,
+            rms_percent: best.rms * 100.0,
+            overlap: best.overlap,
+            samples: fine.len(),
+        })
+    }
+
+    /// Trimmed point-to-point ICP with scale (closed form of Horn/Umeyama on the inliers) against
+    /// the surface samples: robust from far-off starts and cheap, used to rank starting poses.
+    fn icp_point(&self, pts: &[[f64; 3]], init: Sim, opts: &RegisterOptions) -> Fit {
+        let mut sim = init;
+        let mut targets = vec![[0.0; 3]; pts.len()];
+        let mut d2 = vec![0.0; pts.len()];
+        let mut sorted = Vec::with_capacity(pts.len());
+        let mut inl = Vec::with_capacity(pts.len());
+        let mut fit = Fit {
+            sim,
+            score: f64::INFINITY,
+            rms: f64::INFINITY,
+            overlap: 0.0,
+        };
+        for it in 0..=opts.coarse_iterations {
+            for (i, &p) in pts.iter().enumerate() {
+                let (j, dd) = self.samples.nearest(sim.apply(p)).expect("samples");
+                targets[i] = self.samples.point(j);
+                d2[i] = dd;
+            }
+            let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, &mut sorted);
+            fit = Fit {
+                sim,
+                score: score / sim.scale,
+                rms,
+                overlap: xi,
+            };
+            if it == opts.coarse_iterations {
+                break;
+            }
+            inl.clear();
+            inl.extend((0..pts.len()).filter(|&i| d2[i] <= thr));
+            match absolute_orientation(pts, &targets, &inl) {
+                Some(s) => sim = s,
+                None => break,
+            }
+        }
+        fit
+    }
+
+    /// Trimmed point-to-plane ICP with scale (Gauss–Newton on rotation, translation and scale,
+    /// with a small point-to-point term against sliding) against the BVH: fast final convergence.
+    /// Returns the best state seen (a Gauss–Newton step need not descend).
+    fn icp_plane(&self, pts: &[[f64; 3]], init: Sim, iters: usize, opts: &RegisterOptions) -> Fit {
+        const POINT_WEIGHT: f64 = 0.1;
+        const CONVERGED: f64 = 1e-9;
+        let mut sim = init;
+        let n = pts.len();
+        let mut xs = vec![[0.0; 3]; n];
+        let mut ys = vec![[0.0; 3]; n];
+        let mut ns = vec![[0.0; 3]; n];
+        let mut d2 = vec![0.0; n];
+        let mut sorted = Vec::with_capacity(n);
+        let mut inl: Vec<usize> = Vec::with_capacity(n);
+        let mut fit = Fit {
+            sim,
+            score: f64::INFINITY,
+            rms: f64::INFINITY,
+            overlap: 0.0,
+        };
+        let mut converged = false;
+        for it in 0..=iters {
+            for i in 0..n {
+                let x = sim.apply(pts[i]);
+                let h = self.bvh.closest_point(x).expect("non-empty BVH");
+                xs[i] = x;
+                ys[i] = h.point;
+                ns[i] = self.face_normals[h.triangle as usize];
+                d2[i] = h.distance2;
+            }
+            let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, &mut sorted);
+            let current = Fit {
+                sim,
+                score: score / sim.scale,
+                rms,
+                overlap: xi,
+            };
+            if current.score <= fit.score {
+                fit = current;
+            }
+            if it == iters || converged {
+                break;
+            }
+            inl.clear();
+            inl.extend((0..n).filter(|&i| d2[i] <= thr));
+            if inl.len() < 7 {
+                break;
+            }
+            // Centre of the inliers, so rotation and scale do not couple with translation.
+            let mut c = [0.0; 3];
+            for &i in &inl {
+                for k in 0..3 {
+                    c[k] += xs[i][k];
+                }
+            }
+            let inv = 1.0 / inl.len() as f64;
+            c = [c[0] * inv, c[1] * inv, c[2] * inv];
+            let mut ata = [[0.0f64; 7]; 7];
+            let mut atb = [0.0f64; 7];
+            let mut add_row = |j: [f64; 7], r: f64, w: f64| {
+                for a in 0..7 {
+                    atb[a] -= w * j[a] * r;
+                    for b in a..7 {
+                        ata[a][b] += w * j[a] * j[b];
+                    }
+                }
+            };
+            let w = POINT_WEIGHT * POINT_WEIGHT;
+            for &i in &inl {
+                let q = sub(xs[i], c);
+                let nn = ns[i];
+                let e = sub(xs[i], ys[i]);
+                let qn = cross(q, nn);
+                add_row(
+                    [qn[0], qn[1], qn[2], nn[0], nn[1], nn[2], dot(nn, q)],
+                    dot(nn, e),
+                    1.0,
+                );
+                add_row([0.0, q[2], -q[1], 1.0, 0.0, 0.0, q[0]], e[0], w);
+                add_row([-q[2], 0.0, q[0], 0.0, 1.0, 0.0, q[1]], e[1], w);
+                add_row([q[1], -q[0], 0.0, 0.0, 0.0, 1.0, q[2]], e[2], w);
+            }
+            for a in 0..7 {
+                for b in 0..a {
+                    ata[a][b] = ata[b][a];
+                }
+            }
+            let tr: f64 = (0..7).map(|a| ata[a][a]).sum();
+            for (a, row) in ata.iter_mut().enumerate() {
+                row[a] += 1e-12 * tr;
+            }
+            let Some(dx) = solve7(ata, atb) else { break };
+            let ds = 1.0 + dx[6];
+            if !(ds > 0.5 && ds < 2.0) {
+                break;
+            }
+            let q = [1.0, 0.5 * dx[0], 0.5 * dx[1], 0.5 * dx[2]];
+            let ql = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let r = quaternion_to_matrix(q.map(|v| v / ql));
+            // Step x ↦ c + ds·R(x − c) + τ, applied after the current transform.
+            let rc = mat_vec(&r, c);
+            let step = Sim {
+                rotation: r,
+                scale: ds,
+                translation: [
+                    c[0] - ds * rc[0] + dx[3],
+                    c[1] - ds * rc[1] + dx[4],
+                    c[2] - ds * rc[2] + dx[5],
+                ],
+            };
+            sim = step.after(&sim);
+            converged = dx.iter().all(|v| v.abs() < CONVERGED);
+        }
+        fit
+    }
+}
+
+/// Registers `suspect` onto the original mesh `(positions, triangles)` with default options.
+pub fn register(
+    original_positions: &[[f64; 3]],
+    original_triangles: &[[u32; 3]],
+    suspect: &RawMesh,
+) -> Result<Registration> {
+    Reference::new(original_positions, original_triangles)?
+        .register_mesh(suspect, &RegisterOptions::default())
+}
+
+/// Least-squares similarity taking `src[i]` to `dst[i]` over `idx` (Horn's quaternion method,
+/// Umeyama's scale). `None` when the points are degenerate.
+fn absolute_orientation(src: &[[f64; 3]], dst: &[[f64; 3]], idx: &[usize]) -> Option<Sim> {
+    if idx.len() < 3 {
+        return None;
+    }
+    let inv = 1.0 / idx.len() as f64;
+    let mut ms = [0.0; 3];
+    let mut md = [0.0; 3];
+    for &i in idx {
+        for k in 0..3 {
+            ms[k] += src[i][k] * inv;
+            md[k] += dst[i][k] * inv;
+        }
+    }
+    let mut s = [[0.0; 3]; 3];
+    let mut var = 0.0;
+    for &i in idx {
+        let a = sub(src[i], ms);
+        let b = sub(dst[i], md);
+        var += dot(a, a);
+        for r in 0..3 {
+            for c in 0..3 {
+                s[r][c] += a[r] * b[c];
+            }
+        }
+    }
+    if !(var > 0.0) {
+        return None;
+    }
+    let (sxx, sxy, sxz) = (s[0][0], s[0][1], s[0][2]);
+    let (syx, syy, syz) = (s[1][0], s[1][1], s[1][2]);
+    let (szx, szy, szz) = (s[2][0], s[2][1], s[2][2]);
+    let nmat = [
+        [sxx + syy + szz, syz - szy, szx - sxz, sxy - syx],
+        [syz - szy, sxx - syy - szz, sxy + syx, szx + sxz],
+        [szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy],
+        [sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz],
+    ];
+    let (_, vecs) = sym_eigen::<4>(nmat);
+    let q = [vecs[0][0], vecs[1][0], vecs[2][0], vecs[3][0]];
+    let ql = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(ql > 0.0) {
+        return None;
+    }
+    let r = quaternion_to_matrix(q.map(|v| v / ql));
+    let mut num = 0.0;
+    for &i in idx {
+        let a = mat_vec(&r, sub(src[i], ms));
+        num += dot(sub(dst[i], md), a);
+    }
+    let scale = num / var;
+    if !(scale > 0.0) || !scale.is_finite() {
+        return None;
+    }
+    let rm = mat_vec(&r, ms);
+    Some(Sim {
+        rotation: r,
+        scale,
+        translation: [
+            md[0] - scale * rm[0],
+            md[1] - scale * rm[1],
+            md[2] - scale * rm[2],
+        ],
+    })
+}
+
+/// Solves a 7×7 system by Gaussian elimination with partial pivoting.
+fn solve7(mut a: [[f64; 7]; 7], mut b: [f64; 7]) -> Option<[f64; 7]> {
+    for col in 0..7 {
+        let piv = (col..7)
+            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()).then(j.cmp(&i)))?;
+        if a[piv][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        for r in col + 1..7 {
+            let f = a[r][col] / a[col][col];
+            for c in col..7 {
+                a[r][c] -= f * a[col][c];
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 7];
+    for r in (0..7).rev() {
+        let mut s = b[r];
+        for c in r + 1..7 {
+            s -= a[r][c] * x[c];
+        }
+        x[r] = s / a[r][r];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn similarity_inverse_and_composition() {
+        let s = Similarity {
+            rotation: quaternion_to_matrix([0.5, 0.5, 0.5, 0.5]),
+            scale: 2.5,
+            translation: [1.0, -2.0, 3.0],
+        };
+        let p = [0.3, 0.7, -1.1];
+        let back = s.inverse().apply(s.apply(p));
+        for k in 0..3 {
+            assert!((back[k] - p[k]).abs() < 1e-12);
+        }
+        let id = s.inverse().after(&s);
+        assert!(id.rotation_angle_to(&Similarity::identity()) < 1e-6);
+        assert!((id.scale - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn jacobi_eigen_and_axis_candidates() {
+        let (vals, vecs) = sym_eigen::<3>([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
+        assert!((vals[0] - 5.0).abs() < 1e-12 && (vals[1] - 3.0).abs() < 1e-12);
+        assert!((vals[2] - 1.0).abs() < 1e-12);
+        assert!((vecs[2][0].abs() - 1.0).abs() < 1e-12);
+        let c = axis_candidates();
+        assert_eq!(c.len(), 24);
+        for (m, map) in &c {
+            assert!((det3(m) - 1.0).abs() < 1e-12);
+            for (j, &(k, sign)) in map.iter().enumerate() {
+                assert_eq!(m[k][j], sign);
+            }
+        }
+    }
+
+    #[test]
+    fn horn_recovers_an_exact_similarity() {
+        let s = Similarity {
+            rotation: quaternion_to_matrix([0.8, 0.0, 0.6, 0.0]),
+            scale: 1.7,
+            translation: [0.1, 0.2, 0.3],
+        };
+        let src: Vec<[f64; 3]> = (0..20)
+            .map(|i| {
+                let f = i as f64;
+                [f.sin(), (1.3 * f).cos(), 0.1 * f]
+            })
+            .collect();
+        let dst: Vec<[f64; 3]> = src.iter().map(|&p| s.apply(p)).collect();
+        let idx: Vec<usize> = (0..20).collect();
+        let r = absolute_orientation(&src, &dst, &idx).unwrap();
+        assert!(r.rotation_angle_to(&s) < 1e-6);
+        assert!((r.scale - 1.7).abs() < 1e-12);
+    }
+}

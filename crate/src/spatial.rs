@@ -1,0 +1,838 @@
+//! Spatial indexes: a kd-tree over points (nearest and k nearest neighbours) and a bounding-volume
+//! hierarchy over triangles (closest point on the surface, nearest hit of a line). Builds and
+//! queries are iterative (no recursion, so 1M triangles cannot overflow the wasm stack), and every
+//! query breaks ties by index, so results never depend on traversal order.
+
+use crate::mesh::{add, cross, dot, scale, sub};
+
+/// Points per kd-tree leaf: small enough to prune well, large enough to keep the tree shallow.
+const KD_LEAF: usize = 8;
+/// Triangles per BVH leaf below which a node is never split.
+const BVH_LEAF: usize = 4;
+/// Bins per axis for the surface-area-heuristic split.
+const SAH_BINS: usize = 16;
+/// Below this depth the BVH splits by SAH; deeper it splits at the object median, which halves
+/// the count at every level and so bounds the depth even for pathological inputs.
+const SAH_MAX_DEPTH: usize = 40;
+/// Traversal stack size. The kd-tree is balanced (depth ≤ log2 n) and the BVH's depth is at most
+/// `SAH_MAX_DEPTH` + log2 n; a depth-first traversal holds at most depth + 1 entries.
+const STACK: usize = 128;
+/// Relative slack of the line/triangle test, so a line through a shared edge or vertex is not
+/// missed by both neighbouring triangles because of rounding.
+const LINE_EPS: f64 = 1e-9;
+
+/// Squared distance from `p` to the box `[lo, hi]` (0 inside).
+fn box_dist2(lo: &[f64; 3], hi: &[f64; 3], p: [f64; 3]) -> f64 {
+    let mut d = 0.0;
+    for k in 0..3 {
+        let e = if p[k] < lo[k] {
+            lo[k] - p[k]
+        } else if p[k] > hi[k] {
+            p[k] - hi[k]
+        } else {
+            0.0
+        };
+        d += e * e;
+    }
+    d
+}
+
+/// Index of the largest extent (the lowest index on ties).
+fn widest(ext: [f64; 3]) -> usize {
+    if ext[0] >= ext[1] && ext[0] >= ext[2] {
+        0
+    } else if ext[1] >= ext[2] {
+        1
+    } else {
+        2
+    }
+}
+
+/// Compares `(d2, id)` pairs lexicographically: the fixed tie-break of every query.
+fn better(d2: f64, id: u32, best_d2: f64, best_id: u32) -> bool {
+    d2 < best_d2 || (d2 == best_d2 && id < best_id)
+}
+
+// ---------------------------------------------------------------------------------------------
+// kd-tree
+// ---------------------------------------------------------------------------------------------
+
+#[derive(Debug, Clone)]
+struct KdNode {
+    /// Split coordinate (internal nodes).
+    split: f64,
+    /// Split axis, or `LEAF`.
+    axis: u32,
+    /// Internal: left child (the right one follows it). Leaf: first point (leaf order).
+    a: u32,
+    /// Leaf: one past the last point.
+    b: u32,
+}
+
+const LEAF: u32 = 3;
+
+/// A kd-tree over 3D points for nearest-neighbour queries.
+#[derive(Debug, Clone)]
+pub struct KdTree {
+    nodes: Vec<KdNode>,
+    /// Points in leaf order.
+    points: Vec<[f64; 3]>,
+    /// Index of each leaf-order point in the input.
+    ids: Vec<u32>,
+    /// Leaf-order position of each input point.
+    rank: Vec<u32>,
+    /// Bounding box of all points.
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl KdTree {
+    /// Builds the tree (median split along the widest axis of each node's points).
+    pub fn new(points: &[[f64; 3]]) -> KdTree {
+        let mut ids: Vec<u32> = (0..points.len() as u32).collect();
+        let mut nodes: Vec<KdNode> = Vec::with_capacity(2 * points.len() / KD_LEAF + 1);
+        let leaf = |s: usize, e: usize| KdNode {
+            split: 0.0,
+            axis: LEAF,
+            a: s as u32,
+            b: e as u32,
+        };
+        if !points.is_empty() {
+            nodes.push(leaf(0, points.len()));
+        }
+        let mut stack: Vec<(usize, usize, usize)> = Vec::new();
+        if !points.is_empty() {
+            stack.push((0, 0, points.len()));
+        }
+        while let Some((ni, s, e)) = stack.pop() {
+            if e - s <= KD_LEAF {
+                continue;
+            }
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for &i in &ids[s..e] {
+                let p = points[i as usize];
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            let axis = widest([hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]]);
+            let mid = (e - s) / 2;
+            ids[s..e].select_nth_unstable_by(mid, |&a, &b| {
+                points[a as usize][axis]
+                    .total_cmp(&points[b as usize][axis])
+                    .then(a.cmp(&b))
+            });
+            let left = nodes.len();
+            nodes[ni] = KdNode {
+                split: points[ids[s + mid] as usize][axis],
+                axis: axis as u32,
+                a: left as u32,
+                b: 0,
+            };
+            // Left holds coordinates <= split, right >= split (equal values may sit on both
+            // sides, which the pruning below allows for).
+            nodes.push(leaf(s, s + mid));
+            nodes.push(leaf(s + mid, e));
+            stack.push((left + 1, s + mid, e));
+            stack.push((left, s, s + mid));
+        }
+        let pts = ids.iter().map(|&i| points[i as usize]).collect();
+        let mut rank = vec![0u32; ids.len()];
+        for (r, &i) in ids.iter().enumerate() {
+            rank[i as usize] = r as u32;
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        KdTree {
+            nodes,
+            points: pts,
+            ids,
+            rank,
+            lo,
+            hi,
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// The point with input index `i`.
+    pub fn point(&self, i: usize) -> [f64; 3] {
+        self.points[self.rank[i] as usize]
+    }
+
+    /// True when the tree holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The nearest point to `q`: `(index, squared distance)`; among equally near points the
+    /// smallest index. `None` for an empty tree.
+    pub fn nearest(&self, q: [f64; 3]) -> Option<(usize, f64)> {
+        self.nearest_within(q, f64::INFINITY)
+    }
+
+    /// Like [`KdTree::nearest`], but only points with squared distance `<= max_d2` count.
+    pub fn nearest_within(&self, q: [f64; 3], max_d2: f64) -> Option<(usize, f64)> {
+        let mut best_d2 = max_d2;
+        let mut best_id = u32::MAX;
+        self.visit(q, |d2, id| {
+            if better(d2, id, best_d2, best_id) {
+                best_d2 = d2;
+                best_id = id;
+            }
+            best_d2
+        });
+        (best_id != u32::MAX).then_some((best_id as usize, best_d2))
+    }
+
+    /// The `k` nearest points to `q`, nearest first: `(index, squared distance)`, ties by index.
+    pub fn k_nearest(&self, q: [f64; 3], k: usize) -> Vec<(usize, f64)> {
+        let mut best: Vec<(f64, u32)> = Vec::with_capacity(k + 1);
+        if k == 0 {
+            return Vec::new();
+        }
+        self.visit(q, |d2, id| {
+            if best.len() < k || better(d2, id, best[k - 1].0, best[k - 1].1) {
+                // Insertion into a short sorted list: k is small in every use.
+                let pos = best
+                    .iter()
+                    .position(|&(bd, bi)| better(d2, id, bd, bi))
+                    .unwrap_or(best.len());
+                best.insert(pos, (d2, id));
+                best.truncate(k);
+            }
+            if best.len() == k {
+                best[k - 1].0
+            } else {
+                f64::INFINITY
+            }
+        });
+        best.into_iter().map(|(d, i)| (i as usize, d)).collect()
+    }
+
+    /// Depth-first traversal, nearer side first. `offer(d2, id)` sees every point that may
+    /// still matter and returns the current pruning bound; a subtree is skipped only when its
+    /// lower bound is strictly above it, so ties are always seen.
+    fn visit(&self, q: [f64; 3], mut offer: impl FnMut(f64, u32) -> f64) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut bound = f64::INFINITY;
+        // (node, lower bound of the squared distance to its cell, per-axis offsets to the cell):
+        // the incremental distance of Arya & Mount, exact for the cell the split planes bound.
+        // Start from the offsets to the bounding box of all points, so outer cells are bounded.
+        let mut off0 = [0.0; 3];
+        for k in 0..3 {
+            off0[k] = if q[k] < self.lo[k] {
+                q[k] - self.lo[k]
+            } else if q[k] > self.hi[k] {
+                q[k] - self.hi[k]
+            } else {
+                0.0
+            };
+        }
+        let lb0 = off0[0] * off0[0] + off0[1] * off0[1] + off0[2] * off0[2];
+        let mut stack = [(0u32, 0.0f64, [0.0f64; 3]); STACK];
+        stack[0] = (0, lb0, off0);
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let (ni, lb, off) = stack[sp];
+            if lb > bound {
+                continue;
+            }
+            let n = &self.nodes[ni as usize];
+            if n.axis == LEAF {
+                for j in n.a as usize..n.b as usize {
+                    let p = self.points[j];
+                    let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                    if d2 <= bound {
+                        bound = offer(d2, self.ids[j]);
+                    }
+                }
+                continue;
+            }
+            let ax = n.axis as usize;
+            let diff = q[ax] - n.split;
+            let (near, far) = if diff <= 0.0 {
+                (n.a, n.a + 1)
+            } else {
+                (n.a + 1, n.a)
+            };
+            let mut far_off = off;
+            // The far cell starts at the split plane; if the query is already outside the
+            // box on that side, the box face stays the nearer bound.
+            let d = if diff.abs() > off[ax].abs() {
+                diff
+            } else {
+                off[ax]
+            };
+            far_off[ax] = d;
+            let far_lb = lb - off[ax] * off[ax] + d * d;
+            stack[sp] = (far, far_lb, far_off);
+            stack[sp + 1] = (near, lb, off);
+            sp += 2;
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Triangle BVH
+// ---------------------------------------------------------------------------------------------
+
+/// The closest point of a surface to a query point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// Index of the triangle (in the input list) the point lies on.
+    pub triangle: u32,
+    /// The point.
+    pub point: [f64; 3],
+    /// Squared distance from the query point.
+    pub distance2: f64,
+}
+
+/// Where a line `origin + t·dir` meets a triangle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineHit {
+    /// Index of the triangle hit (in the input list).
+    pub triangle: u32,
+    /// Line parameter of the hit (negative: behind the origin).
+    pub t: f64,
+    /// `origin + t·dir`.
+    pub point: [f64; 3],
+}
+
+#[derive(Debug, Clone)]
+struct BvhNode {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    /// Leaf: first triangle (leaf order); internal: left child (the right one follows it).
+    first: u32,
+    /// Triangles in the leaf; 0 for an internal node.
+    count: u32,
+}
+
+/// A bounding-volume hierarchy over triangles (binned SAH, object median below a depth limit).
+#[derive(Debug, Clone)]
+pub struct TriangleBvh {
+    nodes: Vec<BvhNode>,
+    /// Corner positions of each triangle, in leaf order (copied so a query touches one array).
+    tris: Vec<[[f64; 3]; 3]>,
+    /// Input index of each leaf-order triangle.
+    ids: Vec<u32>,
+}
+
+#[derive(Clone, Copy)]
+struct Bin {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    count: usize,
+}
+
+impl Bin {
+    const EMPTY: Bin = Bin {
+        lo: [f64::INFINITY; 3],
+        hi: [f64::NEG_INFINITY; 3],
+        count: 0,
+    };
+    fn grow(&mut self, lo: &[f64; 3], hi: &[f64; 3], count: usize) {
+        for k in 0..3 {
+            self.lo[k] = self.lo[k].min(lo[k]);
+            self.hi[k] = self.hi[k].max(hi[k]);
+        }
+        self.count += count;
+    }
+    fn half_area(&self) -> f64 {
+        if self.count == 0 {
+            return 0.0;
+        }
+        let e = [
+            self.hi[0] - self.lo[0],
+            self.hi[1] - self.lo[1],
+            self.hi[2] - self.lo[2],
+        ];
+        e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
+    }
+}
+
+impl TriangleBvh {
+    /// Builds the hierarchy over `triangles` (indices into `positions`).
+    pub fn new(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> TriangleBvh {
+        let n = triangles.len();
+        let corners: Vec<[[f64; 3]; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|i| positions[i as usize]))
+            .collect();
+        let mut tlo = Vec::with_capacity(n);
+        let mut thi = Vec::with_capacity(n);
+        let mut cen = Vec::with_capacity(n);
+        for c in &corners {
+            let mut lo = c[0];
+            let mut hi = c[0];
+            for p in &c[1..] {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            tlo.push(lo);
+            thi.push(hi);
+            cen.push([
+                0.5 * (lo[0] + hi[0]),
+                0.5 * (lo[1] + hi[1]),
+                0.5 * (lo[2] + hi[2]),
+            ]);
+        }
+        let mut ids: Vec<u32> = (0..n as u32).collect();
+        let mut nodes: Vec<BvhNode> = Vec::with_capacity(2 * n / BVH_LEAF + 1);
+        if n > 0 {
+            nodes.push(BvhNode {
+                lo: [0.0; 3],
+                hi: [0.0; 3],
+                first: 0,
+                count: n as u32,
+            });
+        }
+        // (node, start, end, depth)
+        let mut stack: Vec<(usize, usize, usize, usize)> = Vec::new();
+        if n > 0 {
+            stack.push((0, 0, n, 0));
+        }
+        while let Some((ni, s, e, depth)) = stack.pop() {
+            let mut bb = Bin::EMPTY;
+            let mut clo = [f64::INFINITY; 3];
+            let mut chi = [f64::NEG_INFINITY; 3];
+            for &t in &ids[s..e] {
+                let t = t as usize;
+                bb.grow(&tlo[t], &thi[t], 1);
+                for k in 0..3 {
+                    clo[k] = clo[k].min(cen[t][k]);
+                    chi[k] = chi[k].max(cen[t][k]);
+                }
+            }
+            nodes[ni].lo = bb.lo;
+            nodes[ni].hi = bb.hi;
+            let count = e - s;
+            if count <= BVH_LEAF {
+                nodes[ni].first = s as u32;
+                nodes[ni].count = count as u32;
+                continue;
+            }
+            let mut split: Option<usize> = None;
+            if depth < SAH_MAX_DEPTH {
+                // Binned SAH along the widest centroid axis; ties go to the lower bin.
+                let ext = [chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]];
+                let axis = widest(ext);
+                if ext[axis] > 0.0 {
+                    let k = SAH_BINS as f64 / ext[axis];
+                    let bin_of = |t: u32| {
+                        (((cen[t as usize][axis] - clo[axis]) * k) as usize).min(SAH_BINS - 1)
+                    };
+                    let mut bins = [Bin::EMPTY; SAH_BINS];
+                    for &t in &ids[s..e] {
+                        bins[bin_of(t)].grow(&tlo[t as usize], &thi[t as usize], 1);
+                    }
+                    let mut right = [0.0f64; SAH_BINS];
+                    let mut rcount = [0usize; SAH_BINS];
+                    let mut acc = Bin::EMPTY;
+                    for b in (1..SAH_BINS).rev() {
+                        acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
+                        right[b] = acc.half_area();
+                        rcount[b] = acc.count;
+                    }
+                    let mut best_cost = f64::INFINITY;
+                    let mut best_bin = usize::MAX;
+                    let mut acc = Bin::EMPTY;
+                    for b in 0..SAH_BINS - 1 {
+                        acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
+                        if acc.count == 0 || rcount[b + 1] == 0 {
+                            continue;
+                        }
+                        let cost = acc.half_area() * acc.count as f64
+                            + right[b + 1] * rcount[b + 1] as f64;
+                        if cost < best_cost {
+                            best_cost = cost;
+                            best_bin = b;
+                        }
+                    }
+                    if best_bin != usize::MAX {
+                        if best_cost >= bb.half_area() * count as f64 && count <= 4 * BVH_LEAF {
+                            nodes[ni].first = s as u32;
+                            nodes[ni].count = count as u32;
+                            continue;
+                        }
+                        // In-place partition: deterministic for a given input order.
+                        let mut m = s;
+                        for j in s..e {
+                            if bin_of(ids[j]) <= best_bin {
+                                ids.swap(m, j);
+                                m += 1;
+                            }
+                        }
+                        split = Some(m);
+                    }
+                }
+            }
+            let mid = match split {
+                Some(m) => m,
+                None => {
+                    // Object median along the widest centroid axis (or plain halving when all
+                    // centroids coincide): always splits, so depth stays logarithmic.
+                    let axis = widest([chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]]);
+                    let half = count / 2;
+                    ids[s..e].select_nth_unstable_by(half, |&a, &b| {
+                        cen[a as usize][axis]
+                            .total_cmp(&cen[b as usize][axis])
+                            .then(a.cmp(&b))
+                    });
+                    s + half
+                }
+            };
+            let left = nodes.len();
+            nodes[ni].first = left as u32;
+            nodes[ni].count = 0;
+            for _ in 0..2 {
+                nodes.push(BvhNode {
+                    lo: [0.0; 3],
+                    hi: [0.0; 3],
+                    first: 0,
+                    count: 0,
+                });
+            }
+            stack.push((left + 1, mid, e, depth + 1));
+            stack.push((left, s, mid, depth + 1));
+        }
+        let tris = ids.iter().map(|&i| corners[i as usize]).collect();
+        TriangleBvh { nodes, tris, ids }
+    }
+
+    /// Number of triangles.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// True when there is no triangle.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// The closest point of the surface to `p`; ties go to the smallest triangle index.
+    /// `None` only for an empty hierarchy.
+    pub fn closest_point(&self, p: [f64; 3]) -> Option<SurfacePoint> {
+        self.closest_point_within(p, f64::INFINITY)
+    }
+
+    /// Like [`TriangleBvh::closest_point`], but only points with squared distance `<= max_d2`
+    /// count (a tight bound makes the query much faster).
+    pub fn closest_point_within(&self, p: [f64; 3], max_d2: f64) -> Option<SurfacePoint> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let mut best = SurfacePoint {
+            triangle: u32::MAX,
+            point: [0.0; 3],
+            distance2: max_d2,
+        };
+        let mut stack = [0u32; STACK];
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let ni = stack[sp];
+            let n = &self.nodes[ni as usize];
+            if box_dist2(&n.lo, &n.hi, p) > best.distance2 {
+                continue;
+            }
+            if n.count > 0 {
+                for j in n.first as usize..(n.first + n.count) as usize {
+                    let [a, b, c] = self.tris[j];
+                    let q = closest_point_on_triangle(p, a, b, c);
+                    let d = sub(q, p);
+                    let d2 = dot(d, d);
+                    if better(d2, self.ids[j], best.distance2, best.triangle) {
+                        best = SurfacePoint {
+                            triangle: self.ids[j],
+                            point: q,
+                            distance2: d2,
+                        };
+                    }
+                }
+            } else {
+                let (l, r) = (n.first, n.first + 1);
+                let dl = box_dist2(&self.nodes[l as usize].lo, &self.nodes[l as usize].hi, p);
+                let dr = box_dist2(&self.nodes[r as usize].lo, &self.nodes[r as usize].hi, p);
+                let (near, far) = if dl <= dr { (l, r) } else { (r, l) };
+                stack[sp] = far;
+                stack[sp + 1] = near;
+                sp += 2;
+            }
+        }
+        (best.triangle != u32::MAX).then_some(best)
+    }
+
+    /// The hit of the line `origin + t·dir` with the smallest `|t|`, `|t| <= max_t`, looking both
+    /// ways; ties go to the smallest triangle index. `dir` need not be unit length.
+    pub fn line_nearest(&self, origin: [f64; 3], dir: [f64; 3], max_t: f64) -> Option<LineHit> {
+        self.line_nearest_filtered(origin, dir, max_t, |_, _| true)
+    }
+
+    /// Like [`TriangleBvh::line_nearest`], counting only hits for which `accept(triangle, t)`.
+    pub fn line_nearest_filtered(
+        &self,
+        origin: [f64; 3],
+        dir: [f64; 3],
+        max_t: f64,
+        accept: impl Fn(u32, f64) -> bool,
+    ) -> Option<LineHit> {
+        if self.nodes.is_empty() || !(max_t >= 0.0) {
+            return None;
+        }
+        let dlen = dot(dir, dir).sqrt();
+        if dlen == 0.0 || !dlen.is_finite() {
+            return None;
+        }
+        let mut best_abs = max_t;
+        let mut best_t = 0.0;
+        let mut best_id = u32::MAX;
+        let mut stack = [0u32; STACK];
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let ni = stack[sp];
+            let n = &self.nodes[ni as usize];
+            match line_box(&n.lo, &n.hi, origin, dir, max_t) {
+                Some(m) if m <= best_abs => {}
+                _ => continue,
+            }
+            if n.count > 0 {
+                for j in n.first as usize..(n.first + n.count) as usize {
+                    let [a, b, c] = self.tris[j];
+                    if let Some(t) = line_triangle(origin, dir, dlen, a, b, c) {
+                        let at = t.abs();
+                        if at <= max_t
+                            && better(at, self.ids[j], best_abs, best_id)
+                            && accept(self.ids[j], t)
+                        {
+                            best_abs = at;
+                            best_t = t;
+                            best_id = self.ids[j];
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (n.first, n.first + 1);
+                let ln = &self.nodes[l as usize];
+                let rn = &self.nodes[r as usize];
+                let dl = line_box(&ln.lo, &ln.hi, origin, dir, max_t).unwrap_or(f64::INFINITY);
+                let dr = line_box(&rn.lo, &rn.hi, origin, dir, max_t).unwrap_or(f64::INFINITY);
+                let (near, far) = if dl <= dr { (l, r) } else { (r, l) };
+                stack[sp] = far;
+                stack[sp + 1] = near;
+                sp += 2;
+            }
+        }
+        (best_id != u32::MAX).then(|| LineHit {
+            triangle: best_id,
+            t: best_t,
+            point: add(origin, scale(dir, best_t)),
+        })
+    }
+}
+
+/// Smallest `|t|` with `origin + t·dir` in the box and `|t| <= max_t`, or `None`.
+fn line_box(
+    lo: &[f64; 3],
+    hi: &[f64; 3],
+    origin: [f64; 3],
+    dir: [f64; 3],
+    max_t: f64,
+) -> Option<f64> {
+    let mut t0 = -max_t;
+    let mut t1 = max_t;
+    for k in 0..3 {
+        if dir[k] == 0.0 {
+            if origin[k] < lo[k] || origin[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let inv = 1.0 / dir[k];
+        let mut a = (lo[k] - origin[k]) * inv;
+        let mut b = (hi[k] - origin[k]) * inv;
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        // Widen by a hair so hits the triangle test accepts at an edge are not pruned here.
+        let pad = 1e-12 * (1.0 + a.abs().max(b.abs()));
+        t0 = t0.max(a - pad);
+        t1 = t1.min(b + pad);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some(if t0 <= 0.0 && t1 >= 0.0 {
+        0.0
+    } else {
+        t0.abs().min(t1.abs())
+    })
+}
+
+/// Möller–Trumbore without back-face culling: the line parameter of the hit, or `None` when the
+/// line misses the triangle or runs (nearly) parallel to it.
+fn line_triangle(
+    o: [f64; 3],
+    d: [f64; 3],
+    dlen: f64,
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+) -> Option<f64> {
+    let e1 = sub(b, a);
+    let e2 = sub(c, a);
+    let pv = cross(d, e2);
+    let det = dot(e1, pv);
+    let n = cross(e1, e2);
+    let nlen = dot(n, n).sqrt();
+    // |det| = |d·n|: reject lines within ~1e-12 rad of the plane and degenerate triangles.
+    if nlen == 0.0 || det.abs() <= 1e-12 * nlen * dlen {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = sub(o, a);
+    let u = dot(s, pv) * inv;
+    if !(-LINE_EPS..=1.0 + LINE_EPS).contains(&u) {
+        return None;
+    }
+    let q = cross(s, e1);
+    let v = dot(d, q) * inv;
+    if v < -LINE_EPS || u + v > 1.0 + LINE_EPS {
+        return None;
+    }
+    Some(dot(e2, q) * inv)
+}
+
+/// Closest point to `p` on the segment `[a, b]`.
+fn closest_on_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    let ab = sub(b, a);
+    let l2 = dot(ab, ab);
+    if l2 <= 0.0 {
+        return a;
+    }
+    let t = (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0);
+    add(a, scale(ab, t))
+}
+
+/// Closest point to `p` on the triangle `abc` (Ericson, "Real-Time Collision Detection", 5.1.5),
+/// with degenerate (zero-area) triangles handled as their edges.
+pub fn closest_point_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let ap = sub(p, a);
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = sub(p, b);
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 && d1 - d3 > 0.0 {
+        return add(a, scale(ab, d1 / (d1 - d3)));
+    }
+    let cp = sub(p, c);
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 && d2 - d6 > 0.0 {
+        return add(a, scale(ac, d2 / (d2 - d6)));
+    }
+    let va = d3 * d6 - d5 * d4;
+    let (e43, e56) = (d4 - d3, d5 - d6);
+    if va <= 0.0 && e43 >= 0.0 && e56 >= 0.0 && e43 + e56 > 0.0 {
+        return add(b, scale(sub(c, b), e43 / (e43 + e56)));
+    }
+    let denom = va + vb + vc;
+    if denom > 0.0 && va >= 0.0 && vb >= 0.0 && vc >= 0.0 {
+        let v = vb / denom;
+        let w = vc / denom;
+        return add(a, add(scale(ab, v), scale(ac, w)));
+    }
+    // Degenerate triangle (or rounding at a region border): best of the three edges.
+    let cands = [
+        closest_on_segment(p, a, b),
+        closest_on_segment(p, b, c),
+        closest_on_segment(p, c, a),
+    ];
+    let mut best = cands[0];
+    let mut bd = f64::INFINITY;
+    for q in cands {
+        let d = sub(q, p);
+        let d2 = dot(d, d);
+        if d2 < bd {
+            bd = d2;
+            best = q;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_regions() {
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        assert_eq!(closest_point_on_triangle([-1.0, -1.0, 1.0], a, b, c), a);
+        assert_eq!(closest_point_on_triangle([2.0, -0.5, 0.0], a, b, c), b);
+        assert_eq!(
+            closest_point_on_triangle([0.25, 0.25, 3.0], a, b, c),
+            [0.25, 0.25, 0.0]
+        );
+        assert_eq!(
+            closest_point_on_triangle([0.5, -1.0, 0.0], a, b, c),
+            [0.5, 0.0, 0.0]
+        );
+        let q = closest_point_on_triangle([1.0, 1.0, 0.0], a, b, c);
+        assert!((q[0] - 0.5).abs() < 1e-15 && (q[1] - 0.5).abs() < 1e-15);
+        // Degenerate: all three corners on a line.
+        let q = closest_point_on_triangle([0.5, 1.0, 0.0], a, b, [2.0, 0.0, 0.0]);
+        assert_eq!(q, [0.5, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn line_through_shared_vertex_hits() {
+        let pos = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+        ];
+        let bvh = TriangleBvh::new(&pos, &[[0, 1, 2], [0, 2, 3]]);
+        let h = bvh
+            .line_nearest([0.0, 0.0, 0.5], [0.0, 0.0, 1.0], 1.0)
+            .unwrap();
+        assert_eq!(h.triangle, 0);
+        assert_eq!(h.t, -0.5);
+        assert!(bvh
+            .line_nearest([0.0, 0.0, 0.5], [0.0, 0.0, 1.0], 0.4)
+            .is_none());
+    }
+}
