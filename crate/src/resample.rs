@@ -34,7 +34,8 @@ impl Default for ResampleOptions {
 pub enum Source {
     /// Hit of the line along the vertex normal.
     Normal,
-    /// Nearest suspect surface point (the line missed, e.g. near a border or a sharp edge).
+    /// Nearest suspect surface point (the line missed or grazed, e.g. near a border, a sharp
+    /// edge or a fold).
     Nearest,
     /// No suspect surface near the vertex.
     Erased,
@@ -55,6 +56,10 @@ pub struct Resampled {
     /// Number of erasures.
     pub erasures: usize,
 }
+
+/// A line hit farther than this many times the nearest surface point counts as grazing (the
+/// surface would be tilted by more than about 70° from the normal there).
+const GRAZING: f64 = 3.0;
 
 fn face_normal(p: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
     let [a, b, c] = t.map(|i| p[i as usize]);
@@ -97,7 +102,14 @@ pub fn resample(
         .collect();
     let diag = bbox_diagonal(&referenced);
     let max_t = opts.max_distance * diag;
-    let tangential = opts.fallback_edges * edge_sum / edge_count.max(1) as f64;
+    let mean_edge = edge_sum / edge_count.max(1) as f64;
+    let tangential = opts.fallback_edges * mean_edge;
+    // Closer than this, a surface cannot be "the other side of a thin part"; at folds, half the
+    // faces around a vertex may face away from its normal, and the copy of the vertex itself
+    // must still count.
+    let near = 0.05 * mean_edge;
+    // Below this a hit is the vertex's own copy, and no grazing check is needed.
+    let tiny = 1e-12 * diag;
     let mut out = Resampled {
         positions: original_positions.to_vec(),
         found: vec![false; n],
@@ -135,7 +147,8 @@ pub fn resample(
         hits.push(h);
     }
     let orient = if votes >= 0 { 1.0 } else { -1.0 };
-    let faces_ok = |tri: u32, nrm: [f64; 3]| orient * facing(tri, nrm) >= 0.0;
+    let faces_ok =
+        |tri: u32, nrm: [f64; 3], dist: f64| dist <= near || orient * facing(tri, nrm) >= 0.0;
     // Pass 2: keep facing hits, look again (facing only) where the nearest hit faced away, and
     // fall back to the nearest point where the line found nothing.
     for i in 0..n {
@@ -147,22 +160,44 @@ pub fn resample(
         let has_normal = dot(nrm, nrm) > 0.0;
         let mut hit = hits[i];
         if let Some(h) = hit {
-            if !faces_ok(h.triangle, nrm) {
-                hit = bvh.line_nearest_filtered(p, nrm, max_t, |t, _| faces_ok(t, nrm));
+            if !faces_ok(h.triangle, nrm, h.t.abs()) {
+                hit = bvh.line_nearest_filtered(p, nrm, max_t, |t, at| faces_ok(t, nrm, at.abs()));
             }
         }
         if let Some(h) = hit {
-            out.positions[i] = h.point;
-            out.normal_offsets[i] = h.t;
+            // A line that grazes past the vertex's own surface hits something farther away;
+            // when the surface is much closer than the hit, the nearest point is the answer.
+            let at = h.t.abs();
+            let closer = if at > tiny {
+                let r = at / GRAZING;
+                bvh.closest_point_within(p, r * r)
+                    .filter(|c| faces_ok(c.triangle, nrm, c.distance2.sqrt()))
+            } else {
+                None
+            };
+            match closer {
+                None => {
+                    out.positions[i] = h.point;
+                    out.normal_offsets[i] = h.t;
+                    out.sources[i] = Source::Normal;
+                }
+                Some(c) => {
+                    out.positions[i] = c.point;
+                    out.normal_offsets[i] = dot(sub(c.point, p), nrm);
+                    out.sources[i] = Source::Nearest;
+                }
+            }
             out.found[i] = true;
-            out.sources[i] = Source::Normal;
             continue;
         }
         if let Some(c) = bvh.closest_point_within(p, max_t * max_t) {
             let d = sub(c.point, p);
             let along = if has_normal { dot(d, nrm) } else { 0.0 };
             let across2 = (dot(d, d) - along * along).max(0.0);
-            if across2 <= tangential * tangential && (!has_normal || faces_ok(c.triangle, nrm)) {
+            let dist = c.distance2.sqrt();
+            if across2 <= tangential * tangential
+                && (!has_normal || faces_ok(c.triangle, nrm, dist))
+            {
                 out.positions[i] = c.point;
                 out.normal_offsets[i] = along;
                 out.found[i] = true;

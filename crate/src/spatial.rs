@@ -522,6 +522,22 @@ impl TriangleBvh {
         self.ids.len()
     }
 
+    /// Depth of the hierarchy (1 for a single leaf, 0 when empty); at most about 40 + log2 of
+    /// the triangle count by construction, well inside the traversal stack.
+    pub fn depth(&self) -> usize {
+        let mut deepest = 0;
+        let mut stack = vec![(0usize, 1usize)];
+        while let Some((ni, d)) = stack.pop() {
+            let Some(n) = self.nodes.get(ni) else { break };
+            deepest = deepest.max(d);
+            if n.count == 0 {
+                stack.push((n.first as usize, d + 1));
+                stack.push((n.first as usize + 1, d + 1));
+            }
+        }
+        deepest
+    }
+
     /// True when there is no triangle.
     pub fn is_empty(&self) -> bool {
         self.ids.is_empty()
@@ -617,7 +633,7 @@ impl TriangleBvh {
             if n.count > 0 {
                 for j in n.first as usize..(n.first + n.count) as usize {
                     let [a, b, c] = self.tris[j];
-                    if let Some(t) = line_triangle(origin, dir, dlen, a, b, c) {
+                    if let Some(t) = line_triangle_n(origin, dir, dlen, a, b, c) {
                         let at = t.abs();
                         if at <= max_t
                             && better(at, self.ids[j], best_abs, best_id)
@@ -661,21 +677,23 @@ fn line_box(
     let mut t1 = max_t;
     for k in 0..3 {
         if dir[k] == 0.0 {
-            if origin[k] < lo[k] || origin[k] > hi[k] {
+            let pad = 10.0 * LINE_EPS * (hi[k] - lo[k]);
+            if origin[k] < lo[k] - pad || origin[k] > hi[k] + pad {
                 return None;
             }
             continue;
         }
+        // Widen the box a little: the triangle test accepts hits up to LINE_EPS outside a
+        // triangle, and those must not be pruned here.
+        let pad = 10.0 * LINE_EPS * (hi[k] - lo[k]) + 1e-300;
         let inv = 1.0 / dir[k];
-        let mut a = (lo[k] - origin[k]) * inv;
-        let mut b = (hi[k] - origin[k]) * inv;
+        let mut a = (lo[k] - pad - origin[k]) * inv;
+        let mut b = (hi[k] + pad - origin[k]) * inv;
         if a > b {
             std::mem::swap(&mut a, &mut b);
         }
-        // Widen by a hair so hits the triangle test accepts at an edge are not pruned here.
-        let pad = 1e-12 * (1.0 + a.abs().max(b.abs()));
-        t0 = t0.max(a - pad);
-        t1 = t1.min(b + pad);
+        t0 = t0.max(a);
+        t1 = t1.min(b);
         if t0 > t1 {
             return None;
         }
@@ -687,9 +705,22 @@ fn line_box(
     })
 }
 
-/// Möller–Trumbore without back-face culling: the line parameter of the hit, or `None` when the
-/// line misses the triangle or runs (nearly) parallel to it.
-fn line_triangle(
+/// Where the line `o + t·d` meets the triangle `abc`: its parameter `t`, or `None` when the line
+/// misses it or runs within about 1e-12 rad of its plane. Möller–Trumbore without back-face
+/// culling, with a relative slack of 1e-9 on the barycentric coordinates so that a line through
+/// a shared edge or vertex hits at least one of the triangles there. This is the exact test
+/// [`TriangleBvh::line_nearest`] applies.
+pub fn line_triangle(
+    o: [f64; 3],
+    d: [f64; 3],
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+) -> Option<f64> {
+    line_triangle_n(o, d, dot(d, d).sqrt(), a, b, c)
+}
+
+fn line_triangle_n(
     o: [f64; 3],
     d: [f64; 3],
     dlen: f64,

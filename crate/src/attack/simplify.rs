@@ -14,6 +14,9 @@ const BOUNDARY_WEIGHT: f64 = 100.0;
 /// A collapse may turn no surviving face's normal by more than acos(this) (about 72°): a flip is
 /// an extreme case, and forbidding large turns also keeps later collapses from flipping faces.
 const MIN_NORMAL_COS: f64 = 0.3;
+/// A face may never turn more than 90° away from the input face it descends from, however many
+/// collapses move its corners: the guarantee that the output has no flipped faces.
+const MIN_SOURCE_COS: f64 = 0.0;
 /// Smallest allowed shape quality 4√3·area / Σ edge² (1 for equilateral) of a new face, so no
 /// collapse creates a sliver whose normal the next collapse would turn over.
 const MIN_QUALITY: f64 = 0.02;
@@ -29,16 +32,27 @@ pub fn simplify_share(mesh: &RawMesh, percent: f64) -> Result<RawMesh> {
 /// Collapses edges in order of quadric error until at most `target_faces` faces remain (or no
 /// collapse is allowed any more). Returns the compacted mesh; survivors keep their relative order.
 pub fn simplify_to(positions: &[[f64; 3]], triangles: &[[u32; 3]], target_faces: usize) -> RawMesh {
+    simplify_tracked(positions, triangles, target_faces).0
+}
+
+/// Like [`simplify_to`], also returning for each output face the index of the input face it is
+/// (a collapse moves corners of surviving faces but never renumbers them).
+pub fn simplify_tracked(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    target_faces: usize,
+) -> (RawMesh, Vec<u32>) {
     let mut s = Simplifier::new(positions, triangles);
     s.run(target_faces);
-    let kept: Vec<[u32; 3]> = s
-        .tris
-        .iter()
-        .zip(&s.alive)
-        .filter(|(_, &a)| a)
-        .map(|(t, _)| *t)
-        .collect();
-    compact(&s.pos, &kept)
+    let mut kept = Vec::with_capacity(s.faces_alive);
+    let mut origin = Vec::with_capacity(s.faces_alive);
+    for (f, t) in s.tris.iter().enumerate() {
+        if s.alive[f] {
+            kept.push(*t);
+            origin.push(f as u32);
+        }
+    }
+    (compact(&s.pos, &kept), origin)
 }
 
 /// Symmetric 4×4 quadric as its 10 upper-triangle entries:
@@ -174,6 +188,8 @@ struct Simplifier {
     pos: Vec<[f64; 3]>,
     tris: Vec<[u32; 3]>,
     alive: Vec<bool>,
+    /// Unit normal of each input face.
+    source_normal: Vec<[f64; 3]>,
     /// Alive faces around each vertex.
     vf: Vec<Vec<u32>>,
     quadric: Vec<Quadric>,
@@ -235,10 +251,24 @@ impl Simplifier {
             add_q(&mut quadric[a as usize], &q);
             add_q(&mut quadric[b as usize], &q);
         }
+        let source_normal = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                let n = cross(sub(b, a), sub(c, a));
+                let l = dot(n, n).sqrt();
+                if l > 0.0 {
+                    [n[0] / l, n[1] / l, n[2] / l]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
         let mut s = Simplifier {
             pos: positions.to_vec(),
             tris: triangles.to_vec(),
             alive: vec![true; triangles.len()],
+            source_normal,
             vf,
             quadric,
             version: vec![0; n],
@@ -396,7 +426,10 @@ impl Simplifier {
                 let n1 = cross(sub(new[1], new[0]), sub(new[2], new[0]));
                 let l0 = dot(n0, n0).sqrt();
                 let l1 = dot(n1, n1).sqrt();
-                if l1 == 0.0 || dot(n0, n1) < MIN_NORMAL_COS * l0 * l1 {
+                if l1 == 0.0
+                    || dot(n0, n1) < MIN_NORMAL_COS * l0 * l1
+                    || dot(self.source_normal[f as usize], n1) < MIN_SOURCE_COS * l1
+                {
                     return false;
                 }
                 let e2: f64 = (0..3)

@@ -1,0 +1,153 @@
+//! Registration recovers a known random similarity from any pose on real meshes, also after
+//! cropping, heavy simplification, noise, subdivision and renumbering; bad inputs are errors.
+
+mod common;
+use common::*;
+use meshmark::attack;
+use meshmark::mesh::{norm, sub, RawMesh};
+use meshmark::register::{register, Reference, RegisterOptions, Similarity};
+use meshmark::MeshmarkError;
+
+/// Attacks `mesh`, renumbers it and moves it by a random similarity; registers it back and
+/// checks rotation (< 0.5°), scale (< 0.5 %), the position of the original's bounding box
+/// centre (< 0.5 % of the diagonal) and the residual (< `max_rms` % of the diagonal).
+fn check(reference: &Reference, raw: &RawMesh, att: &str, level: f64, seed: u64, max_rms: f64) {
+    let attacked = if att == "none" {
+        raw.clone()
+    } else {
+        attack::apply(att, level, raw, seed).unwrap()
+    };
+    let renumbered = attack::reorder::reorder(&attacked, seed ^ 0x55);
+    let (suspect, sim) = attack::similarity::similarity(&renumbered, seed.wrapping_add(1000));
+    let reg = reference
+        .register_mesh(&suspect, &RegisterOptions::default())
+        .unwrap();
+    let truth = sim.inverse();
+    let diag = reference.diagonal();
+    let angle = reg.transform.rotation_angle_to(&truth);
+    let scale_err = (reg.transform.scale / truth.scale - 1.0).abs();
+    let c = raw.positions[0];
+    let moved = norm(sub(reg.transform.apply(sim.apply(c)), c)) / diag;
+    let what = format!(
+        "{att} {level} seed {seed}: angle {angle:.4}°, scale error {:.4} %, offset {:.4} %, rms {:.4} %, overlap {:.2}",
+        scale_err * 100.0,
+        moved * 100.0,
+        reg.rms_percent,
+        reg.overlap
+    );
+    assert!(angle < 0.5, "{what}");
+    assert!(scale_err < 0.005, "{what}");
+    assert!(moved < 0.005, "{what}");
+    assert!(reg.rms_percent < max_rms, "{what}");
+    assert!(reg.overlap > 0.3 && reg.overlap <= 1.0, "{what}");
+}
+
+fn suite(name: &str, seeds: &[u64]) {
+    let w = welded(name);
+    let raw = as_raw(&w);
+    let reference = Reference::new(&w.positions, &w.triangles).unwrap();
+    for &seed in seeds {
+        check(&reference, &raw, "none", 0.0, seed, 1e-4);
+        check(&reference, &raw, "crop", 30.0, seed, 1e-4);
+        check(&reference, &raw, "crop", 50.0, seed, 1e-4);
+        check(&reference, &raw, "simplify", 90.0, seed, 0.25);
+        check(&reference, &raw, "noise", 0.5, seed, 0.25);
+    }
+}
+
+#[test]
+fn registers_the_bunny() {
+    suite("stanford-bunny.obj", &[1, 2]);
+}
+
+#[test]
+fn registers_spot() {
+    suite("spot.obj", &[1, 2, 3, 4]);
+}
+
+#[test]
+fn registers_fandisk() {
+    suite("fandisk.obj", &[1, 2, 3, 4]);
+}
+
+#[test]
+fn registers_subdivided_and_combined_attacks() {
+    for name in ["spot.obj", "cow.obj"] {
+        let w = welded(name);
+        let raw = as_raw(&w);
+        let reference = Reference::new(&w.positions, &w.triangles).unwrap();
+        for seed in [5, 6] {
+            check(&reference, &raw, "subdivide-loop", 0.0, seed, 0.1);
+            check(&reference, &raw, "subdivide-midpoint", 0.0, seed, 1e-4);
+            check(&reference, &raw, "simplify", 50.0, seed, 0.1);
+        }
+        // combined = simplify 50 % + crop 30 % + its own similarity; compose both transforms.
+        for seed in [7, 8] {
+            let inner = attack::combined(&raw, seed).unwrap();
+            let (suspect, outer) = attack::similarity::similarity(&inner, seed + 1);
+            let reg = reference
+                .register_mesh(&suspect, &RegisterOptions::default())
+                .unwrap();
+            let comb = attack::similarity::random_similarity(attack::derive_seed(seed, 2), 1.0);
+            let truth = outer.after(&comb).inverse();
+            assert!(
+                reg.transform.rotation_angle_to(&truth) < 0.5,
+                "{name} {seed}"
+            );
+            assert!((reg.transform.scale / truth.scale - 1.0).abs() < 0.005);
+            assert!(reg.rms_percent < 0.1, "{}", reg.rms_percent);
+        }
+    }
+}
+
+#[test]
+fn registration_is_deterministic_and_independent_of_numbering() {
+    let w = welded("spot.obj");
+    let raw = as_raw(&w);
+    let (moved, _) = attack::similarity::similarity(&raw, 3);
+    let a = register(&w.positions, &w.triangles, &moved).unwrap();
+    let b = register(&w.positions, &w.triangles, &moved).unwrap();
+    assert_eq!(a, b);
+    let renumbered = attack::reorder::reorder(&moved, 9);
+    let c = register(&w.positions, &w.triangles, &renumbered).unwrap();
+    assert_eq!(a.transform, c.transform);
+}
+
+#[test]
+fn registers_a_point_cloud() {
+    let w = welded("fandisk.obj");
+    let raw = as_raw(&w);
+    let (moved, sim) = attack::similarity::similarity(&raw, 11);
+    let cloud = RawMesh {
+        positions: moved.positions,
+        triangles: vec![],
+    };
+    let reg = register(&w.positions, &w.triangles, &cloud).unwrap();
+    assert!(reg.transform.rotation_angle_to(&sim.inverse()) < 0.5);
+    assert!(reg.rms_percent < 1e-3);
+}
+
+#[test]
+fn rejects_unusable_inputs() {
+    let w = welded("spot.obj");
+    let reference = Reference::new(&w.positions, &w.triangles).unwrap();
+    let opts = RegisterOptions::default();
+    let one = vec![[1.0, 2.0, 3.0]; 5];
+    assert!(matches!(
+        reference.register(&one, &[], &opts),
+        Err(MeshmarkError::Mismatch(_))
+    ));
+    assert!(matches!(
+        reference.register(&w.positions, &[[0, 1, 99_999]], &opts),
+        Err(MeshmarkError::InvalidArgument(_))
+    ));
+    let mut nan = w.positions.clone();
+    nan[0][1] = f64::NAN;
+    assert!(reference.register(&nan, &w.triangles, &opts).is_err());
+    assert!(matches!(
+        Reference::new(&w.positions, &[]),
+        Err(MeshmarkError::NoFaces)
+    ));
+    assert!(Reference::new(&one, &[[0, 1, 2]]).is_err());
+    let _ = Similarity::identity();
+}

@@ -1,0 +1,144 @@
+//! Resampling: an unattacked copy gives back the original positions with no erasures (also
+//! renumbered, also after registration from a random pose); a cropped copy marks the cut-away
+//! region as erasures and keeps the rest exact; remeshed copies resample close to the original.
+
+mod common;
+use common::*;
+use meshmark::attack::{self, AttackRng};
+use meshmark::mesh::{dot, norm, sub, WeldedMesh};
+use meshmark::resample::{register_and_resample, resample, ResampleOptions, Source};
+
+fn run(w: &WeldedMesh, suspect: &meshmark::mesh::RawMesh) -> meshmark::resample::Resampled {
+    resample(
+        &w.positions,
+        &w.triangles,
+        &w.vertex_normals(),
+        &suspect.positions,
+        &suspect.triangles,
+        &ResampleOptions::default(),
+    )
+}
+
+#[test]
+fn unattacked_copy_resamples_to_the_original() {
+    for name in ["stanford-bunny.obj", "spot.obj", "fandisk.obj", "cow.obj"] {
+        let w = welded(name);
+        let diag = w.bbox_diagonal();
+        let copy = attack::reorder::reorder(&as_raw(&w), 3);
+        let r = run(&w, &copy);
+        assert_eq!(r.erasures, 0, "{name}");
+        assert!(r.found.iter().all(|&f| f));
+        for i in 0..w.positions.len() {
+            let e = norm(sub(r.positions[i], w.positions[i]));
+            assert!(e <= 1e-9 * diag, "{name} vertex {i}: {e}");
+            assert!(r.normal_offsets[i].abs() <= 1e-9 * diag);
+        }
+    }
+}
+
+#[test]
+fn registered_copy_resamples_to_the_original() {
+    for name in ["spot.obj", "fandisk.obj", "cow.obj"] {
+        let w = welded(name);
+        let diag = w.bbox_diagonal();
+        let (moved, _) = attack::similarity::similarity(&as_raw(&w), 21);
+        let moved = attack::reorder::reorder(&moved, 22);
+        let (reg, r) = register_and_resample(&w, &moved, &ResampleOptions::default()).unwrap();
+        assert!(reg.rms_percent < 1e-4);
+        assert_eq!(r.erasures, 0, "{name}");
+        let worst = (0..w.positions.len())
+            .map(|i| norm(sub(r.positions[i], w.positions[i])))
+            .fold(0.0, f64::max);
+        // Registration is exact to about 1e-9 of the diagonal; folds can magnify that a little.
+        assert!(worst <= 1e-6 * diag, "{name}: {}", worst / diag);
+    }
+}
+
+#[test]
+fn cropped_copy_marks_the_cut_away_region() {
+    for (name, seed) in [
+        ("stanford-bunny.obj", 4),
+        ("spot.obj", 5),
+        ("fandisk.obj", 6),
+    ] {
+        let w = welded(name);
+        let diag = w.bbox_diagonal();
+        let cropped = attack::crop::crop(&as_raw(&w), 30.0, seed).unwrap();
+        let dir = AttackRng::new(seed).unit_vector();
+        let cut = cropped
+            .positions
+            .iter()
+            .map(|&p| dot(p, dir))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let r = run(&w, &cropped);
+        let margin = 0.03 * diag;
+        let (mut far, mut far_erased, mut kept) = (0usize, 0usize, 0usize);
+        for i in 0..w.positions.len() {
+            let h = dot(w.positions[i], dir) - cut;
+            if h > margin {
+                far += 1;
+                far_erased += usize::from(!r.found[i]);
+            } else if h < -margin {
+                kept += 1;
+                assert!(r.found[i], "{name}: kept vertex {i} erased");
+                assert!(norm(sub(r.positions[i], w.positions[i])) <= 1e-9 * diag);
+            }
+        }
+        assert!(kept > 0 && far > 0);
+        let share = far_erased as f64 / far as f64;
+        assert!(
+            share >= 0.98,
+            "{name}: only {:.3} of the cut-away region erased",
+            share
+        );
+        assert_eq!(r.erasures, r.found.iter().filter(|&&f| !f).count());
+        assert!(r
+            .sources
+            .iter()
+            .zip(&r.found)
+            .all(|(s, &f)| (*s == Source::Erased) != f));
+    }
+}
+
+#[test]
+fn remeshed_copies_resample_near_the_original() {
+    let w = welded("stanford-bunny.obj");
+    let diag = w.bbox_diagonal();
+    for (att, level, tol) in [
+        ("simplify", 50.0, 0.002),
+        ("simplify", 90.0, 0.006),
+        ("subdivide-loop", 0.0, 0.002),
+        ("subdivide-midpoint", 0.0, 1e-9),
+    ] {
+        let m = attack::apply(att, level, &as_raw(&w), 0).unwrap();
+        let r = run(&w, &m);
+        assert!(
+            r.erasures <= w.positions.len() / 1000,
+            "{att}: {}",
+            r.erasures
+        );
+        let mut sq = 0.0;
+        for i in 0..w.positions.len() {
+            if r.found[i] {
+                sq += norm(sub(r.positions[i], w.positions[i])).powi(2);
+            }
+        }
+        let rms = (sq / w.positions.len() as f64).sqrt() / diag;
+        assert!(rms <= tol, "{att} {level}: rms {rms}");
+    }
+}
+
+#[test]
+fn nothing_to_resample_from_is_all_erasures() {
+    let w = welded("spot.obj");
+    let r = resample(
+        &w.positions,
+        &w.triangles,
+        &w.vertex_normals(),
+        &[],
+        &[],
+        &ResampleOptions::default(),
+    );
+    assert_eq!(r.erasures, w.positions.len());
+    assert_eq!(r.positions, w.positions);
+}
