@@ -8,20 +8,12 @@ fn main() {
     let t = Instant::now();
     let adj = w.adjacency();
     let p = meshmark::partition::partition(&adj, 500);
-    println!(
-        "partition {:.3} patches {}",
-        t.elapsed().as_secs_f64(),
-        p.patches.len()
-    );
+    println!("partition {:.3} patches {}", t.elapsed().as_secs_f64(), p.patches.len());
     let t = Instant::now();
     let mut sizes = vec![];
     for patch in &p.patches {
         let _b = meshmark::spectral::PatchBasis::compute(patch, &adj).unwrap();
         sizes.push(patch.len());
     }
-    println!(
-        "bases {:.3} max size {:?}",
-        t.elapsed().as_secs_f64(),
-        sizes.iter().max()
-    );
+    println!("bases {:.3} max size {:?}", t.elapsed().as_secs_f64(), sizes.iter().max());
 }

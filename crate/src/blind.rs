@@ -18,6 +18,11 @@ struct Feature {
 /// Harmonics per patch whose norms carry the blind layer (k = 1..=BAND).
 pub const BAND: usize = 40;
 
+/// Harmonics of a patch of `n` vertices whose norms carry the blind layer.
+pub fn band(n: usize) -> usize {
+    BAND.min(n.saturating_sub(1) / 4)
+}
+
 /// The features of each payload bit, keyed.
 fn assignment(model: &Model, key: &Key) -> Vec<Vec<Feature>> {
     let perm = key.permutation(PAYLOAD_BITS);
@@ -25,13 +30,9 @@ fn assignment(model: &Model, key: &Key) -> Vec<Vec<Feature>> {
     let mut bits: Vec<Vec<Feature>> = vec![Vec::new(); PAYLOAD_BITS];
     let mut counter = 0usize;
     for (p, b) in model.bases.iter().enumerate() {
-        let band = BAND.min(b.len().saturating_sub(1) / 4);
+        let band = band(b.len());
         for k in 1..=band {
-            bits[perm[counter % PAYLOAD_BITS]].push(Feature {
-                patch: p,
-                k,
-                weight: signs.sign(),
-            });
+            bits[perm[counter % PAYLOAD_BITS]].push(Feature { patch: p, k, weight: signs.sign() });
             counter += 1;
         }
     }
@@ -47,12 +48,7 @@ pub fn scale_of(positions: &[[f64; 3]]) -> f64 {
             c[k] += p[k] / n;
         }
     }
-    (positions
-        .iter()
-        .map(|p| crate::mesh::dist2(*p, c))
-        .sum::<f64>()
-        / n)
-        .sqrt()
+    (positions.iter().map(|p| crate::mesh::dist2(*p, c)).sum::<f64>() / n).sqrt()
 }
 
 fn norm3(c: &[f64; 3]) -> f64 {
@@ -89,18 +85,13 @@ pub fn level_for(mrms: f64, scale: f64) -> i32 {
 }
 
 /// Projections of each bit's features for the given positions.
-fn projections(
-    model: &Model,
-    bits: &[Vec<Feature>],
-    positions: &[[f64; 3]],
-    scale: f64,
-) -> Vec<f64> {
+fn projections(model: &Model, bits: &[Vec<Feature>], positions: &[[f64; 3]], scale: f64) -> Vec<f64> {
     let coeffs: Vec<Vec<[f64; 3]>> = model
         .bases
         .iter()
         .enumerate()
         .map(|(p, b)| {
-            let band = BAND.min(b.len().saturating_sub(1) / 4);
+            let band = band(b.len());
             let coords = model.patch_coords(p, positions);
             band_coefficients(b, &coords, band)
         })
@@ -108,20 +99,13 @@ fn projections(
     bits.iter()
         .map(|fs| {
             let l = (fs.len().max(1) as f64).sqrt();
-            fs.iter()
-                .map(|f| f.weight * norm3(&coeffs[f.patch][f.k]) / scale)
-                .sum::<f64>()
-                / l
+            fs.iter().map(|f| f.weight * norm3(&coeffs[f.patch][f.k]) / scale).sum::<f64>() / l
         })
         .collect()
 }
 
 /// Coefficients of harmonics 0..=band only (the rest are never needed here).
-fn band_coefficients(
-    b: &crate::spectral::PatchBasis,
-    coords: &[[f64; 3]],
-    band: usize,
-) -> Vec<[f64; 3]> {
+fn band_coefficients(b: &crate::spectral::PatchBasis, coords: &[[f64; 3]], band: usize) -> Vec<[f64; 3]> {
     (0..=band.min(b.len().saturating_sub(1)))
         .map(|k| {
             let col = b.w.col(k);
@@ -155,13 +139,7 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
             .bases
             .iter()
             .enumerate()
-            .map(|(p, b)| {
-                band_coefficients(
-                    b,
-                    &model.patch_coords(p, positions),
-                    BAND.min(b.len().saturating_sub(1) / 4),
-                )
-            })
+            .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), band(b.len())))
             .collect();
         for (b, fs) in bits.iter().enumerate() {
             if fs.is_empty() {
@@ -263,11 +241,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
             }
             offsets.push(4.0 * d0.min(d1) / delta);
         }
-        let r = BlindRead {
-            payload: value,
-            offsets,
-            features: bits.iter().map(|f| f.len()).sum(),
-        };
+        let r = BlindRead { payload: value, offsets, features: bits.iter().map(|f| f.len()).sum() };
         let lp = r.ln_p_value() + tries.ln();
         if best.as_ref().is_none_or(|b| lp < b.2) {
             best = Some((r, level, lp.min(0.0)));

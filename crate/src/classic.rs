@@ -12,9 +12,7 @@ use crate::payload::{bit, Tally, PAYLOAD_BITS};
 
 /// The strengths an extractor tries when it is not told the strength (the embed default is the
 /// smallest of these that gives every payload bit enough carriers).
-pub const STRENGTH_GRID: &[f64] = &[
-    0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5,
-];
+pub const STRENGTH_GRID: &[f64] = &[0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5];
 
 /// Carriers each payload bit needs at the default strength.
 pub const MIN_VOTES_PER_BIT: usize = 3;
@@ -34,11 +32,7 @@ pub fn carriers(coeffs: &[[f64; 3]], strength: f64) -> Vec<usize> {
     let n = coeffs.len();
     let count = ((strength * n.saturating_sub(1) as f64).ceil().max(0.0) as usize).min(n);
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| {
-        power(&coeffs[a])
-            .total_cmp(&power(&coeffs[b]))
-            .then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| power(&coeffs[a]).total_cmp(&power(&coeffs[b])).then(a.cmp(&b)));
     let mut out: Vec<usize> = order.into_iter().take(count).filter(|&k| k != 0).collect();
     out.sort_unstable();
     out
@@ -109,12 +103,7 @@ fn mask(key: &Key, p: usize, n: usize) -> Vec<bool> {
 
 /// Spectral coefficients of every patch of the model's own mesh.
 fn model_coeffs(model: &Model) -> Vec<Vec<[f64; 3]>> {
-    model
-        .bases
-        .iter()
-        .enumerate()
-        .map(|(p, b)| b.analyze(&model.patch_coords(p, &model.mesh.positions)))
-        .collect()
+    model.bases.iter().enumerate().map(|(p, b)| b.analyze(&model.patch_coords(p, &model.mesh.positions))).collect()
 }
 
 /// Carriers each payload bit gets at `strength` (the same for every key).
@@ -164,9 +153,7 @@ pub struct ClassicEmbed {
 /// Embeds `payload` under `key` at `strength` (a fraction in (0, 1)).
 pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<ClassicEmbed> {
     if !(strength > 0.0 && strength < 1.0) {
-        return Err(MeshmarkError::InvalidArgument(format!(
-            "classic strength must be in (0, 1), got {strength}"
-        )));
+        return Err(MeshmarkError::InvalidArgument(format!("classic strength must be in (0, 1), got {strength}")));
     }
     let perm = key.permutation(PAYLOAD_BITS);
     let mut positions = model.mesh.positions.clone();
@@ -198,10 +185,8 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Cl
         let mut new_coords = apply(basis, &coords, &original, &coeffs);
         // Rounding in E·C can leave a reflected value exactly on a boundary; make those firm.
         let check = basis.analyze(&new_coords);
-        let bad: Vec<usize> = carriers(&check, strength)
-            .into_iter()
-            .filter(|&k| read_bit(&check[k]) != want(k))
-            .collect();
+        let bad: Vec<usize> =
+            carriers(&check, strength).into_iter().filter(|&k| read_bit(&check[k]) != want(k)).collect();
         if !bad.is_empty() {
             for k in bad {
                 coeffs[k] = write_bit_firm(coeffs[k], want(k));
@@ -212,15 +197,10 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Cl
             positions[v as usize] = c;
         }
     }
-    if let Some(covered) =
-        Some(per_bit.iter().filter(|&&c| c > 0).count()).filter(|&c| c < PAYLOAD_BITS)
-    {
+    if let Some(covered) = Some(per_bit.iter().filter(|&&c| c > 0).count()).filter(|&c| c < PAYLOAD_BITS) {
         return Err(too_small(model, capacity, covered));
     }
-    Ok(ClassicEmbed {
-        positions,
-        capacity,
-    })
+    Ok(ClassicEmbed { positions, capacity })
 }
 
 /// Coordinates after replacing `original` coefficients by `coeffs` (only changed ones move).
@@ -241,11 +221,7 @@ fn apply(
         return coords.to_vec();
     }
     let d = basis.synthesize_delta(&deltas);
-    coords
-        .iter()
-        .zip(d)
-        .map(|(c, d)| [c[0] + d[0], c[1] + d[1], c[2] + d[2]])
-        .collect()
+    coords.iter().zip(d).map(|(c, d)| [c[0] + d[0], c[1] + d[1], c[2] + d[2]]).collect()
 }
 
 /// Result of a classic extraction.
@@ -272,23 +248,10 @@ pub fn extract(
     strength: Option<f64>,
 ) -> ClassicRead {
     let perm = key.permutation(PAYLOAD_BITS);
-    let masks: Vec<Vec<bool>> = model
-        .bases
-        .iter()
-        .enumerate()
-        .map(|(p, b)| mask(key, p, b.len()))
-        .collect();
-    let read: Vec<Vec<[f64; 3]>> = model
-        .bases
-        .iter()
-        .enumerate()
-        .map(|(p, b)| b.analyze(&model.patch_coords(p, suspect)))
-        .collect();
-    let select: Vec<Vec<[f64; 3]>> = if select_on_model {
-        model_coeffs(model)
-    } else {
-        read.clone()
-    };
+    let masks: Vec<Vec<bool>> = model.bases.iter().enumerate().map(|(p, b)| mask(key, p, b.len())).collect();
+    let read: Vec<Vec<[f64; 3]>> =
+        model.bases.iter().enumerate().map(|(p, b)| b.analyze(&model.patch_coords(p, suspect))).collect();
+    let select: Vec<Vec<[f64; 3]>> = if select_on_model { model_coeffs(model) } else { read.clone() };
     let grid: Vec<f64> = match strength {
         Some(s) => vec![s],
         None => STRENGTH_GRID.to_vec(),
@@ -303,11 +266,7 @@ pub fn extract(
         }
         let p_value = (tally.p_value() * grid.len() as f64).min(1.0);
         if best.as_ref().is_none_or(|b| p_value < b.p_value) {
-            best = Some(ClassicRead {
-                tally,
-                strength: s,
-                p_value,
-            });
+            best = Some(ClassicRead { tally, strength: s, p_value });
         }
     }
     best.expect("the strength grid is not empty")
@@ -344,13 +303,7 @@ mod tests {
 
     #[test]
     fn carriers_are_lowest_powers_without_dc() {
-        let coeffs = [
-            [10.0, 0.0, 0.0],
-            [0.1, 0.0, 0.0],
-            [5.0, 0.0, 0.0],
-            [0.2, 0.1, 0.0],
-            [3.0, 3.0, 3.0],
-        ];
+        let coeffs = [[10.0, 0.0, 0.0], [0.1, 0.0, 0.0], [5.0, 0.0, 0.0], [0.2, 0.1, 0.0], [3.0, 3.0, 3.0]];
         assert_eq!(carriers(&coeffs, 0.4), vec![1, 3]);
         assert_eq!(carriers(&coeffs, 0.0), Vec::<usize>::new());
         let low_dc = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [5.0, 0.0, 0.0]];

@@ -23,9 +23,7 @@ impl Key {
         let mut h = Sha256::new();
         h.update(b"meshmark/key/v1\0");
         h.update(passphrase.as_bytes());
-        Key {
-            seed: h.finalize().into(),
-        }
+        Key { seed: h.finalize().into() }
     }
 
     /// A keyed pseudo-random stream for one purpose (e.g. "permutation") and one index.
@@ -35,9 +33,7 @@ impl Key {
         h.update((purpose.len() as u64).to_le_bytes());
         h.update(purpose.as_bytes());
         h.update(index.to_le_bytes());
-        KeyStream {
-            rng: ChaCha20Rng::from_seed(h.finalize().into()),
-        }
+        KeyStream { rng: ChaCha20Rng::from_seed(h.finalize().into()) }
     }
 
     /// A keyed permutation of `0..n` (Fisher–Yates over the "permutation" stream).
@@ -121,20 +117,8 @@ mod tests {
     #[test]
     fn streams_are_stable_across_platforms() {
         // Pinned value: if this changes, marks made by earlier builds no longer read back.
-        let v = Key::from_passphrase("meshmark")
-            .stream("test", 7)
-            .next_u64();
-        assert_eq!(
-            v,
-            Key::from_passphrase("meshmark")
-                .stream("test", 7)
-                .next_u64()
-        );
-        assert_ne!(
-            v,
-            Key::from_passphrase("meshmark")
-                .stream("test", 8)
-                .next_u64()
-        );
+        let v = Key::from_passphrase("meshmark").stream("test", 7).next_u64();
+        assert_eq!(v, Key::from_passphrase("meshmark").stream("test", 7).next_u64());
+        assert_ne!(v, Key::from_passphrase("meshmark").stream("test", 8).next_u64());
     }
 }

@@ -1,6 +1,7 @@
 //! meshmark: invisible, robust watermarks for 3D triangle meshes by spectral decomposition.
 //! Pure Rust, compiled natively and to WebAssembly; every front (app, npm library, CLI) runs this core.
 
+pub mod attack;
 pub mod blind;
 pub mod classic;
 pub mod correspond;
@@ -12,9 +13,12 @@ pub mod metrics;
 pub mod model;
 pub mod partition;
 pub mod payload;
+pub mod pipeline;
+pub mod register;
+pub mod resample;
 pub mod robust;
+pub mod spatial;
 pub mod spectral;
+pub mod wasm;
 
 pub use error::{MeshmarkError, Result};
-pub mod pipeline;
-pub mod wasm;

@@ -25,11 +25,7 @@ impl RawMesh {
         for (f, t) in self.triangles.iter().enumerate() {
             for &i in t {
                 if i as usize >= n {
-                    return Err(MeshmarkError::IndexOutOfRange {
-                        face: f,
-                        index: i as i64,
-                        vertices: n,
-                    });
+                    return Err(MeshmarkError::IndexOutOfRange { face: f, index: i as i64, vertices: n });
                 }
                 used[i as usize] = true;
             }
@@ -79,29 +75,38 @@ impl WeldedMesh {
             }
         }
         let mut order: Vec<u32> = (0..n as u32).filter(|&i| used[i as usize]).collect();
-        order.sort_by(|&a, &b| {
-            cmp_pos(&raw.positions[a as usize], &raw.positions[b as usize]).then(a.cmp(&b))
-        });
+        order.sort_by(|&a, &b| cmp_pos(&raw.positions[a as usize], &raw.positions[b as usize]).then(a.cmp(&b)));
         let mut raw_to_welded = vec![UNREFERENCED; n];
         let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
-        for &r in &order {
-            let p = raw.positions[r as usize];
-            let p = [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0];
-            if positions
-                .last()
-                .is_none_or(|q| cmp_pos(q, &p) != Ordering::Equal)
-            {
-                positions.push(p);
+        let near = RawNeighbours::new(raw);
+        let mut start = 0;
+        while start < order.len() {
+            let p = raw.positions[order[start] as usize];
+            let mut end = start + 1;
+            while end < order.len() && cmp_pos(&raw.positions[order[end] as usize], &p) == Ordering::Equal {
+                end += 1;
             }
-            raw_to_welded[r as usize] = (positions.len() - 1) as u32;
+            // Copies of one vertex (seams, STL facets) never lie within two edges of each other;
+            // vertices that do were distinct and only collided (e.g. after quantization): they
+            // stay apart, so the connectivity, and with it the patches, survive.
+            let mut classes: Vec<Vec<u32>> = Vec::new();
+            for &r in &order[start..end] {
+                match classes.iter_mut().find(|c| c.iter().all(|&m| !near.close(m, r))) {
+                    Some(c) => c.push(r),
+                    None => classes.push(vec![r]),
+                }
+            }
+            for class in classes {
+                positions.push([p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]);
+                for r in class {
+                    raw_to_welded[r as usize] = (positions.len() - 1) as u32;
+                }
+            }
+            start = end;
         }
         let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(raw.triangles.len());
         for t in &raw.triangles {
-            let w = [
-                raw_to_welded[t[0] as usize],
-                raw_to_welded[t[1] as usize],
-                raw_to_welded[t[2] as usize],
-            ];
+            let w = [raw_to_welded[t[0] as usize], raw_to_welded[t[1] as usize], raw_to_welded[t[2] as usize]];
             if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
                 continue;
             }
@@ -112,7 +117,11 @@ impl WeldedMesh {
         // A face listed twice with opposite orientations is one face for the computation.
         let mut seen = std::collections::HashSet::with_capacity(triangles.len());
         triangles.retain(|t| seen.insert(sorted3(*t)));
-        if triangles.is_empty() {
+        let has_area = |t: &[u32; 3]| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            norm(cross(sub(b, a), sub(c, a))) > 0.0
+        };
+        if !triangles.iter().any(has_area) {
             return Err(MeshmarkError::NoFaces);
         }
         // Vertices only used by degenerate faces stay in `positions` (they have no neighbours);
@@ -133,11 +142,7 @@ impl WeldedMesh {
                 }
             }
             for t in &mut triangles {
-                *t = [
-                    remap[t[0] as usize],
-                    remap[t[1] as usize],
-                    remap[t[2] as usize],
-                ];
+                *t = [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]];
             }
             for w in &mut raw_to_welded {
                 if *w != UNREFERENCED {
@@ -146,11 +151,7 @@ impl WeldedMesh {
             }
             positions = kept;
         }
-        Ok(WeldedMesh {
-            positions,
-            triangles,
-            raw_to_welded,
-        })
+        Ok(WeldedMesh { positions, triangles, raw_to_welded })
     }
 
     /// Number of welded vertices.
@@ -164,13 +165,7 @@ impl WeldedMesh {
         raw_positions
             .iter()
             .zip(&self.raw_to_welded)
-            .map(|(p, &w)| {
-                if w == UNREFERENCED {
-                    *p
-                } else {
-                    welded[w as usize]
-                }
-            })
+            .map(|(p, &w)| if w == UNREFERENCED { *p } else { welded[w as usize] })
             .collect()
     }
 
@@ -187,6 +182,58 @@ impl WeldedMesh {
     /// Area-weighted vertex normals (unit length; zero where undefined).
     pub fn vertex_normals(&self) -> Vec<[f64; 3]> {
         vertex_normals(&self.positions, &self.triangles)
+    }
+}
+
+/// Raw vertex neighbourhoods, built only for vertices that share a position with another.
+struct RawNeighbours {
+    rows: std::collections::HashMap<u32, Vec<u32>>,
+}
+
+impl RawNeighbours {
+    fn new(raw: &RawMesh) -> RawNeighbours {
+        let mut count: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();
+        let key = |p: &[f64; 3]| [(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits(), (p[2] + 0.0).to_bits()];
+        for t in &raw.triangles {
+            for &i in t {
+                *count.entry(key(&raw.positions[i as usize])).or_default() += 1;
+            }
+        }
+        let mut rows: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
+        let shared = |i: u32| count.get(&key(&raw.positions[i as usize])).is_some_and(|&c| c > 1);
+        // Every raw vertex at a shared position needs its ring, and so do the vertices of that
+        // ring (for the two-edge test); collect rings of all vertices of faces that touch one.
+        let mut wanted = vec![false; raw.positions.len()];
+        for t in &raw.triangles {
+            if t.iter().any(|&i| shared(i)) {
+                for &i in t {
+                    wanted[i as usize] = true;
+                }
+            }
+        }
+        for t in &raw.triangles {
+            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                if wanted[a as usize] {
+                    rows.entry(a).or_default().push(b);
+                }
+                if wanted[b as usize] {
+                    rows.entry(b).or_default().push(a);
+                }
+            }
+        }
+        for r in rows.values_mut() {
+            r.sort_unstable();
+            r.dedup();
+        }
+        RawNeighbours { rows }
+    }
+
+    /// Whether raw vertices `a` and `b` are within two edges of each other.
+    fn close(&self, a: u32, b: u32) -> bool {
+        let (Some(ra), Some(rb)) = (self.rows.get(&a), self.rows.get(&b)) else {
+            return false;
+        };
+        ra.binary_search(&b).is_ok() || ra.iter().any(|x| rb.binary_search(x).is_ok())
     }
 }
 
@@ -313,11 +360,7 @@ pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 /// Cross product.
 pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 /// Euclidean norm.
@@ -359,11 +402,7 @@ mod tests {
         assert_eq!(w.triangles.len(), 2);
         assert_eq!(w.raw_to_welded[6], UNREFERENCED);
         assert_eq!(w.raw_to_welded[2], w.raw_to_welded[3]);
-        let moved: Vec<[f64; 3]> = w
-            .positions
-            .iter()
-            .map(|p| [p[0], p[1], p[2] + 0.5])
-            .collect();
+        let moved: Vec<[f64; 3]> = w.positions.iter().map(|p| [p[0], p[1], p[2] + 0.5]).collect();
         let out = w.unweld(&raw.positions, &moved);
         assert_eq!(out[2], out[3]);
         assert_eq!(out[0], out[5]);
@@ -384,21 +423,25 @@ mod tests {
     fn rejects_bad_input() {
         let mut raw = quad_with_seam();
         raw.triangles.push([0, 1, 99]);
-        assert!(matches!(
-            WeldedMesh::weld(&raw),
-            Err(MeshmarkError::IndexOutOfRange { .. })
-        ));
+        assert!(matches!(WeldedMesh::weld(&raw), Err(MeshmarkError::IndexOutOfRange { .. })));
         let mut raw = quad_with_seam();
         raw.positions[1][0] = f64::NAN;
-        assert!(matches!(
-            WeldedMesh::weld(&raw),
-            Err(MeshmarkError::NonFinite { vertex: 1 })
-        ));
-        let raw = RawMesh {
-            positions: vec![[0.; 3]; 3],
-            triangles: vec![[0, 1, 2]],
-        };
+        assert!(matches!(WeldedMesh::weld(&raw), Err(MeshmarkError::NonFinite { vertex: 1 })));
+        let raw = RawMesh { positions: vec![[0.; 3]; 3], triangles: vec![[0, 1, 2]] };
         assert_eq!(WeldedMesh::weld(&raw).unwrap_err(), MeshmarkError::NoFaces);
+    }
+
+    #[test]
+    fn collided_neighbours_stay_apart() {
+        // A strip of four triangles whose middle edge collapsed to a point (as quantization does):
+        // the two vertices are neighbours, so they are not one vertex, and no face is lost.
+        let raw = RawMesh {
+            positions: vec![[0., 0., 0.], [1., 0., 0.], [1., 0., 0.], [2., 0., 0.], [1., 1., 0.], [1., -1., 0.]],
+            triangles: vec![[0, 1, 4], [1, 2, 4], [2, 3, 4], [0, 5, 1], [1, 5, 2], [2, 5, 3]],
+        };
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.vertex_count(), 6);
+        assert_eq!(w.triangles.len(), 6);
     }
 
     #[test]
@@ -409,17 +452,9 @@ mod tests {
         for (old, &new) in perm.iter().enumerate() {
             positions[new as usize] = raw.positions[old];
         }
-        let triangles = raw
-            .triangles
-            .iter()
-            .map(|t| t.map(|i| perm[i as usize]))
-            .collect();
+        let triangles = raw.triangles.iter().map(|t| t.map(|i| perm[i as usize])).collect();
         let a = WeldedMesh::weld(&raw).unwrap();
-        let b = WeldedMesh::weld(&RawMesh {
-            positions,
-            triangles,
-        })
-        .unwrap();
+        let b = WeldedMesh::weld(&RawMesh { positions, triangles }).unwrap();
         assert_eq!(a.positions, b.positions);
         assert_eq!(a.triangles, b.triangles);
     }

@@ -20,12 +20,7 @@ pub struct Distortion {
 /// The Hausdorff distance is exact for displacements smaller than the surrounding edges: each
 /// vertex's distance to the other surface is taken over the faces of its two-ring, where its
 /// nearest point lies when the mark moves vertices by a small fraction of an edge.
-pub fn distortion(
-    original: &[[f64; 3]],
-    marked: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    diagonal: f64,
-) -> Distortion {
+pub fn distortion(original: &[[f64; 3]], marked: &[[f64; 3]], triangles: &[[u32; 3]], diagonal: f64) -> Distortion {
     let n = original.len().max(1);
     let mut sum = 0.0;
     let mut max: f64 = 0.0;
@@ -48,12 +43,7 @@ pub fn distortion(
             let mut best = f64::INFINITY;
             for &f in &ring {
                 let t = triangles[f as usize];
-                let q = closest_point_on_triangle(
-                    *p,
-                    to[t[0] as usize],
-                    to[t[1] as usize],
-                    to[t[2] as usize],
-                );
+                let q = closest_point_on_triangle(*p, to[t[0] as usize], to[t[1] as usize], to[t[2] as usize]);
                 best = best.min(dist2(*p, q));
             }
             if best.is_finite() {
@@ -125,10 +115,7 @@ pub fn closest_point_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64;
     let denom = va + vb + vc;
     if denom == 0.0 {
         // Degenerate triangle: nearest of its vertices.
-        return [a, b, c]
-            .into_iter()
-            .min_by(|x, y| dist2(p, *x).total_cmp(&dist2(p, *y)))
-            .unwrap_or(a);
+        return [a, b, c].into_iter().min_by(|x, y| dist2(p, *x).total_cmp(&dist2(p, *y))).unwrap_or(a);
     }
     let v = vb / denom;
     let w = vc / denom;
@@ -145,14 +132,8 @@ mod tests {
         let inside = closest_point_on_triangle([0.2, 0.2, 1.0], a, b, c);
         assert!(dist2(inside, [0.2, 0.2, 0.0]) < 1e-24);
         assert_eq!(closest_point_on_triangle([-1., -1., 0.], a, b, c), a);
-        assert_eq!(
-            closest_point_on_triangle([0.5, -1., 0.], a, b, c),
-            [0.5, 0.0, 0.0]
-        );
-        assert_eq!(
-            closest_point_on_triangle([1., 1., 0.], a, b, c),
-            [0.5, 0.5, 0.0]
-        );
+        assert_eq!(closest_point_on_triangle([0.5, -1., 0.], a, b, c), [0.5, 0.0, 0.0]);
+        assert_eq!(closest_point_on_triangle([1., 1., 0.], a, b, c), [0.5, 0.5, 0.0]);
     }
 
     #[test]
@@ -164,8 +145,6 @@ mod tests {
         let d = distortion(&pos, &moved, &tris, 2f64.sqrt());
         assert!((d.max_displacement_percent - 100.0 * 0.01 / 2f64.sqrt()).abs() < 1e-9);
         assert!((d.mrms_percent - 100.0 * (0.0001f64 / 4.0).sqrt() / 2f64.sqrt()).abs() < 1e-9);
-        assert!(
-            d.hausdorff_percent > 0.0 && d.hausdorff_percent <= d.max_displacement_percent + 1e-12
-        );
+        assert!(d.hausdorff_percent > 0.0 && d.hausdorff_percent <= d.max_displacement_percent + 1e-12);
     }
 }

@@ -23,29 +23,35 @@ pub struct Model {
 }
 
 impl Model {
-    /// Partitions the mesh into patches of about `patch_size` vertices and computes every basis.
+    /// Partitions the mesh into patches of about `patch_size` vertices and computes every
+    /// patch's full basis.
     pub fn new(mesh: WeldedMesh, patch_size: usize) -> Result<Model> {
+        Model::build(mesh, patch_size, None)
+    }
+
+    /// Like [`Model::new`] but keeps only the lowest harmonics of each patch: `harmonics(n,
+    /// patches)` says how many for a patch of `n` vertices in a mesh of `patches` patches.
+    pub fn new_low(mesh: WeldedMesh, patch_size: usize, harmonics: fn(usize, usize) -> usize) -> Result<Model> {
+        Model::build(mesh, patch_size, Some(harmonics))
+    }
+
+    fn build(mesh: WeldedMesh, patch_size: usize, harmonics: Option<fn(usize, usize) -> usize>) -> Result<Model> {
         let adjacency = mesh.adjacency();
         let partition = partition(&adjacency, patch_size);
+        let count = partition.patches.len();
         let bases = partition
             .patches
             .iter()
-            .map(|p| PatchBasis::compute(p, &adjacency))
+            .map(|p| match harmonics {
+                None => PatchBasis::compute(p, &adjacency),
+                Some(h) => PatchBasis::compute_low(p, &adjacency, h(p.len(), count)),
+            })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Model {
-            mesh,
-            adjacency,
-            partition,
-            bases,
-        })
+        Ok(Model { mesh, adjacency, partition, bases })
     }
 
     /// Coordinates of patch `p`'s vertices taken from `positions` (welded order).
     pub fn patch_coords(&self, p: usize, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        self.bases[p]
-            .vertices
-            .iter()
-            .map(|&v| positions[v as usize])
-            .collect()
+        self.bases[p].vertices.iter().map(|&v| positions[v as usize]).collect()
     }
 }

@@ -37,11 +37,8 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
         let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &mut dist);
         let mut local = grow(adj, comp, &seeds, &rank, &mut labels, &mut dist, next_label);
         for _ in 0..LLOYD_ROUNDS {
-            let moved: Vec<u32> = local
-                .iter()
-                .zip(&seeds)
-                .map(|(p, &s)| centre(adj, p, s, &rank, &labels, &mut dist))
-                .collect();
+            let moved: Vec<u32> =
+                local.iter().zip(&seeds).map(|(p, &s)| centre(adj, p, s, &rank, &labels, &mut dist)).collect();
             if moved == seeds {
                 break;
             }
@@ -107,9 +104,7 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
                 scratch.clear();
                 scratch.extend(adj.row(v).iter().map(|&u| colour[u as usize]));
                 scratch.sort_unstable();
-                scratch
-                    .iter()
-                    .fold(mix(colour[v] ^ 0xA5A5_A5A5), |acc, &c| mix(acc ^ c))
+                scratch.iter().fold(mix(colour[v] ^ 0xA5A5_A5A5), |acc, &c| mix(acc ^ c))
             })
             .collect();
         colour = next;
@@ -132,12 +127,7 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
 
 /// Breadth-first hop distances from `sources` over `allowed` vertices (`dist` is scratch, set
 /// to `u32::MAX` on entry for those vertices). Returns the vertices reached, in visit order.
-fn bfs(
-    adj: &Adjacency,
-    sources: &[u32],
-    dist: &mut [u32],
-    allowed: impl Fn(u32) -> bool,
-) -> Vec<u32> {
+fn bfs(adj: &Adjacency, sources: &[u32], dist: &mut [u32], allowed: impl Fn(u32) -> bool) -> Vec<u32> {
     let mut q: VecDeque<u32> = VecDeque::new();
     let mut seen = Vec::new();
     for &s in sources {
@@ -162,23 +152,10 @@ fn bfs(
 
 /// `k` seeds by farthest-point sampling in hop distance, ties to the best rank; the first seed
 /// is the vertex farthest from the component's best-ranked vertex.
-fn farthest_point_seeds(
-    adj: &Adjacency,
-    comp: &[u32],
-    k: usize,
-    rank: &[u32],
-    dist: &mut [u32],
-) -> Vec<u32> {
-    let farthest = |dist: &[u32]| {
-        *comp
-            .iter()
-            .max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize])))
-            .unwrap_or(&comp[0])
-    };
-    let start = *comp
-        .iter()
-        .min_by_key(|&&v| rank[v as usize])
-        .unwrap_or(&comp[0]);
+fn farthest_point_seeds(adj: &Adjacency, comp: &[u32], k: usize, rank: &[u32], dist: &mut [u32]) -> Vec<u32> {
+    let farthest =
+        |dist: &[u32]| *comp.iter().max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize]))).unwrap_or(&comp[0]);
+    let start = *comp.iter().min_by_key(|&&v| rank[v as usize]).unwrap_or(&comp[0]);
     for &v in comp {
         dist[v as usize] = u32::MAX;
     }
@@ -192,10 +169,7 @@ fn farthest_point_seeds(
     let mut best: Vec<u32> = comp.iter().map(|&v| dist[v as usize]).collect();
     let index_of = |v: u32| comp.binary_search(&v).unwrap_or(0);
     while seeds.len() < k {
-        let s = *comp
-            .iter()
-            .max_by_key(|&&v| (best[index_of(v)], Reverse(rank[v as usize])))
-            .unwrap_or(&comp[0]);
+        let s = *comp.iter().max_by_key(|&&v| (best[index_of(v)], Reverse(rank[v as usize]))).unwrap_or(&comp[0]);
         seeds.push(s);
         // Incremental update: only vertices that get nearer to the new seed are visited.
         let mut q = VecDeque::from([(s, 0u32)]);
@@ -271,24 +245,10 @@ fn grow(
 
 /// Lloyd step in hops: a patch's new seed is its vertex farthest from the patch's border
 /// (ties to the best rank), or the old seed when the patch has no border.
-fn centre(
-    adj: &Adjacency,
-    patch: &[u32],
-    seed: u32,
-    rank: &[u32],
-    labels: &[u32],
-    dist: &mut [u32],
-) -> u32 {
+fn centre(adj: &Adjacency, patch: &[u32], seed: u32, rank: &[u32], labels: &[u32], dist: &mut [u32]) -> u32 {
     let own = labels[seed as usize];
-    let border: Vec<u32> = patch
-        .iter()
-        .copied()
-        .filter(|&v| {
-            adj.row(v as usize)
-                .iter()
-                .any(|&u| labels[u as usize] != own)
-        })
-        .collect();
+    let border: Vec<u32> =
+        patch.iter().copied().filter(|&v| adj.row(v as usize).iter().any(|&u| labels[u as usize] != own)).collect();
     if border.is_empty() {
         return seed;
     }
@@ -296,10 +256,7 @@ fn centre(
         dist[v as usize] = u32::MAX;
     }
     let reached = bfs(adj, &border, dist, |u| labels[u as usize] == own);
-    *reached
-        .iter()
-        .max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize])))
-        .unwrap_or(&seed)
+    *reached.iter().max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize]))).unwrap_or(&seed)
 }
 
 #[cfg(test)]
@@ -324,17 +281,11 @@ mod tests {
                 triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
             }
         }
-        RawMesh {
-            positions,
-            triangles,
-        }
+        RawMesh { positions, triangles }
     }
 
     fn fixture(name: &str) -> WeldedMesh {
-        let path = format!(
-            "{}/../tests/fixtures/meshes/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
+        let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
         let bytes = std::fs::read(path).unwrap();
         WeldedMesh::weld(crate::formats::read(name, &bytes).unwrap().mesh()).unwrap()
     }
@@ -355,21 +306,11 @@ mod tests {
 
     #[test]
     fn patches_are_connected_balanced_and_cover_everything() {
-        for m in [
-            WeldedMesh::weld(&grid(60, 40)).unwrap(),
-            fixture("cow.obj"),
-            fixture("fandisk.obj"),
-        ] {
+        for m in [WeldedMesh::weld(&grid(60, 40)).unwrap(), fixture("cow.obj"), fixture("fandisk.obj")] {
             let adj = m.adjacency();
             let p = partition(&adj, 500);
-            assert_eq!(
-                p.patches.len(),
-                ((m.vertex_count() as f64) / 500.0).round() as usize
-            );
-            assert_eq!(
-                p.patches.iter().map(|x| x.len()).sum::<usize>(),
-                m.vertex_count()
-            );
+            assert_eq!(p.patches.len(), ((m.vertex_count() as f64) / 500.0).round() as usize);
+            assert_eq!(p.patches.iter().map(|x| x.len()).sum::<usize>(), m.vertex_count());
             let mean = m.vertex_count() as f64 / p.patches.len() as f64;
             for patch in &p.patches {
                 assert_connected(&adj, patch);
@@ -384,36 +325,20 @@ mod tests {
 
     #[test]
     fn renumbering_and_moving_vertices_give_the_same_patches() {
-        let path = format!(
-            "{}/../tests/fixtures/meshes/cow.obj",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let raw = crate::formats::read("cow.obj", &std::fs::read(path).unwrap())
-            .unwrap()
-            .mesh()
-            .clone();
+        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
+        let raw = crate::formats::read("cow.obj", &std::fs::read(path).unwrap()).unwrap().mesh().clone();
         let n = raw.positions.len();
         // A fixed scramble of vertex numbers, and a rotation plus wobble that reorders the welded
         // (position-sorted) numbering completely.
-        let perm: Vec<u32> = (0..n as u32)
-            .map(|i| ((i as u64 * 7919 + 13) % n as u64) as u32)
-            .collect();
+        let perm: Vec<u32> = (0..n as u32).map(|i| ((i as u64 * 7919 + 13) % n as u64) as u32).collect();
         let mut positions = vec![[0.0; 3]; n];
         for (old, &new) in perm.iter().enumerate() {
             let p = raw.positions[old];
             positions[new as usize] = [p[1] * 0.9 + 0.001 * (old as f64).sin(), -p[0], p[2] + 3.0];
         }
-        let triangles = raw
-            .triangles
-            .iter()
-            .map(|t| t.map(|i| perm[i as usize]))
-            .collect();
+        let triangles = raw.triangles.iter().map(|t| t.map(|i| perm[i as usize])).collect();
         let a = WeldedMesh::weld(&raw).unwrap();
-        let b = WeldedMesh::weld(&RawMesh {
-            positions,
-            triangles,
-        })
-        .unwrap();
+        let b = WeldedMesh::weld(&RawMesh { positions, triangles }).unwrap();
         let pa = partition(&a.adjacency(), 500);
         let pb = partition(&b.adjacency(), 500);
         let mut a_to_b = vec![0u32; a.vertex_count()];
@@ -423,10 +348,7 @@ mod tests {
             }
         }
         for (v, &w) in a_to_b.iter().enumerate() {
-            assert_eq!(
-                pa.labels[v], pb.labels[w as usize],
-                "vertex {v} changed patch"
-            );
+            assert_eq!(pa.labels[v], pb.labels[w as usize], "vertex {v} changed patch");
         }
     }
 }

@@ -19,14 +19,11 @@ pub fn parse_message(msg: &str) -> Result<u64> {
                 "message 'hex:{hex}' must be 'hex:' followed by exactly 16 hex digits"
             )));
         }
-        return u64::from_str_radix(hex, 16)
-            .map_err(|e| MeshmarkError::InvalidArgument(e.to_string()));
+        return u64::from_str_radix(hex, 16).map_err(|e| MeshmarkError::InvalidArgument(e.to_string()));
     }
     let b = msg.as_bytes();
     if b.is_empty() {
-        return Err(MeshmarkError::InvalidArgument(
-            "the message is empty".into(),
-        ));
+        return Err(MeshmarkError::InvalidArgument("the message is empty".into()));
     }
     if b.len() > 8 {
         return Err(MeshmarkError::InvalidArgument(format!(
@@ -65,10 +62,7 @@ pub fn bit(p: u64, i: usize) -> bool {
 
 /// Builds a payload from bits (index 0 = most significant).
 pub fn from_bits(bits: &[bool]) -> u64 {
-    bits.iter()
-        .take(64)
-        .enumerate()
-        .fold(0u64, |acc, (i, &b)| acc | ((b as u64) << (63 - i)))
+    bits.iter().take(64).enumerate().fold(0u64, |acc, (i, &b)| acc | ((b as u64) << (63 - i)))
 }
 
 /// `ln(n choose k)`.
@@ -82,8 +76,7 @@ fn ln_factorial(n: u64) -> f64 {
         (2..=n).map(|i| (i as f64).ln()).sum()
     } else {
         let x = n as f64;
-        x * x.ln() - x + 0.5 * (std::f64::consts::TAU * x).ln() + 1.0 / (12.0 * x)
-            - 1.0 / (360.0 * x.powi(3))
+        x * x.ln() - x + 0.5 * (std::f64::consts::TAU * x).ln() + 1.0 / (12.0 * x) - 1.0 / (360.0 * x.powi(3))
     }
 }
 
@@ -125,8 +118,7 @@ pub fn erfc(x: f64) -> f64 {
                     + t * (0.09678418
                         + t * (-0.18628806
                             + t * (0.27886807
-                                + t * (-1.13520398
-                                    + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
             .exp();
     if x >= 0.0 {
         r
@@ -145,9 +137,7 @@ pub struct Tally {
 impl Tally {
     /// An empty tally over `bits` bits.
     pub fn new(bits: usize) -> Tally {
-        Tally {
-            votes: vec![(0, 0); bits],
-        }
+        Tally { votes: vec![(0, 0); bits] }
     }
 
     /// Adds one vote.
@@ -188,20 +178,12 @@ impl Tally {
         }
         if total > EXACT_VOTES {
             // Each bit's majority count lies in [n/2, n]: a range of n/2.
-            let mean: f64 = self
-                .votes
-                .iter()
-                .map(|&(o, z)| majority_mean((o + z) as u64))
-                .sum();
+            let mean: f64 = self.votes.iter().map(|&(o, z)| majority_mean((o + z) as u64)).sum();
             let t = observed as f64 - mean;
             if t <= 0.0 {
                 return 1.0;
             }
-            let ranges: f64 = self
-                .votes
-                .iter()
-                .map(|&(o, z)| ((o + z) as f64 / 2.0).powi(2))
-                .sum();
+            let ranges: f64 = self.votes.iter().map(|&(o, z)| ((o + z) as f64 / 2.0).powi(2)).sum();
             return (-2.0 * t * t / ranges).exp();
         }
         let mut dist: Vec<f64> = vec![1.0];
@@ -239,22 +221,14 @@ fn majority_pmf(n: u64) -> Vec<f64> {
     let ln_half_n = -(n as f64) * std::f64::consts::LN_2;
     (n.div_ceil(2)..=n)
         .map(|m| {
-            let ways = if 2 * m == n {
-                ln_choose(n, m)
-            } else {
-                ln_choose(n, m) + std::f64::consts::LN_2
-            };
+            let ways = if 2 * m == n { ln_choose(n, m) } else { ln_choose(n, m) + std::f64::consts::LN_2 };
             (ways + ln_half_n).exp()
         })
         .collect()
 }
 
 fn majority_mean(n: u64) -> f64 {
-    majority_pmf(n)
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (n.div_ceil(2) as usize + i) as f64 * p)
-        .sum()
+    majority_pmf(n).iter().enumerate().map(|(i, &p)| (n.div_ceil(2) as usize + i) as f64 * p).sum()
 }
 
 #[cfg(test)]
@@ -263,10 +237,7 @@ mod tests {
 
     #[test]
     fn messages_round_trip() {
-        assert_eq!(
-            parse_message("hex:0123456789abcdef").unwrap(),
-            0x0123456789abcdef
-        );
+        assert_eq!(parse_message("hex:0123456789abcdef").unwrap(), 0x0123456789abcdef);
         let p = parse_message("ACME#42").unwrap();
         assert_eq!(payload_text(p).as_deref(), Some("ACME#42"));
         assert_eq!(payload_hex(p).len(), 16);

@@ -7,7 +7,7 @@ use crate::key::Key;
 use crate::mesh::{RawMesh, WeldedMesh};
 use crate::model::{Model, DEFAULT_PATCH_SIZE};
 use crate::payload::{self, PAYLOAD_BITS};
-use crate::{blind, classic, correspond, metrics, robust};
+use crate::{blind, classic, correspond, metrics, resample, robust};
 use serde::Serialize;
 
 /// What to embed and how.
@@ -94,10 +94,19 @@ pub struct ExtractReport {
     pub erased_bits: usize,
     /// `log10` of `pValue`, which stays meaningful where `pValue` itself underflows.
     pub log10_p_value: f64,
+    /// Informed: RMS distance of the registered suspect to the original, % of the diagonal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub registration_rms_percent: Option<f64>,
+    /// Informed: share of the suspect that overlaps the original after registration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub overlap: Option<f64>,
+    /// Informed: original vertices with no suspect surface near them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub erased_vertices: Option<usize>,
 }
 
 /// Name of the default scheme.
-pub const DEFAULT_SCHEME: &str = "classic";
+pub const DEFAULT_SCHEME: &str = "robust";
 
 /// Reads and welds a file.
 pub fn load(name: &str, bytes: &[u8]) -> Result<(formats::Document, WeldedMesh)> {
@@ -111,9 +120,15 @@ fn scheme_name(scheme: &Option<String>) -> Result<&str> {
     let name = scheme.as_deref().unwrap_or(DEFAULT_SCHEME);
     match name {
         "classic" | "robust" => Ok(name),
-        other => Err(MeshmarkError::InvalidArgument(format!(
-            "unknown scheme '{other}'; available: robust, classic"
-        ))),
+        other => Err(MeshmarkError::InvalidArgument(format!("unknown scheme '{other}'; available: robust, classic"))),
+    }
+}
+
+/// The model a scheme needs: every harmonic for `classic`, the low band for `robust`.
+fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
+    match scheme {
+        "classic" => Model::new(mesh, DEFAULT_PATCH_SIZE),
+        _ => Model::new_low(mesh, DEFAULT_PATCH_SIZE, robust::harmonics_needed),
     }
 }
 
@@ -132,7 +147,7 @@ pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, 
     let payload = payload::parse_message(&opts.message)?;
     let welded = WeldedMesh::weld(raw)?;
     let key = Key::from_passphrase(&opts.key);
-    let model = Model::new(welded, DEFAULT_PATCH_SIZE)?;
+    let model = model_for(scheme, welded)?;
     let (strength, positions, capacity) = match scheme {
         "classic" => {
             let strength = match opts.strength {
@@ -149,12 +164,7 @@ pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, 
         }
     };
     let mesh = &model.mesh;
-    let d = metrics::distortion(
-        &mesh.positions,
-        &positions,
-        &mesh.triangles,
-        mesh.bbox_diagonal(),
-    );
+    let d = metrics::distortion(&mesh.positions, &positions, &mesh.triangles, mesh.bbox_diagonal());
     let out = mesh.unweld(&raw.positions, &positions);
     let report = EmbedReport {
         scheme: scheme.to_string(),
@@ -183,42 +193,57 @@ struct Reading {
     evidence: &'static str,
 }
 
-/// Reads a mark from a suspect file, optionally against the original.
+/// Reads a mark from a suspect file, optionally against the original (`opts.original`).
 pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<ExtractReport> {
-    let scheme = scheme_name(&opts.scheme)?;
-    let expected = opts
-        .message
-        .as_deref()
-        .map(payload::parse_message)
-        .transpose()?;
-    let (_, suspect) = load(name, bytes)?;
-    let key = Key::from_passphrase(&opts.key);
+    let suspect = formats::read(name, bytes)?;
     let original = match &opts.original {
-        Some((oname, obytes)) => Some(Model::new(load(oname, obytes)?.1, DEFAULT_PATCH_SIZE)?),
+        Some((oname, obytes)) => Some(formats::read(oname, obytes)?),
         None => None,
     };
+    extract_mesh(suspect.mesh(), original.as_ref().map(|d| d.mesh()), opts)
+}
+
+/// Reads a mark from a suspect mesh, optionally against the original mesh (`opts.original` is
+/// not read here: the caller passes the mesh).
+pub fn extract_mesh(suspect: &RawMesh, original: Option<&RawMesh>, opts: &ExtractOptions) -> Result<ExtractReport> {
+    let scheme = scheme_name(&opts.scheme)?;
+    let original = match original {
+        Some(raw) => Some(prepare_original(raw, Some(scheme))?),
+        None => None,
+    };
+    extract_prepared(suspect, original.as_ref(), opts)
+}
+
+/// The original prepared once for many informed extractions with `scheme` (batch verification,
+/// benchmarks): its welded mesh, patches and bases.
+pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
+    let scheme = scheme.map(str::to_string);
+    model_for(scheme_name(&scheme)?, WeldedMesh::weld(raw)?)
+}
+
+/// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
+pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &ExtractOptions) -> Result<ExtractReport> {
+    let scheme = scheme_name(&opts.scheme)?;
+    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let suspect = WeldedMesh::weld(suspect)?;
+    let key = Key::from_passphrase(&opts.key);
+    let mut registration = None;
     let r = match (scheme, original) {
         ("classic", Some(model)) => {
             let mapped = correspond::nearest_vertices(&model.mesh.positions, &suspect.positions);
-            classic_reading(
-                classic::extract(&model, &mapped, &key, true, None),
-                expected,
-                "informed",
-            )
+            classic_reading(classic::extract(model, &mapped, &key, true, None), expected, "informed")
         }
         ("classic", None) => {
-            let model = Model::new(suspect, DEFAULT_PATCH_SIZE)?;
+            let model = &model_for(scheme, suspect)?;
             let positions = model.mesh.positions.clone();
-            classic_reading(
-                classic::extract(&model, &positions, &key, false, None),
-                expected,
-                "blind",
-            )
+            classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
         }
         (_, Some(model)) => {
-            let mapped = correspond::nearest_vertices(&model.mesh.positions, &suspect.positions);
-            let valid = vec![true; mapped.len()];
-            let soft = robust::read_informed(&model, &key, &mapped, &valid);
+            let suspect_raw = RawMesh { positions: suspect.positions.clone(), triangles: suspect.triangles.clone() };
+            let (reg, resampled) =
+                resample::register_and_resample(&model.mesh, &suspect_raw, &resample::ResampleOptions::default())?;
+            registration = Some((reg.rms_percent, reg.overlap, resampled.erasures));
+            let soft = robust::read_informed(model, &key, &resampled.positions, &resampled.found);
             Reading {
                 payload: soft.payload(),
                 ln_p: soft.ln_p_value(),
@@ -229,9 +254,9 @@ pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<E
             }
         }
         (_, None) => {
-            let model = Model::new(suspect, DEFAULT_PATCH_SIZE)?;
+            let model = &model_for(scheme, suspect)?;
             let positions = model.mesh.positions.clone();
-            let (read, _level, ln_p) = blind::read(&model, &key, &positions);
+            let (read, _level, ln_p) = blind::read(model, &key, &positions);
             Reading {
                 payload: read.payload,
                 ln_p,
@@ -256,22 +281,19 @@ pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<E
         carriers: r.carriers,
         erased_bits: r.erased_bits,
         log10_p_value: r.ln_p / std::f64::consts::LN_10,
+        registration_rms_percent: registration.map(|r| r.0),
+        overlap: registration.map(|r| r.1),
+        erased_vertices: registration.map(|r| r.2),
     })
 }
 
 /// `ln P(at least this many of 64 fair coin bits match the message)`.
 fn match_ln_p(message: u64, read: u64) -> f64 {
     let matches = PAYLOAD_BITS as u64 - (message ^ read).count_ones() as u64;
-    payload::binomial_tail_half(PAYLOAD_BITS as u64, matches)
-        .max(f64::MIN_POSITIVE)
-        .ln()
+    payload::binomial_tail_half(PAYLOAD_BITS as u64, matches).max(f64::MIN_POSITIVE).ln()
 }
 
-fn classic_reading(
-    read: classic::ClassicRead,
-    expected: Option<u64>,
-    evidence: &'static str,
-) -> Reading {
+fn classic_reading(read: classic::ClassicRead, expected: Option<u64>, evidence: &'static str) -> Reading {
     let (bits, erased) = read.tally.decide();
     let value = payload::from_bits(&bits);
     Reading {

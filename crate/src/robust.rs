@@ -32,10 +32,22 @@ pub struct Carrier {
     pub chip: f64,
 }
 
+/// Carrier band of a patch of `n` vertices in a mesh of `patches` patches: the lowest
+/// [`HARMONICS`], widened on small meshes so every bit gets about [`CARRIERS_PER_BIT`], and never
+/// more than a quarter of the patch's spectrum, which keeps the mark smooth.
+pub fn band(n: usize, patches: usize) -> usize {
+    let want = (CARRIERS_PER_BIT * PAYLOAD_BITS).div_ceil(patches.max(1));
+    HARMONICS.max(want).min(n.saturating_sub(1) / 4)
+}
+
+/// Harmonics the scheme needs from a patch (its band, the blind layer's, and the DC term).
+pub fn harmonics_needed(n: usize, patches: usize) -> usize {
+    band(n, patches).max(crate::blind::band(n)) + 1
+}
+
 /// The keyed carriers of every patch.
 pub fn layout(model: &Model, key: &Key) -> Vec<Vec<Carrier>> {
-    let patches = model.bases.len().max(1);
-    let want = (CARRIERS_PER_BIT * PAYLOAD_BITS).div_ceil(patches);
+    let patches = model.bases.len();
     let perm = key.permutation(PAYLOAD_BITS);
     let mut counter = 0usize;
     model
@@ -43,21 +55,13 @@ pub fn layout(model: &Model, key: &Key) -> Vec<Vec<Carrier>> {
         .iter()
         .enumerate()
         .map(|(p, b)| {
-            // A band of at most a quarter of the patch's spectrum keeps the mark smooth.
-            let band = HARMONICS
-                .max(want)
-                .min(b.len().saturating_sub(1) / 4)
-                .max(b.len().min(2).saturating_sub(1));
+            let band = band(b.len(), patches);
             let mut chips = key.stream("robust/chips", p as u64);
             (1..=band)
                 .map(|k| {
                     let bit = perm[counter % PAYLOAD_BITS];
                     counter += 1;
-                    Carrier {
-                        k,
-                        bit,
-                        chip: chips.sign(),
-                    }
+                    Carrier { k, bit, chip: chips.sign() }
                 })
                 .collect()
         })
@@ -108,35 +112,20 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
     let mut probe = original.clone();
     crate::blind::embed(model, key, payload, &mut probe, level);
     let blind_mrms = rms_displacement(original, &probe);
-    let informed_mrms = (target * target - blind_mrms * blind_mrms)
-        .max((0.3 * target).powi(2))
-        .sqrt();
+    let informed_mrms = (target * target - blind_mrms * blind_mrms).max((0.3 * target).powi(2)).sqrt();
     let mut positions = displace_along_normals(model, &lay, payload, informed_mrms);
     crate::blind::embed(model, key, payload, &mut positions, level);
-    Ok(RobustEmbed {
-        positions,
-        capacity,
-    })
+    Ok(RobustEmbed { positions, capacity })
 }
 
 /// RMS distance between two position lists.
 pub fn rms_displacement(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
-    (a.iter()
-        .zip(b)
-        .map(|(x, y)| crate::mesh::dist2(*x, *y))
-        .sum::<f64>()
-        / a.len().max(1) as f64)
-        .sqrt()
+    (a.iter().zip(b).map(|(x, y)| crate::mesh::dist2(*x, *y)).sum::<f64>() / a.len().max(1) as f64).sqrt()
 }
 
 /// The informed layer: positions moved along their normals by the keyed low-harmonic field,
 /// scaled to an RMS displacement of `mrms` (absolute units).
-fn displace_along_normals(
-    model: &Model,
-    lay: &[Vec<Carrier>],
-    payload: u64,
-    mrms: f64,
-) -> Vec<[f64; 3]> {
+fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrms: f64) -> Vec<[f64; 3]> {
     let n = model.mesh.vertex_count();
     let mut field = vec![0.0f64; n];
     for (basis, carriers) in model.bases.iter().zip(lay) {
@@ -189,17 +178,12 @@ impl SoftRead {
     /// 2⁶⁴ candidates, hence the union bound.
     pub fn ln_p_value(&self) -> f64 {
         let t: f64 = self.z.iter().map(|z| z.abs()).sum();
-        ln_tail(t, self.variance) + PAYLOAD_BITS as f64 * std::f64::consts::LN_2
+        (ln_tail(t, self.variance) + PAYLOAD_BITS as f64 * std::f64::consts::LN_2).min(0.0)
     }
 
     /// `ln` of the bound for one given payload (no union over candidates).
     pub fn ln_p_value_for(&self, payload: u64) -> f64 {
-        let t: f64 = self
-            .z
-            .iter()
-            .enumerate()
-            .map(|(b, z)| if bit(payload, b) { *z } else { -z })
-            .sum();
+        let t: f64 = self.z.iter().enumerate().map(|(b, z)| if bit(payload, b) { *z } else { -z }).sum();
         ln_tail(t, self.variance)
     }
 }
@@ -212,8 +196,8 @@ fn ln_tail(t: f64, v: f64) -> f64 {
 }
 
 /// Reads the mark from `suspect` positions given on the original's welded vertices (`valid`
-/// false where the suspect had no surface: erasures). Rigid misalignment left by registration
-/// is first removed from the normal displacements.
+/// false where the suspect had no surface: erasures). What the original predicts of the
+/// displacements (see `remove_predictable`) is removed first.
 pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bool]) -> SoftRead {
     let lay = layout(model, key);
     let normals = model.mesh.vertex_normals();
@@ -225,7 +209,7 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
         .zip(&normals)
         .map(|((x, r), n)| (r[0] - x[0]) * n[0] + (r[1] - x[1]) * n[1] + (r[2] - x[2]) * n[2])
         .collect();
-    remove_rigid_residual(&model.mesh.positions, &normals, valid, &mut disp);
+    remove_predictable(model, &normals, valid, &mut disp);
     let mut z = vec![0.0; PAYLOAD_BITS];
     let mut variance = 0.0;
     let mut used = 0usize;
@@ -234,137 +218,137 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
         if carriers.is_empty() {
             continue;
         }
-        let live: Vec<usize> = (0..basis.len())
-            .filter(|&i| valid[basis.vertices[i] as usize])
-            .collect();
+        let live: Vec<usize> = (0..basis.len()).filter(|&i| valid[basis.vertices[i] as usize]).collect();
         if live.len() < 2 * carriers.len() + 4 {
             continue;
         }
-        let coeffs = fit(basis, carriers, &live, &disp);
+        let (coeffs, residual) = fit(basis, carriers, &live, &disp);
+        // Each patch weighs in by the inverse of its residual noise: a patch cut by a crop or
+        // remeshed badly says less than one that came through intact.
+        let weight = 1.0 / residual.max(1e-300);
         for (c, a) in carriers.iter().zip(coeffs) {
-            let x = c.chip * a;
+            let x = weight * c.chip * a;
             z[c.bit] += x;
             variance += x * x;
             used += 1;
             per_bit[c.bit] += 1;
         }
     }
-    SoftRead {
-        z,
-        variance,
-        carriers: used,
-        erased_bits: per_bit.iter().filter(|&&c| c == 0).count(),
-    }
+    SoftRead { z, variance, carriers: used, erased_bits: per_bit.iter().filter(|&&c| c == 0).count() }
 }
 
 /// Least-squares coefficients of the carriers' harmonics fitted to the displacements of the
-/// patch's live vertices (degree-weighted, so with every vertex live this is exactly E⁻¹d).
-fn fit(
-    basis: &crate::spectral::PatchBasis,
-    carriers: &[Carrier],
-    live: &[usize],
-    disp: &[f64],
-) -> Vec<f64> {
+/// patch's live vertices (degree-weighted, so with every vertex live this is exactly E⁻¹d), and
+/// the mean squared residual of the fit per live vertex (the patch's noise level).
+fn fit(basis: &crate::spectral::PatchBasis, carriers: &[Carrier], live: &[usize], disp: &[f64]) -> (Vec<f64>, f64) {
     let m = carriers.len();
-    if live.len() == basis.len() {
-        return carriers
+    let d_of = |i: usize| disp[basis.vertices[i] as usize];
+    let coeffs: Vec<f64> = if live.len() == basis.len() {
+        carriers
             .iter()
             .map(|c| {
                 let col = basis.w.col(c.k);
-                (0..basis.len())
-                    .map(|i| col[i] * basis.sqrt_degree[i] * disp[basis.vertices[i] as usize])
-                    .sum()
+                (0..basis.len()).map(|i| col[i] * basis.sqrt_degree[i] * d_of(i)).sum()
             })
-            .collect();
-    }
-    // Normal equations (Eᵥᵀ D Eᵥ) a = Eᵥᵀ D d with E = D^{-1/2} W: entries are Σ w_ik w_jk.
-    let mut a = Mat::<f64>::zeros(m, m);
-    let mut rhs = Mat::<f64>::zeros(m, 1);
-    for &i in live {
-        let d = disp[basis.vertices[i] as usize] * basis.sqrt_degree[i];
-        let row: Vec<f64> = carriers.iter().map(|c| basis.w[(i, c.k)]).collect();
-        for r in 0..m {
-            rhs[(r, 0)] += row[r] * d;
-            for s in 0..=r {
-                a[(r, s)] += row[r] * row[s];
+            .collect()
+    } else {
+        // Normal equations (Eᵥᵀ D Eᵥ) a = Eᵥᵀ D d with E = D^{-1/2} W: entries are Σ w_ik w_jk.
+        let mut a = Mat::<f64>::zeros(m, m);
+        let mut rhs = Mat::<f64>::zeros(m, 1);
+        for &i in live {
+            let d = d_of(i) * basis.sqrt_degree[i];
+            let row: Vec<f64> = carriers.iter().map(|c| basis.w[(i, c.k)]).collect();
+            for r in 0..m {
+                rhs[(r, 0)] += row[r] * d;
+                for s in 0..=r {
+                    a[(r, s)] += row[r] * row[s];
+                }
             }
         }
-    }
-    for r in 0..m {
-        for s in 0..r {
-            a[(s, r)] = a[(r, s)];
+        let mean_diag = (0..m).map(|r| a[(r, r)]).sum::<f64>() / m.max(1) as f64;
+        for r in 0..m {
+            for s in 0..r {
+                a[(s, r)] = a[(r, s)];
+            }
+            // Ridge: harmonics the live vertices barely see are shrunk instead of blown up.
+            a[(r, r)] += 0.05 * mean_diag;
         }
-        // A light ridge keeps badly covered harmonics from blowing up.
-        a[(r, r)] += 1e-6;
-    }
-    match a.llt(faer::Side::Lower) {
-        Ok(llt) => {
-            let x = llt.solve(&rhs);
-            (0..m).map(|r| x[(r, 0)]).collect()
+        match a.llt(faer::Side::Lower) {
+            Ok(llt) => {
+                let x = llt.solve(&rhs);
+                (0..m).map(|r| x[(r, 0)]).collect()
+            }
+            Err(_) => vec![0.0; m],
         }
-        Err(_) => vec![0.0; m],
+    };
+    let mut sse = 0.0;
+    for &i in live {
+        let model: f64 = carriers.iter().zip(&coeffs).map(|(c, a)| basis.w[(i, c.k)] / basis.sqrt_degree[i] * a).sum();
+        sse += (d_of(i) - model).powi(2);
     }
+    let dof = (live.len() as f64 - m as f64).max(1.0);
+    (coeffs, sse / dof)
 }
 
-/// Removes from normal displacements the part explained by a small rigid motion and scale
-/// (n·(t + ω×x + s·x)): registration leaves such a residue, and the keyed mark is orthogonal to it.
-fn remove_rigid_residual(
-    positions: &[[f64; 3]],
-    normals: &[[f64; 3]],
-    valid: &[bool],
-    disp: &mut [f64],
-) {
+/// Removes from the normal displacements what the original itself predicts: a small rigid
+/// motion and scale left by registration (n·(t + ω×x + s·x)), and the normal part of one and two
+/// umbrella-Laplacian steps of the original, which is how smoothing and subdivision move a
+/// surface. The keyed mark is nearly orthogonal to all of these, so fitting them costs it little.
+fn remove_predictable(model: &Model, normals: &[[f64; 3]], valid: &[bool], disp: &mut [f64]) {
+    const R: usize = 9;
+    let positions = &model.mesh.positions;
     let live: Vec<usize> = (0..positions.len()).filter(|&i| valid[i]).collect();
     if live.len() < 50 {
         return;
     }
-    let c = {
-        let mut c = [0.0; 3];
-        for &i in &live {
-            for k in 0..3 {
-                c[k] += positions[i][k];
-            }
+    let mut c = [0.0; 3];
+    for &i in &live {
+        for k in 0..3 {
+            c[k] += positions[i][k] / live.len() as f64;
         }
-        c.map(|x| x / live.len() as f64)
+    }
+    let umbrella = |x: &[[f64; 3]]| -> Vec<[f64; 3]> {
+        (0..x.len())
+            .map(|i| {
+                let row = model.adjacency.row(i);
+                let mut m = [0.0; 3];
+                for &j in row {
+                    for k in 0..3 {
+                        m[k] += x[j as usize][k] / row.len().max(1) as f64;
+                    }
+                }
+                [x[i][0] - m[0], x[i][1] - m[1], x[i][2] - m[2]]
+            })
+            .collect()
     };
-    let regressors = |i: usize| -> [f64; 7] {
+    let l1 = umbrella(positions);
+    let l2 = umbrella(&l1);
+    let regressors = |i: usize| -> [f64; R] {
         let n = normals[i];
-        let x = [
-            positions[i][0] - c[0],
-            positions[i][1] - c[1],
-            positions[i][2] - c[2],
-        ];
+        let x = crate::mesh::sub(positions[i], c);
         let xn = crate::mesh::cross(x, n);
-        [
-            n[0],
-            n[1],
-            n[2],
-            xn[0],
-            xn[1],
-            xn[2],
-            crate::mesh::dot(x, n),
-        ]
+        let dot = crate::mesh::dot;
+        [n[0], n[1], n[2], xn[0], xn[1], xn[2], dot(x, n), dot(l1[i], n), dot(l2[i], n)]
     };
-    let mut a = Mat::<f64>::zeros(7, 7);
-    let mut b = Mat::<f64>::zeros(7, 1);
+    let mut a = Mat::<f64>::zeros(R, R);
+    let mut b = Mat::<f64>::zeros(R, 1);
     for &i in &live {
         let r = regressors(i);
-        for p in 0..7 {
+        for p in 0..R {
             b[(p, 0)] += r[p] * disp[i];
-            for q in 0..7 {
+            for q in 0..R {
                 a[(p, q)] += r[p] * r[q];
             }
         }
     }
-    let scale = (0..7).map(|p| a[(p, p)]).fold(0.0, f64::max);
-    for p in 0..7 {
-        a[(p, p)] += 1e-12 * scale.max(1e-300);
+    for p in 0..R {
+        a[(p, p)] += 1e-9 * a[(p, p)].max(1e-300);
     }
     if let Ok(llt) = a.llt(faer::Side::Lower) {
         let x = llt.solve(&b);
         for &i in &live {
             let r = regressors(i);
-            disp[i] -= (0..7).map(|p| r[p] * x[(p, 0)]).sum::<f64>();
+            disp[i] -= (0..R).map(|p| r[p] * x[(p, 0)]).sum::<f64>();
         }
     }
 }

@@ -4,7 +4,39 @@
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::Adjacency;
-use faer::{Mat, Side};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::solvers::{Llt, Solve};
+use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch, PartialEigenParams};
+use faer::matrix_free::LinOp;
+use faer::{Col, Mat, MatMut, MatRef, Par, Side};
+
+/// Patches smaller than this get the full dense decomposition even when few harmonics are needed.
+pub const LANCZOS_MIN_VERTICES: usize = 1200;
+
+/// `(L_sym + σI)⁻¹` as an operator, through a dense Cholesky factor.
+#[derive(Debug)]
+struct ShiftInvert {
+    llt: Llt<f64>,
+    n: usize,
+}
+
+impl LinOp<f64> for ShiftInvert {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.n
+    }
+    fn ncols(&self) -> usize {
+        self.n
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+        out.copy_from(self.llt.solve(rhs));
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.apply(out, rhs, par, stack);
+    }
+}
 
 /// The full spectral basis of one patch.
 #[derive(Debug, Clone)]
@@ -23,12 +55,7 @@ pub struct PatchBasis {
 pub fn local_graph(vertices: &[u32], adj: &Adjacency) -> Vec<Vec<usize>> {
     vertices
         .iter()
-        .map(|&v| {
-            adj.row(v as usize)
-                .iter()
-                .filter_map(|u| vertices.binary_search(u).ok())
-                .collect()
-        })
+        .map(|&v| adj.row(v as usize).iter().filter_map(|u| vertices.binary_search(u).ok()).collect())
         .collect()
 }
 
@@ -37,10 +64,7 @@ impl PatchBasis {
     pub fn compute(vertices: &[u32], adj: &Adjacency) -> Result<PatchBasis> {
         let n = vertices.len();
         let nbrs = local_graph(vertices, adj);
-        let sqrt_degree: Vec<f64> = nbrs
-            .iter()
-            .map(|r| (r.len().max(1) as f64).sqrt())
-            .collect();
+        let sqrt_degree: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
         let mut l = Mat::<f64>::zeros(n, n);
         for i in 0..n {
             l[(i, i)] = 1.0;
@@ -55,15 +79,88 @@ impl PatchBasis {
         let eigenvalues: Vec<f64> = (0..n).map(|k| s[k]).collect();
         let mut w = evd.U().to_owned();
         canonical_signs(&mut w);
-        Ok(PatchBasis {
-            vertices: vertices.to_vec(),
-            eigenvalues,
-            w,
-            sqrt_degree,
-        })
+        Ok(PatchBasis { vertices: vertices.to_vec(), eigenvalues, w, sqrt_degree })
     }
 
-    /// Number of vertices (and of frequencies).
+    /// The `count` lowest harmonics of the patch only (eigenvalues and vectors of the smallest
+    /// eigenvalues, ascending), by Lanczos on the shifted inverse (L_sym + σI)⁻¹ with a dense
+    /// Cholesky factor: a few percent of the cost of the full decomposition when `count` is a
+    /// small part of the patch. Falls back to the full decomposition, truncated, where that is
+    /// cheaper or the iteration does not converge.
+    pub fn compute_low(vertices: &[u32], adj: &Adjacency, count: usize) -> Result<PatchBasis> {
+        let n = vertices.len();
+        let count = count.min(n);
+        // Measured natively: below about a thousand vertices the dense decomposition is faster
+        // than restarted Lanczos with dense solves, so small patches take that route.
+        if count * 6 > n || n < LANCZOS_MIN_VERTICES {
+            let mut full = PatchBasis::compute(vertices, adj)?;
+            full.truncate(count);
+            return Ok(full);
+        }
+        let nbrs = local_graph(vertices, adj);
+        let sqrt_degree: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+        const SHIFT: f64 = 1e-3;
+        let mut l = Mat::<f64>::zeros(n, n);
+        for i in 0..n {
+            l[(i, i)] = 1.0 + SHIFT;
+            for &j in &nbrs[i] {
+                l[(i, j)] = -1.0 / (sqrt_degree[i] * sqrt_degree[j]);
+            }
+        }
+        let llt = match l.llt(Side::Lower) {
+            Ok(f) => f,
+            Err(_) => {
+                let mut full = PatchBasis::compute(vertices, adj)?;
+                full.truncate(count);
+                return Ok(full);
+            }
+        };
+        let op = ShiftInvert { llt, n };
+        // A start vector fixed by the patch's structure: the square roots of the degrees (the
+        // lowest eigenvector) plus a degree-dependent term, so no vertex numbering enters.
+        let v0 = Col::<f64>::from_fn(n, |i| sqrt_degree[i] + 0.1 * (nbrs[i].len() as f64).ln_1p());
+        let mut vecs = Mat::<f64>::zeros(n, count);
+        let mut vals = vec![0.0f64; count];
+        let params = PartialEigenParams { max_dim: (2 * count + 24).min(n), ..Default::default() };
+        let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(&op, count, Par::Seq, params));
+        let info = partial_self_adjoint_eigen(
+            vecs.as_mut(),
+            &mut vals,
+            &op,
+            v0.as_ref(),
+            1e-13,
+            Par::Seq,
+            MemStack::new(&mut mem),
+            params,
+        );
+        if info.n_converged_eigen < count {
+            let mut full = PatchBasis::compute(vertices, adj)?;
+            full.truncate(count);
+            return Ok(full);
+        }
+        // Largest of the inverse = smallest of L: convert and sort ascending.
+        let mut order: Vec<usize> = (0..count).collect();
+        let lam: Vec<f64> = vals.iter().map(|&m| 1.0 / m - SHIFT).collect();
+        order.sort_by(|&a, &b| lam[a].total_cmp(&lam[b]));
+        let mut w = Mat::<f64>::from_fn(n, count, |i, k| vecs[(i, order[k])]);
+        canonical_signs(&mut w);
+        let eigenvalues = order.iter().map(|&k| lam[k].max(0.0)).collect();
+        Ok(PatchBasis { vertices: vertices.to_vec(), eigenvalues, w, sqrt_degree })
+    }
+
+    /// Keeps only the `count` lowest harmonics.
+    pub fn truncate(&mut self, count: usize) {
+        let count = count.min(self.w.ncols());
+        self.w = self.w.get(.., ..count).to_owned();
+        self.eigenvalues.truncate(count);
+    }
+
+    /// Number of harmonics held (all of them, `len()`, for a full basis).
+    pub fn harmonics(&self) -> usize {
+        self.w.ncols()
+    }
+
+    /// Number of vertices (and of frequencies of the full basis).
     pub fn len(&self) -> usize {
         self.vertices.len()
     }
@@ -73,14 +170,11 @@ impl PatchBasis {
         self.vertices.is_empty()
     }
 
-    /// Spectral coefficients `E⁻¹ X` of local coordinates (one triple per frequency).
+    /// Spectral coefficients `E⁻¹ X` of local coordinates (one triple per harmonic held).
     pub fn analyze(&self, coords: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        let n = self.len();
-        let scaled: Vec<[f64; 3]> = coords
-            .iter()
-            .zip(&self.sqrt_degree)
-            .map(|(c, &s)| [c[0] * s, c[1] * s, c[2] * s])
-            .collect();
+        let n = self.harmonics();
+        let scaled: Vec<[f64; 3]> =
+            coords.iter().zip(&self.sqrt_degree).map(|(c, &s)| [c[0] * s, c[1] * s, c[2] * s]).collect();
         (0..n)
             .map(|k| {
                 let col = self.w.col(k);
@@ -153,11 +247,7 @@ fn canonical_signs(w: &mut Mat<f64>) {
                 big = (x.abs(), x);
             }
         }
-        let flip = if m3.abs() > 1e-9 * l3 {
-            m3 < 0.0
-        } else {
-            big.1 < 0.0
-        };
+        let flip = if m3.abs() > 1e-9 * l3 { m3 < 0.0 } else { big.1 < 0.0 };
         if flip {
             for i in 0..n {
                 w[(i, k)] = -w[(i, k)];
@@ -173,10 +263,7 @@ mod tests {
     use crate::partition::partition;
 
     fn load(name: &str) -> WeldedMesh {
-        let path = format!(
-            "{}/../tests/fixtures/meshes/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
+        let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
         let bytes = std::fs::read(path).unwrap();
         let doc = crate::formats::read(name, &bytes).unwrap();
         WeldedMesh::weld(doc.mesh()).unwrap()
@@ -202,22 +289,13 @@ mod tests {
         for i in 0..n {
             for j in 0..n {
                 let want = if i == j { 1.0 } else { 0.0 };
-                assert!(
-                    (id[(i, j)] - want).abs() < 1e-9,
-                    "E⁻¹E not identity at {i},{j}: {}",
-                    id[(i, j)]
-                );
+                assert!((id[(i, j)] - want).abs() < 1e-9, "E⁻¹E not identity at {i},{j}: {}", id[(i, j)]);
                 let want = if i == j { basis.eigenvalues[i] } else { 0.0 };
-                assert!(
-                    (lam[(i, j)] - want).abs() < 1e-9,
-                    "E⁻¹LE not diagonal at {i},{j}"
-                );
+                assert!((lam[(i, j)] - want).abs() < 1e-9, "E⁻¹LE not diagonal at {i},{j}");
             }
         }
         assert!(basis.eigenvalues.windows(2).all(|p| p[0] <= p[1]));
-        assert!(
-            basis.eigenvalues[0].abs() < 1e-9 && *basis.eigenvalues.last().unwrap() <= 2.0 + 1e-9
-        );
+        assert!(basis.eigenvalues[0].abs() < 1e-9 && *basis.eigenvalues.last().unwrap() <= 2.0 + 1e-9);
     }
 
     #[test]
@@ -229,8 +307,7 @@ mod tests {
             for patch in p.patches.iter().take(2) {
                 let b = PatchBasis::compute(patch, &adj).unwrap();
                 check_patch(&b, &adj);
-                let coords: Vec<[f64; 3]> =
-                    patch.iter().map(|&v| m.positions[v as usize]).collect();
+                let coords: Vec<[f64; 3]> = patch.iter().map(|&v| m.positions[v as usize]).collect();
                 let back = b.synthesize(&b.analyze(&coords));
                 for (a, c) in back.iter().zip(&coords) {
                     for k in 0..3 {

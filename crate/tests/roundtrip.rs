@@ -12,25 +12,16 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.path())
-        .filter(|p| {
-            meshmark::formats::detect(&p.file_name().unwrap().to_string_lossy(), &[]).is_ok()
-        })
+        .filter(|p| meshmark::formats::detect(&p.file_name().unwrap().to_string_lossy(), &[]).is_ok())
         .filter(|p| !p.to_string_lossy().contains("bunny")) // the bunny has a suite of its own
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().to_string(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
+        .map(|p| (p.file_name().unwrap().to_string_lossy().to_string(), std::fs::read(&p).unwrap()))
         .collect();
     out.sort();
     out
 }
 
 fn random_case(rng: &mut ChaCha20Rng) -> (String, String) {
-    let key: String = (0..12)
-        .map(|_| (b'a' + (rng.next_u32() % 26) as u8) as char)
-        .collect();
+    let key: String = (0..12).map(|_| (b'a' + (rng.next_u32() % 26) as u8) as char).collect();
     (key, format!("hex:{:016x}", rng.next_u64()))
 }
 
@@ -43,28 +34,15 @@ fn every_fixture_round_trips_exactly() {
     for (name, bytes) in &meshes {
         for _ in 0..2 {
             let (key, msg) = random_case(&mut rng);
-            let opts = EmbedOptions {
-                key: key.clone(),
-                message: msg.clone(),
-                ..Default::default()
-            };
+            let opts = EmbedOptions { key: key.clone(), message: msg.clone(), ..Default::default() };
             let (marked, report) = embed_file(name, bytes, &opts).unwrap();
-            assert!(
-                report.capacity >= 64,
-                "{name}: capacity {}",
-                report.capacity
-            );
+            assert!(report.capacity >= 64, "{name}: capacity {}", report.capacity);
             for original in [None, Some((name.clone(), bytes.clone()))] {
                 let informed = original.is_some();
                 let x = extract_file(
                     name,
                     &marked,
-                    &ExtractOptions {
-                        key: key.clone(),
-                        original,
-                        message: Some(msg.clone()),
-                        scheme: None,
-                    },
+                    &ExtractOptions { key: key.clone(), original, message: Some(msg.clone()), scheme: None },
                 )
                 .unwrap();
                 if x.bit_errors != Some(0) || !x.detected || format!("hex:{}", x.payload) != msg {
@@ -106,11 +84,7 @@ fn to_obj(m: &meshmark::mesh::RawMesh) -> Vec<u8> {
 fn renumbered_copy_reads_back_blind_and_informed() {
     let name = "spot.obj";
     let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
-    let opts = EmbedOptions {
-        key: "renumber".into(),
-        message: "hex:a5a5f00d12345678".into(),
-        ..Default::default()
-    };
+    let opts = EmbedOptions { key: "renumber".into(), message: "hex:a5a5f00d12345678".into(), ..Default::default() };
     let (marked, _) = embed_file(name, &bytes, &opts).unwrap();
     let doc = meshmark::formats::read(name, &marked).unwrap();
     let m = doc.mesh();
@@ -124,28 +98,16 @@ fn renumbered_copy_reads_back_blind_and_informed() {
     for (old, &new) in perm.iter().enumerate() {
         positions[new as usize] = m.positions[old];
     }
-    let mut triangles: Vec<[u32; 3]> = m
-        .triangles
-        .iter()
-        .map(|t| t.map(|i| perm[i as usize]))
-        .collect();
+    let mut triangles: Vec<[u32; 3]> = m.triangles.iter().map(|t| t.map(|i| perm[i as usize])).collect();
     for i in (1..triangles.len()).rev() {
         triangles.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
     }
-    let renumbered = to_obj(&meshmark::mesh::RawMesh {
-        positions,
-        triangles,
-    });
+    let renumbered = to_obj(&meshmark::mesh::RawMesh { positions, triangles });
     for original in [None, Some((name.to_string(), bytes.clone()))] {
         let x = extract_file(
             name,
             &renumbered,
-            &ExtractOptions {
-                key: "renumber".into(),
-                original,
-                message: Some(opts.message.clone()),
-                scheme: None,
-            },
+            &ExtractOptions { key: "renumber".into(), original, message: Some(opts.message.clone()), scheme: None },
         )
         .unwrap();
         assert_eq!(x.bit_errors, Some(0), "{x:?}");
@@ -159,16 +121,8 @@ fn unmarked_meshes_are_not_detected() {
     for (name, bytes) in fixtures() {
         let (key, _) = random_case(&mut rng);
         for original in [None, Some((name.clone(), bytes.clone()))] {
-            let x = extract_file(
-                &name,
-                &bytes,
-                &ExtractOptions {
-                    key: key.clone(),
-                    original,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
+            let x = extract_file(&name, &bytes, &ExtractOptions { key: key.clone(), original, ..Default::default() })
+                .unwrap();
             assert!(!x.detected, "{name}: unmarked mesh detected: {x:?}");
         }
     }
@@ -177,8 +131,7 @@ fn unmarked_meshes_are_not_detected() {
 #[test]
 fn classic_reproduces_the_seed_on_the_bunny() {
     // The seed's table: strength 0.01 on the Stanford bunny gives 0 bit errors and ~420 carriers.
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../tests/fixtures/meshes/stanford-bunny.obj");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/meshes/stanford-bunny.obj");
     let bytes = std::fs::read(path).unwrap();
     let opts = EmbedOptions {
         key: "bunny".into(),
@@ -187,20 +140,12 @@ fn classic_reproduces_the_seed_on_the_bunny() {
         scheme: Some("classic".into()),
     };
     let (marked, report) = embed_file("stanford-bunny.obj", &bytes, &opts).unwrap();
-    assert!(
-        (300..=480).contains(&report.capacity),
-        "capacity {}",
-        report.capacity
-    );
+    assert!((300..=480).contains(&report.capacity), "capacity {}", report.capacity);
     assert_eq!(report.patches, 70);
     let x = extract_file(
         "stanford-bunny.obj",
         &marked,
-        &ExtractOptions {
-            key: "bunny".into(),
-            message: Some(opts.message.clone()),
-            ..Default::default()
-        },
+        &ExtractOptions { key: "bunny".into(), message: Some(opts.message.clone()), ..Default::default() },
     )
     .unwrap();
     assert_eq!(x.bit_errors, Some(0), "{x:?}");
@@ -222,12 +167,7 @@ fn classic_reproduces_the_seed_on_the_bunny() {
 fn embedding_a_mark_again_changes_nothing() {
     let name = "cow.obj";
     let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
-    let opts = EmbedOptions {
-        key: "twice".into(),
-        message: "twice".into(),
-        strength: Some(0.2),
-        scheme: None,
-    };
+    let opts = EmbedOptions { key: "twice".into(), message: "twice".into(), strength: Some(0.2), scheme: None };
     let (once, _) = embed_file(name, &bytes, &opts).unwrap();
     let (twice, report) = embed_file(name, &once, &opts).unwrap();
     assert_eq!(once, twice, "re-embedding moved vertices");

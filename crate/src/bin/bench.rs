@@ -24,10 +24,7 @@ fn main() {
         }
     }
     for path in files {
-        let name = std::path::Path::new(&path)
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default();
+        let name = std::path::Path::new(&path).file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
             Err(e) => {
@@ -66,10 +63,7 @@ fn main() {
             let x = extract_file(&name, &out, &xo).expect("extract");
             extract_s.push(t.elapsed().as_secs_f64());
             ok &= x.bit_errors == Some(0);
-            let xo = ExtractOptions {
-                original: Some((name.clone(), bytes.clone())),
-                ..xo
-            };
+            let xo = ExtractOptions { original: Some((name.clone(), bytes.clone())), ..xo };
             let t = Instant::now();
             let x = extract_file(&name, &out, &xo).expect("extract");
             informed_s.push(t.elapsed().as_secs_f64());

@@ -4,7 +4,7 @@
 //! classic scheme's row beside the robust one. `--json` prints one JSON line per cell instead.
 
 use meshmark::attack::{self, STANDARD};
-use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+use meshmark::pipeline::{embed_mesh, extract_prepared, prepare_original, EmbedOptions, ExtractOptions};
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use std::time::Instant;
@@ -50,6 +50,13 @@ fn main() {
         let doc = meshmark::formats::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
         let raw = doc.mesh().clone();
         for scheme in &schemes {
+            let prepared = match prepare_original(&raw, Some(scheme)) {
+                Ok(m) => m,
+                Err(e) => {
+                    eprintln!("{name} {scheme}: {e}");
+                    continue;
+                }
+            };
             let mut rows: Vec<(String, Cell, Cell)> = Vec::new();
             let mut mrms = Vec::new();
             let mut haus = Vec::new();
@@ -57,7 +64,12 @@ fn main() {
                 let key = format!("trial-{trial}-{:x}", rng.next_u64());
                 let payload = rng.next_u64();
                 let message = format!("hex:{payload:016x}");
-                let opts = EmbedOptions { key: key.clone(), message: message.clone(), strength: None, scheme: Some(scheme.clone()) };
+                let opts = EmbedOptions {
+                    key: key.clone(),
+                    message: message.clone(),
+                    strength: None,
+                    scheme: Some(scheme.clone()),
+                };
                 let (positions, report) = match embed_mesh(&raw, &opts) {
                     Ok(x) => x,
                     Err(e) => {
@@ -74,7 +86,11 @@ fn main() {
                         continue;
                     }
                     for &level in spec.levels {
-                        let label = if spec.levels.len() > 1 { format!("{} {}", spec.name, level) } else { spec.name.to_string() };
+                        let label = if spec.levels.len() > 1 {
+                            format!("{} {}", spec.name, level)
+                        } else {
+                            spec.name.to_string()
+                        };
                         if rows.len() <= row {
                             rows.push((label.clone(), Cell::new(), Cell::new()));
                         }
@@ -86,15 +102,32 @@ fn main() {
                                 continue;
                             }
                         };
+                        // Blind reading needs the connectivity the mark was made on.
+                        let keeps_connectivity =
+                            matches!(spec.name, "reorder" | "similarity" | "noise" | "smooth" | "quantize");
                         for informed in [false, true] {
-                            let xo = ExtractOptions { key: key.clone(), original: None, message: Some(message.clone()), scheme: Some(scheme.clone()) };
+                            if !informed && !keeps_connectivity {
+                                continue;
+                            }
+                            let xo = ExtractOptions {
+                                key: key.clone(),
+                                original: None,
+                                message: Some(message.clone()),
+                                scheme: Some(scheme.clone()),
+                            };
                             let t = Instant::now();
-                            let r = extract_mesh(&attacked, informed.then_some(&raw), &xo);
+                            let r = extract_prepared(&attacked, informed.then_some(&prepared), &xo);
                             let secs = t.elapsed().as_secs_f64();
                             let (ber, det) = match r {
                                 Ok(x) => (x.bit_errors.unwrap_or(64) as f64 / 64.0, x.detected),
-                                Err(_) => (0.5, false),
+                                Err(e) => {
+                                    eprintln!("{name} {label}: extract failed: {e}");
+                                    (0.5, false)
+                                }
                             };
+                            if ber > 0.2 && std::env::var("MESHMARK_DEBUG").is_ok() {
+                                eprintln!("debug: {label} informed={informed} key={key} message={message} ber={ber}");
+                            }
                             let cell = if informed { &mut rows[row].2 } else { &mut rows[row].1 };
                             cell.bers.push(ber);
                             cell.seconds.push(secs);
@@ -115,16 +148,31 @@ fn main() {
                 continue;
             }
             println!();
-            println!("{name} — scheme {scheme}, {trials} trials, MRMS {:.4} %, Hausdorff {:.4} % of the diagonal", mean(&mrms), mean(&haus));
-            println!("{:<24} {:>10} {:>10} {:>9} {:>12} {:>12} {:>9} {:>9}", "attack", "blind mean", "blind max", "det", "informed mean", "informed max", "det", "sec");
+            println!(
+                "{name} — scheme {scheme}, {trials} trials, MRMS {:.4} %, Hausdorff {:.4} % of the diagonal",
+                mean(&mrms),
+                mean(&haus)
+            );
+            println!(
+                "{:<24} {:>10} {:>10} {:>9} {:>12} {:>12} {:>9} {:>9}",
+                "attack", "blind mean", "blind max", "det", "informed mean", "informed max", "det", "sec"
+            );
             for (label, blind, informed) in &rows {
+                let (bm, bx, bd) = if blind.bers.is_empty() {
+                    ("—".to_string(), "—".to_string(), "—".to_string())
+                } else {
+                    (
+                        format!("{:.3}", blind.mean()),
+                        format!("{:.3}", blind.max()),
+                        format!("{}/{}", blind.detected, blind.bers.len()),
+                    )
+                };
                 println!(
-                    "{:<24} {:>10.3} {:>10.3} {:>6}/{:<2} {:>12.3} {:>12.3} {:>6}/{:<2} {:>9.3}",
+                    "{:<24} {:>10} {:>10} {:>9} {:>12.3} {:>12.3} {:>6}/{:<2} {:>9.3}",
                     label,
-                    blind.mean(),
-                    blind.max(),
-                    blind.detected,
-                    blind.bers.len(),
+                    bm,
+                    bx,
+                    bd,
                     informed.mean(),
                     informed.max(),
                     informed.detected,

@@ -21,26 +21,17 @@ impl Span {
 
 /// A `Parse` error for a text format at a 1-based line.
 pub(crate) fn line_err(format: &'static str, line: usize, detail: impl Display) -> MeshmarkError {
-    MeshmarkError::Parse {
-        format,
-        detail: format!("line {line}: {detail}"),
-    }
+    MeshmarkError::Parse { format, detail: format!("line {line}: {detail}") }
 }
 
 /// A `Parse` error for a binary format at a byte offset.
 pub(crate) fn byte_err(format: &'static str, offset: usize, detail: impl Display) -> MeshmarkError {
-    MeshmarkError::Parse {
-        format,
-        detail: format!("byte offset {offset}: {detail}"),
-    }
+    MeshmarkError::Parse { format, detail: format!("byte offset {offset}: {detail}") }
 }
 
 /// A `Parse` error with no position.
 pub(crate) fn plain_err(format: &'static str, detail: impl Display) -> MeshmarkError {
-    MeshmarkError::Parse {
-        format,
-        detail: detail.to_string(),
-    }
+    MeshmarkError::Parse { format, detail: detail.to_string() }
 }
 
 /// A token as text for a message: lossy UTF-8, cut to 40 characters.
@@ -186,11 +177,7 @@ pub(crate) fn push_vertex_edits(
     let first = edits.len();
     for k in 0..3 {
         if old[k] != new[k] {
-            edits.push(Edit {
-                span: spans[k],
-                value: new[k],
-                text: text[k],
-            });
+            edits.push(Edit { span: spans[k], value: new[k], text: text[k] });
         }
     }
     edits[first..].sort_unstable_by_key(|e| e.span.start);
@@ -208,12 +195,7 @@ pub(crate) struct Lexer<'a> {
 
 impl<'a> Lexer<'a> {
     pub fn new(bytes: &'a [u8], pos: usize, comment: Option<u8>) -> Self {
-        Lexer {
-            bytes,
-            pos,
-            line: 1,
-            comment,
-        }
+        Lexer { bytes, pos, line: 1, comment }
     }
 
     /// Skips blanks, newlines and comments; `None` at the end of the input.
@@ -312,12 +294,7 @@ pub(crate) fn check_count(
     }
     let possible = available / min_size;
     if count > possible {
-        return Err(MeshmarkError::CountTooLarge {
-            format,
-            what,
-            declared: count,
-            possible,
-        });
+        return Err(MeshmarkError::CountTooLarge { format, what, declared: count, possible });
     }
     Ok(())
 }

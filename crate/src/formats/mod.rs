@@ -102,10 +102,7 @@ fn sniff(bytes: &[u8]) -> Option<FormatKind> {
 pub fn read(name: &str, bytes: &[u8]) -> Result<Document> {
     let kind = detect(name, bytes)?;
     if bytes.is_empty() {
-        return Err(MeshmarkError::Parse {
-            format: kind.name(),
-            detail: "the file is empty (0 bytes)".into(),
-        });
+        return Err(MeshmarkError::Parse { format: kind.name(), detail: "the file is empty (0 bytes)".into() });
     }
     let (mesh, inner) = match kind {
         FormatKind::Obj => {
@@ -151,10 +148,7 @@ impl Document {
                 positions.len()
             )));
         }
-        if let Some(v) = positions
-            .iter()
-            .position(|p| !p.iter().all(|c| c.is_finite()))
-        {
+        if let Some(v) = positions.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
             return Err(MeshmarkError::NonFinite { vertex: v });
         }
         let original = &self.mesh.positions;

@@ -3,8 +3,8 @@
 //! vertex colours, `w`, line continuations, CRLF) is kept verbatim on write.
 
 use super::common::{
-    apply_edits, bom_len, fan, is_blank, line_err, parse_f64, parse_i64, plain_err,
-    push_vertex_edits, show, Edit, NumText, Span,
+    apply_edits, bom_len, fan, is_blank, line_err, parse_f64, parse_i64, plain_err, push_vertex_edits, show, Edit,
+    NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -84,24 +84,13 @@ fn scan_line(b: &[u8], mut pos: usize, toks: &mut Vec<Span>, line: &mut usize) -
 /// exporters write faces first); the largest such index is kept in `forward` and checked
 /// against the final count.
 #[inline]
-fn resolve(
-    tok: &[u8],
-    n: usize,
-    face: usize,
-    line: usize,
-    forward: &mut Option<(usize, i64)>,
-) -> Result<u32> {
+fn resolve(tok: &[u8], n: usize, face: usize, line: usize, forward: &mut Option<(usize, i64)>) -> Result<u32> {
     let head = match tok.iter().position(|&c| c == b'/') {
         Some(i) => &tok[..i],
         None => tok,
     };
-    let i = parse_i64(head)
-        .ok_or_else(|| line_err(FORMAT, line, format!("bad face index '{}'", show(tok))))?;
-    let out_of_range = MeshmarkError::IndexOutOfRange {
-        face,
-        index: i,
-        vertices: n,
-    };
+    let i = parse_i64(head).ok_or_else(|| line_err(FORMAT, line, format!("bad face index '{}'", show(tok))))?;
+    let out_of_range = MeshmarkError::IndexOutOfRange { face, index: i, vertices: n };
     if i > 0 {
         if i > u32::MAX as i64 {
             return Err(out_of_range);
@@ -163,15 +152,12 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
                 for k in 0..3 {
                     let t = toks[k + 1];
                     let tok = &b[t.start..t.end];
-                    p[k] = parse_f64(tok).ok_or_else(|| {
-                        line_err(FORMAT, line_no, format!("bad coordinate '{}'", show(tok)))
-                    })?;
+                    p[k] = parse_f64(tok)
+                        .ok_or_else(|| line_err(FORMAT, line_no, format!("bad coordinate '{}'", show(tok))))?;
                     s[k] = t;
                 }
                 if !p.iter().all(|c| c.is_finite()) {
-                    return Err(MeshmarkError::NonFinite {
-                        vertex: positions.len(),
-                    });
+                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
                 }
                 if positions.len() >= u32::MAX as usize {
                     return Err(line_err(FORMAT, line_no, "more than 2^32-1 vertices"));
@@ -183,13 +169,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
                 poly.clear();
                 let n = positions.len();
                 for t in &toks[1..] {
-                    poly.push(resolve(
-                        &b[t.start..t.end],
-                        n,
-                        face_no,
-                        line_no,
-                        &mut forward,
-                    )?);
+                    poly.push(resolve(&b[t.start..t.end], n, face_no, line_no, &mut forward)?);
                 }
                 // Faces of 1 or 2 vertices are not surfaces; they add no triangle.
                 fan(&poly, &mut triangles);
@@ -210,26 +190,13 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
     }
     if let Some((face, index)) = forward {
         if index as usize > positions.len() {
-            return Err(MeshmarkError::IndexOutOfRange {
-                face,
-                index,
-                vertices: positions.len(),
-            });
+            return Err(MeshmarkError::IndexOutOfRange { face, index, vertices: positions.len() });
         }
     }
     positions.shrink_to_fit();
     triangles.shrink_to_fit();
     spans.shrink_to_fit();
-    Ok((
-        RawMesh {
-            positions,
-            triangles,
-        },
-        ObjDoc {
-            bytes: bytes.to_vec(),
-            coord_spans: spans,
-        },
-    ))
+    Ok((RawMesh { positions, triangles }, ObjDoc { bytes: bytes.to_vec(), coord_spans: spans }))
 }
 
 impl ObjDoc {
@@ -260,30 +227,21 @@ mod tests {
                    f 1/1/1 2/1/1 3/1/1 4/1/1\nf -4//1 -2//1 -1//1\nf 1/1 2/1 3/1\n";
         let (m, _) = rd(src).unwrap();
         assert_eq!(m.positions.len(), 4);
-        assert_eq!(
-            m.triangles,
-            vec![[0, 1, 2], [0, 2, 3], [0, 2, 3], [0, 1, 2]]
-        );
+        assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 2, 3], [0, 1, 2]]);
     }
 
     #[test]
     fn continuation_crlf_colours_and_w() {
         let src = "v 1 2 \\\r\n 3 0.5 0.25 0.125\r\nv 4 5 6 1.0\r\nv\t7\t8\t9\r\nf 1 2 \\\n3\r\n";
         let (m, d) = rd(src).unwrap();
-        assert_eq!(
-            m.positions,
-            vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]
-        );
+        assert_eq!(m.positions, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]);
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
         assert_eq!(d.write(&m.positions, &m.positions), src.as_bytes());
         let mut p = m.positions.clone();
         p[0][2] = 3.5;
         p[2][0] = -0.1;
         let out = String::from_utf8(d.write(&m.positions, &p)).unwrap();
-        assert_eq!(
-            out,
-            "v 1 2 \\\r\n 3.5 0.5 0.25 0.125\r\nv 4 5 6 1.0\r\nv\t-0.1\t8\t9\r\nf 1 2 \\\n3\r\n"
-        );
+        assert_eq!(out, "v 1 2 \\\r\n 3.5 0.5 0.25 0.125\r\nv 4 5 6 1.0\r\nv\t-0.1\t8\t9\r\nf 1 2 \\\n3\r\n");
     }
 
     #[test]
@@ -297,42 +255,19 @@ mod tests {
     #[test]
     fn errors_name_the_line() {
         let e = rd("v 0 0 0\nv 1 x 0\n").unwrap_err();
-        assert_eq!(
-            e,
-            MeshmarkError::Parse {
-                format: "OBJ",
-                detail: "line 2: bad coordinate 'x'".into()
-            }
-        );
+        assert_eq!(e, MeshmarkError::Parse { format: "OBJ", detail: "line 2: bad coordinate 'x'".into() });
         let e = rd("v 0 0\n").unwrap_err();
         assert!(e.to_string().contains("line 1"), "{e}");
         let e = rd("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap_err();
-        assert_eq!(
-            e,
-            MeshmarkError::IndexOutOfRange {
-                face: 0,
-                index: 4,
-                vertices: 3
-            }
-        );
+        assert_eq!(e, MeshmarkError::IndexOutOfRange { face: 0, index: 4, vertices: 3 });
         let e = rd("f 1 2 5\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\nv 0 0 1\n").unwrap_err();
-        assert_eq!(
-            e,
-            MeshmarkError::IndexOutOfRange {
-                face: 0,
-                index: 5,
-                vertices: 4
-            }
-        );
+        assert_eq!(e, MeshmarkError::IndexOutOfRange { face: 0, index: 5, vertices: 4 });
         let (m, _) = rd("f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
         assert_eq!(m.triangles, vec![[0, 1, 2]], "faces before their vertices");
         let e = rd("v 0 0 0\nf 0 1 1\n").unwrap_err();
         assert!(matches!(e, MeshmarkError::IndexOutOfRange { index: 0, .. }));
         let e = rd("v 0 0 0\nf -2 1 1\n").unwrap_err();
-        assert!(matches!(
-            e,
-            MeshmarkError::IndexOutOfRange { index: -2, .. }
-        ));
+        assert!(matches!(e, MeshmarkError::IndexOutOfRange { index: -2, .. }));
         let e = rd("v 0 0 0\nf 1 a 1\n").unwrap_err();
         assert!(e.to_string().contains("line 2: bad face index 'a'"), "{e}");
         let e = rd("v 0 0 0\nv 0 nan 0\n").unwrap_err();
@@ -340,10 +275,7 @@ mod tests {
         let e = rd("v inf 0 0\n").unwrap_err();
         assert_eq!(e, MeshmarkError::NonFinite { vertex: 0 });
         assert!(rd("").unwrap_err().to_string().contains("empty"));
-        assert!(rd("# nothing\n")
-            .unwrap_err()
-            .to_string()
-            .contains("no vertices"));
+        assert!(rd("# nothing\n").unwrap_err().to_string().contains("no vertices"));
     }
 
     #[test]
@@ -352,9 +284,6 @@ mod tests {
         assert_eq!(m.positions[0], [1.0, 2.0, 3.0]);
         let mut p = m.positions.clone();
         p[0][0] = 9.0;
-        assert_eq!(
-            d.write(&m.positions, &p),
-            b"\xEF\xBB\xBFv 9 2 3\nv 0 0 0\nv 1 1 1\nf 1 2 3\n"
-        );
+        assert_eq!(d.write(&m.positions, &p), b"\xEF\xBB\xBFv 9 2 3\nv 0 0 0\nv 1 1 1\nf 1 2 3\n");
     }
 }

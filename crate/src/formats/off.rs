@@ -3,8 +3,8 @@
 //! (fan-triangulated, face colours kept). A write rewrites only changed coordinate tokens.
 
 use super::common::{
-    apply_edits, bom_len, check_count, fan, line_err, parse_f64, parse_i64, plain_err,
-    push_vertex_edits, show, Edit, Lexer, NumText, Span,
+    apply_edits, bom_len, check_count, fan, line_err, parse_f64, parse_i64, plain_err, push_vertex_edits, show, Edit,
+    Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -30,10 +30,7 @@ fn keyword(tok: &[u8]) -> Option<Result<()>> {
             if prefix == b"4" || prefix == b"n" {
                 return Some(Err(plain_err(
                     FORMAT,
-                    format!(
-                        "'{}' (4D or n-dimensional vertices) is not supported",
-                        show(tok)
-                    ),
+                    format!("'{}' (4D or n-dimensional vertices) is not supported", show(tok)),
                 )));
             }
             t = &t[prefix.len()..];
@@ -79,19 +76,11 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
         }
         rest = 1;
     } else if parse_i64(lx.text(toks[0])).is_none() {
-        return Err(line_err(
-            FORMAT,
-            line,
-            format!(
-                "wrong magic: expected 'OFF', found '{}'",
-                show(lx.text(toks[0]))
-            ),
-        ));
+        return Err(line_err(FORMAT, line, format!("wrong magic: expected 'OFF', found '{}'", show(lx.text(toks[0])))));
     }
     if toks.len() <= rest {
-        line = lx
-            .next_line(&mut toks)
-            .ok_or_else(|| line_err(FORMAT, lx.line, "truncated: no vertex and face counts"))?;
+        line =
+            lx.next_line(&mut toks).ok_or_else(|| line_err(FORMAT, lx.line, "truncated: no vertex and face counts"))?;
         rest = 0;
     }
     if toks.len() < rest + 2 {
@@ -115,21 +104,16 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
     let mut positions: Vec<[f64; 3]> = Vec::with_capacity(nv);
     let mut spans: Vec<[Span; 3]> = Vec::with_capacity(nv);
     for i in 0..nv {
-        let line = lx.next_line(&mut toks).ok_or_else(|| {
-            line_err(
-                FORMAT,
-                lx.line,
-                format!("truncated: the file ends after {i} of {nv} vertices"),
-            )
-        })?;
+        let line = lx
+            .next_line(&mut toks)
+            .ok_or_else(|| line_err(FORMAT, lx.line, format!("truncated: the file ends after {i} of {nv} vertices")))?;
         if toks.len() < 3 {
             return Err(line_err(FORMAT, line, "a vertex needs 3 coordinates"));
         }
         let mut p = [0.0f64; 3];
         for k in 0..3 {
             let tok = lx.text(toks[k]);
-            p[k] = parse_f64(tok)
-                .ok_or_else(|| line_err(FORMAT, line, format!("bad coordinate '{}'", show(tok))))?;
+            p[k] = parse_f64(tok).ok_or_else(|| line_err(FORMAT, line, format!("bad coordinate '{}'", show(tok))))?;
         }
         if !p.iter().all(|c| c.is_finite()) {
             return Err(MeshmarkError::NonFinite { vertex: i });
@@ -140,48 +124,26 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(nf as usize);
     let mut poly: Vec<u32> = Vec::with_capacity(16);
     for f in 0..nf as usize {
-        let line = lx.next_line(&mut toks).ok_or_else(|| {
-            line_err(
-                FORMAT,
-                lx.line,
-                format!("truncated: the file ends after {f} of {nf} faces"),
-            )
-        })?;
+        let line = lx
+            .next_line(&mut toks)
+            .ok_or_else(|| line_err(FORMAT, lx.line, format!("truncated: the file ends after {f} of {nf} faces")))?;
         let n = count(&lx, toks[0], line, "face vertex")? as usize;
         if toks.len() < 1 + n {
-            return Err(line_err(
-                FORMAT,
-                line,
-                format!("a face of {n} vertices lists only {}", toks.len() - 1),
-            ));
+            return Err(line_err(FORMAT, line, format!("a face of {n} vertices lists only {}", toks.len() - 1)));
         }
         poly.clear();
         for &t in &toks[1..=n] {
             let tok = lx.text(t);
-            let v = parse_i64(tok).ok_or_else(|| {
-                line_err(FORMAT, line, format!("bad vertex index '{}'", show(tok)))
-            })?;
+            let v =
+                parse_i64(tok).ok_or_else(|| line_err(FORMAT, line, format!("bad vertex index '{}'", show(tok))))?;
             if v < 0 || v as u64 >= nv as u64 {
-                return Err(MeshmarkError::IndexOutOfRange {
-                    face: f,
-                    index: v,
-                    vertices: nv,
-                });
+                return Err(MeshmarkError::IndexOutOfRange { face: f, index: v, vertices: nv });
             }
             poly.push(v as u32);
         }
         fan(&poly, &mut triangles);
     }
-    Ok((
-        RawMesh {
-            positions,
-            triangles,
-        },
-        OffDoc {
-            bytes: bytes.to_vec(),
-            coord_spans: spans,
-        },
-    ))
+    Ok((RawMesh { positions, triangles }, OffDoc { bytes: bytes.to_vec(), coord_spans: spans }))
 }
 
 impl OffDoc {
@@ -212,10 +174,7 @@ mod tests {
         let mut p = m.positions.clone();
         p[1][1] = 1e-9;
         let out = String::from_utf8(d.write(&m.positions, &p)).unwrap();
-        assert_eq!(
-            out,
-            src.replace("1 0 0 0 255 0 255", "1 1e-9 0 0 255 0 255")
-        );
+        assert_eq!(out, src.replace("1 0 0 0 255 0 255", "1 1e-9 0 0 255 0 255"));
         for head in ["OFF 3 1 0\n", "NOFF\n3 1 3\n", "3 1 0\n", "STCNOFF\n3 1\n"] {
             let s = format!("{head}0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
             let (m, _) = read(s.as_bytes()).unwrap();
@@ -232,19 +191,9 @@ mod tests {
         let e = read(b"OFF\n3 1 0\n0.000 0.000 0.000\n1.000 0.000 0.000\n").unwrap_err();
         assert!(e.to_string().contains("line 5: truncated"), "{e}");
         let e = read(b"OFF\n3 1 0\n0 0 0\n1 0 0\n").unwrap_err();
-        assert!(
-            matches!(e, MeshmarkError::CountTooLarge { declared: 3, .. }),
-            "{e}"
-        );
+        assert!(matches!(e, MeshmarkError::CountTooLarge { declared: 3, .. }), "{e}");
         let e = read(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n").unwrap_err();
-        assert!(matches!(
-            e,
-            MeshmarkError::IndexOutOfRange {
-                face: 0,
-                index: 3,
-                vertices: 3
-            }
-        ));
+        assert!(matches!(e, MeshmarkError::IndexOutOfRange { face: 0, index: 3, vertices: 3 }));
         let e = read(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n").unwrap_err();
         assert!(e.to_string().contains("line 6"), "{e}");
         let e = read(b"OFF\n3 1 0\n0 0 0\n1 0 y\n0 1 0\n3 0 1 2\n").unwrap_err();
@@ -252,16 +201,7 @@ mod tests {
         let e = read(b"OFF\n1 0 0\n0 NaN 0\n").unwrap_err();
         assert_eq!(e, MeshmarkError::NonFinite { vertex: 0 });
         let e = read(b"OFF\n2147483648 0 0\n0 0 0\n").unwrap_err();
-        assert!(
-            matches!(
-                e,
-                MeshmarkError::CountTooLarge {
-                    what: "vertices",
-                    ..
-                }
-            ),
-            "{e}"
-        );
+        assert!(matches!(e, MeshmarkError::CountTooLarge { what: "vertices", .. }), "{e}");
         let e = read(b"4OFF\n").unwrap_err();
         assert!(e.to_string().contains("not supported"), "{e}");
     }

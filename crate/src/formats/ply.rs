@@ -3,8 +3,8 @@
 //! element's index lists. A write changes only coordinate bytes, each in its declared type.
 
 use super::common::{
-    apply_edits, byte_err, check_count, fan, line_err, parse_f64, parse_int_lenient, plain_err,
-    push_vertex_edits, show, Edit, Lexer, NumText, Span,
+    apply_edits, byte_err, check_count, fan, line_err, parse_f64, parse_int_lenient, plain_err, push_vertex_edits,
+    show, Edit, Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -67,11 +67,7 @@ impl Scalar {
         macro_rules! rd {
             ($t:ty, $n:expr) => {{
                 let a: [u8; $n] = b[..$n].try_into().unwrap();
-                (if big {
-                    <$t>::from_be_bytes(a)
-                } else {
-                    <$t>::from_le_bytes(a)
-                }) as f64
+                (if big { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as f64
             }};
         }
         match self {
@@ -92,11 +88,7 @@ impl Scalar {
         macro_rules! rd {
             ($t:ty, $n:expr) => {{
                 let a: [u8; $n] = b[..$n].try_into().unwrap();
-                (if big {
-                    <$t>::from_be_bytes(a)
-                } else {
-                    <$t>::from_le_bytes(a)
-                }) as i64
+                (if big { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as i64
             }};
         }
         match self {
@@ -116,11 +108,7 @@ impl Scalar {
         macro_rules! wr {
             ($x:expr) => {{
                 let x = $x;
-                let a = if big {
-                    x.to_be_bytes()
-                } else {
-                    x.to_le_bytes()
-                };
+                let a = if big { x.to_be_bytes() } else { x.to_le_bytes() };
                 out[..a.len()].copy_from_slice(&a);
             }};
         }
@@ -195,16 +183,12 @@ struct Header {
 }
 
 fn split_ws(line: &[u8]) -> impl Iterator<Item = &[u8]> {
-    line.split(|c| c.is_ascii_whitespace())
-        .filter(|t| !t.is_empty())
+    line.split(|c| c.is_ascii_whitespace()).filter(|t| !t.is_empty())
 }
 
 fn parse_header(b: &[u8]) -> Result<Header> {
     if !b.starts_with(b"ply") || !matches!(b.get(3), Some(b'\n' | b'\r' | b' ')) {
-        return Err(plain_err(
-            FORMAT,
-            "wrong magic: a PLY file starts with the line 'ply'",
-        ));
+        return Err(plain_err(FORMAT, "wrong magic: a PLY file starts with the line 'ply'"));
     }
     if !b.windows(10).any(|w| w == b"end_header") {
         return Err(plain_err(FORMAT, "truncated header: no 'end_header' line"));
@@ -217,11 +201,7 @@ fn parse_header(b: &[u8]) -> Result<Header> {
         if pos >= b.len() {
             return Err(plain_err(FORMAT, "truncated header: no 'end_header' line"));
         }
-        let end = b[pos..]
-            .iter()
-            .position(|&c| c == b'\n')
-            .map(|i| pos + i)
-            .unwrap_or(b.len());
+        let end = b[pos..].iter().position(|&c| c == b'\n').map(|i| pos + i).unwrap_or(b.len());
         let next = end + 1;
         let line = &b[pos..end];
         line_no += 1;
@@ -249,84 +229,43 @@ fn parse_header(b: &[u8]) -> Result<Header> {
             }
             b"element" => {
                 let (Some(name), Some(count)) = (it.next(), it.next()) else {
-                    return Err(line_err(
-                        FORMAT,
-                        line_no,
-                        "'element' needs a name and a count",
-                    ));
+                    return Err(line_err(FORMAT, line_no, "'element' needs a name and a count"));
                 };
                 let count = std::str::from_utf8(count)
                     .ok()
                     .and_then(|s| s.parse::<u64>().ok())
-                    .ok_or_else(|| {
-                        line_err(
-                            FORMAT,
-                            line_no,
-                            format!("bad element count '{}'", show(count)),
-                        )
-                    })?;
-                elements.push(Element {
-                    name: name.to_vec(),
-                    count,
-                    props: Vec::new(),
-                    line: line_no,
-                });
+                    .ok_or_else(|| line_err(FORMAT, line_no, format!("bad element count '{}'", show(count))))?;
+                elements.push(Element { name: name.to_vec(), count, props: Vec::new(), line: line_no });
             }
             b"property" => {
                 let Some(el) = elements.last_mut() else {
                     return Err(line_err(FORMAT, line_no, "'property' before any 'element'"));
                 };
                 let ty = it.next().unwrap_or(b"");
-                let bad_type = |t: &[u8]| {
-                    line_err(
-                        FORMAT,
-                        line_no,
-                        format!("unknown property type '{}'", show(t)),
-                    )
-                };
+                let bad_type = |t: &[u8]| line_err(FORMAT, line_no, format!("unknown property type '{}'", show(t)));
                 let (kind, name) = if ty == b"list" {
                     let c = it.next().unwrap_or(b"");
                     let i = it.next().unwrap_or(b"");
                     let count = Scalar::parse(c).ok_or_else(|| bad_type(c))?;
                     let item = Scalar::parse(i).ok_or_else(|| bad_type(i))?;
                     if !count.is_int() {
-                        return Err(line_err(
-                            FORMAT,
-                            line_no,
-                            "a list count must have an integer type",
-                        ));
+                        return Err(line_err(FORMAT, line_no, "a list count must have an integer type"));
                     }
                     (PropKind::List { count, item }, it.next())
                 } else {
-                    (
-                        PropKind::Scalar(Scalar::parse(ty).ok_or_else(|| bad_type(ty))?),
-                        it.next(),
-                    )
+                    (PropKind::Scalar(Scalar::parse(ty).ok_or_else(|| bad_type(ty))?), it.next())
                 };
                 let Some(name) = name else {
                     return Err(line_err(FORMAT, line_no, "'property' needs a name"));
                 };
-                el.props.push(Property {
-                    name: name.to_vec(),
-                    kind,
-                });
+                el.props.push(Property { name: name.to_vec(), kind });
             }
             b"end_header" => break,
-            other => {
-                return Err(line_err(
-                    FORMAT,
-                    line_no,
-                    format!("unknown header keyword '{}'", show(other)),
-                ))
-            }
+            other => return Err(line_err(FORMAT, line_no, format!("unknown header keyword '{}'", show(other)))),
         }
     }
     let encoding = encoding.ok_or_else(|| plain_err(FORMAT, "the header has no 'format' line"))?;
-    Ok(Header {
-        encoding,
-        elements,
-        body: pos,
-    })
+    Ok(Header { encoding, elements, body: pos })
 }
 
 /// Where x, y, z and the face indices are, resolved from the header.
@@ -352,22 +291,10 @@ fn layout(h: &Header) -> Result<Layout> {
             .props
             .iter()
             .position(|p| p.name == axis.as_bytes())
-            .ok_or_else(|| {
-                line_err(
-                    FORMAT,
-                    v.line,
-                    format!("the 'vertex' element has no '{axis}' property"),
-                )
-            })?;
+            .ok_or_else(|| line_err(FORMAT, v.line, format!("the 'vertex' element has no '{axis}' property")))?;
         match v.props[i].kind {
             PropKind::Scalar(t) => types[k] = t,
-            PropKind::List { .. } => {
-                return Err(line_err(
-                    FORMAT,
-                    v.line,
-                    "a vertex coordinate cannot be a list",
-                ))
-            }
+            PropKind::List { .. } => return Err(line_err(FORMAT, v.line, "a vertex coordinate cannot be a list")),
         }
         xyz[k] = i;
     }
@@ -382,37 +309,17 @@ fn layout(h: &Header) -> Result<Layout> {
     let mut face = None;
     if let Some(fi) = h.elements.iter().position(|e| e.name == b"face") {
         let f = &h.elements[fi];
-        if let Some(pi) = f
-            .props
-            .iter()
-            .position(|p| p.name == b"vertex_indices" || p.name == b"vertex_index")
-        {
+        if let Some(pi) = f.props.iter().position(|p| p.name == b"vertex_indices" || p.name == b"vertex_index") {
             match f.props[pi].kind {
                 PropKind::List { item, .. } if item.is_int() => face = Some((fi, pi)),
                 PropKind::List { .. } => {
-                    return Err(line_err(
-                        FORMAT,
-                        f.line,
-                        "face indices must have an integer type",
-                    ))
+                    return Err(line_err(FORMAT, f.line, "face indices must have an integer type"))
                 }
-                PropKind::Scalar(_) => {
-                    return Err(line_err(
-                        FORMAT,
-                        f.line,
-                        "face indices must be a list property",
-                    ))
-                }
+                PropKind::Scalar(_) => return Err(line_err(FORMAT, f.line, "face indices must be a list property")),
             }
         }
     }
-    Ok(Layout {
-        vertex_el,
-        xyz,
-        types,
-        face,
-        n_vertices: v.count as usize,
-    })
+    Ok(Layout { vertex_el, xyz, types, face, n_vertices: v.count as usize })
 }
 
 /// Refuses headers whose counts cannot fit in the body: every instance takes at least its
@@ -444,11 +351,7 @@ fn check_counts(h: &Header, body_len: u64) -> Result<()> {
 
 fn index_of(v: i64, n: usize, face: usize) -> Result<u32> {
     if v < 0 || v as u64 >= n as u64 {
-        return Err(MeshmarkError::IndexOutOfRange {
-            face,
-            index: v,
-            vertices: n,
-        });
+        return Err(MeshmarkError::IndexOutOfRange { face, index: v, vertices: n });
     }
     Ok(v as u32)
 }
@@ -461,43 +364,16 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
     let nv = lay.n_vertices;
     let mut positions: Vec<[f64; 3]> = Vec::with_capacity(nv);
     let mut coords: Vec<[Span; 3]> = Vec::with_capacity(nv);
-    let face_count = lay
-        .face
-        .map(|(fi, _)| h.elements[fi].count as usize)
-        .unwrap_or(0);
+    let face_count = lay.face.map(|(fi, _)| h.elements[fi].count as usize).unwrap_or(0);
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(face_count);
     let mut poly: Vec<u32> = Vec::with_capacity(16);
     match h.encoding {
-        Encoding::Ascii => read_ascii(
-            bytes,
-            &h,
-            &lay,
-            &mut positions,
-            &mut coords,
-            &mut triangles,
-            &mut poly,
-        )?,
-        _ => read_binary(
-            bytes,
-            &h,
-            &lay,
-            &mut positions,
-            &mut coords,
-            &mut triangles,
-            &mut poly,
-        )?,
+        Encoding::Ascii => read_ascii(bytes, &h, &lay, &mut positions, &mut coords, &mut triangles, &mut poly)?,
+        _ => read_binary(bytes, &h, &lay, &mut positions, &mut coords, &mut triangles, &mut poly)?,
     }
     Ok((
-        RawMesh {
-            positions,
-            triangles,
-        },
-        PlyDoc {
-            bytes: bytes.to_vec(),
-            encoding: h.encoding,
-            types: lay.types,
-            coords,
-        },
+        RawMesh { positions, triangles },
+        PlyDoc { bytes: bytes.to_vec(), encoding: h.encoding, types: lay.types, coords },
     ))
 }
 
@@ -584,9 +460,7 @@ fn read_binary(
             }
             if is_vertex {
                 if !p.iter().all(|c| c.is_finite()) {
-                    return Err(MeshmarkError::NonFinite {
-                        vertex: positions.len(),
-                    });
+                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
                 }
                 positions.push(p);
                 coords.push(s);
@@ -626,12 +500,7 @@ fn read_ascii(
                     line_err(
                         FORMAT,
                         lx.line,
-                        format!(
-                            "truncated: the file ends inside '{}' {} of {}",
-                            show(&e.name),
-                            i + 1,
-                            e.count
-                        ),
+                        format!("truncated: the file ends inside '{}' {} of {}", show(&e.name), i + 1, e.count),
                     )
                 })
             };
@@ -644,11 +513,7 @@ fn read_ascii(
                                 if lay.xyz[k] == pi {
                                     let tok = lx.text(t);
                                     p[k] = parse_f64(tok).ok_or_else(|| {
-                                        line_err(
-                                            FORMAT,
-                                            lx.line,
-                                            format!("bad coordinate '{}'", show(tok)),
-                                        )
+                                        line_err(FORMAT, lx.line, format!("bad coordinate '{}'", show(tok)))
                                     })?;
                                     s[k] = t;
                                 }
@@ -658,15 +523,18 @@ fn read_ascii(
                     PropKind::List { .. } => {
                         let t = next(&mut lx)?;
                         let tok = lx.text(t);
-                        let n = parse_int_lenient(tok).filter(|&n| n >= 0).ok_or_else(|| {
-                            line_err(FORMAT, lx.line, format!("bad list count '{}'", show(tok)))
-                        })?;
+                        let n = parse_int_lenient(tok)
+                            .filter(|&n| n >= 0)
+                            .ok_or_else(|| line_err(FORMAT, lx.line, format!("bad list count '{}'", show(tok))))?;
                         // Each item takes at least two bytes; a count past that is a lie.
                         if n as u64 > ((b.len() - lx.pos) as u64).div_ceil(2) {
                             return Err(line_err(
                                 FORMAT,
                                 lx.line,
-                                format!("truncated: a list of {n} items does not fit in the {} bytes left", b.len() - lx.pos),
+                                format!(
+                                    "truncated: a list of {n} items does not fit in the {} bytes left",
+                                    b.len() - lx.pos
+                                ),
                             ));
                         }
                         let is_face = face_prop == Some(pi);
@@ -678,11 +546,7 @@ fn read_ascii(
                             if is_face {
                                 let tok = lx.text(t);
                                 let v = parse_int_lenient(tok).ok_or_else(|| {
-                                    line_err(
-                                        FORMAT,
-                                        lx.line,
-                                        format!("bad vertex index '{}'", show(tok)),
-                                    )
+                                    line_err(FORMAT, lx.line, format!("bad vertex index '{}'", show(tok)))
                                 })?;
                                 poly.push(index_of(v, lay.n_vertices, i as usize)?);
                             }
@@ -695,9 +559,7 @@ fn read_ascii(
             }
             if is_vertex {
                 if !p.iter().all(|c| c.is_finite()) {
-                    return Err(MeshmarkError::NonFinite {
-                        vertex: positions.len(),
-                    });
+                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
                 }
                 positions.push(p);
                 coords.push(s);
@@ -712,13 +574,7 @@ impl PlyDoc {
     pub fn write(&self, original: &[[f64; 3]], positions: &[[f64; 3]]) -> Vec<u8> {
         match self.encoding {
             Encoding::Ascii => {
-                let text = self.types.map(|t| {
-                    if t.is_int() {
-                        NumText::Int
-                    } else {
-                        NumText::Float
-                    }
-                });
+                let text = self.types.map(|t| if t.is_int() { NumText::Int } else { NumText::Float });
                 let mut edits: Vec<Edit> = Vec::new();
                 for ((s, o), p) in self.coords.iter().zip(original).zip(positions) {
                     if o != p {
@@ -756,24 +612,13 @@ mod tests {
     #[test]
     fn ascii_with_extra_properties() {
         let (m, d) = read(ASCII.as_bytes()).unwrap();
-        assert_eq!(
-            m.positions,
-            vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [0.0, 1.0, 0.5]
-            ]
-        );
+        assert_eq!(m.positions, vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.5]]);
         assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 2, 3]]);
         assert_eq!(d.write(&m.positions, &m.positions), ASCII.as_bytes());
         let mut p = m.positions.clone();
         p[3][2] = 0.25;
         let out = d.write(&m.positions, &p);
-        assert_eq!(
-            String::from_utf8(out).unwrap(),
-            ASCII.replace("1 0 0 1 0.5\n", "1 0 0 1 0.25\n")
-        );
+        assert_eq!(String::from_utf8(out).unwrap(), ASCII.replace("1 0 0 1 0.5\n", "1 0 0 1 0.25\n"));
     }
 
     #[test]
@@ -782,13 +627,8 @@ mod tests {
         assert!(e.to_string().contains("wrong magic"), "{e}");
         let e = read(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n").unwrap_err();
         assert!(e.to_string().contains("end_header"), "{e}");
-        let e = read(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n")
-            .unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("line 4: unknown property type 'quad'"),
-            "{e}"
-        );
+        let e = read(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n").unwrap_err();
+        assert!(e.to_string().contains("line 4: unknown property type 'quad'"), "{e}");
         let e = read(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n")
             .unwrap_err();
         assert!(e.to_string().contains("no 'z' property"), "{e}");
@@ -801,21 +641,13 @@ mod tests {
         let e = read(src).unwrap_err();
         assert_eq!(
             e,
-            MeshmarkError::CountTooLarge {
-                format: "PLY",
-                what: "vertices",
-                declared: 2147483648,
-                possible: 0
-            }
+            MeshmarkError::CountTooLarge { format: "PLY", what: "vertices", declared: 2147483648, possible: 0 }
         );
         let src = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
             property float z\nelement face 99999999999\nproperty list uchar int vertex_indices\nend_header\n\
             0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
         let e = read(src).unwrap_err();
-        assert!(
-            matches!(e, MeshmarkError::CountTooLarge { what: "faces", .. }),
-            "{e}"
-        );
+        assert!(matches!(e, MeshmarkError::CountTooLarge { what: "faces", .. }), "{e}");
     }
 
     #[test]
@@ -825,58 +657,27 @@ mod tests {
                 "ply\nformat {} 1.0\nelement vertex 3\nproperty double z\nproperty short s\n\
                  property float x\nproperty list uchar uchar junk\nproperty float y\n\
                  element face 1\nproperty list int uint vertex_index\nend_header\n",
-                if big {
-                    "binary_big_endian"
-                } else {
-                    "binary_little_endian"
-                }
+                if big { "binary_big_endian" } else { "binary_little_endian" }
             )
             .into_bytes();
             let pts = [[1.0f32, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]];
             for (i, q) in pts.iter().enumerate() {
                 let e = |x: &[u8]| x.to_vec();
-                let z = if big {
-                    (q[2] as f64).to_be_bytes()
-                } else {
-                    (q[2] as f64).to_le_bytes()
-                };
+                let z = if big { (q[2] as f64).to_be_bytes() } else { (q[2] as f64).to_le_bytes() };
                 src.extend(e(&z));
-                src.extend(if big {
-                    (-5i16).to_be_bytes()
-                } else {
-                    (-5i16).to_le_bytes()
-                });
-                src.extend(if big {
-                    q[0].to_be_bytes()
-                } else {
-                    q[0].to_le_bytes()
-                });
+                src.extend(if big { (-5i16).to_be_bytes() } else { (-5i16).to_le_bytes() });
+                src.extend(if big { q[0].to_be_bytes() } else { q[0].to_le_bytes() });
                 src.push(i as u8);
                 src.extend(std::iter::repeat_n(0xAB, i));
-                src.extend(if big {
-                    q[1].to_be_bytes()
-                } else {
-                    q[1].to_le_bytes()
-                });
+                src.extend(if big { q[1].to_be_bytes() } else { q[1].to_le_bytes() });
             }
-            src.extend(if big {
-                3i32.to_be_bytes()
-            } else {
-                3i32.to_le_bytes()
-            });
+            src.extend(if big { 3i32.to_be_bytes() } else { 3i32.to_le_bytes() });
             for j in [2u32, 1, 0] {
-                src.extend(if big {
-                    j.to_be_bytes()
-                } else {
-                    j.to_le_bytes()
-                });
+                src.extend(if big { j.to_be_bytes() } else { j.to_le_bytes() });
             }
             src.extend(b"trailing");
             let (m, d) = read(&src).unwrap();
-            assert_eq!(
-                m.positions,
-                vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]
-            );
+            assert_eq!(m.positions, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]);
             assert_eq!(m.triangles, vec![[2, 1, 0]]);
             assert_eq!(d.write(&m.positions, &m.positions), src);
             let mut p = m.positions.clone();
@@ -892,15 +693,8 @@ mod tests {
             // Out-of-range index.
             let mut bad = src.clone();
             let at = bad.len() - 8 - 12;
-            bad[at..at + 4].copy_from_slice(&if big {
-                3u32.to_be_bytes()
-            } else {
-                3u32.to_le_bytes()
-            });
-            assert!(matches!(
-                read(&bad).unwrap_err(),
-                MeshmarkError::IndexOutOfRange { index: 3, .. }
-            ));
+            bad[at..at + 4].copy_from_slice(&if big { 3u32.to_be_bytes() } else { 3u32.to_le_bytes() });
+            assert!(matches!(read(&bad).unwrap_err(), MeshmarkError::IndexOutOfRange { index: 3, .. }));
         }
     }
 }

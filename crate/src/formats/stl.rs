@@ -3,8 +3,7 @@
 //! keeps the flavour, the header and attribute bytes, and recomputes the normals of moved facets.
 
 use super::common::{
-    apply_edits, bom_len, byte_err, check_count, line_err, parse_f64, plain_err, show, Edit, Lexer,
-    NumText, Span,
+    apply_edits, bom_len, byte_err, check_count, line_err, parse_f64, plain_err, show, Edit, Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -23,10 +22,7 @@ fn binary_size(bytes: &[u8]) -> Option<u64> {
 /// the flavour a file is read as.
 fn looks_ascii(bytes: &[u8]) -> bool {
     let b = &bytes[bom_len(bytes)..];
-    let start = b
-        .iter()
-        .position(|c| !c.is_ascii_whitespace())
-        .unwrap_or(b.len());
+    let start = b.iter().position(|c| !c.is_ascii_whitespace()).unwrap_or(b.len());
     let b = &b[start..];
     b.len() >= 5 && b[..5].eq_ignore_ascii_case(b"solid") && text_head(bytes)
 }
@@ -38,9 +34,7 @@ fn text_head(bytes: &[u8]) -> bool {
 
 /// No control bytes but whitespace.
 fn is_text(bytes: &[u8]) -> bool {
-    bytes
-        .iter()
-        .all(|&c| c >= 0x20 || matches!(c, b'\t' | b'\n' | b'\r' | b'\x0b' | b'\x0c'))
+    bytes.iter().all(|&c| c >= 0x20 || matches!(c, b'\t' | b'\n' | b'\r' | b'\x0b' | b'\x0c'))
 }
 
 /// Is this a binary STL (exact size), as opposed to ASCII?
@@ -104,10 +98,7 @@ fn read_binary(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
         return Err(byte_err(
             FORMAT,
             b.len(),
-            format!(
-                "truncated: a binary STL starts with an 84-byte header, the file has {} bytes",
-                b.len()
-            ),
+            format!("truncated: a binary STL starts with an 84-byte header, the file has {} bytes", b.len()),
         ));
     }
     let n = u32::from_le_bytes(b[80..84].try_into().unwrap()) as u64;
@@ -134,9 +125,7 @@ fn read_binary(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
                 *c = f32::from_le_bytes(rec[o..o + 4].try_into().unwrap()) as f64;
             }
             if !p.iter().all(|c| c.is_finite()) {
-                return Err(MeshmarkError::NonFinite {
-                    vertex: positions.len(),
-                });
+                return Err(MeshmarkError::NonFinite { vertex: positions.len() });
             }
             positions.push(p);
         }
@@ -144,32 +133,14 @@ fn read_binary(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
         triangles.push([i, i + 1, i + 2]);
         facets.push((i, 3));
     }
-    Ok((
-        RawMesh {
-            positions,
-            triangles,
-        },
-        StlDoc {
-            bytes: b.to_vec(),
-            flavour: Flavour::Binary,
-            facets,
-        },
-    ))
+    Ok((RawMesh { positions, triangles }, StlDoc { bytes: b.to_vec(), flavour: Flavour::Binary, facets }))
 }
 
 fn expect(lx: &mut Lexer, word: &str) -> Result<Span> {
     match lx.next_token() {
         Some(t) if lx.text(t).eq_ignore_ascii_case(word.as_bytes()) => Ok(t),
-        Some(t) => Err(line_err(
-            FORMAT,
-            lx.line,
-            format!("expected '{word}', found '{}'", show(lx.text(t))),
-        )),
-        None => Err(line_err(
-            FORMAT,
-            lx.line,
-            format!("truncated: the file ends where '{word}' was expected"),
-        )),
+        Some(t) => Err(line_err(FORMAT, lx.line, format!("expected '{word}', found '{}'", show(lx.text(t))))),
+        None => Err(line_err(FORMAT, lx.line, format!("truncated: the file ends where '{word}' was expected"))),
     }
 }
 
@@ -177,17 +148,10 @@ fn vertex(lx: &mut Lexer) -> Result<([f64; 3], [Span; 3])> {
     let mut p = [0.0f64; 3];
     let mut s = [Span::default(); 3];
     for k in 0..3 {
-        let t = lx
-            .next_token()
-            .ok_or_else(|| line_err(FORMAT, lx.line, "truncated: the file ends inside a vertex"))?;
+        let t = lx.next_token().ok_or_else(|| line_err(FORMAT, lx.line, "truncated: the file ends inside a vertex"))?;
         let tok = lx.text(t);
-        p[k] = parse_f64(tok).ok_or_else(|| {
-            line_err(
-                FORMAT,
-                lx.line,
-                format!("bad vertex coordinate '{}'", show(tok)),
-            )
-        })?;
+        p[k] = parse_f64(tok)
+            .ok_or_else(|| line_err(FORMAT, lx.line, format!("bad vertex coordinate '{}'", show(tok))))?;
         s[k] = t;
     }
     Ok((p, s))
@@ -204,11 +168,7 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
     // One or more "solid name ... endsolid name" blocks.
     while let Some(t) = lx.next_token() {
         if !lx.text(t).eq_ignore_ascii_case(b"solid") {
-            return Err(line_err(
-                FORMAT,
-                lx.line,
-                format!("expected 'solid', found '{}'", show(lx.text(t))),
-            ));
+            return Err(line_err(FORMAT, lx.line, format!("expected 'solid', found '{}'", show(lx.text(t)))));
         }
         solids += 1;
         lx.skip_line(); // the solid's name
@@ -234,18 +194,18 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
             // exporters write "-1.#IND00" or "nan" for degenerate facets).
             let mut ns = [Span::default(); 3];
             for n in ns.iter_mut() {
-                *n = lx.next_token().ok_or_else(|| {
-                    line_err(FORMAT, lx.line, "truncated: the file ends inside a normal")
-                })?;
+                *n = lx
+                    .next_token()
+                    .ok_or_else(|| line_err(FORMAT, lx.line, "truncated: the file ends inside a normal"))?;
             }
             expect(&mut lx, "outer")?;
             expect(&mut lx, "loop")?;
             let first = positions.len();
             loop {
                 let line = lx.line;
-                let t = lx.next_token().ok_or_else(|| {
-                    line_err(FORMAT, lx.line, "truncated: the file ends inside a facet")
-                })?;
+                let t = lx
+                    .next_token()
+                    .ok_or_else(|| line_err(FORMAT, lx.line, "truncated: the file ends inside a facet"))?;
                 let word = lx.text(t);
                 if word.eq_ignore_ascii_case(b"endloop") {
                     break;
@@ -259,9 +219,7 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
                 }
                 let (p, s) = vertex(&mut lx)?;
                 if !p.iter().all(|c| c.is_finite()) {
-                    return Err(MeshmarkError::NonFinite {
-                        vertex: positions.len(),
-                    });
+                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
                 }
                 if positions.len() >= u32::MAX as usize {
                     return Err(line_err(FORMAT, line, "more than 2^32-1 vertices"));
@@ -286,26 +244,15 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
             normals.push(ns);
         }
         if !closed && facets.len() == facets_before {
-            return Err(line_err(
-                FORMAT,
-                lx.line,
-                "truncated: the file ends before any facet or 'endsolid'",
-            ));
+            return Err(line_err(FORMAT, lx.line, "truncated: the file ends before any facet or 'endsolid'"));
         }
     }
     if solids == 0 {
         return Err(plain_err(FORMAT, "the file is empty"));
     }
     Ok((
-        RawMesh {
-            positions,
-            triangles,
-        },
-        StlDoc {
-            bytes: b.to_vec(),
-            flavour: Flavour::Ascii { normals, coords },
-            facets,
-        },
+        RawMesh { positions, triangles },
+        StlDoc { bytes: b.to_vec(), flavour: Flavour::Ascii { normals, coords }, facets },
     ))
 }
 
@@ -363,20 +310,12 @@ impl StlDoc {
                     }
                     let n = normal(&positions[r.clone()]);
                     for k in 0..3 {
-                        edits.push(Edit {
-                            span: normals[f][k],
-                            value: n[k],
-                            text: NumText::Float32,
-                        });
+                        edits.push(Edit { span: normals[f][k], value: n[k], text: NumText::Float32 });
                     }
                     for v in r {
                         for k in 0..3 {
                             if original[v][k] != positions[v][k] {
-                                edits.push(Edit {
-                                    span: coords[v][k],
-                                    value: positions[v][k],
-                                    text: NumText::Float,
-                                });
+                                edits.push(Edit { span: coords[v][k], value: positions[v][k], text: NumText::Float });
                             }
                         }
                     }
@@ -425,10 +364,7 @@ mod tests {
         let (m2, _) = read(out.as_bytes()).unwrap();
         assert_eq!(m2.positions, p);
         assert!(!out.contains("facet normal 0 0 1\n"), "{out}");
-        assert!(
-            out.contains("facet normal 0 0 -1\n"),
-            "second facet untouched: {out}"
-        );
+        assert!(out.contains("facet normal 0 0 -1\n"), "second facet untouched: {out}");
     }
 
     #[test]
@@ -444,11 +380,7 @@ mod tests {
         let out = d.write(&m.positions, &p);
         assert_eq!(&out[..84], &src[..84]);
         assert_eq!(&out[84..134], &src[84..134]);
-        assert_eq!(
-            &out[84 + 50 + 48..],
-            &src[84 + 50 + 48..],
-            "attribute bytes kept"
-        );
+        assert_eq!(&out[84 + 50 + 48..], &src[84 + 50 + 48..], "attribute bytes kept");
         let nz = f32::from_le_bytes(out[84 + 50 + 8..84 + 50 + 12].try_into().unwrap());
         assert_eq!(nz, 1.0);
     }
@@ -458,39 +390,20 @@ mod tests {
         let tris = [[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]; 2];
         let src = binary(&tris, b"binary");
         let e = read(&src[..src.len() - 1]).unwrap_err();
-        assert!(
-            matches!(
-                e,
-                MeshmarkError::CountTooLarge {
-                    declared: 2,
-                    possible: 1,
-                    ..
-                }
-            ),
-            "{e}"
-        );
+        assert!(matches!(e, MeshmarkError::CountTooLarge { declared: 2, possible: 1, .. }), "{e}");
         let e = read(&src[..50]).unwrap_err();
         assert!(e.to_string().contains("84-byte header"), "{e}");
         let mut bad = src.clone();
         bad[80..84].copy_from_slice(&0x8000_0000u32.to_le_bytes());
-        assert!(matches!(
-            read(&bad).unwrap_err(),
-            MeshmarkError::CountTooLarge { .. }
-        ));
+        assert!(matches!(read(&bad).unwrap_err(), MeshmarkError::CountTooLarge { .. }));
         let mut nan = src.clone();
         nan[84 + 50 + 12 + 16..84 + 50 + 12 + 20].copy_from_slice(&f32::NAN.to_le_bytes());
-        assert_eq!(
-            read(&nan).unwrap_err(),
-            MeshmarkError::NonFinite { vertex: 4 }
-        );
+        assert_eq!(read(&nan).unwrap_err(), MeshmarkError::NonFinite { vertex: 4 });
         let cut = &ASCII[..ASCII.find("vertex 0 1 0").unwrap()];
         let e = read(cut.as_bytes()).unwrap_err();
         assert!(e.to_string().contains("truncated"), "{e}");
         let e = read(ASCII.replace("vertex 1 0 0", "vertex 1 0 q").as_bytes()).unwrap_err();
-        assert!(
-            e.to_string().contains("line 5: bad vertex coordinate 'q'"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("line 5: bad vertex coordinate 'q'"), "{e}");
         let e = read(ASCII.replace("outer", "inner").as_bytes()).unwrap_err();
         assert!(e.to_string().contains("line 3: expected 'outer'"), "{e}");
     }

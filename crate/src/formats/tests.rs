@@ -9,11 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 fn fixtures(dir: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("tests")
-        .join("fixtures")
-        .join(dir)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join("tests").join("fixtures").join(dir)
 }
 
 fn load(dir: &str, name: &str) -> Vec<u8> {
@@ -25,12 +21,7 @@ fn real_meshes() -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
         .collect();
     v.sort();
     assert!(v.len() >= 5, "real meshes missing");
@@ -42,12 +33,7 @@ fn format_fixtures() -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e != "md"))
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
         .collect();
     v.sort();
     assert!(v.len() >= 9, "format fixtures missing");
@@ -96,11 +82,7 @@ fn runs(b: &[u8]) -> Vec<&[u8]> {
     let mut i = 0;
     while i < b.len() {
         let ws = b[i].is_ascii_whitespace();
-        let j = b[i..]
-            .iter()
-            .position(|c| c.is_ascii_whitespace() != ws)
-            .map(|k| i + k)
-            .unwrap_or(b.len());
+        let j = b[i..].iter().position(|c| c.is_ascii_whitespace() != ws).map(|k| i + k).unwrap_or(b.len());
         out.push(&b[i..j]);
         i = j;
     }
@@ -130,10 +112,7 @@ fn only_numbers_changed(before: &[u8], after: &[u8], max_tokens: usize) {
         }
     }
     assert!(diff > 0, "nothing changed");
-    assert!(
-        diff <= max_tokens,
-        "{diff} tokens changed, at most {max_tokens} expected"
-    );
+    assert!(diff <= max_tokens, "{diff} tokens changed, at most {max_tokens} expected");
 }
 
 fn byte_diff(a: &[u8], b: &[u8]) -> usize {
@@ -177,16 +156,7 @@ fn to_ply(m: &RawMesh, encoding: &str, coord_type: &str) -> Vec<u8> {
     };
     for (i, p) in m.positions.iter().enumerate() {
         if encoding == "ascii" {
-            writeln!(
-                b,
-                "0.5 {} {} {} {} {}",
-                p[0],
-                i % 256,
-                p[1],
-                p[2],
-                -(i as i64)
-            )
-            .unwrap();
+            writeln!(b, "0.5 {} {} {} {} {}", p[0], i % 256, p[1], p[2], -(i as i64)).unwrap();
         } else {
             put(&mut b, &0.5f32.to_le_bytes());
             coord(&mut b, p[0]);
@@ -212,13 +182,7 @@ fn to_ply(m: &RawMesh, encoding: &str, coord_type: &str) -> Vec<u8> {
 
 fn to_off(m: &RawMesh) -> Vec<u8> {
     let mut b = Vec::new();
-    writeln!(
-        b,
-        "OFF\n# converted\n{} {} 0",
-        m.positions.len(),
-        m.triangles.len()
-    )
-    .unwrap();
+    writeln!(b, "OFF\n# converted\n{} {} 0", m.positions.len(), m.triangles.len()).unwrap();
     for p in &m.positions {
         writeln!(b, "{} {} {}", p[0], p[1], p[2]).unwrap();
     }
@@ -271,10 +235,7 @@ fn unwelded(m: &RawMesh, f32s: bool) -> RawMesh {
         }
         triangles.push([i, i + 1, i + 2]);
     }
-    RawMesh {
-        positions,
-        triangles,
-    }
+    RawMesh { positions, triangles }
 }
 
 /// Reads, checks byte-identical round trip, perturbs, checks the re-read positions and what
@@ -282,44 +243,21 @@ fn unwelded(m: &RawMesh, f32s: bool) -> RawMesh {
 fn round_trip(name: &str, bytes: &[u8], exact: bool, binary: bool) -> Document {
     let doc = read(name, bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
     let m = doc.mesh();
-    assert_eq!(
-        doc.write(&m.positions).unwrap(),
-        bytes,
-        "{name}: round trip"
-    );
+    assert_eq!(doc.write(&m.positions).unwrap(), bytes, "{name}: round trip");
     let (moved, changed) = perturb(&m.positions, 7, 42);
     let out = doc.write(&moved).unwrap();
     let again = read(name, &out).unwrap_or_else(|e| panic!("{name} after write: {e}"));
     assert_eq!(again.kind(), doc.kind());
     assert_eq!(again.mesh().triangles, m.triangles, "{name}: faces changed");
-    let want = if exact {
-        moved.clone()
-    } else {
-        f32_round(&moved)
-    };
-    assert_eq!(
-        again.mesh().positions,
-        want,
-        "{name}: positions not as written"
-    );
+    let want = if exact { moved.clone() } else { f32_round(&moved) };
+    assert_eq!(again.mesh().positions, want, "{name}: positions not as written");
     if binary {
         let per = if exact { 8 } else { 4 };
-        let stl_normals = if doc.kind() == FormatKind::Stl {
-            12 * changed
-        } else {
-            0
-        };
+        let stl_normals = if doc.kind() == FormatKind::Stl { 12 * changed } else { 0 };
         let d = byte_diff(bytes, &out);
-        assert!(
-            d > 0 && d <= changed * per + stl_normals,
-            "{name}: {d} bytes changed"
-        );
+        assert!(d > 0 && d <= changed * per + stl_normals, "{name}: {d} bytes changed");
     } else {
-        let stl_normals = if doc.kind() == FormatKind::Stl {
-            changed
-        } else {
-            0
-        };
+        let stl_normals = if doc.kind() == FormatKind::Stl { changed } else { 0 };
         only_numbers_changed(bytes, &out, changed + stl_normals);
     }
     doc
@@ -349,18 +287,10 @@ fn fixtures_round_trip() {
             round_trip(&name, &bytes, exact, binary)
         };
         let m = doc.mesh();
-        assert_eq!(
-            m.positions.len(),
-            if doc.kind() == FormatKind::Stl { 36 } else { 8 },
-            "{name}"
-        );
+        assert_eq!(m.positions.len(), if doc.kind() == FormatKind::Stl { 36 } else { 8 }, "{name}");
         assert_eq!(m.triangles.len(), 12, "{name}");
         // Every fixture is the unit cube (the binary PLYs are shifted by 0.1, 0.2, 0.3).
-        let shift = if binary && doc.kind() == FormatKind::Ply {
-            [0.1, 0.2, 0.3]
-        } else {
-            [0.0; 3]
-        };
+        let shift = if binary && doc.kind() == FormatKind::Ply { [0.1, 0.2, 0.3] } else { [0.0; 3] };
         for p in &m.positions {
             for k in 0..3 {
                 let c = p[k] - shift[k];
@@ -404,10 +334,8 @@ fn real_meshes_round_trip_in_every_format() {
         // OBJ lines other than `v` are untouched, and `v` lines keep their text layout.
         let (moved, _) = perturb(&m.positions, 3, 9);
         let out = doc.write(&moved).unwrap();
-        let (la, lb): (Vec<&[u8]>, Vec<&[u8]>) = (
-            bytes.split(|&c| c == b'\n').collect(),
-            out.split(|&c| c == b'\n').collect(),
-        );
+        let (la, lb): (Vec<&[u8]>, Vec<&[u8]>) =
+            (bytes.split(|&c| c == b'\n').collect(), out.split(|&c| c == b'\n').collect());
         assert_eq!(la.len(), lb.len());
         for (a, b) in la.iter().zip(&lb) {
             if !a.starts_with(b"v ") {
@@ -454,25 +382,13 @@ fn stl_normals_are_recomputed_for_moved_facets() {
     let text = String::from_utf8(out.clone()).unwrap();
     // First facet lies in z = 0 with normal -z; rotated about x its normal is (0, 0.6, -0.8).
     let first = text.lines().nth(1).unwrap();
-    let n: Vec<f64> = first
-        .split_whitespace()
-        .skip(2)
-        .map(|t| t.parse().unwrap())
-        .collect();
-    assert!(
-        (n[0]).abs() < 1e-6 && (n[1] - 0.6).abs() < 1e-6 && (n[2] + 0.8).abs() < 1e-6,
-        "{first}"
-    );
+    let n: Vec<f64> = first.split_whitespace().skip(2).map(|t| t.parse().unwrap()).collect();
+    assert!((n[0]).abs() < 1e-6 && (n[1] - 0.6).abs() < 1e-6 && (n[2] + 0.8).abs() < 1e-6, "{first}");
     let bin = load("formats", "cube_binary_solid_header.stl");
     let doc = read("c.stl", &bin).unwrap();
     let out = doc.write(&p).unwrap();
-    let n: Vec<f32> = (0..3)
-        .map(|k| f32::from_le_bytes(out[84 + 4 * k..88 + 4 * k].try_into().unwrap()))
-        .collect();
-    assert!(
-        n[0].abs() < 1e-6 && (n[1] - 0.6).abs() < 1e-6 && (n[2] + 0.8).abs() < 1e-6,
-        "{n:?}"
-    );
+    let n: Vec<f32> = (0..3).map(|k| f32::from_le_bytes(out[84 + 4 * k..88 + 4 * k].try_into().unwrap())).collect();
+    assert!(n[0].abs() < 1e-6 && (n[1] - 0.6).abs() < 1e-6 && (n[2] + 0.8).abs() < 1e-6, "{n:?}");
     assert_eq!(&out[..84], &bin[..84]);
 }
 
@@ -498,10 +414,7 @@ fn detection() {
     assert_eq!(detect("dir.v2/mesh", &ply).unwrap(), FormatKind::Ply);
     assert_eq!(detect("x", b"# hi\n\nv 1 2 3\n").unwrap(), FormatKind::Obj);
     assert_eq!(detect("x", b"  OFF\n").unwrap(), FormatKind::Off);
-    assert_eq!(
-        detect("x", b"solid a\nendsolid a\n").unwrap(),
-        FormatKind::Stl
-    );
+    assert_eq!(detect("x", b"solid a\nendsolid a\n").unwrap(), FormatKind::Stl);
     let e = detect("x.glb", b"glTF\x02\0\0\0").unwrap_err();
     assert!(matches!(e, MeshmarkError::UnknownFormat { .. }));
     assert!(e.to_string().contains(".glb"), "{e}");
@@ -558,14 +471,9 @@ fn malformed_inputs_give_the_right_error() {
     let bin_le = load("formats", "cube_le.ply");
     let bin_stl = load("formats", "cube_binary_solid_header.stl");
     let mut bin_stl_nan = bin_stl.clone();
-    bin_stl_nan[84 + 50 * 3 + 12 + 4..84 + 50 * 3 + 12 + 8]
-        .copy_from_slice(&f32::INFINITY.to_le_bytes());
+    bin_stl_nan[84 + 50 * 3 + 12 + 4..84 + 50 * 3 + 12 + 8].copy_from_slice(&f32::INFINITY.to_le_bytes());
     let mut bin_ply_nan = bin_le.clone();
-    let body = bin_le
-        .windows(11)
-        .position(|w| w == b"end_header\n")
-        .unwrap()
-        + 11;
+    let body = bin_le.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
     bin_ply_nan[body..body + 8].copy_from_slice(&f64::NAN.to_le_bytes());
     let cases: Vec<(&str, Vec<u8>, &str, &str)> = vec![
         // empty
@@ -576,222 +484,66 @@ fn malformed_inputs_give_the_right_error() {
         ("e.obj", b"\n \r\n".to_vec(), "PARSE", "empty"),
         ("e.off", b"# only a comment\n".to_vec(), "PARSE", "empty"),
         // truncated
-        (
-            "t.obj",
-            b"v 0 0 0\nv 1 0".to_vec(),
-            "PARSE",
-            "line 2: a vertex needs 3 coordinates",
-        ),
-        (
-            "t.ply",
-            ply_head.as_bytes()[..60].to_vec(),
-            "PARSE",
-            "end_header",
-        ),
-        (
-            "t.ply",
-            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1"),
-            "PARSE",
-            "line 13: truncated",
-        ),
+        ("t.obj", b"v 0 0 0\nv 1 0".to_vec(), "PARSE", "line 2: a vertex needs 3 coordinates"),
+        ("t.ply", ply_head.as_bytes()[..60].to_vec(), "PARSE", "end_header"),
+        ("t.ply", ply("0 0 0\n1 0 0\n0 1 0\n3 0 1"), "PARSE", "line 13: truncated"),
         (
             "t.ply",
             ply("0 0 0\n1 0 0\n0 1 0\n3 0   1  "),
             "PARSE",
             "line 13: truncated: the file ends inside 'face' 1 of 1",
         ),
-        (
-            "t.ply",
-            bin_le[..body + 100].to_vec(),
-            "COUNT_TOO_LARGE",
-            "8 vertices",
-        ),
-        (
-            "t.off",
-            off("0.000 0.000 0.000\n1.000 0.000 0.000\n"),
-            "PARSE",
-            "line 5: truncated",
-        ),
-        (
-            "t.stl",
-            stl("vertex 0 1")[..70].to_vec(),
-            "PARSE",
-            "truncated",
-        ),
-        (
-            "t.stl",
-            bin_stl[..bin_stl.len() - 10].to_vec(),
-            "COUNT_TOO_LARGE",
-            "12 triangles",
-        ),
-        (
-            "t.stl",
-            bin_stl[..60].to_vec(),
-            "PARSE",
-            "line 1: truncated",
-        ),
+        ("t.ply", bin_le[..body + 100].to_vec(), "COUNT_TOO_LARGE", "8 vertices"),
+        ("t.off", off("0.000 0.000 0.000\n1.000 0.000 0.000\n"), "PARSE", "line 5: truncated"),
+        ("t.stl", stl("vertex 0 1")[..70].to_vec(), "PARSE", "truncated"),
+        ("t.stl", bin_stl[..bin_stl.len() - 10].to_vec(), "COUNT_TOO_LARGE", "12 triangles"),
+        ("t.stl", bin_stl[..60].to_vec(), "PARSE", "line 1: truncated"),
         // wrong magic
-        (
-            "m.ply",
-            b"PLY\nformat ascii 1.0\n".to_vec(),
-            "PARSE",
-            "wrong magic",
-        ),
+        ("m.ply", b"PLY\nformat ascii 1.0\n".to_vec(), "PARSE", "wrong magic"),
         ("m.off", b"OBJ\n3 1 0\n".to_vec(), "PARSE", "wrong magic"),
         ("m.stl", b"hello, world".to_vec(), "PARSE", "wrong magic"),
-        (
-            "m.obj",
-            b"<html>not a mesh</html>\n".to_vec(),
-            "PARSE",
-            "no vertices",
-        ),
-        (
-            "m",
-            b"\x89PNG\r\n".to_vec(),
-            "UNKNOWN_FORMAT",
-            "not recognised",
-        ),
+        ("m.obj", b"<html>not a mesh</html>\n".to_vec(), "PARSE", "no vertices"),
+        ("m", b"\x89PNG\r\n".to_vec(), "UNKNOWN_FORMAT", "not recognised"),
         ("m.glb", b"glTF".to_vec(), "UNKNOWN_FORMAT", ".glb"),
         // bad number
-        (
-            "n.obj",
-            b"v 0 0 0\nv 1,5 0 0\n".to_vec(),
-            "PARSE",
-            "line 2: bad coordinate '1,5'",
-        ),
-        (
-            "n.obj",
-            format!("{tri_obj}f 1 2 x\n").into_bytes(),
-            "PARSE",
-            "line 5: bad face index 'x'",
-        ),
-        (
-            "n.ply",
-            ply("0 0 0\n1 O 0\n0 1 0\n3 0 1 2\n"),
-            "PARSE",
-            "line 11: bad coordinate 'O'",
-        ),
-        (
-            "n.ply",
-            ply("0 0 0\n1 0 0\n0 1 0\nthree 0 1 2\n"),
-            "PARSE",
-            "line 13: bad list count",
-        ),
-        (
-            "n.ply",
-            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n"),
-            "PARSE",
-            "line 13: bad vertex index",
-        ),
-        (
-            "n.off",
-            off("0 0 0\n1 0 0\n0 1 -\n3 0 1 2\n"),
-            "PARSE",
-            "line 5: bad coordinate '-'",
-        ),
-        (
-            "n.off",
-            b"OFF\nthree 1 0\n".to_vec(),
-            "PARSE",
-            "line 2: bad vertex count",
-        ),
-        (
-            "n.stl",
-            stl("vertex 0 1 0x"),
-            "PARSE",
-            "line 6: bad vertex coordinate '0x'",
-        ),
+        ("n.obj", b"v 0 0 0\nv 1,5 0 0\n".to_vec(), "PARSE", "line 2: bad coordinate '1,5'"),
+        ("n.obj", format!("{tri_obj}f 1 2 x\n").into_bytes(), "PARSE", "line 5: bad face index 'x'"),
+        ("n.ply", ply("0 0 0\n1 O 0\n0 1 0\n3 0 1 2\n"), "PARSE", "line 11: bad coordinate 'O'"),
+        ("n.ply", ply("0 0 0\n1 0 0\n0 1 0\nthree 0 1 2\n"), "PARSE", "line 13: bad list count"),
+        ("n.ply", ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n"), "PARSE", "line 13: bad vertex index"),
+        ("n.off", off("0 0 0\n1 0 0\n0 1 -\n3 0 1 2\n"), "PARSE", "line 5: bad coordinate '-'"),
+        ("n.off", b"OFF\nthree 1 0\n".to_vec(), "PARSE", "line 2: bad vertex count"),
+        ("n.stl", stl("vertex 0 1 0x"), "PARSE", "line 6: bad vertex coordinate '0x'"),
         // index out of range
-        (
-            "i.obj",
-            format!("{tri_obj}f 1 2 4\n").into_bytes(),
-            "INDEX_OUT_OF_RANGE",
-            "face 2 refers to vertex 4",
-        ),
-        (
-            "i.obj",
-            format!("{tri_obj}f 1 2 -4\n").into_bytes(),
-            "INDEX_OUT_OF_RANGE",
-            "vertex -4",
-        ),
-        (
-            "i.obj",
-            format!("{tri_obj}f 1 2 99999999999\n").into_bytes(),
-            "INDEX_OUT_OF_RANGE",
-            "99999999999",
-        ),
-        (
-            "i.ply",
-            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
-            "INDEX_OUT_OF_RANGE",
-            "vertex 3",
-        ),
-        (
-            "i.ply",
-            ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n"),
-            "INDEX_OUT_OF_RANGE",
-            "vertex -1",
-        ),
-        (
-            "i.off",
-            off("0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
-            "INDEX_OUT_OF_RANGE",
-            "vertex 7",
-        ),
+        ("i.obj", format!("{tri_obj}f 1 2 4\n").into_bytes(), "INDEX_OUT_OF_RANGE", "face 2 refers to vertex 4"),
+        ("i.obj", format!("{tri_obj}f 1 2 -4\n").into_bytes(), "INDEX_OUT_OF_RANGE", "vertex -4"),
+        ("i.obj", format!("{tri_obj}f 1 2 99999999999\n").into_bytes(), "INDEX_OUT_OF_RANGE", "99999999999"),
+        ("i.ply", ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), "INDEX_OUT_OF_RANGE", "vertex 3"),
+        ("i.ply", ply("0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n"), "INDEX_OUT_OF_RANGE", "vertex -1"),
+        ("i.off", off("0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"), "INDEX_OUT_OF_RANGE", "vertex 7"),
         // NaN / Inf
-        (
-            "f.obj",
-            b"v 0 0 0\nv 1 0 0\nv 0 NaN 0\n".to_vec(),
-            "NON_FINITE",
-            "vertex 3",
-        ),
+        ("f.obj", b"v 0 0 0\nv 1 0 0\nv 0 NaN 0\n".to_vec(), "NON_FINITE", "vertex 3"),
         ("f.obj", b"v 1e999 0 0\n".to_vec(), "NON_FINITE", "vertex 1"),
-        (
-            "f.ply",
-            ply("0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n"),
-            "NON_FINITE",
-            "vertex 2",
-        ),
+        ("f.ply", ply("0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n"), "NON_FINITE", "vertex 2"),
         ("f.ply", bin_ply_nan, "NON_FINITE", "vertex 1"),
-        (
-            "f.off",
-            off("0 0 0\n-inf 0 0\n0 1 0\n3 0 1 2\n"),
-            "NON_FINITE",
-            "vertex 2",
-        ),
+        ("f.off", off("0 0 0\n-inf 0 0\n0 1 0\n3 0 1 2\n"), "NON_FINITE", "vertex 2"),
         ("f.stl", stl("vertex nan 1 0"), "NON_FINITE", "vertex 3"),
         ("f.stl", bin_stl_nan, "NON_FINITE", "vertex 10"),
         // counts that cannot fit
         (
             "c.ply",
-            format!(
-                "{}0 0 0\n",
-                ply_head.replace("vertex 3", "vertex 2147483648")
-            )
-            .into_bytes(),
+            format!("{}0 0 0\n", ply_head.replace("vertex 3", "vertex 2147483648")).into_bytes(),
             "COUNT_TOO_LARGE",
             "2147483648 vertices",
         ),
         (
             "c.ply",
-            ply_head
-                .replace("vertex 3", "vertex 99999999999999999999")
-                .into_bytes(),
+            ply_head.replace("vertex 3", "vertex 99999999999999999999").into_bytes(),
             "PARSE",
             "line 3: bad element count",
         ),
-        (
-            "c.off",
-            b"OFF\n2147483648 1 0\n0 0 0\n".to_vec(),
-            "COUNT_TOO_LARGE",
-            "2147483648 vertices",
-        ),
-        (
-            "c.off",
-            b"OFF\n3 99999999999999999999 0\n".to_vec(),
-            "PARSE",
-            "line 2: bad face count",
-        ),
+        ("c.off", b"OFF\n2147483648 1 0\n0 0 0\n".to_vec(), "COUNT_TOO_LARGE", "2147483648 vertices"),
+        ("c.off", b"OFF\n3 99999999999999999999 0\n".to_vec(), "PARSE", "line 2: bad face count"),
         (
             "c.stl",
             {
@@ -818,11 +570,7 @@ fn truncation_of_every_fixture_is_an_error_or_a_prefix() {
             match read(&name, &bytes[..cut]) {
                 Ok(doc) => {
                     let m = doc.mesh();
-                    assert!(m
-                        .triangles
-                        .iter()
-                        .flatten()
-                        .all(|&i| (i as usize) < m.positions.len()));
+                    assert!(m.triangles.iter().flatten().all(|&i| (i as usize) < m.positions.len()));
                     assert_eq!(doc.write(&m.positions).unwrap(), &bytes[..cut]);
                 }
                 Err(e) => {
@@ -835,23 +583,16 @@ fn truncation_of_every_fixture_is_an_error_or_a_prefix() {
             let (body, end) = if name.ends_with(".stl") {
                 (84, bytes.len())
             } else {
-                let at = bytes
-                    .windows(11)
-                    .position(|w| w == b"end_header\n")
-                    .unwrap();
+                let at = bytes.windows(11).position(|w| w == b"end_header\n").unwrap();
                 (at + 11, bytes.len() - 19)
             };
             for cut in body..end {
                 let r = read(&name, &bytes[..cut]);
                 if name.ends_with(".stl") {
-                    assert!(
-                        matches!(r, Err(MeshmarkError::CountTooLarge { .. })),
-                        "{name} {cut}"
-                    );
+                    assert!(matches!(r, Err(MeshmarkError::CountTooLarge { .. })), "{name} {cut}");
                 } else if let Err(e) = r {
                     assert!(
-                        e.to_string().contains("byte offset")
-                            || matches!(e, MeshmarkError::CountTooLarge { .. }),
+                        e.to_string().contains("byte offset") || matches!(e, MeshmarkError::CountTooLarge { .. }),
                         "{e}"
                     );
                 } else {
@@ -866,8 +607,7 @@ fn truncation_of_every_fixture_is_an_error_or_a_prefix() {
 #[test]
 fn huge_declared_counts_fail_fast() {
     let t = Instant::now();
-    let cases: Vec<(&str, Vec<u8>)> =
-        vec![
+    let cases: Vec<(&str, Vec<u8>)> = vec![
         (
             "a.ply",
             b"ply\nformat binary_little_endian 1.0\nelement vertex 2147483648\nproperty float x\n\
@@ -908,18 +648,12 @@ fn huge_declared_counts_fail_fast() {
     let src = b"ply\nformat ascii 1.0\nelement nothing 18446744073709551615\nelement vertex 3\n\
         property float x\nproperty float y\nproperty float z\nelement face 1\n\
         property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-    assert_eq!(
-        read("a.ply", src).unwrap().mesh().triangles,
-        vec![[0, 1, 2]]
-    );
+    assert_eq!(read("a.ply", src).unwrap().mesh().triangles, vec![[0, 1, 2]]);
     // A list count larger than the file.
     let src = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
         property float z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n\
         0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n";
-    assert!(read("a.ply", src)
-        .unwrap_err()
-        .to_string()
-        .contains("truncated: a list of 4000000000 items"));
+    assert!(read("a.ply", src).unwrap_err().to_string().contains("truncated: a list of 4000000000 items"));
     assert!(t.elapsed().as_secs_f64() < 0.5);
 }
 
@@ -928,15 +662,9 @@ fn write_rejects_bad_positions() {
     let bytes = load("formats", "cube.off");
     let doc = read("c.off", &bytes).unwrap();
     let mut p = doc.mesh().positions.clone();
-    assert!(matches!(
-        doc.write(&p[1..]).unwrap_err(),
-        MeshmarkError::InvalidArgument(_)
-    ));
+    assert!(matches!(doc.write(&p[1..]).unwrap_err(), MeshmarkError::InvalidArgument(_)));
     p[5][1] = f64::NAN;
-    assert_eq!(
-        doc.write(&p).unwrap_err(),
-        MeshmarkError::NonFinite { vertex: 5 }
-    );
+    assert_eq!(doc.write(&p).unwrap_err(), MeshmarkError::NonFinite { vertex: 5 });
 }
 
 #[test]
@@ -1085,9 +813,7 @@ fn mutate(rng: &mut Rng, seed: &[u8], other: &[u8]) -> Vec<u8> {
                 let i = rng.below(len);
                 let s = (i..len).find(|&k| b[k].is_ascii_digit());
                 if let Some(s) = s {
-                    let e = (s..len)
-                        .find(|&k| !b[k].is_ascii_digit() && b[k] != b'.')
-                        .unwrap_or(len);
+                    let e = (s..len).find(|&k| !b[k].is_ascii_digit() && b[k] != b'.').unwrap_or(len);
                     let rep = INTERESTING[rng.below(9)];
                     b.splice(s..e, rep.iter().copied());
                 }
@@ -1116,10 +842,7 @@ fn mutate(rng: &mut Rng, seed: &[u8], other: &[u8]) -> Vec<u8> {
             }
             _ => {
                 let i = rng.below(len + 1);
-                b.insert(
-                    i,
-                    [b'\n', b' ', b'-', b'.', b'e', b'0', 0, 0xff][rng.below(8)],
-                );
+                b.insert(i, [b'\n', b' ', b'-', b'.', b'e', b'0', 0, 0xff][rng.below(8)]);
             }
         }
     }
@@ -1136,11 +859,7 @@ fn check_input(name: &str, data: &[u8], max_ratio: &mut f64) -> bool {
     if peak > 4096 {
         *max_ratio = max_ratio.max(ratio);
     }
-    assert!(
-        peak <= 96 * data.len() + (64 << 10),
-        "{name}: {peak} bytes allocated for a {}-byte input",
-        data.len()
-    );
+    assert!(peak <= 96 * data.len() + (64 << 10), "{name}: {peak} bytes allocated for a {}-byte input", data.len());
     let Ok(doc) = r else { return false };
     let m = doc.mesh();
     let n = m.positions.len();
@@ -1166,22 +885,11 @@ fn fuzz_seeds() -> Vec<(String, Vec<u8>)> {
     let m = cow.mesh();
     let small = RawMesh {
         positions: m.positions[..60].to_vec(),
-        triangles: m
-            .triangles
-            .iter()
-            .filter(|t| t.iter().all(|&i| i < 60))
-            .copied()
-            .collect(),
+        triangles: m.triangles.iter().filter(|t| t.iter().all(|&i| i < 60)).copied().collect(),
     };
     seeds.push(("cow.ply".into(), to_ply(&small, "ascii", "float")));
-    seeds.push((
-        "cow.ply".into(),
-        to_ply(&small, "binary_little_endian", "double"),
-    ));
-    seeds.push((
-        "cow.ply".into(),
-        to_ply(&small, "binary_big_endian", "float"),
-    ));
+    seeds.push(("cow.ply".into(), to_ply(&small, "binary_little_endian", "double")));
+    seeds.push(("cow.ply".into(), to_ply(&small, "binary_big_endian", "float")));
     seeds.push(("cow.off".into(), to_off(&small)));
     seeds.push(("cow.stl".into(), to_stl_ascii(&small)));
     seeds.push(("cow.stl".into(), to_stl_binary(&small)));
@@ -1193,9 +901,7 @@ fn fuzz_seeds() -> Vec<(String, Vec<u8>)> {
 #[test]
 fn fuzz_mutations_do_not_panic_or_blow_up() {
     // MESHMARK_FUZZ_SECS=N runs for N seconds instead of the default bounded count.
-    let secs: Option<f64> = std::env::var("MESHMARK_FUZZ_SECS")
-        .ok()
-        .and_then(|s| s.parse().ok());
+    let secs: Option<f64> = std::env::var("MESHMARK_FUZZ_SECS").ok().and_then(|s| s.parse().ok());
     let budget = secs.unwrap_or(5.0);
     let max_inputs = if secs.is_some() { usize::MAX } else { 200_000 };
     let seeds = fuzz_seeds();
@@ -1210,11 +916,7 @@ fn fuzz_mutations_do_not_panic_or_blow_up() {
         let other = &seeds[rng.below(seeds.len())].1;
         let data = mutate(&mut rng, seed, other);
         // Mostly the seed's own name; sometimes another or none, to exercise detection.
-        let name = if rng.below(4) == 0 {
-            names[rng.below(names.len())]
-        } else {
-            seed_name.as_str()
-        };
+        let name = if rng.below(4) == 0 { names[rng.below(names.len())] } else { seed_name.as_str() };
         if check_input(name, &data, &mut max_ratio) {
             ok += 1;
         }
