@@ -1,0 +1,71 @@
+// The app's wording, which users read instead of p-values: marked file names, chances in
+// everyday terms, and verdicts for found, not found and informed checks.
+
+import { describe, expect, it } from 'vitest';
+import type { ExtractReport } from '../../web/lib/index.js';
+import { chance, fileSize, markedName, verdict } from '../../web/app/words.js';
+
+const report = (over: Partial<ExtractReport>): ExtractReport => ({
+  payload: '6275796572343200',
+  message: 'buyer42',
+  detected: true,
+  pValue: 1e-12,
+  evidence: 'blind',
+  scheme: 'classic',
+  carriers: 400,
+  erasedBits: 0,
+  ...over,
+});
+
+describe('markedName', () => {
+  it.each([
+    ['spot.obj', 'spot.marked.obj'],
+    ['my.model.v2.PLY', 'my.model.v2.marked.PLY'],
+    ['noext', 'noext.marked'],
+    ['.hidden', '.hidden.marked'],
+  ])('%s -> %s', (name, marked) => expect(markedName(name)).toBe(marked));
+});
+
+describe('fileSize', () => {
+  it.each([
+    [35, '35 bytes'],
+    [330624, '323 KiB'],
+    [2408417, '2.3 MiB'],
+  ])('%d -> %s', (n, words) => expect(fileSize(n)).toBe(words));
+});
+
+describe('chance', () => {
+  it.each([
+    [0.43, '43 %'],
+    [0.01, '1 %'],
+    [1 / 4321, '1 in 4,321'],
+    [3e-13, '1 in 10^12'],
+    [0, 'less than 1 in 10^300'],
+  ])('%d -> %s', (p, words) => expect(chance(p)).toBe(words));
+});
+
+describe('verdict', () => {
+  it('names the message when found', () => {
+    const v = verdict(report({}));
+    expect(v.found).toBe(true);
+    expect(v.headline).toBe('Marked: this model carries the message “buyer42”.');
+    expect(v.detail).toContain('1 in 10^12');
+  });
+
+  it('falls back to the payload when the message is not text', () => {
+    expect(verdict(report({ message: null })).headline).toContain('the payload 6275796572343200');
+  });
+
+  it('says when the original was used, and suggests it when not found', () => {
+    expect(verdict(report({ evidence: 'informed' })).detail).toContain(
+      'compared against the original',
+    );
+    const none = verdict(report({ detected: false, pValue: 0.4 }));
+    expect(none.found).toBe(false);
+    expect(none.headline).toBe('No mark made with this passphrase was found.');
+    expect(none.detail).toContain('40 %');
+    expect(none.detail).toContain('add it and try again');
+    const informedNone = verdict(report({ detected: false, pValue: 0.4, evidence: 'informed' }));
+    expect(informedNone.detail).not.toContain('add it');
+  });
+});

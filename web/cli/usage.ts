@@ -1,0 +1,175 @@
+// The command line's grammar: help texts and option parsing (node:util parseArgs) for the
+// `embed` and `extract` commands. Anything the user typed wrong becomes a UsageError.
+
+import { parseArgs } from 'node:util';
+import { CliError } from './failure.js';
+
+export const MAIN_HELP = `meshmark: invisible watermarks for 3D meshes, made and checked on this machine
+
+Usage:
+  meshmark embed INPUT OUTPUT --key SECRET --message MSG [--strength S] [--scheme NAME] [--json]
+  meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG] [--scheme NAME] [--json]
+  meshmark --help | --version
+
+Meshes: .obj, .ply, .off, .stl; the output is written in the input's format.
+Run 'meshmark embed --help' or 'meshmark extract --help' for details.`;
+
+export const EMBED_HELP = `Usage: meshmark embed INPUT OUTPUT --key SECRET --message MSG [options]
+
+Hides MSG in the geometry of INPUT under the passphrase SECRET and writes OUTPUT (same format).
+
+  --key SECRET      passphrase; the same one is needed to find the mark
+  --message MSG     up to 8 bytes of text, or hex: followed by 16 hex digits
+  --strength S      scheme strength (default: the scheme's own)
+  --scheme NAME     marking scheme (default: the core's default scheme)
+  --json            print the report as one JSON line (capacity, mrmsPercent,
+                    hausdorffPercent, seconds, ...)
+  -h, --help        show this help`;
+
+export const EXTRACT_HELP = `Usage: meshmark extract SUSPECT --key SECRET [options]
+
+Looks for a mark made with SECRET in SUSPECT and says whether it is there.
+
+  --key SECRET      passphrase the mark was made with
+  --original FILE   the unmarked original: informed extraction, which survives
+                    remeshing, simplification, cropping and a change of pose
+  --message MSG     the message expected; the report counts bitErrors
+  --scheme NAME     marking scheme (default: the core's default scheme)
+  --json            print the report as one JSON line (payload, message,
+                    detected, pValue, bitErrors, ...)
+  -h, --help        show this help`;
+
+/** A mistake in how the command was called: exit 1, with a pointer to the help. */
+export class UsageError extends CliError {
+  constructor(message: string, command?: string) {
+    super(`${message} (see 'meshmark ${command === undefined ? '' : `${command} `}--help')`, 1);
+  }
+}
+
+export interface EmbedArgs {
+  input: string;
+  output: string;
+  key: string;
+  message: string;
+  strength?: number;
+  scheme?: string;
+  json: boolean;
+}
+
+export interface ExtractArgs {
+  suspect: string;
+  key: string;
+  original?: string;
+  message?: string;
+  scheme?: string;
+  json: boolean;
+}
+
+/** What the user asked for: a command with its arguments, or a help text to print. */
+export type Invocation =
+  | { kind: 'help'; text: string }
+  | { kind: 'version' }
+  | { kind: 'embed'; args: EmbedArgs }
+  | { kind: 'extract'; args: ExtractArgs };
+
+const shared = {
+  key: { type: 'string' },
+  message: { type: 'string' },
+  scheme: { type: 'string' },
+  json: { type: 'boolean', default: false },
+  help: { type: 'boolean', short: 'h', default: false },
+} as const;
+
+/** Runs parseArgs, turning its complaints into a UsageError for `command`. */
+function parsing<T>(command: string, parse: () => T): T {
+  try {
+    return parse();
+  } catch (e) {
+    // parseArgs explains at length; its first sentence names the option and is enough.
+    const text = (e instanceof Error ? e.message : String(e)).split('\n')[0] ?? '';
+    throw new UsageError(text.replace(/\. To specify a positional.*$/, ''), command);
+  }
+}
+
+function required(command: string, name: string, value: string | undefined): string {
+  if (value === undefined || value === '') throw new UsageError(`--${name} is required`, command);
+  return value;
+}
+
+function positionals(command: string, got: string[], names: string[]): string[] {
+  if (got.length < names.length) {
+    throw new UsageError(`missing ${names.slice(got.length).join(' and ')}`, command);
+  }
+  if (got.length > names.length) {
+    throw new UsageError(`unexpected argument '${got[names.length]}'`, command);
+  }
+  return got;
+}
+
+function parseStrength(text: string | undefined): number | undefined {
+  if (text === undefined) return undefined;
+  const value = Number(text);
+  if (text.trim() === '' || !Number.isFinite(value)) {
+    throw new UsageError(`--strength must be a number, got '${text}'`, 'embed');
+  }
+  return value;
+}
+
+/** Reads the command line (without `node` and the script path). */
+export function parseCommandLine(argv: string[]): Invocation {
+  const [command, ...rest] = argv;
+  if (command === undefined) throw new UsageError('no command given', undefined);
+  if (command === '--help' || command === '-h' || command === 'help') {
+    return { kind: 'help', text: MAIN_HELP };
+  }
+  if (command === '--version' || command === '-V') return { kind: 'version' };
+  if (command === 'embed') {
+    const { values, positionals: pos } = parsing('embed', () =>
+      parseArgs({
+        args: rest,
+        options: { ...shared, strength: { type: 'string' } },
+        allowPositionals: true,
+        strict: true,
+      }),
+    );
+    if (values.help) return { kind: 'help', text: EMBED_HELP };
+    const [input, output] = positionals('embed', pos, ['INPUT', 'OUTPUT']) as [string, string];
+    const strength = parseStrength(values.strength);
+    return {
+      kind: 'embed',
+      args: {
+        input,
+        output,
+        key: required('embed', 'key', values.key),
+        message: required('embed', 'message', values.message),
+        ...(strength !== undefined && { strength }),
+        ...(values.scheme !== undefined && { scheme: values.scheme }),
+        json: values.json,
+      },
+    };
+  }
+  if (command === 'extract') {
+    const { values, positionals: pos } = parsing('extract', () =>
+      parseArgs({
+        args: rest,
+        options: { ...shared, original: { type: 'string' } },
+        allowPositionals: true,
+        strict: true,
+      }),
+    );
+    if (values.help) return { kind: 'help', text: EXTRACT_HELP };
+    const [suspect] = positionals('extract', pos, ['SUSPECT']) as [string];
+    return {
+      kind: 'extract',
+      args: {
+        suspect,
+        key: required('extract', 'key', values.key),
+        ...(values.original !== undefined && { original: values.original }),
+        ...(values.message !== undefined && { message: values.message }),
+        ...(values.scheme !== undefined && { scheme: values.scheme }),
+        json: values.json,
+      },
+    };
+  }
+  throw new UsageError(`unknown command '${command}'`, undefined);
+}

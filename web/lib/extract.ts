@@ -1,0 +1,87 @@
+// Reading a mark back: the typed wrapper over the core's extractFile, blind (suspect alone) or
+// informed (against the original), with the verdict as a typed report.
+
+import { guard } from './errors.js';
+import { optionalString, parseReport, requireBytes, requireString } from './check.js';
+import { loadCore } from './loader.js';
+
+/** A mesh file in memory: its bytes and its name (the extension tells the format). */
+export interface MeshFile {
+  bytes: Uint8Array;
+  name: string;
+}
+
+/** How to look for a mark. */
+export interface ExtractOptions {
+  /** The passphrase the mark was made with. */
+  key: string;
+  /** The unmarked original, for informed extraction (survives remeshing, cropping, posing). */
+  original?: MeshFile;
+  /** The message expected; the report then counts `bitErrors`. */
+  message?: string;
+  /** Scheme name; omitted, the default scheme. */
+  scheme?: string;
+}
+
+/** What an extraction found (field names as in the CLI's JSON). */
+export interface ExtractReport {
+  /** The payload read, 16 lowercase hex digits. */
+  payload: string;
+  /** The payload as text, when it is text. */
+  message: string | null;
+  /** Whether a mark made with this key is present. */
+  detected: boolean;
+  /** Chance that an unmarked mesh, or a wrong key, scores at least this high. */
+  pValue: number;
+  /** Bits that differ from `options.message`, when it was given. */
+  bitErrors?: number;
+  /** Chance of at least this many matching bits by luck, when a message was given. */
+  messagePValue?: number;
+  /** "blind" (suspect alone) or "informed" (against the original). */
+  evidence: 'blind' | 'informed';
+  /** Scheme used. */
+  scheme: string;
+  /** Carriers that voted. */
+  carriers: number;
+  /** Payload bits that got no vote at all. */
+  erasedBits: number;
+}
+
+/**
+ * Looks for a mark made with `options.key` in a suspect mesh file. Throws a
+ * {@link MeshmarkError} for a bad file or option; a clean mesh is not an error, its report says
+ * `detected: false`.
+ *
+ * @example
+ * ```ts
+ * import { readFile } from 'node:fs/promises';
+ * import { extractFile } from 'meshmark';
+ *
+ * const report = await extractFile(await readFile('found-online.obj'), 'found-online.obj', {
+ *   key: 'correct horse battery staple',
+ *   original: { bytes: await readFile('spot.obj'), name: 'spot.obj' },
+ * });
+ * if (report.detected) console.log(`marked: ${report.message ?? report.payload} (p = ${report.pValue})`);
+ * ```
+ */
+export async function extractFile(
+  bytes: Uint8Array,
+  name: string,
+  options: ExtractOptions,
+): Promise<ExtractReport> {
+  requireBytes('bytes', bytes);
+  requireString('name', name);
+  const key = requireString('key', options.key);
+  const message = optionalString('message', options.message);
+  const scheme = optionalString('scheme', options.scheme);
+  const original = options.original;
+  if (original !== undefined) {
+    requireBytes('original.bytes', original.bytes);
+    requireString('original.name', original.name);
+  }
+  const core = await loadCore();
+  const json = guard(() =>
+    core.extractFile(bytes, name, key, original?.bytes, original?.name, message, scheme),
+  );
+  return parseReport<ExtractReport>(json);
+}

@@ -1,0 +1,12 @@
+// meshmark's npm API: mark a mesh file and find the mark again, entirely in this process (the
+// wasm core runs locally; no mesh is sent anywhere). Re-exports the typed wrappers.
+
+export { embedFile } from './embed.js';
+export type { EmbedOptions, EmbedReport, EmbedResult } from './embed.js';
+export { extractFile } from './extract.js';
+export type { ExtractOptions, ExtractReport, MeshFile } from './extract.js';
+export { MeshmarkError, toMeshmarkError } from './errors.js';
+export type { CoreErrorCode, ErrorCode } from './errors.js';
+export { ready, wasmMemoryBytes } from './loader.js';
+export type { WasmSource } from './loader.js';
+export { coreVersion } from './version.js';

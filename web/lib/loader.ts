@@ -1,0 +1,88 @@
+// Loads and instantiates the wasm core once per realm, for Node and browsers alike: Node reads the
+// .wasm bytes from disk next to this module, a browser (or bundler) fetches it by URL.
+// Callers may inject their own source first (a CDN-free bundler URL, bytes, a compiled module).
+
+import init, * as core from '../wasm/meshmark.js';
+import type { InitOutput } from '../wasm/meshmark.js';
+import { MeshmarkError } from './errors.js';
+
+/** The raw wasm-bindgen exports; the typed wrappers in this folder are the public API. */
+export type Core = typeof core;
+
+/** Anything wasm-bindgen's init accepts: a URL to fetch, the bytes, a Response or a compiled module. */
+export type WasmSource = URL | string | Response | BufferSource | WebAssembly.Module;
+
+// Written as `new URL(literal, import.meta.url)` so bundlers (Vite) see the asset and emit it.
+const defaultWasmUrl = new URL('../wasm/meshmark_bg.wasm', import.meta.url);
+
+interface NodeProcessLike {
+  versions?: { node?: string };
+  getBuiltinModule?(id: 'node:fs'): { readFileSync(path: URL): Uint8Array };
+}
+
+/** Node's fs, reached without an import so that browser bundles never see `node:` modules. */
+function nodeFs(): ReturnType<NonNullable<NodeProcessLike['getBuiltinModule']>> | undefined {
+  const proc = (globalThis as { process?: NodeProcessLike }).process;
+  return proc?.versions?.node !== undefined ? proc.getBuiltinModule?.('node:fs') : undefined;
+}
+
+function defaultSource(): WasmSource {
+  // Node's fetch cannot read file: URLs, and wasm-bindgen's --target web init needs the bytes there.
+  const fs = defaultWasmUrl.protocol === 'file:' ? nodeFs() : undefined;
+  return fs !== undefined ? fs.readFileSync(defaultWasmUrl) : defaultWasmUrl;
+}
+
+let loading: Promise<InitOutput> | undefined;
+let exports: InitOutput | undefined;
+
+/**
+ * Instantiates the core. Calling it is optional (every function awaits it), but it lets an app
+ * load the wasm early, or point at where a bundler put the .wasm file. The first call wins.
+ *
+ * @example
+ * ```ts
+ * import { ready } from 'meshmark';
+ * await ready(); // or: await ready(new URL('/assets/meshmark_bg.wasm', location.href))
+ * ```
+ */
+export function ready(source?: WasmSource): Promise<void> {
+  loading ??= init({ module_or_path: source ?? defaultSource() }).then(
+    (out) => (exports = out),
+    (e: unknown) => {
+      loading = undefined; // let a later call retry, e.g. with another source
+      throw new MeshmarkError(
+        'INTERNAL',
+        `could not load the meshmark wasm module: ${e instanceof Error ? e.message : String(e)}`,
+      );
+    },
+  );
+  return loading.then(() => undefined);
+}
+
+/**
+ * The core's functions, once loaded.
+ *
+ * @example
+ * ```ts
+ * const core = await loadCore();
+ * core.version();
+ * ```
+ */
+export async function loadCore(): Promise<Core> {
+  await ready();
+  return core;
+}
+
+/**
+ * Current size of the wasm linear memory in bytes (it only grows), or 0 before loading: the
+ * high-water mark of what the core has needed so far.
+ *
+ * @example
+ * ```ts
+ * await embedFile(bytes, 'bunny.obj', opts);
+ * console.log(wasmMemoryBytes() / 2 ** 20, 'MiB');
+ * ```
+ */
+export function wasmMemoryBytes(): number {
+  return exports?.memory.buffer.byteLength ?? 0;
+}
