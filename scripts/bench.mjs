@@ -1,0 +1,192 @@
+// `npm run bench`: times embed and extract in Node wasm on the benchmark meshes (median of N
+// runs, each mesh in its own process so peak memory is per mesh), and, when the core has a
+// native bench binary (crate/src/bin/bench.rs), the native timings beside them.
+//
+//   npm run bench [-- --runs N] [-- FILE...]
+
+import { spawnSync } from 'node:child_process';
+import { existsSync, readFileSync } from 'node:fs';
+import { basename, join } from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { parseArgs } from 'node:util';
+import { build } from './build.mjs';
+import { setup } from './setup.mjs';
+import { capture, crateDir, root } from './tools.mjs';
+
+const MESHES = ['stanford-bunny.obj', 'spot.obj', 'fandisk.obj', 'cow.obj'];
+const KEY = 'meshmark bench';
+const MESSAGE = 'hex:0123456789abcdef';
+
+/** The shared mesh collection when this checkout sits beside it, else the repository's copies. */
+function meshPath(name) {
+  const shared = join(root, '..', 'shared', 'meshes', name);
+  return existsSync(shared) ? shared : join(root, 'tests', 'fixtures', 'meshes', name);
+}
+
+function median(xs) {
+  const s = [...xs].sort((a, b) => a - b);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+}
+
+async function timed(runs, work) {
+  const times = [];
+  let last;
+  for (let i = 0; i < runs; i++) {
+    const t = performance.now();
+    last = await work();
+    times.push((performance.now() - t) / 1000);
+  }
+  return { seconds: median(times), last };
+}
+
+/** Child mode: benchmarks one file in this fresh process and prints one JSON line. */
+async function benchOne(file, runs) {
+  const lib = await import(pathToFileURL(join(root, 'dist', 'lib', 'index.js')).href);
+  await lib.ready();
+  const bytes = new Uint8Array(readFileSync(file));
+  const name = basename(file);
+  const embed = await timed(runs, () => lib.embedFile(bytes, name, { key: KEY, message: MESSAGE }));
+  const marked = embed.last.bytes;
+  const blind = await timed(runs, () => lib.extractFile(marked, name, { key: KEY }));
+  const informed = await timed(runs, () =>
+    lib.extractFile(marked, name, { key: KEY, original: { bytes, name } }),
+  );
+  const report = embed.last.report;
+  console.log(
+    JSON.stringify({
+      file: name,
+      vertices: report.vertices,
+      patches: report.patches,
+      embedSeconds: embed.seconds,
+      extractSeconds: blind.seconds,
+      informedSeconds: informed.seconds,
+      detected: blind.last.detected && informed.last.detected,
+      peakRssMiB: process.resourceUsage().maxRSS / 1024,
+      wasmMiB: lib.wasmMemoryBytes() / 2 ** 20,
+    }),
+  );
+}
+
+// ---- Native timings slot -----------------------------------------------------------------
+// The core may add crate/src/bin/bench.rs, run as `cargo run --release --bin bench -- FILES...`,
+// printing one JSON line per file with at least `file` (path or name), `embedSeconds` and
+// `extractSeconds`. Lines that are not JSON are ignored.
+function nativeTimings(files) {
+  if (!existsSync(join(crateDir, 'src', 'bin', 'bench.rs'))) {
+    return { note: 'native: crate/src/bin/bench.rs not present yet', rows: new Map() };
+  }
+  const out = capture('cargo', ['run', '--quiet', '--release', '--bin', 'bench', '--', ...files], {
+    cwd: crateDir,
+  });
+  if (out === null) return { note: 'native: cargo run --bin bench failed', rows: new Map() };
+  const rows = new Map();
+  for (const line of out.split('\n')) {
+    try {
+      const row = JSON.parse(line);
+      if (typeof row.file === 'string') rows.set(basename(row.file), row);
+    } catch {
+      // not a result line
+    }
+  }
+  return { note: 'native: cargo run --release --bin bench', rows };
+}
+
+function fmt(x, digits = 2) {
+  return typeof x === 'number' && Number.isFinite(x) ? x.toFixed(digits) : '—';
+}
+
+function table(header, rows) {
+  const widths = header.map((h, i) => Math.max(h.length, ...rows.map((r) => String(r[i]).length)));
+  const line = (cells) => cells.map((c, i) => String(c).padStart(widths[i])).join('  ');
+  return [line(header), line(widths.map((w) => '-'.repeat(w))), ...rows.map(line)].join('\n');
+}
+
+async function main() {
+  const { values, positionals } = parseArgs({
+    options: { runs: { type: 'string', default: '3' }, one: { type: 'string' } },
+    allowPositionals: true,
+  });
+  const runs = Number(values.runs);
+  if (!Number.isInteger(runs) || runs < 1) throw new Error(`--runs must be a positive integer`);
+  if (values.one !== undefined) {
+    return benchOne(values.one, runs).catch((e) => {
+      console.log(
+        JSON.stringify({ file: basename(values.one), error: `${e.code ?? e.name}: ${e.message}` }),
+      );
+    });
+  }
+
+  setup();
+  build();
+  const files = positionals.length > 0 ? positionals : MESHES.map(meshPath);
+  const results = [];
+  for (const file of files) {
+    console.error(`bench: ${basename(file)} (${runs} runs each)…`);
+    const child = spawnSync(
+      process.execPath,
+      [process.argv[1], '--one', file, '--runs', String(runs)],
+      {
+        encoding: 'utf8',
+        stdio: ['ignore', 'pipe', 'pipe'],
+      },
+    );
+    const last = child.stdout.trim().split('\n').pop() ?? '';
+    try {
+      results.push(JSON.parse(last));
+    } catch {
+      results.push({
+        file: basename(file),
+        error: child.stderr.trim().split('\n').pop() || `exit ${child.status}`,
+      });
+    }
+  }
+  const native = nativeTimings(files);
+  const header = [
+    'mesh',
+    'vertices',
+    'patches',
+    'embed s',
+    'extract s',
+    'informed s',
+    'peak RSS MiB',
+    'wasm MiB',
+    'native embed s',
+    'native extract s',
+  ];
+  const rows = results.map((r) => {
+    const n = native.rows.get(r.file) ?? {};
+    if (r.error !== undefined)
+      return [
+        r.file,
+        '—',
+        '—',
+        '—',
+        '—',
+        '—',
+        '—',
+        '—',
+        fmt(n.embedSeconds),
+        fmt(n.extractSeconds),
+      ];
+    return [
+      r.file,
+      r.vertices,
+      r.patches,
+      fmt(r.embedSeconds),
+      fmt(r.extractSeconds),
+      fmt(r.informedSeconds),
+      fmt(r.peakRssMiB, 0),
+      fmt(r.wasmMiB, 0),
+      fmt(n.embedSeconds),
+      fmt(n.extractSeconds),
+    ];
+  });
+  console.log(`\nNode ${process.version}, wasm (simd128), median of ${runs} runs; ${native.note}`);
+  console.log(table(header, rows));
+  const failed = results.filter((r) => r.error !== undefined || r.detected === false);
+  for (const r of failed) console.log(`${r.file}: ${r.error ?? 'mark not read back'}`);
+  process.exitCode = failed.length === 0 ? 0 : 1;
+}
+
+await main();
