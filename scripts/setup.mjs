@@ -2,7 +2,7 @@
 // target, clippy/rustfmt, wasm-bindgen-cli at the crate's pinned version, and (for tests) Chromium.
 // Plain Node with no dependencies: it runs before node_modules exists.
 
-import { existsSync } from 'node:fs';
+import { existsSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import { capture, crateDir, isMain, mustRun, root, run } from './tools.mjs';
 
@@ -12,8 +12,15 @@ export const WASM_BINDGEN_VERSION = '0.2.130';
 /** Where the browser tests expect Debian's Chromium. */
 export const CHROMIUM = '/usr/bin/chromium';
 
+/** npm records what it installed here; a lockfile newer than it means node_modules is stale. */
+const installedLock = join(root, 'node_modules', '.package-lock.json');
+
 function ensureNodeModules() {
-  if (existsSync(join(root, 'node_modules'))) return;
+  const lock = join(root, 'package-lock.json');
+  const fresh =
+    existsSync(installedLock) &&
+    (!existsSync(lock) || statSync(lock).mtimeMs <= statSync(installedLock).mtimeMs);
+  if (existsSync(join(root, 'node_modules')) && fresh) return;
   mustRun('npm', ['install', '--no-audit', '--no-fund']);
 }
 

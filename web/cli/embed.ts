@@ -26,7 +26,7 @@ function checkOutputName(input: string, output: string): void {
 export async function runEmbed(args: EmbedArgs, print: (line: string) => void): Promise<void> {
   checkOutputName(args.input, args.output);
   const input = await readInput(args.input);
-  await blame(args.input, ready()); // load the wasm outside the timed part
+  await ready(); // load the wasm outside the timed part; a failure here is a bug (exit 2)
   const started = performance.now();
   const { bytes, report } = await blame(
     args.input,

@@ -25,7 +25,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
     args.original === undefined
       ? args.suspect
       : `${args.suspect} (against original ${args.original})`;
-  await blame(label, ready());
+  await ready(); // outside the timed part
   const started = performance.now();
   const report = await blame(
     label,
