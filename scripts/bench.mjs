@@ -60,7 +60,7 @@ async function benchOne(file, runs) {
       patches: report.patches,
       embedSeconds: embed.seconds,
       extractSeconds: blind.seconds,
-      informedSeconds: informed.seconds,
+      informedExtractSeconds: informed.seconds,
       detected: blind.last.detected && informed.last.detected,
       peakRssMiB: process.resourceUsage().maxRSS / 1024,
       wasmMiB: lib.wasmMemoryBytes() / 2 ** 20,
@@ -70,15 +70,19 @@ async function benchOne(file, runs) {
 
 // ---- Native timings slot -----------------------------------------------------------------
 // The core may add crate/src/bin/bench.rs, run as `cargo run --release --bin bench -- FILES...`,
-// printing one JSON line per file with at least `file` (path or name), `embedSeconds` and
-// `extractSeconds`. Lines that are not JSON are ignored.
-function nativeTimings(files) {
+// printing one JSON line per file with `file` (path or name), `embedSeconds`, `extractSeconds`
+// and `informedExtractSeconds`. Lines that are not JSON are ignored.
+function nativeTimings(files, runs) {
   if (!existsSync(join(crateDir, 'src', 'bin', 'bench.rs'))) {
     return { note: 'native: crate/src/bin/bench.rs not present yet', rows: new Map() };
   }
-  const out = capture('cargo', ['run', '--quiet', '--release', '--bin', 'bench', '--', ...files], {
-    cwd: crateDir,
-  });
+  const out = capture(
+    'cargo',
+    ['run', '--quiet', '--release', '--bin', 'bench', '--', '--runs', String(runs), ...files],
+    {
+      cwd: crateDir,
+    },
+  );
   if (out === null) return { note: 'native: cargo run --bin bench failed', rows: new Map() };
   const rows = new Map();
   for (const line of out.split('\n')) {
@@ -91,6 +95,21 @@ function nativeTimings(files) {
   }
   return { note: 'native: cargo run --release --bin bench', rows };
 }
+
+/** The table: a header and a cell function of (Node wasm result, native result) per column. */
+const COLUMNS = [
+  ['mesh', (r) => r.file],
+  ['vertices', (r) => r.vertices ?? '—'],
+  ['patches', (r) => r.patches ?? '—'],
+  ['embed s', (r) => fmt(r.embedSeconds)],
+  ['extract s', (r) => fmt(r.extractSeconds)],
+  ['informed s', (r) => fmt(r.informedExtractSeconds)],
+  ['peak RSS MiB', (r) => fmt(r.peakRssMiB, 0)],
+  ['wasm MiB', (r) => fmt(r.wasmMiB, 0)],
+  ['native embed s', (_, n) => fmt(n.embedSeconds)],
+  ['native extract s', (_, n) => fmt(n.extractSeconds)],
+  ['native informed s', (_, n) => fmt(n.informedExtractSeconds)],
+];
 
 function fmt(x, digits = 2) {
   return typeof x === 'number' && Number.isFinite(x) ? x.toFixed(digits) : '—';
@@ -141,49 +160,17 @@ async function main() {
       });
     }
   }
-  const native = nativeTimings(files);
-  const header = [
-    'mesh',
-    'vertices',
-    'patches',
-    'embed s',
-    'extract s',
-    'informed s',
-    'peak RSS MiB',
-    'wasm MiB',
-    'native embed s',
-    'native extract s',
-  ];
-  const rows = results.map((r) => {
-    const n = native.rows.get(r.file) ?? {};
-    if (r.error !== undefined)
-      return [
-        r.file,
-        '—',
-        '—',
-        '—',
-        '—',
-        '—',
-        '—',
-        '—',
-        fmt(n.embedSeconds),
-        fmt(n.extractSeconds),
-      ];
-    return [
-      r.file,
-      r.vertices,
-      r.patches,
-      fmt(r.embedSeconds),
-      fmt(r.extractSeconds),
-      fmt(r.informedSeconds),
-      fmt(r.peakRssMiB, 0),
-      fmt(r.wasmMiB, 0),
-      fmt(n.embedSeconds),
-      fmt(n.extractSeconds),
-    ];
-  });
+  const native = nativeTimings(files, runs);
+  const rows = results.map((r) =>
+    COLUMNS.map(([, cell]) => cell(r, native.rows.get(r.file) ?? {})),
+  );
   console.log(`\nNode ${process.version}, wasm (simd128), median of ${runs} runs; ${native.note}`);
-  console.log(table(header, rows));
+  console.log(
+    table(
+      COLUMNS.map(([name]) => name),
+      rows,
+    ),
+  );
   const failed = results.filter((r) => r.error !== undefined || r.detected === false);
   for (const r of failed) console.log(`${r.file}: ${r.error ?? 'mark not read back'}`);
   process.exitCode = failed.length === 0 ? 0 : 1;
