@@ -104,10 +104,14 @@ describe('the app', () => {
     expect(informed).toContain('compared against the original');
   });
 
-  it('finds no mark under a wrong passphrase', async () => {
-    expect(await verify(marked, 'not the passphrase')).toContain(
-      'No mark made with this passphrase was found',
-    );
+  it('finds no mark under a wrong passphrase, with or without the original', async () => {
+    const informed = await verify(marked, 'not the passphrase');
+    expect(informed).toContain('No mark made with this passphrase was found');
+    expect(informed).toContain('compared against the original');
+    await page.click('#original-clear');
+    const blind = await verify(marked, 'not the passphrase');
+    expect(blind).toContain('No mark made with this passphrase was found');
+    expect(blind).not.toContain('compared against the original');
     await screenshot('4-wrong-key');
   });
 

@@ -123,6 +123,7 @@ const check = {
   originalDrop: byId('original-drop', HTMLLabelElement),
   original: byId('original-file', HTMLInputElement),
   originalName: byId('original-file-name', HTMLSpanElement),
+  originalClear: byId('original-clear', HTMLButtonElement),
   key: byId('verify-key', HTMLInputElement),
   button: byId('verify-button', HTMLButtonElement),
   status: byId('verify-status', HTMLParagraphElement),
@@ -143,6 +144,13 @@ fileSlot(check.drop, check.file, (file) => {
 fileSlot(check.originalDrop, check.original, (file) => {
   original = file;
   check.originalName.textContent = file.name;
+  check.originalClear.hidden = false;
+});
+check.originalClear.addEventListener('click', () => {
+  original = undefined;
+  check.original.value = ''; // so picking the same file again fires a change
+  check.originalName.textContent = 'No original';
+  check.originalClear.hidden = true;
 });
 
 check.form.addEventListener('submit', (event) => {

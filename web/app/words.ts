@@ -50,8 +50,8 @@ export function verdict(report: ExtractReport): Verdict {
     found: false,
     headline: 'No mark made with this passphrase was found.',
     detail:
-      `The model reads like an unmarked one${against} ` +
-      `(a chance of ${chance(report.pValue)} for an unmarked model). ` +
+      `The model reads like an unmarked one${against}: an unmarked model would look at least ` +
+      `this marked with a chance of ${chance(report.pValue)}. ` +
       (report.evidence === 'blind'
         ? 'A different passphrase, or a heavily edited copy, can also give this answer; with the original at hand, add it and try again.'
         : 'A different passphrase can also give this answer.'),
