@@ -72,6 +72,21 @@ describe('files that cannot be read or written', () => {
   });
 });
 
+describe('options the core refuses', () => {
+  it.each([
+    ['a strength out of range', ['--message', 'hi', '--strength', '7'], /strength/],
+    ['an unknown scheme', ['--message', 'hi', '--scheme', 'nope'], /unknown scheme 'nope'/],
+    ['a message too long', ['--message', 'far too long a message'], /message/],
+  ])('%s exits 1 with one line about the option, not the file', async (_what, options, message) => {
+    const output = join(dir, 'refused.obj');
+    const run = await meshmark('embed', fixture('spot.obj'), output, '--key', 'k', ...options);
+    const line = expectCleanFailure(run);
+    expect(line).toMatch(message);
+    expect(line).not.toContain('spot.obj');
+    expect(existsSync(output)).toBe(false);
+  });
+});
+
 describe('usage', () => {
   const spot = fixture('spot.obj');
   it.each([

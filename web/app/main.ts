@@ -1,6 +1,8 @@
 // The page: wires the Mark and Verify forms to the core worker. Opens with the sample model so
 // marking works at once; shows figures, verdicts and readable errors; never sends a byte away.
 
+import { MeshmarkError } from '../lib/index.js';
+import { failureText } from '../shared/messages.js';
 import { percent, seconds } from '../shared/numbers.js';
 import { CoreClient } from './core-client.js';
 import { download, fileSlot } from './drop.js';
@@ -24,6 +26,13 @@ function showError(box: HTMLElement, message?: string): void {
 
 function describe(error: unknown): string {
   return error instanceof Error ? error.message : String(error);
+}
+
+/** The error line for a failed operation on the file(s) named by `label`. */
+function failure(label: string, error: unknown): string {
+  return error instanceof MeshmarkError
+    ? failureText(label, error)
+    : `${label}: ${describe(error)}`;
 }
 
 async function readBytes(file: File): Promise<Uint8Array> {
@@ -78,7 +87,7 @@ async function markFile(file: File): Promise<void> {
     } = await core.embed(await readBytes(file), file.name, {
       key: mark.key.value,
       message: mark.message.value,
-      ...(strength !== undefined && { strength }),
+      strength,
     });
     byId('r-capacity', HTMLElement).textContent =
       `${report.capacity} carriers in ${report.patches} patches (${report.vertices.toLocaleString('en')} vertices)`;
@@ -92,7 +101,7 @@ async function markFile(file: File): Promise<void> {
     download(bytes, markedName(file.name), mark.download);
   } catch (error) {
     mark.status.textContent = '';
-    showError(mark.error, `${file.name}: ${describe(error)}`);
+    showError(mark.error, failure(file.name, error));
   } finally {
     mark.button.disabled = false;
   }
@@ -170,9 +179,10 @@ async function verifyFile(file: File, originalFile: File | undefined): Promise<v
   try {
     const { report } = await core.extract(await readBytes(file), file.name, {
       key: check.key.value,
-      ...(originalFile !== undefined && {
-        original: { bytes: await readBytes(originalFile), name: originalFile.name },
-      }),
+      original:
+        originalFile === undefined
+          ? undefined
+          : { bytes: await readBytes(originalFile), name: originalFile.name },
     });
     const words = verdict(report);
     check.headline.textContent = words.headline;
@@ -182,7 +192,7 @@ async function verifyFile(file: File, originalFile: File | undefined): Promise<v
     check.status.textContent = '';
   } catch (error) {
     check.status.textContent = '';
-    showError(check.error, `${label}: ${describe(error)}`);
+    showError(check.error, failure(label, error));
   } finally {
     check.button.disabled = false;
   }

@@ -33,8 +33,8 @@ export async function runEmbed(args: EmbedArgs, print: (line: string) => void): 
     embedFile(input, basename(args.input), {
       key: args.key,
       message: args.message,
-      ...(args.strength !== undefined && { strength: args.strength }),
-      ...(args.scheme !== undefined && { scheme: args.scheme }),
+      strength: args.strength,
+      scheme: args.scheme,
     }),
   );
   const elapsed = (performance.now() - started) / 1000;

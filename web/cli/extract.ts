@@ -31,9 +31,9 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
     label,
     extractFile(suspect, basename(args.suspect), {
       key: args.key,
-      ...(original !== undefined && { original }),
-      ...(args.message !== undefined && { message: args.message }),
-      ...(args.scheme !== undefined && { scheme: args.scheme }),
+      original,
+      message: args.message,
+      scheme: args.scheme,
     }),
   );
   const elapsed = (performance.now() - started) / 1000;
@@ -44,7 +44,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
         ...report,
         seconds: elapsed,
         suspect: args.suspect,
-        ...(args.original !== undefined && { original: args.original }),
+        original: args.original, // dropped by JSON.stringify when undefined
       }),
     );
     return;

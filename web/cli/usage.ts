@@ -80,10 +80,22 @@ const shared = {
   help: { type: 'boolean', short: 'h', default: false },
 } as const;
 
-/** Runs parseArgs, turning its complaints into a UsageError for `command`. */
-function parsing<T>(command: string, parse: () => T): T {
+/**
+ * Parses one command's arguments: the shared options plus `extra`, positionals allowed, unknown
+ * options refused. parseArgs's complaints become a UsageError for `command`.
+ */
+function parseCommand<E extends Record<string, { type: 'string' }>>(
+  command: string,
+  args: string[],
+  extra: E,
+) {
   try {
-    return parse();
+    return parseArgs({
+      args,
+      options: { ...shared, ...extra },
+      allowPositionals: true,
+      strict: true,
+    });
   } catch (e) {
     // parseArgs explains at length; its first sentence names the option and is enough.
     const text = (e instanceof Error ? e.message : String(e)).split('\n')[0] ?? '';
@@ -124,17 +136,11 @@ export function parseCommandLine(argv: string[]): Invocation {
   }
   if (command === '--version' || command === '-V') return { kind: 'version' };
   if (command === 'embed') {
-    const { values, positionals: pos } = parsing('embed', () =>
-      parseArgs({
-        args: rest,
-        options: { ...shared, strength: { type: 'string' } },
-        allowPositionals: true,
-        strict: true,
-      }),
-    );
+    const { values, positionals: pos } = parseCommand('embed', rest, {
+      strength: { type: 'string' },
+    });
     if (values.help) return { kind: 'help', text: EMBED_HELP };
     const [input, output] = positionals('embed', pos, ['INPUT', 'OUTPUT']) as [string, string];
-    const strength = parseStrength(values.strength);
     return {
       kind: 'embed',
       args: {
@@ -142,21 +148,16 @@ export function parseCommandLine(argv: string[]): Invocation {
         output,
         key: required('embed', 'key', values.key),
         message: required('embed', 'message', values.message),
-        ...(strength !== undefined && { strength }),
-        ...(values.scheme !== undefined && { scheme: values.scheme }),
+        strength: parseStrength(values.strength),
+        scheme: values.scheme,
         json: values.json,
       },
     };
   }
   if (command === 'extract') {
-    const { values, positionals: pos } = parsing('extract', () =>
-      parseArgs({
-        args: rest,
-        options: { ...shared, original: { type: 'string' } },
-        allowPositionals: true,
-        strict: true,
-      }),
-    );
+    const { values, positionals: pos } = parseCommand('extract', rest, {
+      original: { type: 'string' },
+    });
     if (values.help) return { kind: 'help', text: EXTRACT_HELP };
     const [suspect] = positionals('extract', pos, ['SUSPECT']) as [string];
     return {
@@ -164,9 +165,9 @@ export function parseCommandLine(argv: string[]): Invocation {
       args: {
         suspect,
         key: required('extract', 'key', values.key),
-        ...(values.original !== undefined && { original: values.original }),
-        ...(values.message !== undefined && { message: values.message }),
-        ...(values.scheme !== undefined && { scheme: values.scheme }),
+        original: values.original,
+        message: values.message,
+        scheme: values.scheme,
         json: values.json,
       },
     };
