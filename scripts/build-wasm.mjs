@@ -35,7 +35,8 @@ function sha256(file) {
 export function buildWasm() {
   // RUSTFLAGS from here, not from crate/.cargo/config.toml: the native build (cargo test, the
   // bench binary) must not get wasm-only flags.
-  mustRun('cargo', ['build', '--release', '--target', 'wasm32-unknown-unknown'], {
+  // --lib: the wasm is the cdylib; the crate's binaries (bench, ...) are native tools.
+  mustRun('cargo', ['build', '--release', '--target', 'wasm32-unknown-unknown', '--lib'], {
     cwd: crateDir,
     env: { RUSTFLAGS: '-C target-feature=+simd128' },
   });

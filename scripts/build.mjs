@@ -12,7 +12,7 @@ const dist = join(root, 'dist');
 export function build() {
   buildWasm();
   // Start from empty folders so a deleted source leaves no stale module behind.
-  for (const folder of ['lib', 'cli', 'shared', 'wasm']) {
+  for (const folder of ['lib', 'cli', 'common', 'wasm']) {
     rmSync(join(dist, folder), { recursive: true, force: true });
   }
   mustRun(bin('tsc'), ['-p', 'tsconfig.json']);

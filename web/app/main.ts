@@ -2,8 +2,8 @@
 // marking works at once; shows figures, verdicts and readable errors; never sends a byte away.
 
 import { MeshmarkError } from '../lib/index.js';
-import { failureText } from '../shared/messages.js';
-import { percent, seconds } from '../shared/numbers.js';
+import { failureText } from '../common/messages.js';
+import { percent, seconds } from '../common/numbers.js';
 import { CoreClient } from './core-client.js';
 import { download, fileSlot } from './drop.js';
 import { fileSize, markedName, verdict } from './words.js';

@@ -5,7 +5,7 @@ import { basename, extname } from 'node:path';
 import { embedFile, ready } from '../lib/index.js';
 import { blame } from './failure.js';
 import { readInput, writeOutput } from './files.js';
-import { percent, seconds } from '../shared/numbers.js';
+import { percent, seconds } from '../common/numbers.js';
 import { UsageError, type EmbedArgs } from './usage.js';
 
 const MESH_EXTENSIONS = new Set(['.obj', '.ply', '.off', '.stl']);

@@ -5,7 +5,7 @@ import { basename } from 'node:path';
 import { extractFile, ready, type ExtractReport } from '../lib/index.js';
 import { blame } from './failure.js';
 import { readInput } from './files.js';
-import { probability, seconds } from '../shared/numbers.js';
+import { probability, seconds } from '../common/numbers.js';
 import type { ExtractArgs } from './usage.js';
 
 function verdict(report: ExtractReport): string {

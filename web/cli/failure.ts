@@ -2,7 +2,7 @@
 // code (1: bad input or usage; 2: a bug in meshmark), so main() is the only place that exits.
 
 import { MeshmarkError } from '../lib/index.js';
-import { failureText } from '../shared/messages.js';
+import { failureText } from '../common/messages.js';
 
 /** A failure to report as `meshmark: MESSAGE` on stderr, ending the process with `exitCode`. */
 export class CliError extends Error {
