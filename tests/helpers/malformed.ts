@@ -46,6 +46,13 @@ export function malformedFiles(): Malformed[] {
       what: 'an empty file',
       name: 'empty.obj',
       bytes: new Uint8Array(0),
+      code: 'PARSE',
+      mentions: /empty/,
+    },
+    {
+      what: 'vertices but no faces',
+      name: 'points.obj',
+      bytes: text('v 0 0 0\nv 1 0 0\nv 0 1 0\n'),
       code: 'NO_FACES',
       mentions: /triangle/,
     },
