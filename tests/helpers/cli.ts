@@ -11,9 +11,15 @@ export interface CliRun {
   stderr: string;
 }
 
+/** Runs the built CLI with `args`. */
 export function meshmark(...args: string[]): Promise<CliRun> {
+  return runCli(cliPath, args);
+}
+
+/** Runs the CLI entry point at `cli` (another copy of dist/, say) with `args`. */
+export function runCli(cli: string, args: string[]): Promise<CliRun> {
   return new Promise((resolve, reject) => {
-    const child = spawn(process.execPath, [cliPath, ...args], {
+    const child = spawn(process.execPath, [cli, ...args], {
       stdio: ['ignore', 'pipe', 'pipe'],
     });
     let stdout = '';

@@ -1,12 +1,12 @@
 // How the CLI fails: malformed meshes, missing files and usage mistakes end with exit code 1
 // (never a signal), one stderr line naming the file and the problem, and no output left behind.
 
-import { existsSync, readdirSync, rmSync } from 'node:fs';
+import { cpSync, existsSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { meshmark, type CliRun } from '../helpers/cli.js';
+import { meshmark, runCli, type CliRun } from '../helpers/cli.js';
 import { malformedFiles, writeMalformed } from '../helpers/malformed.js';
-import { fixture } from '../helpers/paths.js';
+import { fixture, root } from '../helpers/paths.js';
 
 const files = malformedFiles();
 const dir = writeMalformed(files);
@@ -84,6 +84,19 @@ describe('options the core refuses', () => {
     expect(line).toMatch(message);
     expect(line).not.toContain('spot.obj');
     expect(existsSync(output)).toBe(false);
+  });
+});
+
+describe('a broken installation', () => {
+  it('a missing .wasm file is an internal error: exit 2, one line, no crash', async () => {
+    const copy = join(dir, 'install');
+    cpSync(join(root, 'dist'), copy, { recursive: true, filter: (f) => !f.endsWith('.wasm') });
+    writeFileSync(join(copy, 'package.json'), '{"type": "module"}');
+    const run = await runCli(join(copy, 'cli', 'main.js'), ['--version']);
+    expect(run.code).toBe(2);
+    expect(run.stderr.trimEnd().split('\n')).toEqual([
+      expect.stringMatching(/^meshmark: internal error: could not load the meshmark wasm module/),
+    ]);
   });
 });
 

@@ -46,16 +46,19 @@ let exports: InitOutput | undefined;
  * ```
  */
 export function ready(source?: WasmSource): Promise<void> {
-  loading ??= init({ module_or_path: source ?? defaultSource() }).then(
-    (out) => (exports = out),
-    (e: unknown) => {
-      loading = undefined; // let a later call retry, e.g. with another source
-      throw new MeshmarkError(
-        'INTERNAL',
-        `could not load the meshmark wasm module: ${e instanceof Error ? e.message : String(e)}`,
-      );
-    },
-  );
+  // Inside a promise chain, so a missing .wasm file rejects like any other load failure.
+  loading ??= Promise.resolve()
+    .then(() => init({ module_or_path: source ?? defaultSource() }))
+    .then(
+      (out) => (exports = out),
+      (e: unknown) => {
+        loading = undefined; // let a later call retry, e.g. with another source
+        throw new MeshmarkError(
+          'INTERNAL',
+          `could not load the meshmark wasm module: ${e instanceof Error ? e.message : String(e)}`,
+        );
+      },
+    );
   return loading.then(() => undefined);
 }
 
