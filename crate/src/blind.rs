@@ -75,9 +75,14 @@ fn step(model: &Model, level: i32) -> f64 {
     base * 2f64.powf(level as f64 / 2.0)
 }
 
-/// The largest level whose RMS displacement stays within `mrms` (absolute units).
-pub fn level_for(mrms: f64, scale: f64) -> i32 {
-    let ratio = mrms / (1e-3 * scale);
+/// Typical ratio of a mesh's bounding-box diagonal to its RMS radius (2√3 for a ball or a cube).
+const DIAGONAL_PER_SCALE: f64 = 3.46;
+
+/// The level the robust scheme uses at `strength` (RMS displacement in % of the diagonal): the
+/// largest whose RMS displacement stays within the blind layer's share of it, on a mesh of
+/// typical proportions. A function of the strength alone, so a reader knows the default's level.
+pub fn level_for_strength(strength: f64) -> i32 {
+    let ratio = crate::robust::BLIND_SHARE.sqrt() * strength / 100.0 * DIAGONAL_PER_SCALE / 1e-3;
     if ratio <= 0.0 {
         return *LEVELS.start();
     }
@@ -86,23 +91,35 @@ pub fn level_for(mrms: f64, scale: f64) -> i32 {
 
 /// Projections of each bit's features for the given positions.
 fn projections(model: &Model, bits: &[Vec<Feature>], positions: &[[f64; 3]], scale: f64) -> Vec<f64> {
+    projections_unsmoothed(model, bits, positions, scale, 0.0)
+}
+
+/// Projections after undoing a Laplacian smoothing of strength `t` (λ·iterations): umbrella
+/// smoothing shrinks harmonic k of a patch by about `exp(−t·μ_k)`, so each norm is scaled back
+/// by `exp(t·μ_k)` before projecting. `t = 0` reads the features as they are.
+fn projections_unsmoothed(model: &Model, bits: &[Vec<Feature>], positions: &[[f64; 3]], scale: f64, t: f64) -> Vec<f64> {
     let coeffs: Vec<Vec<[f64; 3]>> = model
         .bases
         .iter()
         .enumerate()
-        .map(|(p, b)| {
-            let band = band(b.len());
-            let coords = model.patch_coords(p, positions);
-            band_coefficients(b, &coords, band)
-        })
+        .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), band(b.len())))
         .collect();
     bits.iter()
         .map(|fs| {
             let l = (fs.len().max(1) as f64).sqrt();
-            fs.iter().map(|f| f.weight * norm3(&coeffs[f.patch][f.k]) / scale).sum::<f64>() / l
+            fs.iter()
+                .map(|f| {
+                    let grow = (t * model.bases[f.patch].eigenvalues[f.k]).exp();
+                    f.weight * norm3(&coeffs[f.patch][f.k]) * grow / scale
+                })
+                .sum::<f64>()
+                / l
         })
         .collect()
 }
+
+/// Smoothing strengths (λ·iterations) the reader tries to undo; 0 first.
+pub const UNSMOOTH: &[f64] = &[0.0, 0.15, 0.3, 0.6, 0.9, 1.2, 1.5];
 
 /// Coefficients of harmonics 0..=band only (the rest are never needed here).
 fn band_coefficients(b: &crate::spectral::PatchBasis, coords: &[[f64; 3]], band: usize) -> Vec<[f64; 3]> {
@@ -222,29 +239,37 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let bits = assignment(model, key);
     let scale = scale_of(positions).max(1e-300);
     let dith = dithers(key);
-    let u = projections(model, &bits, positions, scale);
-    let tries = LEVELS.clone().count() as f64;
+    // Prior weights of the candidates (they sum to one, so the correction is a union bound): half
+    // on the default strength's level and half on the rest; half on no smoothing and half on the
+    // rest. The likely reading pays little for the search.
+    let default_level = level_for_strength(crate::robust::DEFAULT_STRENGTH);
+    let others = (LEVELS.clone().count() - 1) as f64;
+    let level_weight = |l: i32| if l == default_level { 0.5 } else { 0.5 / others };
+    let smooth_weight = |i: usize| if i == 0 { 0.5 } else { 0.5 / (UNSMOOTH.len() - 1) as f64 };
     let mut best: Option<(BlindRead, i32, f64)> = None;
-    for level in LEVELS {
-        let delta = step(model, level);
-        let mut value = 0u64;
-        let mut offsets = Vec::with_capacity(PAYLOAD_BITS);
-        for b in 0..PAYLOAD_BITS {
-            let dist = |o: f64| {
-                let off = (dith[b] + o) * delta;
-                let t = (u[b] - off) / delta;
-                (t - t.round()).abs() * delta
-            };
-            let (d0, d1) = (dist(0.0), dist(0.5));
-            if d1 < d0 {
-                value |= 1u64 << (63 - b);
+    for (ti, &t) in UNSMOOTH.iter().enumerate() {
+        let u = projections_unsmoothed(model, &bits, positions, scale, t);
+        for level in LEVELS {
+            let delta = step(model, level);
+            let mut value = 0u64;
+            let mut offsets = Vec::with_capacity(PAYLOAD_BITS);
+            for b in 0..PAYLOAD_BITS {
+                let dist = |o: f64| {
+                    let off = (dith[b] + o) * delta;
+                    let t = (u[b] - off) / delta;
+                    (t - t.round()).abs() * delta
+                };
+                let (d0, d1) = (dist(0.0), dist(0.5));
+                if d1 < d0 {
+                    value |= 1u64 << (63 - b);
+                }
+                offsets.push(4.0 * d0.min(d1) / delta);
             }
-            offsets.push(4.0 * d0.min(d1) / delta);
-        }
-        let r = BlindRead { payload: value, offsets, features: bits.iter().map(|f| f.len()).sum() };
-        let lp = r.ln_p_value() + tries.ln();
-        if best.as_ref().is_none_or(|b| lp < b.2) {
-            best = Some((r, level, lp.min(0.0)));
+            let r = BlindRead { payload: value, offsets, features: bits.iter().map(|f| f.len()).sum() };
+            let lp = r.ln_p_value() - (level_weight(level) * smooth_weight(ti)).ln();
+            if best.as_ref().is_none_or(|b| lp < b.2) {
+                best = Some((r, level, lp.min(0.0)));
+            }
         }
     }
     best.expect("at least one level")

@@ -78,7 +78,7 @@ pub struct RobustEmbed {
 }
 
 /// Share of the distortion energy (MRMS²) spent on the blind layer; the informed layer gets the rest.
-pub const BLIND_SHARE: f64 = 0.6;
+pub const BLIND_SHARE: f64 = 0.4;
 
 /// Embeds `payload` with a total RMS displacement of `strength` % of the bounding-box diagonal:
 /// first the informed layer (normal displacements), then the blind layer on top, so that the
@@ -106,12 +106,20 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
     }
     let original = &model.mesh.positions;
     let target = strength / 100.0 * model.mesh.bbox_diagonal();
-    let scale = crate::blind::scale_of(original);
-    let level = crate::blind::level_for(BLIND_SHARE.sqrt() * target, scale);
-    // The blind layer's real cost, measured, decides what is left for the informed layer.
-    let mut probe = original.clone();
-    crate::blind::embed(model, key, payload, &mut probe, level);
-    let blind_mrms = rms_displacement(original, &probe);
+    // The blind layer's level follows from the strength alone (so a reader can guess it); its
+    // real cost, measured, is capped and decides what is left for the informed layer.
+    let mut level = crate::blind::level_for_strength(strength);
+    let mut probe;
+    let mut blind_mrms;
+    loop {
+        probe = original.clone();
+        crate::blind::embed(model, key, payload, &mut probe, level);
+        blind_mrms = rms_displacement(original, &probe);
+        if blind_mrms <= 0.85 * target || level <= *crate::blind::LEVELS.start() {
+            break;
+        }
+        level -= 1;
+    }
     let informed_mrms = (target * target - blind_mrms * blind_mrms).max((0.3 * target).powi(2)).sqrt();
     let mut positions = displace_along_normals(model, &lay, payload, informed_mrms);
     crate::blind::embed(model, key, payload, &mut positions, level);
@@ -157,8 +165,8 @@ fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrm
 pub struct SoftRead {
     /// Correlation of each bit (positive reads 1).
     pub z: Vec<f64>,
-    /// Sum of squared carrier contributions: the null variance of any signed sum of `z`.
-    pub variance: f64,
+    /// Per bit, the sum of its squared carrier contributions: the null variance of `z[b]`.
+    pub bit_variance: Vec<f64>,
     /// Carriers that contributed.
     pub carriers: usize,
     /// Bits with no contributing carrier.
@@ -172,19 +180,31 @@ impl SoftRead {
         crate::payload::from_bits(&bits)
     }
 
-    /// `ln` of an upper bound on the chance that an unmarked mesh or a wrong key scores as high:
-    /// for one candidate payload σ, `Σ σ_b z_b` is a sum of independent random signs (the chips)
-    /// times fixed values, so Hoeffding gives `exp(−t²/2V)`; the decoded payload is the best of
-    /// 2⁶⁴ candidates, hence the union bound.
+    /// Each bit's correlation over its null standard deviation (0 for an erased bit).
+    fn normalized(&self) -> Vec<f64> {
+        self.z.iter().zip(&self.bit_variance).map(|(z, v)| if *v > 0.0 { z / v.sqrt() } else { 0.0 }).collect()
+    }
+
+    /// `ln` of an upper bound on the chance that an unmarked mesh or a wrong key scores as high.
+    /// For one candidate payload σ, `S = Σ σ_b z_b / sd_b` is a sum of independent random signs
+    /// (the keyed chips) times values that do not depend on them, with squared weights summing to
+    /// the number of live bits `m`; Hoeffding bounds `P(S ≥ t)` by `exp(−t²/2m)`. The decoded
+    /// payload is the best of 2⁶⁴ candidates, `t = Σ |z_b| / sd_b`, hence the union bound.
     pub fn ln_p_value(&self) -> f64 {
-        let t: f64 = self.z.iter().map(|z| z.abs()).sum();
-        (ln_tail(t, self.variance) + PAYLOAD_BITS as f64 * std::f64::consts::LN_2).min(0.0)
+        let n = self.normalized();
+        let t: f64 = n.iter().map(|z| z.abs()).sum();
+        (ln_tail(t, self.live_bits()) + PAYLOAD_BITS as f64 * std::f64::consts::LN_2).min(0.0)
     }
 
     /// `ln` of the bound for one given payload (no union over candidates).
     pub fn ln_p_value_for(&self, payload: u64) -> f64 {
-        let t: f64 = self.z.iter().enumerate().map(|(b, z)| if bit(payload, b) { *z } else { -z }).sum();
-        ln_tail(t, self.variance)
+        let n = self.normalized();
+        let t: f64 = n.iter().enumerate().map(|(b, z)| if bit(payload, b) { *z } else { -z }).sum();
+        ln_tail(t, self.live_bits())
+    }
+
+    fn live_bits(&self) -> f64 {
+        self.bit_variance.iter().filter(|&&v| v > 0.0).count() as f64
     }
 }
 
@@ -211,7 +231,7 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
         .collect();
     remove_predictable(model, &normals, valid, &mut disp);
     let mut z = vec![0.0; PAYLOAD_BITS];
-    let mut variance = 0.0;
+    let mut bit_variance = vec![0.0; PAYLOAD_BITS];
     let mut used = 0usize;
     let mut per_bit = vec![0usize; PAYLOAD_BITS];
     for (basis, carriers) in model.bases.iter().zip(&lay) {
@@ -229,12 +249,12 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
         for (c, a) in carriers.iter().zip(coeffs) {
             let x = weight * c.chip * a;
             z[c.bit] += x;
-            variance += x * x;
+            bit_variance[c.bit] += x * x;
             used += 1;
             per_bit[c.bit] += 1;
         }
     }
-    SoftRead { z, variance, carriers: used, erased_bits: per_bit.iter().filter(|&&c| c == 0).count() }
+    SoftRead { z, bit_variance, carriers: used, erased_bits: per_bit.iter().filter(|&&c| c == 0).count() }
 }
 
 /// Least-squares coefficients of the carriers' harmonics fitted to the displacements of the

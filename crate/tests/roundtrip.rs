@@ -32,9 +32,10 @@ fn every_fixture_round_trips_exactly() {
     assert!(meshes.len() >= 4, "fixtures missing");
     let mut failures = Vec::new();
     for (name, bytes) in &meshes {
-        for _ in 0..2 {
+        for scheme in ["robust", "classic"] {
             let (key, msg) = random_case(&mut rng);
-            let opts = EmbedOptions { key: key.clone(), message: msg.clone(), ..Default::default() };
+            let scheme = Some(scheme.to_string());
+            let opts = EmbedOptions { key: key.clone(), message: msg.clone(), scheme: scheme.clone(), ..Default::default() };
             let (marked, report) = embed_file(name, bytes, &opts).unwrap();
             assert!(report.capacity >= 64, "{name}: capacity {}", report.capacity);
             for original in [None, Some((name.clone(), bytes.clone()))] {
@@ -42,7 +43,7 @@ fn every_fixture_round_trips_exactly() {
                 let x = extract_file(
                     name,
                     &marked,
-                    &ExtractOptions { key: key.clone(), original, message: Some(msg.clone()), scheme: None },
+                    &ExtractOptions { key: key.clone(), original, message: Some(msg.clone()), scheme: scheme.clone() },
                 )
                 .unwrap();
                 if x.bit_errors != Some(0) || !x.detected || format!("hex:{}", x.payload) != msg {
@@ -56,7 +57,7 @@ fn every_fixture_round_trips_exactly() {
                     key: format!("{key}-wrong"),
                     original: Some((name.clone(), bytes.clone())),
                     message: None,
-                    scheme: None,
+                    scheme: scheme.clone(),
                 },
             )
             .unwrap();
@@ -145,7 +146,12 @@ fn classic_reproduces_the_seed_on_the_bunny() {
     let x = extract_file(
         "stanford-bunny.obj",
         &marked,
-        &ExtractOptions { key: "bunny".into(), message: Some(opts.message.clone()), ..Default::default() },
+        &ExtractOptions {
+            key: "bunny".into(),
+            message: Some(opts.message.clone()),
+            scheme: Some("classic".into()),
+            ..Default::default()
+        },
     )
     .unwrap();
     assert_eq!(x.bit_errors, Some(0), "{x:?}");
@@ -167,7 +173,8 @@ fn classic_reproduces_the_seed_on_the_bunny() {
 fn embedding_a_mark_again_changes_nothing() {
     let name = "cow.obj";
     let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
-    let opts = EmbedOptions { key: "twice".into(), message: "twice".into(), strength: Some(0.2), scheme: None };
+    let opts =
+        EmbedOptions { key: "twice".into(), message: "twice".into(), strength: Some(0.2), scheme: Some("classic".into()) };
     let (once, _) = embed_file(name, &bytes, &opts).unwrap();
     let (twice, report) = embed_file(name, &once, &opts).unwrap();
     assert_eq!(once, twice, "re-embedding moved vertices");
