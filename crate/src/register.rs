@@ -6,6 +6,9 @@
 //! diagonal) so thresholds mean the same for every mesh. Only `+ − × ÷ sqrt` are used (rotation
 //! updates are normalised quaternions, not `sin`/`cos`), so results are bit-identical in wasm.
 
+// Matrix and moment arithmetic reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::{bbox_diagonal, cross, dot, sub, RawMesh};
 use crate::spatial::{KdTree, TriangleBvh};
@@ -343,9 +346,17 @@ fn finish_moments(w_sum: f64, m1: [f64; 3], m2: [[f64; 3]; 3], area: f64) -> Mom
     }
 }
 
+/// A signed axis permutation: its matrix and, per coordinate axis, the axis and sign it goes to.
+type AxisMap = ([[f64; 3]; 3], [(usize, f64); 3]);
+
+/// True for a positive number (false for zero, negatives and NaN).
+fn positive(x: f64) -> bool {
+    x > 0.0
+}
+
 /// The 24 proper rotations that permute and flip the coordinate axes, each with the axis and
 /// sign it sends every coordinate axis to (`m·e_j = sign·e_k`).
-fn axis_candidates() -> Vec<([[f64; 3]; 3], [(usize, f64); 3])> {
+fn axis_candidates() -> Vec<AxisMap> {
     let perms = [
         [0, 1, 2],
         [0, 2, 1],
@@ -522,7 +533,7 @@ fn hashed_surface_samples(
         0.5 * dot(n, n).sqrt()
     };
     let total: f64 = triangles.iter().map(area).sum();
-    if !(total > 0.0) {
+    if !positive(total) {
         return Vec::new();
     }
     let unit = |h: u64| (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
@@ -693,7 +704,7 @@ fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) ->
         total += 0.5 * dot(cross(sub(b, a), sub(c, a)), cross(sub(b, a), sub(c, a))).sqrt();
         cum.push(total);
     }
-    if !(total > 0.0) {
+    if !positive(total) {
         return triangles.iter().map(|t| points[t[0] as usize]).collect();
     }
     const A1: f64 = 0.754_877_666_246_692_7;
@@ -746,7 +757,7 @@ impl Reference {
             .map(|(p, _)| *p)
             .collect();
         let diag = bbox_diagonal(&pts);
-        if !(diag > 0.0) || !diag.is_finite() {
+        if !positive(diag) || !diag.is_finite() {
             return Err(MeshmarkError::Mismatch(
                 "the original has no extent (all vertices coincide)".into(),
             ));
@@ -866,7 +877,7 @@ impl Reference {
         }
         let ordered = sample_order(&pts);
         let sdiag = bbox_diagonal(&pts);
-        if ordered.len() < 3 || !(sdiag > 0.0) {
+        if ordered.len() < 3 || !positive(sdiag) {
             return Err(MeshmarkError::Mismatch(
                 "the suspect has fewer than 3 distinct points".into(),
             ));
@@ -1175,7 +1186,7 @@ fn absolute_orientation(src: &[[f64; 3]], dst: &[[f64; 3]], idx: &[usize]) -> Op
             }
         }
     }
-    if !(var > 0.0) {
+    if !positive(var) {
         return None;
     }
     let (sxx, sxy, sxz) = (s[0][0], s[0][1], s[0][2]);
@@ -1190,7 +1201,7 @@ fn absolute_orientation(src: &[[f64; 3]], dst: &[[f64; 3]], idx: &[usize]) -> Op
     let (_, vecs) = sym_eigen::<4>(nmat);
     let q = [vecs[0][0], vecs[1][0], vecs[2][0], vecs[3][0]];
     let ql = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if !(ql > 0.0) {
+    if !positive(ql) {
         return None;
     }
     let r = quaternion_to_matrix(q.map(|v| v / ql));
@@ -1200,7 +1211,7 @@ fn absolute_orientation(src: &[[f64; 3]], dst: &[[f64; 3]], idx: &[usize]) -> Op
         num += dot(sub(dst[i], md), a);
     }
     let scale = num / var;
-    if !(scale > 0.0) || !scale.is_finite() {
+    if !positive(scale) || !scale.is_finite() {
         return None;
     }
     let rm = mat_vec(&r, ms);

@@ -610,7 +610,7 @@ impl TriangleBvh {
         max_t: f64,
         accept: impl Fn(u32, f64) -> bool,
     ) -> Option<LineHit> {
-        if self.nodes.is_empty() || !(max_t >= 0.0) {
+        if self.nodes.is_empty() || max_t.is_nan() || max_t < 0.0 {
             return None;
         }
         let dlen = dot(dir, dir).sqrt();

@@ -48,10 +48,10 @@ impl TestRng {
     }
 }
 
-/// CPU time of this process in seconds (user + system, from /proc; 10 ms resolution). The test
-/// machine is shared, so wall-clock time says little about the code.
+/// CPU time of the calling thread in seconds (user + system, from /proc; 10 ms resolution; 0
+/// where /proc is missing). The test machine is shared, so wall-clock time says little.
 pub fn cpu_seconds() -> f64 {
-    let s = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let s = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
     let after = s.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
     let f: Vec<&str> = after.split_whitespace().collect();
     let ticks: f64 = f.get(11).and_then(|v| v.parse().ok()).unwrap_or(0.0)
