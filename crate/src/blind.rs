@@ -97,7 +97,13 @@ fn projections(model: &Model, bits: &[Vec<Feature>], positions: &[[f64; 3]], sca
 /// Projections after undoing a Laplacian smoothing of strength `t` (λ·iterations): umbrella
 /// smoothing shrinks harmonic k of a patch by about `exp(−t·μ_k)`, so each norm is scaled back
 /// by `exp(t·μ_k)` before projecting. `t = 0` reads the features as they are.
-fn projections_unsmoothed(model: &Model, bits: &[Vec<Feature>], positions: &[[f64; 3]], scale: f64, t: f64) -> Vec<f64> {
+fn projections_unsmoothed(
+    model: &Model,
+    bits: &[Vec<Feature>],
+    positions: &[[f64; 3]],
+    scale: f64,
+    t: f64,
+) -> Vec<f64> {
     let coeffs: Vec<Vec<[f64; 3]>> = model
         .bases
         .iter()

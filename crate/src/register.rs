@@ -57,11 +57,7 @@ fn det3(m: &[[f64; 3]; 3]) -> f64 {
 impl Similarity {
     /// The identity transform.
     pub fn identity() -> Similarity {
-        Similarity {
-            rotation: IDENTITY3,
-            scale: 1.0,
-            translation: [0.0; 3],
-        }
+        Similarity { rotation: IDENTITY3, scale: 1.0, translation: [0.0; 3] }
     }
 
     /// Applies the transform to a point.
@@ -79,11 +75,7 @@ impl Similarity {
         let rt = transpose(&self.rotation);
         let s = 1.0 / self.scale;
         let t = mat_vec(&rt, self.translation);
-        Similarity {
-            rotation: rt,
-            scale: s,
-            translation: [-s * t[0], -s * t[1], -s * t[2]],
-        }
+        Similarity { rotation: rt, scale: s, translation: [-s * t[0], -s * t[1], -s * t[2]] }
     }
 
     /// `self` after `first`: the transform `x ↦ self(first(x))`.
@@ -108,21 +100,9 @@ impl Similarity {
 pub fn quaternion_to_matrix(q: [f64; 4]) -> [[f64; 3]; 3] {
     let [w, x, y, z] = q;
     [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
     ]
 }
 
@@ -253,10 +233,7 @@ fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
         }
     }
     if area_sum == 0.0 {
-        let pts: Vec<[f64; 3]> = triangles
-            .iter()
-            .flat_map(|t| t.map(|i| points[i as usize]))
-            .collect();
+        let pts: Vec<[f64; 3]> = triangles.iter().flat_map(|t| t.map(|i| points[i as usize])).collect();
         return point_moments(&pts, 0.0);
     }
     let mut m = finish_moments(area_sum, m1, m2, area_sum);
@@ -268,11 +245,7 @@ fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
         let area = area_of(a, b, c);
         for k in 0..3 {
             let e = [m.axes[0][k], m.axes[1][k], m.axes[2][k]];
-            let (x, y, z) = (
-                dot(sub(a, m.centroid), e),
-                dot(sub(b, m.centroid), e),
-                dot(sub(c, m.centroid), e),
-            );
+            let (x, y, z) = (dot(sub(a, m.centroid), e), dot(sub(b, m.centroid), e), dot(sub(c, m.centroid), e));
             let cube = x * x * x + y * y * y + z * z * z;
             let mixed = x * x * (y + z) + y * y * (x + z) + z * z * (x + y) + x * y * z;
             m3[k] += area * (cube + mixed) / 10.0;
@@ -312,11 +285,7 @@ fn set_skew(m: &mut Moments, m3: [f64; 3]) {
     for k in 0..3 {
         let var = m.eigen[k];
         // A flat direction has no meaningful skewness.
-        m.skew[k] = if var > 1e-9 * m.spread && var > 0.0 {
-            m3[k] / (var * var.sqrt())
-        } else {
-            0.0
-        };
+        m.skew[k] = if var > 1e-9 * m.spread && var > 0.0 { m3[k] / (var * var.sqrt()) } else { 0.0 };
     }
 }
 
@@ -336,14 +305,7 @@ fn finish_moments(w_sum: f64, m1: [f64; 3], m2: [[f64; 3]; 3], area: f64) -> Mom
         }
     }
     let eigen = vals.map(|v| v.max(0.0));
-    Moments {
-        centroid: c,
-        axes,
-        eigen,
-        spread: eigen.iter().sum::<f64>().max(f64::MIN_POSITIVE),
-        area,
-        skew: [0.0; 3],
-    }
+    Moments { centroid: c, axes, eigen, spread: eigen.iter().sum::<f64>().max(f64::MIN_POSITIVE), area, skew: [0.0; 3] }
 }
 
 /// A signed axis permutation: its matrix and, per coordinate axis, the axis and sign it goes to.
@@ -357,14 +319,7 @@ fn positive(x: f64) -> bool {
 /// The 24 proper rotations that permute and flip the coordinate axes, each with the axis and
 /// sign it sends every coordinate axis to (`m·e_j = sign·e_k`).
 fn axis_candidates() -> Vec<AxisMap> {
-    let perms = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ];
+    let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     let mut out = Vec::with_capacity(24);
     for p in perms {
         for signs in 0..8u32 {
@@ -460,9 +415,7 @@ pub struct Reference {
 /// Surface samples of the original behind the pose ranking.
 const SURFACE_SAMPLES: usize = 4096;
 /// Shares of the original a plane crop may leave, for the part moments.
-const PART_SHARES: [f64; 12] = [
-    0.40, 0.45, 0.50, 0.55, 0.60, 0.65, 0.70, 0.75, 0.80, 0.85, 0.90, 0.95,
-];
+const PART_SHARES: [f64; 12] = [0.40, 0.45, 0.50, 0.55, 0.60, 0.65, 0.70, 0.75, 0.80, 0.85, 0.90, 0.95];
 /// Surface samples behind the part moments.
 const PART_SAMPLES: usize = 2048;
 /// Noise floor of the trimmed RMS in the overlap estimate (normalised units, 0.01 % of the
@@ -481,11 +434,7 @@ fn bbox_center(points: &[[f64; 3]]) -> [f64; 3] {
             hi[k] = hi[k].max(p[k]);
         }
     }
-    [
-        0.5 * (lo[0] + hi[0]),
-        0.5 * (lo[1] + hi[1]),
-        0.5 * (lo[2] + hi[2]),
-    ]
+    [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])]
 }
 
 /// SplitMix64 finaliser: a fixed hash, used to sample points independently of their order.
@@ -505,10 +454,7 @@ fn position_hash(p: [f64; 3]) -> u64 {
 fn sample_order(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
     let mut keyed: Vec<(u64, [f64; 3])> = points.iter().map(|&p| (position_hash(p), p)).collect();
     keyed.sort_by(|a, b| {
-        a.0.cmp(&b.0)
-            .then(a.1[0].total_cmp(&b.1[0]))
-            .then(a.1[1].total_cmp(&b.1[1]))
-            .then(a.1[2].total_cmp(&b.1[2]))
+        a.0.cmp(&b.0).then(a.1[0].total_cmp(&b.1[0])).then(a.1[1].total_cmp(&b.1[1])).then(a.1[2].total_cmp(&b.1[2]))
     });
     keyed.dedup_by(|a, b| a.1 == b.1);
     keyed.into_iter().map(|(_, p)| p).collect()
@@ -522,11 +468,7 @@ fn sample_order(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
 /// Sampling the surface rather than the vertices keeps the fit unbiased for remeshed suspects:
 /// a simplifier places vertices outside convex regions, so vertex samples would shrink the
 /// estimated scale.
-fn hashed_surface_samples(
-    points: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    count: usize,
-) -> Vec<[f64; 3]> {
+fn hashed_surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) -> Vec<[f64; 3]> {
     let area = |t: &[u32; 3]| {
         let [a, b, c] = t.map(|i| points[i as usize]);
         let n = cross(sub(b, a), sub(c, a));
@@ -564,19 +506,12 @@ fn hashed_surface_samples(
             }
             out.push((
                 k,
-                [
-                    a[0] + r1 * ab[0] + r2 * ac[0],
-                    a[1] + r1 * ab[1] + r2 * ac[1],
-                    a[2] + r1 * ab[2] + r2 * ac[2],
-                ],
+                [a[0] + r1 * ab[0] + r2 * ac[0], a[1] + r1 * ab[1] + r2 * ac[1], a[2] + r1 * ab[2] + r2 * ac[2]],
             ));
         }
     }
     out.sort_by(|a, b| {
-        a.0.cmp(&b.0)
-            .then(a.1[0].total_cmp(&b.1[0]))
-            .then(a.1[1].total_cmp(&b.1[1]))
-            .then(a.1[2].total_cmp(&b.1[2]))
+        a.0.cmp(&b.0).then(a.1[0].total_cmp(&b.1[0])).then(a.1[1].total_cmp(&b.1[1])).then(a.1[2].total_cmp(&b.1[2]))
     });
     out.into_iter().map(|(_, p)| p).collect()
 }
@@ -613,9 +548,7 @@ fn trim(d2: &[f64], min_overlap: f64, sorted: &mut Vec<f64>) -> (f64, f64, f64, 
 /// Whether two poses (normalised coordinates) differ enough to be worth trying both.
 fn distinct(a: &Sim, b: &Sim) -> bool {
     let dt = sub(a.translation, b.translation);
-    a.rotation_angle_to(b) > 5.0
-        || (a.scale / b.scale - 1.0).abs() > 0.05
-        || dot(dt, dt) > 0.05 * 0.05
+    a.rotation_angle_to(b) > 5.0 || (a.scale / b.scale - 1.0).abs() > 0.05 || dot(dt, dt) > 0.05 * 0.05
 }
 
 /// Result of refining one starting pose.
@@ -685,11 +618,7 @@ fn directions() -> Vec<[f64; 3]> {
         faces = next;
     }
     let mut out: Vec<[f64; 3]> = faces.iter().flatten().copied().collect();
-    out.sort_by(|p, q| {
-        p[0].total_cmp(&q[0])
-            .then(p[1].total_cmp(&q[1]))
-            .then(p[2].total_cmp(&q[2]))
-    });
+    out.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).then(p[2].total_cmp(&q[2])));
     out.dedup();
     out
 }
@@ -721,11 +650,7 @@ fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) ->
                 r2 = 1.0 - r2;
             }
             let (ab, ac) = (sub(b, a), sub(c, a));
-            [
-                a[0] + r1 * ab[0] + r2 * ac[0],
-                a[1] + r1 * ab[1] + r2 * ac[1],
-                a[2] + r1 * ab[2] + r2 * ac[2],
-            ]
+            [a[0] + r1 * ab[0] + r2 * ac[0], a[1] + r1 * ab[1] + r2 * ac[1], a[2] + r1 * ab[2] + r2 * ac[2]]
         })
         .collect()
 }
@@ -750,17 +675,10 @@ impl Reference {
                 }
             }
         }
-        let pts: Vec<[f64; 3]> = positions
-            .iter()
-            .zip(&used)
-            .filter(|(_, &u)| u)
-            .map(|(p, _)| *p)
-            .collect();
+        let pts: Vec<[f64; 3]> = positions.iter().zip(&used).filter(|(_, &u)| u).map(|(p, _)| *p).collect();
         let diag = bbox_diagonal(&pts);
         if !positive(diag) || !diag.is_finite() {
-            return Err(MeshmarkError::Mismatch(
-                "the original has no extent (all vertices coincide)".into(),
-            ));
+            return Err(MeshmarkError::Mismatch("the original has no extent (all vertices coincide)".into()));
         }
         let center = bbox_center(&pts);
         let norm: Vec<[f64; 3]> = positions
@@ -793,12 +711,7 @@ impl Reference {
         let mut subset: Vec<[f64; 3]> = Vec::with_capacity(part_samples.len());
         for d in dirs {
             keyed.clear();
-            keyed.extend(
-                part_samples
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &p)| (dot(p, d), i as u32)),
-            );
+            keyed.extend(part_samples.iter().enumerate().map(|(i, &p)| (dot(p, d), i as u32)));
             keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for share in PART_SHARES {
                 let k = ((share * keyed.len() as f64).round() as usize).clamp(1, keyed.len());
@@ -863,24 +776,15 @@ impl Reference {
                     }
                 }
             }
-            positions
-                .iter()
-                .zip(&used)
-                .filter(|(_, &u)| u)
-                .map(|(p, _)| *p)
-                .collect()
+            positions.iter().zip(&used).filter(|(_, &u)| u).map(|(p, _)| *p).collect()
         };
         if pts.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
-            return Err(MeshmarkError::InvalidArgument(
-                "suspect has a non-finite coordinate".into(),
-            ));
+            return Err(MeshmarkError::InvalidArgument("suspect has a non-finite coordinate".into()));
         }
         let ordered = sample_order(&pts);
         let sdiag = bbox_diagonal(&pts);
         if ordered.len() < 3 || !positive(sdiag) {
-            return Err(MeshmarkError::Mismatch(
-                "the suspect has fewer than 3 distinct points".into(),
-            ));
+            return Err(MeshmarkError::Mismatch("the suspect has fewer than 3 distinct points".into()));
         }
         let scenter = bbox_center(&pts);
         let to_norm = |p: [f64; 3]| {
@@ -919,10 +823,7 @@ impl Reference {
                 ],
             }
         };
-        let mut starts: Vec<Sim> = axis_maps
-            .iter()
-            .map(|(m, _)| pose(&self.moments, m))
-            .collect();
+        let mut starts: Vec<Sim> = axis_maps.iter().map(|(m, _)| pose(&self.moments, m)).collect();
         let mut ranked: Vec<(f64, u32, u8)> = Vec::with_capacity(self.parts.len() * 24);
         for (i, part) in self.parts.iter().enumerate() {
             for (c, (_, map)) in axis_maps.iter().enumerate() {
@@ -942,10 +843,7 @@ impl Reference {
         }
 
         let coarse = take(opts.coarse_samples);
-        let mut fits: Vec<Fit> = starts
-            .iter()
-            .map(|&init| self.icp_point(coarse, init, opts))
-            .collect();
+        let mut fits: Vec<Fit> = starts.iter().map(|&init| self.icp_point(coarse, init, opts)).collect();
         fits.sort_by(|a, b| a.score.total_cmp(&b.score));
         let mut chosen: Vec<Sim> = Vec::new();
         for f in &fits {
@@ -965,12 +863,7 @@ impl Reference {
             }
         }
         let fine = take(opts.fine_samples);
-        let best = self.icp_plane(
-            fine,
-            best.expect("at least one candidate").sim,
-            opts.fine_iterations,
-            opts,
-        );
+        let best = self.icp_plane(fine, best.expect("at least one candidate").sim, opts.fine_iterations, opts);
         // Back to world coordinates: x_o = c_o + d_o·(s R (x − c_s)/d_s + t).
         let k = self.diag / sdiag;
         let s = best.sim.scale * k;
@@ -984,12 +877,7 @@ impl Reference {
                 self.center[2] + self.diag * best.sim.translation[2] - s * rc[2],
             ],
         };
-        Ok(Registration {
-            transform,
-            rms_percent: best.rms * 100.0,
-            overlap: best.overlap,
-            samples: fine.len(),
-        })
+        Ok(Registration { transform, rms_percent: best.rms * 100.0, overlap: best.overlap, samples: fine.len() })
     }
 
     /// Trimmed point-to-point ICP with scale (closed form of Horn/Umeyama on the inliers) against
@@ -1000,12 +888,7 @@ impl Reference {
         let mut d2 = vec![0.0; pts.len()];
         let mut sorted = Vec::with_capacity(pts.len());
         let mut inl = Vec::with_capacity(pts.len());
-        let mut fit = Fit {
-            sim,
-            score: f64::INFINITY,
-            rms: f64::INFINITY,
-            overlap: 0.0,
-        };
+        let mut fit = Fit { sim, score: f64::INFINITY, rms: f64::INFINITY, overlap: 0.0 };
         for it in 0..=opts.coarse_iterations {
             for (i, &p) in pts.iter().enumerate() {
                 let (j, dd) = self.samples.nearest(sim.apply(p)).expect("samples");
@@ -1013,12 +896,7 @@ impl Reference {
                 d2[i] = dd;
             }
             let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, &mut sorted);
-            fit = Fit {
-                sim,
-                score: score / sim.scale,
-                rms,
-                overlap: xi,
-            };
+            fit = Fit { sim, score: score / sim.scale, rms, overlap: xi };
             if it == opts.coarse_iterations {
                 break;
             }
@@ -1046,12 +924,7 @@ impl Reference {
         let mut d2 = vec![0.0; n];
         let mut sorted = Vec::with_capacity(n);
         let mut inl: Vec<usize> = Vec::with_capacity(n);
-        let mut fit = Fit {
-            sim,
-            score: f64::INFINITY,
-            rms: f64::INFINITY,
-            overlap: 0.0,
-        };
+        let mut fit = Fit { sim, score: f64::INFINITY, rms: f64::INFINITY, overlap: 0.0 };
         let mut converged = false;
         for it in 0..=iters {
             for i in 0..n {
@@ -1063,12 +936,7 @@ impl Reference {
                 d2[i] = h.distance2;
             }
             let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, &mut sorted);
-            let current = Fit {
-                sim,
-                score: score / sim.scale,
-                rms,
-                overlap: xi,
-            };
+            let current = Fit { sim, score: score / sim.scale, rms, overlap: xi };
             if current.score <= fit.score {
                 fit = current;
             }
@@ -1105,11 +973,7 @@ impl Reference {
                 let nn = ns[i];
                 let e = sub(xs[i], ys[i]);
                 let qn = cross(q, nn);
-                add_row(
-                    [qn[0], qn[1], qn[2], nn[0], nn[1], nn[2], dot(nn, q)],
-                    dot(nn, e),
-                    1.0,
-                );
+                add_row([qn[0], qn[1], qn[2], nn[0], nn[1], nn[2], dot(nn, q)], dot(nn, e), 1.0);
                 add_row([0.0, q[2], -q[1], 1.0, 0.0, 0.0, q[0]], e[0], w);
                 add_row([-q[2], 0.0, q[0], 0.0, 1.0, 0.0, q[1]], e[1], w);
                 add_row([q[1], -q[0], 0.0, 0.0, 0.0, 1.0, q[2]], e[2], w);
@@ -1136,11 +1000,7 @@ impl Reference {
             let step = Sim {
                 rotation: r,
                 scale: ds,
-                translation: [
-                    c[0] - ds * rc[0] + dx[3],
-                    c[1] - ds * rc[1] + dx[4],
-                    c[2] - ds * rc[2] + dx[5],
-                ],
+                translation: [c[0] - ds * rc[0] + dx[3], c[1] - ds * rc[1] + dx[4], c[2] - ds * rc[2] + dx[5]],
             };
             sim = step.after(&sim);
             converged = dx.iter().all(|v| v.abs() < CONVERGED);
@@ -1155,8 +1015,7 @@ pub fn register(
     original_triangles: &[[u32; 3]],
     suspect: &RawMesh,
 ) -> Result<Registration> {
-    Reference::new(original_positions, original_triangles)?
-        .register_mesh(suspect, &RegisterOptions::default())
+    Reference::new(original_positions, original_triangles)?.register_mesh(suspect, &RegisterOptions::default())
 }
 
 /// Least-squares similarity taking `src[i]` to `dst[i]` over `idx` (Horn's quaternion method,
@@ -1215,22 +1074,13 @@ fn absolute_orientation(src: &[[f64; 3]], dst: &[[f64; 3]], idx: &[usize]) -> Op
         return None;
     }
     let rm = mat_vec(&r, ms);
-    Some(Sim {
-        rotation: r,
-        scale,
-        translation: [
-            md[0] - scale * rm[0],
-            md[1] - scale * rm[1],
-            md[2] - scale * rm[2],
-        ],
-    })
+    Some(Sim { rotation: r, scale, translation: [md[0] - scale * rm[0], md[1] - scale * rm[1], md[2] - scale * rm[2]] })
 }
 
 /// Solves a 7×7 system by Gaussian elimination with partial pivoting.
 fn solve7(mut a: [[f64; 7]; 7], mut b: [f64; 7]) -> Option<[f64; 7]> {
     for col in 0..7 {
-        let piv = (col..7)
-            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()).then(j.cmp(&i)))?;
+        let piv = (col..7).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()).then(j.cmp(&i)))?;
         if a[piv][col].abs() < 1e-300 {
             return None;
         }

@@ -23,32 +23,14 @@ fn bunny_timings() {
     let w = welded("stanford-bunny.obj");
     let raw = as_raw(&w);
     let normals = w.vertex_normals();
-    for (att, level) in [
-        ("noise", 0.5),
-        ("simplify", 50.0),
-        ("crop", 30.0),
-        ("subdivide-loop", 0.0),
-    ] {
+    for (att, level) in [("noise", 0.5), ("simplify", 50.0), ("crop", 30.0), ("subdivide-loop", 0.0)] {
         let m = attack::apply(att, level, &raw, 1).unwrap();
         let (m, _) = attack::similarity::similarity(&attack::reorder::reorder(&m, 2), 3);
         let ((reg, res), secs) = timed(3, || {
             let reference = Reference::new(&w.positions, &w.triangles).unwrap();
-            let reg = reference
-                .register_mesh(&m, &RegisterOptions::default())
-                .unwrap();
-            let moved: Vec<[f64; 3]> = m
-                .positions
-                .iter()
-                .map(|&p| reg.transform.apply(p))
-                .collect();
-            let res = resample(
-                &w.positions,
-                &w.triangles,
-                &normals,
-                &moved,
-                &m.triangles,
-                &ResampleOptions::default(),
-            );
+            let reg = reference.register_mesh(&m, &RegisterOptions::default()).unwrap();
+            let moved: Vec<[f64; 3]> = m.positions.iter().map(|&p| reg.transform.apply(p)).collect();
+            let res = resample(&w.positions, &w.triangles, &normals, &moved, &m.triangles, &ResampleOptions::default());
             (reg, res)
         });
         println!(
@@ -61,11 +43,7 @@ fn bunny_timings() {
     }
     for share in [50.0, 90.0] {
         let (out, secs) = timed(3, || attack::simplify::simplify_share(&raw, share).unwrap());
-        println!(
-            "bunny simplify {share} %: {:.0} ms CPU ({} faces)",
-            secs * 1000.0,
-            out.triangles.len()
-        );
+        println!("bunny simplify {share} %: {:.0} ms CPU ({} faces)", secs * 1000.0, out.triangles.len());
         assert!(secs < 1.0);
     }
 }

@@ -35,7 +35,8 @@ fn every_fixture_round_trips_exactly() {
         for scheme in ["robust", "classic"] {
             let (key, msg) = random_case(&mut rng);
             let scheme = Some(scheme.to_string());
-            let opts = EmbedOptions { key: key.clone(), message: msg.clone(), scheme: scheme.clone(), ..Default::default() };
+            let opts =
+                EmbedOptions { key: key.clone(), message: msg.clone(), scheme: scheme.clone(), ..Default::default() };
             let (marked, report) = embed_file(name, bytes, &opts).unwrap();
             assert!(report.capacity >= 64, "{name}: capacity {}", report.capacity);
             for original in [None, Some((name.clone(), bytes.clone()))] {
@@ -173,8 +174,12 @@ fn classic_reproduces_the_seed_on_the_bunny() {
 fn embedding_a_mark_again_changes_nothing() {
     let name = "cow.obj";
     let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
-    let opts =
-        EmbedOptions { key: "twice".into(), message: "twice".into(), strength: Some(0.2), scheme: Some("classic".into()) };
+    let opts = EmbedOptions {
+        key: "twice".into(),
+        message: "twice".into(),
+        strength: Some(0.2),
+        scheme: Some("classic".into()),
+    };
     let (once, _) = embed_file(name, &bytes, &opts).unwrap();
     let (twice, report) = embed_file(name, &once, &opts).unwrap();
     assert_eq!(once, twice, "re-embedding moved vertices");
