@@ -115,7 +115,7 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
         probe = original.clone();
         crate::blind::embed(model, key, payload, &mut probe, level);
         blind_mrms = rms_displacement(original, &probe);
-        if blind_mrms <= 0.85 * target || level <= *crate::blind::LEVELS.start() {
+        if blind_mrms <= 1.2 * BLIND_SHARE.sqrt() * target || level <= *crate::blind::LEVELS.start() {
             break;
         }
         level -= 1;
