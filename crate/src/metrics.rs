@@ -2,7 +2,8 @@
 //! square vertex displacement), maximum displacement, and the symmetric Hausdorff distance
 //! between the two surfaces.
 
-use crate::mesh::{add, dist2, dot, scale, sub, Adjacency};
+use crate::mesh::{dist2, Adjacency};
+use crate::spatial::closest_point_on_triangle;
 
 /// Distortion between an original and a marked copy with the same connectivity.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,63 +79,9 @@ pub fn vertex_faces(n: usize, triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     out
 }
 
-/// The point of triangle `abc` nearest `p` (Ericson, Real-Time Collision Detection, 5.1.5).
-pub fn closest_point_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
-    let ab = sub(b, a);
-    let ac = sub(c, a);
-    let ap = sub(p, a);
-    let d1 = dot(ab, ap);
-    let d2 = dot(ac, ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = sub(p, b);
-    let d3 = dot(ab, bp);
-    let d4 = dot(ac, bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return add(a, scale(ab, d1 / (d1 - d3)));
-    }
-    let cp = sub(p, c);
-    let d5 = dot(ab, cp);
-    let d6 = dot(ac, cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return add(a, scale(ac, d2 / (d2 - d6)));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
-    }
-    let denom = va + vb + vc;
-    if denom == 0.0 {
-        // Degenerate triangle: nearest of its vertices.
-        return [a, b, c].into_iter().min_by(|x, y| dist2(p, *x).total_cmp(&dist2(p, *y))).unwrap_or(a);
-    }
-    let v = vb / denom;
-    let w = vc / denom;
-    add(a, add(scale(ab, v), scale(ac, w)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn closest_point_regions() {
-        let (a, b, c) = ([0., 0., 0.], [1., 0., 0.], [0., 1., 0.]);
-        let inside = closest_point_on_triangle([0.2, 0.2, 1.0], a, b, c);
-        assert!(dist2(inside, [0.2, 0.2, 0.0]) < 1e-24);
-        assert_eq!(closest_point_on_triangle([-1., -1., 0.], a, b, c), a);
-        assert_eq!(closest_point_on_triangle([0.5, -1., 0.], a, b, c), [0.5, 0.0, 0.0]);
-        assert_eq!(closest_point_on_triangle([1., 1., 0.], a, b, c), [0.5, 0.5, 0.0]);
-    }
 
     #[test]
     fn distortion_of_a_normal_bump() {
