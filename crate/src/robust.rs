@@ -234,6 +234,7 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
     let mut bit_variance = vec![0.0; PAYLOAD_BITS];
     let mut used = 0usize;
     let mut per_bit = vec![0usize; PAYLOAD_BITS];
+    let mut fits: Vec<(&Vec<Carrier>, Vec<f64>, f64)> = Vec::new();
     for (basis, carriers) in model.bases.iter().zip(&lay) {
         if carriers.is_empty() {
             continue;
@@ -243,9 +244,17 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
             continue;
         }
         let (coeffs, residual) = fit(basis, carriers, &live, &disp);
-        // Each patch weighs in by the inverse of its residual noise: a patch cut by a crop or
-        // remeshed badly says less than one that came through intact.
-        let weight = 1.0 / residual.max(1e-300);
+        fits.push((carriers, coeffs, residual));
+    }
+    // Each patch weighs in by the inverse of its residual noise, so a patch cut by a crop or
+    // remeshed badly says less than one that came through intact; but never more than a typical
+    // patch: a flat patch fits almost exactly (what disturbs it lies inside the band), and
+    // letting it dominate would leave each bit with one voice.
+    let mut residuals: Vec<f64> = fits.iter().map(|f| f.2).collect();
+    residuals.sort_by(f64::total_cmp);
+    let floor = residuals.get(residuals.len() / 2).copied().unwrap_or(0.0).max(1e-300);
+    for (carriers, coeffs, residual) in fits {
+        let weight = 1.0 / residual.max(floor);
         for (c, a) in carriers.iter().zip(coeffs) {
             let x = weight * c.chip * a;
             z[c.bit] += x;
