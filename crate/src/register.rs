@@ -214,14 +214,18 @@ impl Moments {
     /// differences of scale-free statistics (log variance shares, signed skewness, log
     /// variance/area), all unchanged by similarity transforms.
     fn pose_distance(&self, s: &Moments, perm: &[(usize, f64); 3]) -> f64 {
-        let share = |m: &Moments, k: usize| (m.eigen[k] / m.spread).max(1e-9).ln();
+        // Symmetric relative difference: like a log ratio for close values, but arithmetic only.
+        let rel = |a: f64, b: f64| {
+            let (a, b) = (a.max(1e-12), b.max(1e-12));
+            ((a - b) / (a + b)).powi(2)
+        };
         let mut d = 0.0;
         for (j, &(k, sign)) in perm.iter().enumerate() {
-            d += (share(s, j) - share(self, k)).powi(2);
+            d += 4.0 * rel(s.eigen[j] / s.spread, self.eigen[k] / self.spread);
             d += (sign * s.skew[j] - self.skew[k]).powi(2);
         }
         if self.area > 0.0 && s.area > 0.0 {
-            d += ((s.spread / s.area).ln() - (self.spread / self.area).ln()).powi(2);
+            d += 4.0 * rel(s.spread / s.area, self.spread / self.area);
         }
         d
     }
@@ -388,9 +392,15 @@ fn axis_candidates() -> Vec<AxisMap> {
 /// vertices.
 #[derive(Debug, Clone)]
 pub struct RegisterOptions {
-    /// Suspect points used to rank the starting poses (against surface samples of the original).
+    /// Suspect points of the first, cheap screening of every starting pose.
+    pub screen_samples: usize,
+    /// Point-to-point ICP iterations of the screening (against surface samples of the original).
+    pub screen_iterations: usize,
+    /// How many of the best distinct screened poses are ranked properly.
+    pub screen_keep: usize,
+    /// Suspect points used to rank the screened poses.
     pub coarse_samples: usize,
-    /// Point-to-point ICP iterations per starting pose.
+    /// Point-to-point ICP iterations per ranked pose (then scored on the exact surface).
     pub coarse_iterations: usize,
     /// How many of the best-ranked distinct poses get a point-to-plane refinement.
     pub refine_candidates: usize,
@@ -408,20 +418,27 @@ pub struct RegisterOptions {
     /// poses whose moments best fit the suspect's), besides the 24 of the whole original: what
     /// finds cropped suspects.
     pub part_candidates: usize,
+    /// Also refine the best pose composed with each near-symmetry of the original (turns by
+    /// multiples of 45° about its principal axes that map it nearly onto itself).
+    pub explore_symmetries: bool,
 }
 
 impl Default for RegisterOptions {
     fn default() -> Self {
         RegisterOptions {
+            screen_samples: 64,
+            screen_iterations: 4,
+            screen_keep: 24,
             coarse_samples: 128,
             coarse_iterations: 8,
-            refine_candidates: 4,
+            refine_candidates: 8,
             medium_samples: 400,
             medium_iterations: 10,
             fine_samples: 2000,
             fine_iterations: 20,
             min_overlap: 0.3,
-            part_candidates: 48,
+            part_candidates: 96,
+            explore_symmetries: true,
         }
     }
 }
@@ -455,6 +472,8 @@ pub struct Reference {
     moments: Moments,
     /// Moments of the parts on one side of planes (what a crop leaves).
     parts: Vec<Moments>,
+    /// Turns about the centroid that map the original nearly onto itself.
+    symmetries: Vec<Sim>,
 }
 
 /// Surface samples of the original behind the pose ranking.
@@ -465,6 +484,16 @@ const PART_SHARES: [f64; 12] = [
 ];
 /// Surface samples behind the part moments.
 const PART_SAMPLES: usize = 2048;
+/// Overlap penalty power of pose ranking, in halves (TrICP's 1.5).
+const RANK_POWER: u32 = 3;
+/// Overlap penalty power of the point-to-plane refinement, in halves (4; see [`trim`]).
+const REFINE_POWER: u32 = 8;
+/// Points farther than this from the original (normalised units: 10 % of the diagonal) count
+/// as outliers without finding their exact distance: queries far from a surface are slow.
+const FAR: f64 = 0.1;
+/// Residuals below this (normalised units: 1 % of the diagonal) are never trimmed from a
+/// point-to-plane step.
+const INLIER_FLOOR: f64 = 0.01;
 /// Noise floor of the trimmed RMS in the overlap estimate (normalised units, 0.01 % of the
 /// diagonal): an exact copy has zero residuals at every share, and the floor makes "all" win.
 const RMS_FLOOR: f64 = 1e-4;
@@ -582,10 +611,15 @@ fn hashed_surface_samples(
 }
 
 /// Trimming by the overlap estimate of Chetverikov et al. (TrICP): the share ξ of smallest
-/// residuals minimising `rms(ξ) / ξ^1.5` (their `mse / ξ^3`), searched on a grid of
-/// ξ ≥ `min_overlap`, with [`RMS_FLOOR`] added so exact fits keep every point.
-/// Returns `(ξ, rms(ξ), d² of the last kept residual, score)`.
-fn trim(d2: &[f64], min_overlap: f64, sorted: &mut Vec<f64>) -> (f64, f64, f64, f64) {
+/// residuals minimising `rms(ξ) / ξ^(halves/2)` (their choice is `mse / ξ³`, i.e. 3 halves),
+/// searched on a grid of ξ ≥ `min_overlap`, with [`RMS_FLOOR`] added so exact fits keep every
+/// point. Returns `(ξ, rms(ξ), d² of the last kept residual, score)`.
+///
+/// A larger power trims more reluctantly. Starting poses are ranked with TrICP's own power
+/// (robust while far from the answer); the refinement uses [`REFINE_POWER`]: every point of a
+/// cropped or smoothed suspect belongs to the original, and trimming half of them lets a pose
+/// slide along a symmetric part or fit only the least smoothed half.
+fn trim(d2: &[f64], min_overlap: f64, halves: u32, sorted: &mut Vec<f64>) -> (f64, f64, f64, f64) {
     sorted.clear();
     sorted.extend_from_slice(d2);
     sorted.sort_by(f64::total_cmp);
@@ -602,7 +636,8 @@ fn trim(d2: &[f64], min_overlap: f64, sorted: &mut Vec<f64>) -> (f64, f64, f64, 
         }
         let xi = k as f64 / n as f64;
         let ms = prefix / k as f64;
-        let score = (ms + RMS_FLOOR * RMS_FLOOR).sqrt() / (xi * xi.sqrt());
+        let penalty = xi.powi((halves / 2) as i32) * if halves % 2 == 1 { xi.sqrt() } else { 1.0 };
+        let score = (ms + RMS_FLOOR * RMS_FLOOR).sqrt() / penalty;
         if score < best.3 {
             best = (xi, ms.sqrt(), v, score);
         }
@@ -610,12 +645,15 @@ fn trim(d2: &[f64], min_overlap: f64, sorted: &mut Vec<f64>) -> (f64, f64, f64, 
     best
 }
 
-/// Whether two poses (normalised coordinates) differ enough to be worth trying both.
+/// Whether two poses (normalised coordinates) differ enough to be worth trying both: by more
+/// than 5° of rotation, 5 % of scale or 5 % of the diagonal of translation.
 fn distinct(a: &Sim, b: &Sim) -> bool {
+    /// cos 5°, so the comparison needs no `acos`.
+    const COS_5_DEG: f64 = 0.996_194_698_091_745_5;
+    let m = mat_mul(&transpose(&a.rotation), &b.rotation);
+    let cos = 0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0);
     let dt = sub(a.translation, b.translation);
-    a.rotation_angle_to(b) > 5.0
-        || (a.scale / b.scale - 1.0).abs() > 0.05
-        || dot(dt, dt) > 0.05 * 0.05
+    cos < COS_5_DEG || (a.scale / b.scale - 1.0).abs() > 0.05 || dot(dt, dt) > 0.05 * 0.05
 }
 
 /// Result of refining one starting pose.
@@ -807,15 +845,19 @@ impl Reference {
                 parts.push(point_moments(&subset, share * whole.area));
             }
         }
-        Ok(Reference {
+        let samples = KdTree::new(&samples);
+        let mut reference = Reference {
             center,
             diag,
             bvh: TriangleBvh::new(&norm, triangles),
             face_normals,
-            samples: KdTree::new(&samples),
+            samples,
             moments: whole,
             parts,
-        })
+            symmetries: Vec::new(),
+        };
+        reference.symmetries = reference.near_symmetries();
+        Ok(reference)
     }
 
     /// The original's bounding-box diagonal.
@@ -941,10 +983,27 @@ impl Reference {
             }
         }
 
-        let coarse = take(opts.coarse_samples);
-        let mut fits: Vec<Fit> = starts
+        // Screen every start cheaply (few points, kd-tree only), rank the best distinct ones
+        // properly (more points and iterations, scored on the exact surface).
+        let screen = take(opts.screen_samples);
+        let mut screened: Vec<Fit> = starts
             .iter()
-            .map(|&init| self.icp_point(coarse, init, opts))
+            .map(|&init| self.icp_point(screen, init, opts.screen_iterations, false, opts))
+            .collect();
+        screened.sort_by(|a, b| a.score.total_cmp(&b.score));
+        let mut kept: Vec<Sim> = Vec::new();
+        for f in &screened {
+            if kept.len() >= opts.screen_keep.max(1) {
+                break;
+            }
+            if kept.iter().all(|c| distinct(c, &f.sim)) {
+                kept.push(f.sim);
+            }
+        }
+        let coarse = take(opts.coarse_samples);
+        let mut fits: Vec<Fit> = kept
+            .iter()
+            .map(|&init| self.icp_point(coarse, init, opts.coarse_iterations, true, opts))
             .collect();
         fits.sort_by(|a, b| a.score.total_cmp(&b.score));
         let mut chosen: Vec<Sim> = Vec::new();
@@ -964,13 +1023,12 @@ impl Reference {
                 best = Some(f);
             }
         }
+        let mut best = best.expect("at least one candidate");
+        if opts.explore_symmetries {
+            best = self.explore_symmetries(best, medium, opts);
+        }
         let fine = take(opts.fine_samples);
-        let best = self.icp_plane(
-            fine,
-            best.expect("at least one candidate").sim,
-            opts.fine_iterations,
-            opts,
-        );
+        let best = self.icp_plane(fine, best.sim, opts.fine_iterations, opts);
         // Back to world coordinates: x_o = c_o + d_o·(s R (x − c_s)/d_s + t).
         let k = self.diag / sdiag;
         let s = best.sim.scale * k;
@@ -992,34 +1050,126 @@ impl Reference {
         })
     }
 
+    /// The near-symmetries of the original: each turn by a multiple of 45° about a principal
+    /// axis through the centroid, registered back onto the original itself (a few
+    /// point-to-plane steps from the turn), that fits at least 70 % of the surface within 0.5 %
+    /// of the diagonal. Typical meshes have none; a teapot has turns about its axis.
+    fn near_symmetries(&self) -> Vec<Sim> {
+        const PROBES: usize = 128;
+        const SHARE: f64 = 0.7;
+        const CLOSE: f64 = 0.005;
+        // Loose enough for sample spacing and a symmetry axis off the centroid.
+        const SCREEN: f64 = 0.03;
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        // (cos, sin) of 45°, 90°, …, 315°: exact constants, no trigonometry.
+        let turns = [
+            (h, h),
+            (0.0, 1.0),
+            (-h, h),
+            (-1.0, 0.0),
+            (-h, -h),
+            (0.0, -1.0),
+            (h, -h),
+        ];
+        let step = (self.samples.len() / PROBES).max(1);
+        let probes: Vec<[f64; 3]> = (0..self.samples.len())
+            .step_by(step)
+            .map(|i| self.samples.point(i))
+            .collect();
+        let opts = RegisterOptions::default();
+        let (m, c) = (&self.moments, self.moments.centroid);
+        let mut out: Vec<Sim> = Vec::new();
+        for k in 0..3 {
+            let a = [m.axes[0][k], m.axes[1][k], m.axes[2][k]];
+            let skew = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]];
+            for &(cos, sin) in &turns {
+                // Rodrigues' formula with the exact cosine and sine.
+                let mut r = [[0.0; 3]; 3];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let id = if i == j { 1.0 } else { 0.0 };
+                        r[i][j] = cos * id + sin * skew[i][j] + (1.0 - cos) * a[i] * a[j];
+                    }
+                }
+                let rc = mat_vec(&r, c);
+                let turn = Sim {
+                    rotation: r,
+                    scale: 1.0,
+                    translation: [c[0] - rc[0], c[1] - rc[1], c[2] - rc[2]],
+                };
+                // Cheap screen first: most turns of most shapes land far from the surface.
+                let near = probes[..probes.len().min(64)]
+                    .iter()
+                    .filter(|&&p| {
+                        self.samples
+                            .nearest_within(turn.apply(p), SCREEN * SCREEN)
+                            .is_some()
+                    })
+                    .count();
+                if (near as f64) < 0.5 * probes.len().min(64) as f64 {
+                    continue;
+                }
+                let f = self.icp_plane(&probes, turn, 6, &opts);
+                // Keep the turned fit, not the identity it may slide back to.
+                let turned = distinct(&f.sim, &Sim::identity());
+                if turned
+                    && f.overlap >= SHARE
+                    && f.rms <= CLOSE
+                    && out.iter().all(|q| distinct(q, &f.sim))
+                {
+                    out.push(f.sim);
+                }
+            }
+        }
+        out
+    }
+
+    /// Tries the best pose composed with each near-symmetry of the original (see
+    /// [`Reference::new`]): a shape such as a surface of revolution with a small handle fits
+    /// almost as well turned about its axis, and a cropped suspect that lost the handle may
+    /// settle in the wrong turn. Each turned pose is refined fully and the best of all is kept.
+    fn explore_symmetries(&self, best: Fit, medium: &[[f64; 3]], opts: &RegisterOptions) -> Fit {
+        let mut out = best;
+        for turn in &self.symmetries {
+            let f = self.icp_plane(medium, turn.after(&best.sim), opts.medium_iterations, opts);
+            if f.score < out.score {
+                out = f;
+            }
+        }
+        out
+    }
+
     /// Trimmed point-to-point ICP with scale (closed form of Horn/Umeyama on the inliers) against
     /// the surface samples: robust from far-off starts and cheap, used to rank starting poses.
-    fn icp_point(&self, pts: &[[f64; 3]], init: Sim, opts: &RegisterOptions) -> Fit {
+    fn icp_point(
+        &self,
+        pts: &[[f64; 3]],
+        init: Sim,
+        iters: usize,
+        exact: bool,
+        opts: &RegisterOptions,
+    ) -> Fit {
         let mut sim = init;
         let mut targets = vec![[0.0; 3]; pts.len()];
         let mut d2 = vec![0.0; pts.len()];
         let mut sorted = Vec::with_capacity(pts.len());
         let mut inl = Vec::with_capacity(pts.len());
-        let mut fit = Fit {
-            sim,
-            score: f64::INFINITY,
-            rms: f64::INFINITY,
-            overlap: 0.0,
-        };
-        for it in 0..=opts.coarse_iterations {
+        for it in 0..=iters {
             for (i, &p) in pts.iter().enumerate() {
                 let (j, dd) = self.samples.nearest(sim.apply(p)).expect("samples");
                 targets[i] = self.samples.point(j);
                 d2[i] = dd;
             }
-            let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, &mut sorted);
-            fit = Fit {
-                sim,
-                score: score / sim.scale,
-                rms,
-                overlap: xi,
-            };
-            if it == opts.coarse_iterations {
+            let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, RANK_POWER, &mut sorted);
+            if it == iters {
+                if !exact {
+                    return Fit {
+                        sim,
+                        score: score / sim.scale,
+                        rms,
+                        overlap: xi,
+                    };
+                }
                 break;
             }
             inl.clear();
@@ -1029,7 +1179,25 @@ impl Reference {
                 None => break,
             }
         }
-        fit
+        // Rank by exact distances to the surface: the samples' spacing puts a floor under the
+        // residuals that hides small distinguishing parts (a spout, a handle).
+        for (i, &p) in pts.iter().enumerate() {
+            d2[i] = self
+                .surface_d2(sim.apply(p))
+                .map_or(FAR * FAR, |h| h.distance2);
+        }
+        let (xi, rms, _, score) = trim(&d2, opts.min_overlap, RANK_POWER, &mut sorted);
+        Fit {
+            sim,
+            score: score / sim.scale,
+            rms,
+            overlap: xi,
+        }
+    }
+
+    /// Closest point of the original within [`FAR`], or `None` (an outlier whatever it is).
+    fn surface_d2(&self, x: [f64; 3]) -> Option<crate::spatial::SurfacePoint> {
+        self.bvh.closest_point_within(x, FAR * FAR)
     }
 
     /// Trimmed point-to-plane ICP with scale (Gauss–Newton on rotation, translation and scale,
@@ -1056,13 +1224,22 @@ impl Reference {
         for it in 0..=iters {
             for i in 0..n {
                 let x = sim.apply(pts[i]);
-                let h = self.bvh.closest_point(x).expect("non-empty BVH");
                 xs[i] = x;
-                ys[i] = h.point;
-                ns[i] = self.face_normals[h.triangle as usize];
-                d2[i] = h.distance2;
+                match self.surface_d2(x) {
+                    Some(h) => {
+                        ys[i] = h.point;
+                        ns[i] = self.face_normals[h.triangle as usize];
+                        d2[i] = h.distance2;
+                    }
+                    None => {
+                        // Beyond FAR: an outlier that the trimming below never keeps.
+                        ys[i] = x;
+                        ns[i] = [0.0; 3];
+                        d2[i] = f64::INFINITY;
+                    }
+                }
             }
-            let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, &mut sorted);
+            let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, REFINE_POWER, &mut sorted);
             let current = Fit {
                 sim,
                 score: score / sim.scale,
@@ -1076,7 +1253,11 @@ impl Reference {
                 break;
             }
             inl.clear();
-            inl.extend((0..n).filter(|&i| d2[i] <= thr));
+            // Points within INLIER_FLOOR always take part: they are what pins a weakly
+            // constrained direction (the turn of a near-symmetric shape), and trimming them
+            // would leave it unconverged.
+            let thr = thr.max(INLIER_FLOOR * INLIER_FLOOR);
+            inl.extend((0..n).filter(|&i| d2[i] <= thr && d2[i].is_finite()));
             if inl.len() < 7 {
                 break;
             }

@@ -151,3 +151,36 @@ fn rejects_unusable_inputs() {
     assert!(Reference::new(&one, &[[0, 1, 2]]).is_err());
     let _ = Similarity::identity();
 }
+
+/// Cases an earlier version got wrong: a near-symmetric teapot (a surface of revolution whose
+/// crop may lose the spout or handle) and a half cow whose moments match several parts.
+#[test]
+fn registers_hard_crops() {
+    for (name, att, level, seeds) in [
+        ("teapot.obj", "crop", 30.0, &[116u64, 117, 119][..]),
+        ("teapot.obj", "crop", 50.0, &[101, 105][..]),
+        ("teapot.obj", "combined", 0.0, &[100, 106][..]),
+        ("cow.obj", "crop", 50.0, &[106, 111][..]),
+    ] {
+        let w = welded(name);
+        let raw = as_raw(&w);
+        let reference = Reference::new(&w.positions, &w.triangles).unwrap();
+        for &seed in seeds {
+            let m = attack::apply(att, level, &raw, seed).unwrap();
+            let (suspect, sim) = attack::similarity::similarity(&m, seed * 7 + 1);
+            let reg = reference
+                .register_mesh(&suspect, &RegisterOptions::default())
+                .unwrap();
+            let truth = if att == "combined" {
+                let inner =
+                    attack::similarity::random_similarity(attack::derive_seed(seed, 2), 1.0);
+                sim.after(&inner).inverse()
+            } else {
+                sim.inverse()
+            };
+            let angle = reg.transform.rotation_angle_to(&truth);
+            assert!(angle < 0.5, "{name} {att} {level} seed {seed}: {angle}°");
+            assert!((reg.transform.scale / truth.scale - 1.0).abs() < 0.005);
+        }
+    }
+}
