@@ -1,10 +1,12 @@
 //! Registration of a suspect mesh onto the original: a similarity (rotation, translation, uniform
-//! scale) found from any starting pose by moment (PCA) candidates over the 24 proper axis
-//! orderings and signs, each refined by trimmed ICP with scale against the original's BVH.
+//! scale) found from any starting pose — moment (PCA) candidates over the 24 proper axis orderings
+//! and signs, for the whole original and for the parts of it a plane crop could leave — refined
+//! by trimmed ICP with scale against the original's BVH, with the overlap estimated, not assumed.
 //!
 //! Everything runs in normalised coordinates (each mesh centred on its box and scaled to unit
-//! diagonal) so thresholds mean the same for every mesh. Only `+ − × ÷ sqrt` are used (rotation
-//! updates are normalised quaternions, not `sin`/`cos`), so results are bit-identical in wasm.
+//! diagonal) so thresholds mean the same for every mesh. The numerical path uses only
+//! `+ − × ÷ sqrt` (rotation updates are normalised quaternions, turns use exact cos/sin of
+//! multiples of 45°), so a registration gives the same bits natively and in wasm.
 
 // Matrix and moment arithmetic reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -636,7 +638,11 @@ fn trim(d2: &[f64], min_overlap: f64, halves: u32, sorted: &mut Vec<f64>) -> (f6
         }
         let xi = k as f64 / n as f64;
         let ms = prefix / k as f64;
-        let penalty = xi.powi((halves / 2) as i32) * if halves % 2 == 1 { xi.sqrt() } else { 1.0 };
+        // ξ^(halves/2) by explicit products (powi may be evaluated differently per target).
+        let mut penalty = if halves % 2 == 1 { xi.sqrt() } else { 1.0 };
+        for _ in 0..halves / 2 {
+            penalty *= xi;
+        }
         let score = (ms + RMS_FLOOR * RMS_FLOOR).sqrt() / penalty;
         if score < best.3 {
             best = (xi, ms.sqrt(), v, score);
@@ -874,11 +880,19 @@ impl Reference {
     /// Registers a suspect (points and triangles over them; triangles may be empty for a point
     /// cloud) onto the original, from any pose.
     ///
-    /// Starting poses match the suspect's principal axes, under each of the 24 proper axis
-    /// permutations and sign flips, to those of the whole original and of the parts of it (cut
-    /// by planes in 162 directions, keeping 40–95 %) whose moments fit the suspect's best;
-    /// all are ranked by a short trimmed point-to-point ICP, the best few refined by trimmed
-    /// point-to-plane ICP with scale, and the best of those refined to convergence.
+    /// 1. Starting poses match the suspect's principal axes, under each of the 24 proper axis
+    ///    permutations and sign flips, to those of the whole original, and to those of the parts
+    ///    of it (cut by planes in 162 directions, keeping 40–95 % of the surface) whose moments
+    ///    (variance shares, skewness, variance per area) fit the suspect's best.
+    /// 2. Every start gets a short trimmed point-to-point ICP against surface samples; the best
+    ///    distinct ones get a longer one and are scored on the exact surface.
+    /// 3. The best distinct poses are refined by trimmed point-to-plane ICP with scale;
+    ///    the best one is also tried composed with each near-symmetry of the original.
+    /// 4. The winner is refined to convergence on more points.
+    ///
+    /// Trimming follows TrICP's overlap estimate, so a suspect with extra geometry still
+    /// registers; every point of a cropped suspect belongs to the original, so refinement trims
+    /// reluctantly. The residual reported is over the kept points.
     ///
     /// Fails with [`MeshmarkError::Mismatch`] when the suspect has fewer than 3 distinct points
     /// or no extent, and with [`MeshmarkError::InvalidArgument`] on bad indices or coordinates.

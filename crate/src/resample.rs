@@ -3,7 +3,7 @@
 //! it is close), found with a BVH over the suspect. Vertices with no suspect surface near them are
 //! erasures, so the original's own partition and bases apply to any remeshed or cropped suspect.
 
-use crate::error::Result;
+use crate::error::{MeshmarkError, Result};
 use crate::mesh::{bbox_diagonal, cross, dot, norm, sub, RawMesh, WeldedMesh};
 use crate::register::{Reference, RegisterOptions, Registration};
 use crate::spatial::TriangleBvh;
@@ -73,6 +73,9 @@ fn face_normal(p: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
 /// Hits on suspect faces turned away from the vertex normal (relative to the suspect's dominant
 /// orientation, so a suspect with reversed winding still works) are skipped: they are the other
 /// side of a thin part, not the surface the vertex belongs to.
+///
+/// Fails with [`MeshmarkError::InvalidArgument`] when `normals` does not have one entry per
+/// original vertex or a triangle refers to a missing vertex.
 pub fn resample(
     original_positions: &[[f64; 3]],
     original_triangles: &[[u32; 3]],
@@ -80,8 +83,24 @@ pub fn resample(
     suspect_positions: &[[f64; 3]],
     suspect_triangles: &[[u32; 3]],
     opts: &ResampleOptions,
-) -> Resampled {
+) -> Result<Resampled> {
     let n = original_positions.len();
+    if normals.len() != n {
+        return Err(MeshmarkError::InvalidArgument(format!(
+            "resampling needs one normal per original vertex ({n}), got {}",
+            normals.len()
+        )));
+    }
+    for (what, tris, count) in [
+        ("original", original_triangles, n),
+        ("suspect", suspect_triangles, suspect_positions.len()),
+    ] {
+        if let Some(t) = tris.iter().find(|t| t.iter().any(|&i| i as usize >= count)) {
+            return Err(MeshmarkError::InvalidArgument(format!(
+                "{what} triangle {t:?} refers to a vertex beyond {count}"
+            )));
+        }
+    }
     let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
     let mut used = vec![false; n];
     let mut edge_sum = 0.0;
@@ -119,7 +138,7 @@ pub fn resample(
     };
     if bvh.is_empty() {
         out.erasures = n;
-        return out;
+        return Ok(out);
     }
     let facing = |tri: u32, nrm: [f64; 3]| {
         dot(
@@ -206,11 +225,12 @@ pub fn resample(
         }
     }
     out.erasures = out.found.iter().filter(|&&f| !f).count();
-    out
+    Ok(out)
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves
-/// it into the original's frame and resamples it at the original's welded vertices.
+/// it into the original's frame and resamples it at the original's welded vertices. To check
+/// many suspects against one original, build a [`Reference`] once and call [`resample`].
 pub fn register_and_resample(
     original: &WeldedMesh,
     suspect: &RawMesh,
@@ -231,6 +251,6 @@ pub fn register_and_resample(
         &moved,
         &suspect.triangles,
         opts,
-    );
+    )?;
     Ok((reg, r))
 }

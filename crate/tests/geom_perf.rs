@@ -48,7 +48,8 @@ fn bunny_timings() {
                 &moved,
                 &m.triangles,
                 &ResampleOptions::default(),
-            );
+            )
+            .unwrap();
             (reg, res)
         });
         println!(

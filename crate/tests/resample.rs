@@ -17,6 +17,7 @@ fn run(w: &WeldedMesh, suspect: &meshmark::mesh::RawMesh) -> meshmark::resample:
         &suspect.triangles,
         &ResampleOptions::default(),
     )
+    .unwrap()
 }
 
 #[test]
@@ -138,7 +139,28 @@ fn nothing_to_resample_from_is_all_erasures() {
         &[],
         &[],
         &ResampleOptions::default(),
-    );
+    )
+    .unwrap();
     assert_eq!(r.erasures, w.positions.len());
     assert_eq!(r.positions, w.positions);
+    let opts = ResampleOptions::default();
+    let normals = w.vertex_normals();
+    assert!(resample(
+        &w.positions,
+        &w.triangles,
+        &normals[1..],
+        &w.positions,
+        &w.triangles,
+        &opts
+    )
+    .is_err());
+    assert!(resample(
+        &w.positions,
+        &w.triangles,
+        &normals,
+        &w.positions[..10],
+        &w.triangles,
+        &opts
+    )
+    .is_err());
 }
