@@ -6,7 +6,8 @@
 //! Everything runs in normalised coordinates (each mesh centred on its box and scaled to unit
 //! diagonal) so thresholds mean the same for every mesh. The numerical path uses only
 //! `+ − × ÷ sqrt` (rotation updates are normalised quaternions, turns use exact cos/sin of
-//! multiples of 45°), so a registration gives the same bits natively and in wasm.
+//! multiples of 45°), all IEEE-exact, so a registration should give the same bits natively and
+//! in wasm (no test compares the two yet).
 
 // Matrix and moment arithmetic reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]

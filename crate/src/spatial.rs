@@ -333,6 +333,25 @@ pub struct TriangleBvh {
     ids: Vec<u32>,
 }
 
+/// A triangle's bounding box and box centre during the build.
+#[derive(Clone, Copy)]
+struct TriRef {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    cen: [f64; 3],
+    id: u32,
+}
+
+/// Box and centroid box of a run of triangles.
+fn bounds(refs: &[TriRef]) -> (Bin, Bin) {
+    let (mut b, mut c) = (Bin::EMPTY, Bin::EMPTY);
+    for r in refs {
+        b.grow(&r.lo, &r.hi, 1);
+        c.grow(&r.cen, &r.cen, 1);
+    }
+    (b, c)
+}
+
 #[derive(Clone, Copy)]
 struct Bin {
     lo: [f64; 3],
@@ -370,57 +389,49 @@ impl TriangleBvh {
     /// Builds the hierarchy over `triangles` (indices into `positions`).
     pub fn new(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> TriangleBvh {
         let n = triangles.len();
-        let corners: Vec<[[f64; 3]; 3]> = triangles
+        // Per-triangle boxes, kept in one array and partitioned in place together with the ids,
+        // so every pass over a node reads memory in order.
+        let mut refs: Vec<TriRef> = triangles
             .iter()
-            .map(|t| t.map(|i| positions[i as usize]))
-            .collect();
-        let mut tlo = Vec::with_capacity(n);
-        let mut thi = Vec::with_capacity(n);
-        let mut cen = Vec::with_capacity(n);
-        for c in &corners {
-            let mut lo = c[0];
-            let mut hi = c[0];
-            for p in &c[1..] {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
+            .enumerate()
+            .map(|(f, t)| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                let mut lo = a;
+                let mut hi = a;
+                for p in [b, c] {
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(p[k]);
+                        hi[k] = hi[k].max(p[k]);
+                    }
                 }
-            }
-            tlo.push(lo);
-            thi.push(hi);
-            cen.push([
-                0.5 * (lo[0] + hi[0]),
-                0.5 * (lo[1] + hi[1]),
-                0.5 * (lo[2] + hi[2]),
-            ]);
-        }
-        let mut ids: Vec<u32> = (0..n as u32).collect();
+                let cen = [
+                    0.5 * (lo[0] + hi[0]),
+                    0.5 * (lo[1] + hi[1]),
+                    0.5 * (lo[2] + hi[2]),
+                ];
+                TriRef {
+                    lo,
+                    hi,
+                    cen,
+                    id: f as u32,
+                }
+            })
+            .collect();
         let mut nodes: Vec<BvhNode> = Vec::with_capacity(2 * n / BVH_LEAF + 1);
+        let mut bin_of: Vec<u8> = vec![0; n];
+        // (node, start, end, depth, node box, centroid box)
+        let mut stack: Vec<(usize, usize, usize, usize, Bin, Bin)> = Vec::new();
         if n > 0 {
+            let (bb, cb) = bounds(&refs);
             nodes.push(BvhNode {
-                lo: [0.0; 3],
-                hi: [0.0; 3],
+                lo: bb.lo,
+                hi: bb.hi,
                 first: 0,
                 count: n as u32,
             });
+            stack.push((0, 0, n, 0, bb, cb));
         }
-        // (node, start, end, depth)
-        let mut stack: Vec<(usize, usize, usize, usize)> = Vec::new();
-        if n > 0 {
-            stack.push((0, 0, n, 0));
-        }
-        while let Some((ni, s, e, depth)) = stack.pop() {
-            let mut bb = Bin::EMPTY;
-            let mut clo = [f64::INFINITY; 3];
-            let mut chi = [f64::NEG_INFINITY; 3];
-            for &t in &ids[s..e] {
-                let t = t as usize;
-                bb.grow(&tlo[t], &thi[t], 1);
-                for k in 0..3 {
-                    clo[k] = clo[k].min(cen[t][k]);
-                    chi[k] = chi[k].max(cen[t][k]);
-                }
-            }
+        while let Some((ni, s, e, depth, bb, cb)) = stack.pop() {
             nodes[ni].lo = bb.lo;
             nodes[ni].hi = bb.hi;
             let count = e - s;
@@ -429,74 +440,83 @@ impl TriangleBvh {
                 nodes[ni].count = count as u32;
                 continue;
             }
-            let mut split: Option<usize> = None;
-            if depth < SAH_MAX_DEPTH {
+            let (clo, chi) = (cb.lo, cb.hi);
+            let mut split: Option<(usize, Bin, Bin, Bin, Bin)> = None;
+            let ext = [chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]];
+            let axis = widest(ext);
+            if depth < SAH_MAX_DEPTH && ext[axis] > 0.0 {
                 // Binned SAH along the widest centroid axis; ties go to the lower bin.
-                let ext = [chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]];
-                let axis = widest(ext);
-                if ext[axis] > 0.0 {
-                    let k = SAH_BINS as f64 / ext[axis];
-                    let bin_of = |t: u32| {
-                        (((cen[t as usize][axis] - clo[axis]) * k) as usize).min(SAH_BINS - 1)
-                    };
-                    let mut bins = [Bin::EMPTY; SAH_BINS];
-                    for &t in &ids[s..e] {
-                        bins[bin_of(t)].grow(&tlo[t as usize], &thi[t as usize], 1);
+                let k = SAH_BINS as f64 / ext[axis];
+                let mut bins = [Bin::EMPTY; SAH_BINS];
+                let mut cbins = [Bin::EMPTY; SAH_BINS];
+                for (r, slot) in refs[s..e].iter().zip(&mut bin_of[s..e]) {
+                    let b = (((r.cen[axis] - clo[axis]) * k) as usize).min(SAH_BINS - 1);
+                    *slot = b as u8;
+                    bins[b].grow(&r.lo, &r.hi, 1);
+                    cbins[b].grow(&r.cen, &r.cen, 1);
+                }
+                let mut right = [Bin::EMPTY; SAH_BINS];
+                let mut acc = Bin::EMPTY;
+                for b in (1..SAH_BINS).rev() {
+                    acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
+                    right[b] = acc;
+                }
+                let mut best_cost = f64::INFINITY;
+                let mut best_bin = usize::MAX;
+                let mut acc = Bin::EMPTY;
+                for b in 0..SAH_BINS - 1 {
+                    acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
+                    let r = &right[b + 1];
+                    if acc.count == 0 || r.count == 0 {
+                        continue;
                     }
-                    let mut right = [0.0f64; SAH_BINS];
-                    let mut rcount = [0usize; SAH_BINS];
-                    let mut acc = Bin::EMPTY;
-                    for b in (1..SAH_BINS).rev() {
-                        acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
-                        right[b] = acc.half_area();
-                        rcount[b] = acc.count;
-                    }
-                    let mut best_cost = f64::INFINITY;
-                    let mut best_bin = usize::MAX;
-                    let mut acc = Bin::EMPTY;
-                    for b in 0..SAH_BINS - 1 {
-                        acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
-                        if acc.count == 0 || rcount[b + 1] == 0 {
-                            continue;
-                        }
-                        let cost = acc.half_area() * acc.count as f64
-                            + right[b + 1] * rcount[b + 1] as f64;
-                        if cost < best_cost {
-                            best_cost = cost;
-                            best_bin = b;
-                        }
-                    }
-                    if best_bin != usize::MAX {
-                        if best_cost >= bb.half_area() * count as f64 && count <= 4 * BVH_LEAF {
-                            nodes[ni].first = s as u32;
-                            nodes[ni].count = count as u32;
-                            continue;
-                        }
-                        // In-place partition: deterministic for a given input order.
-                        let mut m = s;
-                        for j in s..e {
-                            if bin_of(ids[j]) <= best_bin {
-                                ids.swap(m, j);
-                                m += 1;
-                            }
-                        }
-                        split = Some(m);
+                    let cost = acc.half_area() * acc.count as f64 + r.half_area() * r.count as f64;
+                    if cost < best_cost {
+                        best_cost = cost;
+                        best_bin = b;
                     }
                 }
+                if best_bin != usize::MAX {
+                    if best_cost >= bb.half_area() * count as f64 && count <= 4 * BVH_LEAF {
+                        nodes[ni].first = s as u32;
+                        nodes[ni].count = count as u32;
+                        continue;
+                    }
+                    let (mut lb, mut lc, mut rb, mut rc) =
+                        (Bin::EMPTY, Bin::EMPTY, Bin::EMPTY, Bin::EMPTY);
+                    for b in 0..SAH_BINS {
+                        let (box_acc, cen_acc) = if b <= best_bin {
+                            (&mut lb, &mut lc)
+                        } else {
+                            (&mut rb, &mut rc)
+                        };
+                        box_acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
+                        cen_acc.grow(&cbins[b].lo, &cbins[b].hi, cbins[b].count);
+                    }
+                    // In-place partition: deterministic for a given input order.
+                    let mut m = s;
+                    for j in s..e {
+                        if bin_of[j] as usize <= best_bin {
+                            refs.swap(m, j);
+                            bin_of.swap(m, j);
+                            m += 1;
+                        }
+                    }
+                    split = Some((m, lb, lc, rb, rc));
+                }
             }
-            let mid = match split {
-                Some(m) => m,
+            let (mid, lb, lc, rb, rc) = match split {
+                Some(x) => x,
                 None => {
                     // Object median along the widest centroid axis (or plain halving when all
                     // centroids coincide): always splits, so depth stays logarithmic.
-                    let axis = widest([chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]]);
                     let half = count / 2;
-                    ids[s..e].select_nth_unstable_by(half, |&a, &b| {
-                        cen[a as usize][axis]
-                            .total_cmp(&cen[b as usize][axis])
-                            .then(a.cmp(&b))
+                    refs[s..e].select_nth_unstable_by(half, |a, b| {
+                        a.cen[axis].total_cmp(&b.cen[axis]).then(a.id.cmp(&b.id))
                     });
-                    s + half
+                    let (lb, lc) = bounds(&refs[s..s + half]);
+                    let (rb, rc) = bounds(&refs[s + half..e]);
+                    (s + half, lb, lc, rb, rc)
                 }
             };
             let left = nodes.len();
@@ -510,10 +530,14 @@ impl TriangleBvh {
                     count: 0,
                 });
             }
-            stack.push((left + 1, mid, e, depth + 1));
-            stack.push((left, s, mid, depth + 1));
+            stack.push((left + 1, mid, e, depth + 1, rb, rc));
+            stack.push((left, s, mid, depth + 1, lb, lc));
         }
-        let tris = ids.iter().map(|&i| corners[i as usize]).collect();
+        let tris = refs
+            .iter()
+            .map(|r| triangles[r.id as usize].map(|i| positions[i as usize]))
+            .collect();
+        let ids = refs.iter().map(|r| r.id).collect();
         TriangleBvh { nodes, tris, ids }
     }
 

@@ -171,7 +171,8 @@ pub fn derive_seed(seed: u64, i: u64) -> u64 {
 }
 
 /// The seeded random source of the attacks: ChaCha20, and only arithmetic and `sqrt` on top of
-/// it (no `sin`/`ln`), so an attack gives the same bits natively and in wasm.
+/// it (no `sin`/`ln`, whose last bit may differ between platforms' math libraries), so the same
+/// seed draws the same numbers natively and in wasm.
 pub struct AttackRng {
     rng: ChaCha20Rng,
 }

@@ -40,7 +40,8 @@ pub fn midpoint(mesh: &RawMesh) -> Result<RawMesh> {
     })
 }
 
-/// Loop's weight of each neighbour of an interior vertex of valence `n`.
+/// Loop's weight of each neighbour of an interior vertex of valence `n` (Loop 1987; the one
+/// `cos` in the attack suite, so Loop output may differ in the last bit between platforms).
 fn loop_beta(n: usize) -> f64 {
     let n = n as f64;
     let c = 0.375 + 0.25 * (std::f64::consts::TAU / n).cos();
