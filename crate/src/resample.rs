@@ -3,7 +3,7 @@
 //! it is close), found with a BVH over the suspect. Vertices with no suspect surface near them are
 //! erasures, so the original's own partition and bases apply to any remeshed or cropped suspect.
 
-use crate::error::Result;
+use crate::error::{MeshmarkError, Result};
 use crate::mesh::{bbox_diagonal, cross, dot, norm, sub, RawMesh, WeldedMesh};
 use crate::register::{Reference, RegisterOptions, Registration};
 use crate::spatial::TriangleBvh;
@@ -70,6 +70,9 @@ fn face_normal(p: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
 /// Hits on suspect faces turned away from the vertex normal (relative to the suspect's dominant
 /// orientation, so a suspect with reversed winding still works) are skipped: they are the other
 /// side of a thin part, not the surface the vertex belongs to.
+///
+/// Fails with [`MeshmarkError::InvalidArgument`] when `normals` does not have one entry per
+/// original vertex or a triangle refers to a missing vertex.
 pub fn resample(
     original_positions: &[[f64; 3]],
     original_triangles: &[[u32; 3]],
@@ -77,8 +80,24 @@ pub fn resample(
     suspect_positions: &[[f64; 3]],
     suspect_triangles: &[[u32; 3]],
     opts: &ResampleOptions,
-) -> Resampled {
+) -> Result<Resampled> {
     let n = original_positions.len();
+    if normals.len() != n {
+        return Err(MeshmarkError::InvalidArgument(format!(
+            "resampling needs one normal per original vertex ({n}), got {}",
+            normals.len()
+        )));
+    }
+    for (what, tris, count) in [
+        ("original", original_triangles, n),
+        ("suspect", suspect_triangles, suspect_positions.len()),
+    ] {
+        if let Some(t) = tris.iter().find(|t| t.iter().any(|&i| i as usize >= count)) {
+            return Err(MeshmarkError::InvalidArgument(format!(
+                "{what} triangle {t:?} refers to a vertex beyond {count}"
+            )));
+        }
+    }
     let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
     let mut used = vec![false; n];
     let mut edge_sum = 0.0;
@@ -111,7 +130,7 @@ pub fn resample(
     };
     if bvh.is_empty() {
         out.erasures = n;
-        return out;
+        return Ok(out);
     }
     let facing = |tri: u32, nrm: [f64; 3]| dot(face_normal(suspect_positions, suspect_triangles[tri as usize]), nrm);
     // Pass 1: nearest line hit for every vertex, and the suspect's dominant orientation.
@@ -181,11 +200,12 @@ pub fn resample(
         }
     }
     out.erasures = out.found.iter().filter(|&&f| !f).count();
-    out
+    Ok(out)
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves
-/// it into the original's frame and resamples it at the original's welded vertices.
+/// it into the original's frame and resamples it at the original's welded vertices. To check
+/// many suspects against one original, build a [`Reference`] once and call [`resample`].
 pub fn register_and_resample(
     original: &WeldedMesh,
     suspect: &RawMesh,
@@ -195,6 +215,13 @@ pub fn register_and_resample(
     let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
     let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| reg.transform.apply(p)).collect();
     let normals = original.vertex_normals();
-    let r = resample(&original.positions, &original.triangles, &normals, &moved, &suspect.triangles, opts);
+    let r = resample(
+        &original.positions,
+        &original.triangles,
+        &normals,
+        &moved,
+        &suspect.triangles,
+        opts,
+    )?;
     Ok((reg, r))
 }
