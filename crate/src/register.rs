@@ -904,10 +904,8 @@ impl Reference {
         // Screen every start cheaply (few points, kd-tree only), rank the best distinct ones
         // properly (more points and iterations, scored on the exact surface).
         let screen = take(opts.screen_samples);
-        let mut screened: Vec<Fit> = starts
-            .iter()
-            .map(|&init| self.icp_point(screen, init, opts.screen_iterations, false, opts))
-            .collect();
+        let mut screened: Vec<Fit> =
+            starts.iter().map(|&init| self.icp_point(screen, init, opts.screen_iterations, false, opts)).collect();
         screened.sort_by(|a, b| a.score.total_cmp(&b.score));
         let mut kept: Vec<Sim> = Vec::new();
         for f in &screened {
@@ -919,10 +917,8 @@ impl Reference {
             }
         }
         let coarse = take(opts.coarse_samples);
-        let mut fits: Vec<Fit> = kept
-            .iter()
-            .map(|&init| self.icp_point(coarse, init, opts.coarse_iterations, true, opts))
-            .collect();
+        let mut fits: Vec<Fit> =
+            kept.iter().map(|&init| self.icp_point(coarse, init, opts.coarse_iterations, true, opts)).collect();
         fits.sort_by(|a, b| a.score.total_cmp(&b.score));
         let mut chosen: Vec<Sim> = Vec::new();
         for f in &fits {
@@ -975,20 +971,9 @@ impl Reference {
         const SCREEN: f64 = 0.03;
         let h = std::f64::consts::FRAC_1_SQRT_2;
         // (cos, sin) of 45°, 90°, …, 315°: exact constants, no trigonometry.
-        let turns = [
-            (h, h),
-            (0.0, 1.0),
-            (-h, h),
-            (-1.0, 0.0),
-            (-h, -h),
-            (0.0, -1.0),
-            (h, -h),
-        ];
+        let turns = [(h, h), (0.0, 1.0), (-h, h), (-1.0, 0.0), (-h, -h), (0.0, -1.0), (h, -h)];
         let step = (self.samples.len() / PROBES).max(1);
-        let probes: Vec<[f64; 3]> = (0..self.samples.len())
-            .step_by(step)
-            .map(|i| self.samples.point(i))
-            .collect();
+        let probes: Vec<[f64; 3]> = (0..self.samples.len()).step_by(step).map(|i| self.samples.point(i)).collect();
         let opts = RegisterOptions::default();
         let (m, c) = (&self.moments, self.moments.centroid);
         let mut out: Vec<Sim> = Vec::new();
@@ -1005,19 +990,11 @@ impl Reference {
                     }
                 }
                 let rc = mat_vec(&r, c);
-                let turn = Sim {
-                    rotation: r,
-                    scale: 1.0,
-                    translation: [c[0] - rc[0], c[1] - rc[1], c[2] - rc[2]],
-                };
+                let turn = Sim { rotation: r, scale: 1.0, translation: [c[0] - rc[0], c[1] - rc[1], c[2] - rc[2]] };
                 // Cheap screen first: most turns of most shapes land far from the surface.
                 let near = probes[..probes.len().min(64)]
                     .iter()
-                    .filter(|&&p| {
-                        self.samples
-                            .nearest_within(turn.apply(p), SCREEN * SCREEN)
-                            .is_some()
-                    })
+                    .filter(|&&p| self.samples.nearest_within(turn.apply(p), SCREEN * SCREEN).is_some())
                     .count();
                 if (near as f64) < 0.5 * probes.len().min(64) as f64 {
                     continue;
@@ -1025,11 +1002,7 @@ impl Reference {
                 let f = self.icp_plane(&probes, turn, 6, &opts);
                 // Keep the turned fit, not the identity it may slide back to.
                 let turned = distinct(&f.sim, &Sim::identity());
-                if turned
-                    && f.overlap >= SHARE
-                    && f.rms <= CLOSE
-                    && out.iter().all(|q| distinct(q, &f.sim))
-                {
+                if turned && f.overlap >= SHARE && f.rms <= CLOSE && out.iter().all(|q| distinct(q, &f.sim)) {
                     out.push(f.sim);
                 }
             }
@@ -1054,14 +1027,7 @@ impl Reference {
 
     /// Trimmed point-to-point ICP with scale (closed form of Horn/Umeyama on the inliers) against
     /// the surface samples: robust from far-off starts and cheap, used to rank starting poses.
-    fn icp_point(
-        &self,
-        pts: &[[f64; 3]],
-        init: Sim,
-        iters: usize,
-        exact: bool,
-        opts: &RegisterOptions,
-    ) -> Fit {
+    fn icp_point(&self, pts: &[[f64; 3]], init: Sim, iters: usize, exact: bool, opts: &RegisterOptions) -> Fit {
         let mut sim = init;
         let mut targets = vec![[0.0; 3]; pts.len()];
         let mut d2 = vec![0.0; pts.len()];
@@ -1076,12 +1042,7 @@ impl Reference {
             let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, RANK_POWER, &mut sorted);
             if it == iters {
                 if !exact {
-                    return Fit {
-                        sim,
-                        score: score / sim.scale,
-                        rms,
-                        overlap: xi,
-                    };
+                    return Fit { sim, score: score / sim.scale, rms, overlap: xi };
                 }
                 break;
             }
@@ -1095,17 +1056,10 @@ impl Reference {
         // Rank by exact distances to the surface: the samples' spacing puts a floor under the
         // residuals that hides small distinguishing parts (a spout, a handle).
         for (i, &p) in pts.iter().enumerate() {
-            d2[i] = self
-                .surface_d2(sim.apply(p))
-                .map_or(FAR * FAR, |h| h.distance2);
+            d2[i] = self.surface_d2(sim.apply(p)).map_or(FAR * FAR, |h| h.distance2);
         }
         let (xi, rms, _, score) = trim(&d2, opts.min_overlap, RANK_POWER, &mut sorted);
-        Fit {
-            sim,
-            score: score / sim.scale,
-            rms,
-            overlap: xi,
-        }
+        Fit { sim, score: score / sim.scale, rms, overlap: xi }
     }
 
     /// Closest point of the original within [`FAR`], or `None` (an outlier whatever it is).
@@ -1148,12 +1102,7 @@ impl Reference {
                 }
             }
             let (xi, rms, thr, score) = trim(&d2, opts.min_overlap, REFINE_POWER, &mut sorted);
-            let current = Fit {
-                sim,
-                score: score / sim.scale,
-                rms,
-                overlap: xi,
-            };
+            let current = Fit { sim, score: score / sim.scale, rms, overlap: xi };
             if current.score <= fit.score {
                 fit = current;
             }

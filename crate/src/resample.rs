@@ -88,10 +88,9 @@ pub fn resample(
             normals.len()
         )));
     }
-    for (what, tris, count) in [
-        ("original", original_triangles, n),
-        ("suspect", suspect_triangles, suspect_positions.len()),
-    ] {
+    for (what, tris, count) in
+        [("original", original_triangles, n), ("suspect", suspect_triangles, suspect_positions.len())]
+    {
         if let Some(t) = tris.iter().find(|t| t.iter().any(|&i| i as usize >= count)) {
             return Err(MeshmarkError::InvalidArgument(format!(
                 "{what} triangle {t:?} refers to a vertex beyond {count}"
@@ -215,13 +214,6 @@ pub fn register_and_resample(
     let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
     let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| reg.transform.apply(p)).collect();
     let normals = original.vertex_normals();
-    let r = resample(
-        &original.positions,
-        &original.triangles,
-        &normals,
-        &moved,
-        &suspect.triangles,
-        opts,
-    )?;
+    let r = resample(&original.positions, &original.triangles, &normals, &moved, &suspect.triangles, opts)?;
     Ok((reg, r))
 }

@@ -366,17 +366,8 @@ impl TriangleBvh {
                         hi[k] = hi[k].max(p[k]);
                     }
                 }
-                let cen = [
-                    0.5 * (lo[0] + hi[0]),
-                    0.5 * (lo[1] + hi[1]),
-                    0.5 * (lo[2] + hi[2]),
-                ];
-                TriRef {
-                    lo,
-                    hi,
-                    cen,
-                    id: f as u32,
-                }
+                let cen = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
+                TriRef { lo, hi, cen, id: f as u32 }
             })
             .collect();
         let mut nodes: Vec<BvhNode> = Vec::with_capacity(2 * n / BVH_LEAF + 1);
@@ -385,12 +376,7 @@ impl TriangleBvh {
         let mut stack: Vec<(usize, usize, usize, usize, Bin, Bin)> = Vec::new();
         if n > 0 {
             let (bb, cb) = bounds(&refs);
-            nodes.push(BvhNode {
-                lo: bb.lo,
-                hi: bb.hi,
-                first: 0,
-                count: n as u32,
-            });
+            nodes.push(BvhNode { lo: bb.lo, hi: bb.hi, first: 0, count: n as u32 });
             stack.push((0, 0, n, 0, bb, cb));
         }
         while let Some((ni, s, e, depth, bb, cb)) = stack.pop() {
@@ -444,14 +430,9 @@ impl TriangleBvh {
                         nodes[ni].count = count as u32;
                         continue;
                     }
-                    let (mut lb, mut lc, mut rb, mut rc) =
-                        (Bin::EMPTY, Bin::EMPTY, Bin::EMPTY, Bin::EMPTY);
+                    let (mut lb, mut lc, mut rb, mut rc) = (Bin::EMPTY, Bin::EMPTY, Bin::EMPTY, Bin::EMPTY);
                     for b in 0..SAH_BINS {
-                        let (box_acc, cen_acc) = if b <= best_bin {
-                            (&mut lb, &mut lc)
-                        } else {
-                            (&mut rb, &mut rc)
-                        };
+                        let (box_acc, cen_acc) = if b <= best_bin { (&mut lb, &mut lc) } else { (&mut rb, &mut rc) };
                         box_acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
                         cen_acc.grow(&cbins[b].lo, &cbins[b].hi, cbins[b].count);
                     }
@@ -473,9 +454,8 @@ impl TriangleBvh {
                     // Object median along the widest centroid axis (or plain halving when all
                     // centroids coincide): always splits, so depth stays logarithmic.
                     let half = count / 2;
-                    refs[s..e].select_nth_unstable_by(half, |a, b| {
-                        a.cen[axis].total_cmp(&b.cen[axis]).then(a.id.cmp(&b.id))
-                    });
+                    refs[s..e]
+                        .select_nth_unstable_by(half, |a, b| a.cen[axis].total_cmp(&b.cen[axis]).then(a.id.cmp(&b.id)));
                     let (lb, lc) = bounds(&refs[s..s + half]);
                     let (rb, rc) = bounds(&refs[s + half..e]);
                     (s + half, lb, lc, rb, rc)
@@ -490,10 +470,7 @@ impl TriangleBvh {
             stack.push((left + 1, mid, e, depth + 1, rb, rc));
             stack.push((left, s, mid, depth + 1, lb, lc));
         }
-        let tris = refs
-            .iter()
-            .map(|r| triangles[r.id as usize].map(|i| positions[i as usize]))
-            .collect();
+        let tris = refs.iter().map(|r| triangles[r.id as usize].map(|i| positions[i as usize])).collect();
         let ids = refs.iter().map(|r| r.id).collect();
         TriangleBvh { nodes, tris, ids }
     }

@@ -28,23 +28,10 @@ fn bunny_timings() {
         let (m, _) = attack::similarity::similarity(&attack::reorder::reorder(&m, 2), 3);
         let ((reg, res), secs) = timed(3, || {
             let reference = Reference::new(&w.positions, &w.triangles).unwrap();
-            let reg = reference
-                .register_mesh(&m, &RegisterOptions::default())
+            let reg = reference.register_mesh(&m, &RegisterOptions::default()).unwrap();
+            let moved: Vec<[f64; 3]> = m.positions.iter().map(|&p| reg.transform.apply(p)).collect();
+            let res = resample(&w.positions, &w.triangles, &normals, &moved, &m.triangles, &ResampleOptions::default())
                 .unwrap();
-            let moved: Vec<[f64; 3]> = m
-                .positions
-                .iter()
-                .map(|&p| reg.transform.apply(p))
-                .collect();
-            let res = resample(
-                &w.positions,
-                &w.triangles,
-                &normals,
-                &moved,
-                &m.triangles,
-                &ResampleOptions::default(),
-            )
-            .unwrap();
             (reg, res)
         });
         println!(

@@ -148,12 +148,9 @@ fn registers_hard_crops() {
         for &seed in seeds {
             let m = attack::apply(att, level, &raw, seed).unwrap();
             let (suspect, sim) = attack::similarity::similarity(&m, seed * 7 + 1);
-            let reg = reference
-                .register_mesh(&suspect, &RegisterOptions::default())
-                .unwrap();
+            let reg = reference.register_mesh(&suspect, &RegisterOptions::default()).unwrap();
             let truth = if att == "combined" {
-                let inner =
-                    attack::similarity::random_similarity(attack::derive_seed(seed, 2), 1.0);
+                let inner = attack::similarity::random_similarity(attack::derive_seed(seed, 2), 1.0);
                 sim.after(&inner).inverse()
             } else {
                 sim.inverse()

@@ -14,16 +14,10 @@ fn env(k: &str, d: &str) -> String {
 }
 
 #[test]
-#[ignore]
+#[ignore = "an 80 s CPU sweep of 832 registrations, run on demand; its hard cases are pinned in tests/register.rs"]
 fn registration_sweep() {
-    let meshes = env(
-        "MESHES",
-        "stanford-bunny.obj,spot.obj,fandisk.obj,cow.obj,teapot.obj",
-    );
-    let atts = env(
-        "ATTS",
-        "crop:10,crop:30,crop:50,combined:0,simplify:90,noise:0.5,smooth:50,quantize:7",
-    );
+    let meshes = env("MESHES", "stanford-bunny.obj,spot.obj,fandisk.obj,cow.obj,teapot.obj");
+    let atts = env("ATTS", "crop:10,crop:30,crop:50,combined:0,simplify:90,noise:0.5,smooth:50,quantize:7");
     let seeds: u64 = env("SEEDS", "25").parse().unwrap();
     let opts = RegisterOptions::default();
     let (mut fails, mut total) = (0, 0);
@@ -32,11 +26,7 @@ fn registration_sweep() {
         let w = welded(name);
         let raw = as_raw(&w);
         let reference = Reference::new(&w.positions, &w.triangles).unwrap();
-        let n = if name.starts_with("stanford") {
-            seeds.min(4)
-        } else {
-            seeds
-        };
+        let n = if name.starts_with("stanford") { seeds.min(4) } else { seeds };
         for a in atts.split(',') {
             let (att, level) = a.split_once(':').unwrap();
             let level: f64 = level.parse().unwrap();
@@ -45,8 +35,7 @@ fn registration_sweep() {
                 let (suspect, sim) = attack::similarity::similarity(&m, seed * 7 + 1);
                 let reg = reference.register_mesh(&suspect, &opts).unwrap();
                 let truth = if att == "combined" {
-                    let inner =
-                        attack::similarity::random_similarity(attack::derive_seed(seed, 2), 1.0);
+                    let inner = attack::similarity::random_similarity(attack::derive_seed(seed, 2), 1.0);
                     sim.after(&inner).inverse()
                 } else {
                     sim.inverse()
@@ -66,9 +55,6 @@ fn registration_sweep() {
             }
         }
     }
-    println!(
-        "{fails} failures in {total} registrations, {:.1} s CPU",
-        cpu_seconds() - t0
-    );
+    println!("{fails} failures in {total} registrations, {:.1} s CPU", cpu_seconds() - t0);
     assert_eq!(fails, 0);
 }

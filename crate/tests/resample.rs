@@ -110,35 +110,11 @@ fn remeshed_copies_resample_near_the_original() {
 #[test]
 fn nothing_to_resample_from_is_all_erasures() {
     let w = welded("spot.obj");
-    let r = resample(
-        &w.positions,
-        &w.triangles,
-        &w.vertex_normals(),
-        &[],
-        &[],
-        &ResampleOptions::default(),
-    )
-    .unwrap();
+    let r = resample(&w.positions, &w.triangles, &w.vertex_normals(), &[], &[], &ResampleOptions::default()).unwrap();
     assert_eq!(r.erasures, w.positions.len());
     assert_eq!(r.positions, w.positions);
     let opts = ResampleOptions::default();
     let normals = w.vertex_normals();
-    assert!(resample(
-        &w.positions,
-        &w.triangles,
-        &normals[1..],
-        &w.positions,
-        &w.triangles,
-        &opts
-    )
-    .is_err());
-    assert!(resample(
-        &w.positions,
-        &w.triangles,
-        &normals,
-        &w.positions[..10],
-        &w.triangles,
-        &opts
-    )
-    .is_err());
+    assert!(resample(&w.positions, &w.triangles, &normals[1..], &w.positions, &w.triangles, &opts).is_err());
+    assert!(resample(&w.positions, &w.triangles, &normals, &w.positions[..10], &w.triangles, &opts).is_err());
 }
