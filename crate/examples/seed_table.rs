@@ -2,7 +2,8 @@
 //! with 0 bit errors blind, with its capacity and distortion: the seed project's table.
 use meshmark::pipeline::*;
 fn main() {
-    for path in std::env::args().skip(1) {
+    // The first argument is the program itself.
+    for path in std::env::args().collect::<Vec<_>>().drain(1..) {
         let bytes = std::fs::read(&path).unwrap();
         let name = std::path::Path::new(&path).file_name().unwrap().to_string_lossy().to_string();
         for &s in meshmark::classic::STRENGTH_GRID {

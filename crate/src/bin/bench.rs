@@ -14,7 +14,8 @@ fn main() {
     let mut scheme: Option<String> = None;
     let mut strength: Option<f64> = None;
     let mut files = Vec::new();
-    let mut args = std::env::args().skip(1);
+    let mut args = std::env::args();
+    args.next(); // the program itself
     while let Some(a) = args.next() {
         match a.as_str() {
             "--runs" => runs = args.next().and_then(|r| r.parse().ok()).unwrap_or(3),

@@ -33,7 +33,8 @@ fn main() {
     let mut only: Option<String> = None;
     let mut files = Vec::new();
     let mut json = false;
-    let mut args = std::env::args().skip(1);
+    let mut args = std::env::args();
+    args.next(); // the program itself
     while let Some(a) = args.next() {
         match a.as_str() {
             "--trials" => trials = args.next().and_then(|t| t.parse().ok()).unwrap_or(3),

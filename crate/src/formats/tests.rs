@@ -382,7 +382,7 @@ fn stl_normals_are_recomputed_for_moved_facets() {
     let text = String::from_utf8(out.clone()).unwrap();
     // First facet lies in z = 0 with normal -z; rotated about x its normal is (0, 0.6, -0.8).
     let first = text.lines().nth(1).unwrap();
-    let n: Vec<f64> = first.split_whitespace().skip(2).map(|t| t.parse().unwrap()).collect();
+    let n: Vec<f64> = first.split_whitespace().collect::<Vec<_>>()[2..].iter().map(|t| t.parse().unwrap()).collect();
     assert!((n[0]).abs() < 1e-6 && (n[1] - 0.6).abs() < 1e-6 && (n[2] + 0.8).abs() < 1e-6, "{first}");
     let bin = load("formats", "cube_binary_solid_header.stl");
     let doc = read("c.stl", &bin).unwrap();
