@@ -1149,7 +1149,10 @@ fn check_input(name: &str, data: &[u8], max_ratio: &mut f64) -> bool {
     assert_eq!(doc.write(&m.positions).unwrap(), data, "{name}: round trip");
     let (moved, _) = perturb(&m.positions, 2, data.len() as u64);
     let out = doc.write(&moved).unwrap();
-    match read(name, &out) {
+    // The written file is re-read as the kind it was read as: detection by content is a guess
+    // that a changed coordinate may sway (a NUL-laden text whose new length is 84 + 50·n).
+    let again_name = format!("again.{}", doc.kind().name().to_ascii_lowercase());
+    match read(&again_name, &out) {
         Ok(again) => {
             assert_eq!(again.mesh().triangles, m.triangles, "{name}");
             assert_eq!(again.mesh().positions.len(), n, "{name}");
@@ -1188,6 +1191,21 @@ fn fuzz_seeds() -> Vec<(String, Vec<u8>)> {
     let obj: Vec<u8> = load("meshes", "spot.obj")[..4000].to_vec();
     seeds.push(("spot.obj".into(), obj));
     seeds
+}
+
+#[test]
+fn fuzz_regressions() {
+    // cargo-fuzz crash 04776a8b: an OBJ (by content) with NULs whose written length became
+    // 84 + 50·0, so detection by content then said "binary STL". Written files are re-read by
+    // their kind's extension; this one must still read as OBJ that way.
+    let crash: &[u8] =
+        b"# \xef\xbb\xbf wizh every/4/2\r\nf 1//1\r\n 0\0\0\0\0\r\ns off\r\nf\n00\r\n\
+        v 1 0 1 1.0\rs off\r\nf\n /\"\0\0\0\0\0";
+    let doc = read("", crash).unwrap();
+    assert_eq!(doc.kind(), FormatKind::Obj);
+    assert_eq!(doc.write(&doc.mesh().positions).unwrap(), crash);
+    let mut max_ratio = 0.0;
+    assert!(check_input("", crash, &mut max_ratio));
 }
 
 #[test]
