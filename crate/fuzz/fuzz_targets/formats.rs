@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
         let out = doc.write(&moved).unwrap();
         // Re-read as the kind it was read as (content detection is a guess a changed
         // coordinate may sway, e.g. a NUL-laden text whose new length is 84 + 50·n).
-        let again_name = format!("again.{}", doc.kind().name().to_ascii_lowercase());
+        let again_name = format!("again.{}", doc.kind().extension());
         let again = formats::read(&again_name, &out).expect("a written file reads back");
         assert_eq!(again.kind(), doc.kind());
         assert_eq!(again.mesh().triangles, m.triangles);

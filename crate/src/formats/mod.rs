@@ -37,6 +37,16 @@ impl FormatKind {
             FormatKind::Stl => "STL",
         }
     }
+
+    /// The usual file extension, lowercase and without the dot, e.g. "obj".
+    pub fn extension(self) -> &'static str {
+        match self {
+            FormatKind::Obj => "obj",
+            FormatKind::Ply => "ply",
+            FormatKind::Off => "off",
+            FormatKind::Stl => "stl",
+        }
+    }
 }
 
 /// A parsed file: its mesh plus what is needed to write it back unchanged but for positions.

@@ -1151,7 +1151,7 @@ fn check_input(name: &str, data: &[u8], max_ratio: &mut f64) -> bool {
     let out = doc.write(&moved).unwrap();
     // The written file is re-read as the kind it was read as: detection by content is a guess
     // that a changed coordinate may sway (a NUL-laden text whose new length is 84 + 50·n).
-    let again_name = format!("again.{}", doc.kind().name().to_ascii_lowercase());
+    let again_name = format!("again.{}", doc.kind().extension());
     match read(&again_name, &out) {
         Ok(again) => {
             assert_eq!(again.mesh().triangles, m.triangles, "{name}");
