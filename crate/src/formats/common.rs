@@ -68,6 +68,22 @@ pub(crate) fn bom_len(bytes: &[u8]) -> usize {
     }
 }
 
+/// For classic Mac text (lone CR line ends, no LF anywhere): a copy with every CR made LF, so
+/// offsets are unchanged and the readers see ordinary lines. `None` for any other text.
+pub(crate) fn cr_as_lf(bytes: &[u8]) -> Option<Vec<u8>> {
+    let i = bytes.iter().position(|&c| c == b'\r' || c == b'\n')?;
+    if bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n') && !bytes[i..].contains(&b'\n') {
+        Some(
+            bytes
+                .iter()
+                .map(|&c| if c == b'\r' { b'\n' } else { c })
+                .collect(),
+        )
+    } else {
+        None
+    }
+}
+
 /// Parses a decimal floating-point token (`1`, `-2.5e-3`, `.5`, `inf`, `nan`...).
 #[inline]
 pub(crate) fn parse_f64(tok: &[u8]) -> Option<f64> {

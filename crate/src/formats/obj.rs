@@ -3,7 +3,7 @@
 //! vertex colours, `w`, line continuations, CRLF) is kept verbatim on write.
 
 use super::common::{
-    apply_edits, bom_len, fan, is_blank, line_err, parse_f64, parse_i64, plain_err,
+    apply_edits, bom_len, cr_as_lf, fan, is_blank, line_err, parse_f64, parse_i64, plain_err,
     push_vertex_edits, show, Edit, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
@@ -123,7 +123,9 @@ pub fn sniff(bytes: &[u8]) -> bool {
     let mut line = 1;
     let mut pos = bom_len(bytes);
     // Look at most at the first 64 KiB: comments before the first statement are short.
-    let b = &bytes[..bytes.len().min(1 << 16)];
+    let head = &bytes[..bytes.len().min(1 << 16)];
+    let lf = cr_as_lf(head);
+    let b: &[u8] = lf.as_deref().unwrap_or(head);
     while pos < b.len() {
         pos = scan_line(b, pos, &mut toks, &mut line);
         if let Some(t) = toks.first() {
@@ -138,7 +140,8 @@ pub fn sniff(bytes: &[u8]) -> bool {
 
 /// Parses OBJ bytes.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
-    let b = bytes;
+    let lf = cr_as_lf(bytes);
+    let b: &[u8] = lf.as_deref().unwrap_or(bytes);
     // A rough capacity guess from the size (a `v` line is rarely under 20 bytes).
     let mut positions: Vec<[f64; 3]> = Vec::with_capacity(b.len() / 64);
     let mut spans: Vec<[Span; 3]> = Vec::with_capacity(b.len() / 64);
@@ -344,6 +347,19 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("no vertices"));
+    }
+
+    #[test]
+    fn classic_mac_line_ends() {
+        let src = b"v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r";
+        let (m, d) = read(src).unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+        let mut p = m.positions.clone();
+        p[1][0] = 2.0;
+        assert_eq!(
+            d.write(&m.positions, &p),
+            b"v 0 0 0\rv 2 0 0\rv 0 1 0\rf 1 2 3\r"
+        );
     }
 
     #[test]

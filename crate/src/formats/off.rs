@@ -3,7 +3,7 @@
 //! (fan-triangulated, face colours kept). A write rewrites only changed coordinate tokens.
 
 use super::common::{
-    apply_edits, bom_len, check_count, fan, line_err, parse_f64, parse_i64, plain_err,
+    apply_edits, bom_len, check_count, cr_as_lf, fan, line_err, parse_f64, parse_i64, plain_err,
     push_vertex_edits, show, Edit, Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
@@ -48,7 +48,10 @@ fn keyword(tok: &[u8]) -> Option<Result<()>> {
 
 /// True if the bytes look like an OFF file (for detection by content).
 pub fn sniff(bytes: &[u8]) -> bool {
-    let mut lx = Lexer::new(bytes, bom_len(bytes), Some(b'#'));
+    let head = &bytes[..bytes.len().min(1 << 16)];
+    let lf = cr_as_lf(head);
+    let b: &[u8] = lf.as_deref().unwrap_or(head);
+    let mut lx = Lexer::new(b, bom_len(b), Some(b'#'));
     match lx.next_token() {
         Some(t) => keyword(lx.text(t)).is_some(),
         None => false,
@@ -65,7 +68,9 @@ fn count(lx: &Lexer, t: Span, line: usize, what: &str) -> Result<u64> {
 
 /// Parses OFF bytes.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
-    let mut lx = Lexer::new(bytes, bom_len(bytes), Some(b'#'));
+    let lf = cr_as_lf(bytes);
+    let text: &[u8] = lf.as_deref().unwrap_or(bytes);
+    let mut lx = Lexer::new(text, bom_len(text), Some(b'#'));
     let mut toks: Vec<Span> = Vec::with_capacity(16);
     let Some(mut line) = lx.next_line(&mut toks) else {
         return Err(plain_err(FORMAT, "the file is empty"));
@@ -216,6 +221,8 @@ mod tests {
             out,
             src.replace("1 0 0 0 255 0 255", "1 1e-9 0 0 255 0 255")
         );
+        let (m, _) = read(b"OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r").unwrap();
+        assert_eq!(m.triangles, vec![[0, 1, 2]], "CR line ends");
         for head in ["OFF 3 1 0\n", "NOFF\n3 1 3\n", "3 1 0\n", "STCNOFF\n3 1\n"] {
             let s = format!("{head}0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
             let (m, _) = read(s.as_bytes()).unwrap();

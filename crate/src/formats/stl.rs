@@ -3,8 +3,8 @@
 //! keeps the flavour, the header and attribute bytes, and recomputes the normals of moved facets.
 
 use super::common::{
-    apply_edits, bom_len, byte_err, check_count, line_err, parse_f64, plain_err, show, Edit, Lexer,
-    NumText, Span,
+    apply_edits, bom_len, byte_err, check_count, cr_as_lf, line_err, parse_f64, plain_err, show,
+    Edit, Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -193,7 +193,9 @@ fn vertex(lx: &mut Lexer) -> Result<([f64; 3], [Span; 3])> {
     Ok((p, s))
 }
 
-fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
+fn read_ascii(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
+    let lf = cr_as_lf(bytes);
+    let b: &[u8] = lf.as_deref().unwrap_or(bytes);
     let mut lx = Lexer::new(b, bom_len(b), None);
     let mut positions: Vec<[f64; 3]> = Vec::with_capacity(b.len() / 100);
     let mut coords: Vec<[Span; 3]> = Vec::with_capacity(b.len() / 100);
@@ -302,7 +304,7 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
             triangles,
         },
         StlDoc {
-            bytes: b.to_vec(),
+            bytes: bytes.to_vec(),
             flavour: Flavour::Ascii { normals, coords },
             facets,
         },
@@ -429,6 +431,14 @@ mod tests {
             out.contains("facet normal 0 0 -1\n"),
             "second facet untouched: {out}"
         );
+    }
+
+    #[test]
+    fn ascii_with_cr_line_ends() {
+        let src = ASCII.replace('\n', "\r");
+        let (m, d) = read(src.as_bytes()).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(d.write(&m.positions, &m.positions), src.as_bytes());
     }
 
     #[test]

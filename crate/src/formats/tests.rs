@@ -498,6 +498,8 @@ fn detection() {
     assert_eq!(detect("dir.v2/mesh", &ply).unwrap(), FormatKind::Ply);
     assert_eq!(detect("x", b"# hi\n\nv 1 2 3\n").unwrap(), FormatKind::Obj);
     assert_eq!(detect("x", b"  OFF\n").unwrap(), FormatKind::Off);
+    assert_eq!(detect("x", b"# mac\rOFF\r").unwrap(), FormatKind::Off);
+    assert_eq!(detect("x", b"# mac\rv 1 2 3\r").unwrap(), FormatKind::Obj);
     assert_eq!(
         detect("x", b"solid a\nendsolid a\n").unwrap(),
         FormatKind::Stl
