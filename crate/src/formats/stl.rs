@@ -461,6 +461,12 @@ mod tests {
         );
         let nz = f32::from_le_bytes(out[84 + 50 + 8..84 + 50 + 12].try_into().unwrap());
         assert_eq!(nz, 1.0);
+        // Bytes past the last facet (some exporters pad) are kept.
+        let mut padded = binary(&tris, b"padded");
+        padded.extend([0u8; 7]);
+        let (m, d) = read(&padded).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(d.write(&m.positions, &m.positions), padded);
     }
 
     #[test]
