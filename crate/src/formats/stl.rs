@@ -3,7 +3,8 @@
 //! keeps the flavour, the header and attribute bytes, and recomputes the normals of moved facets.
 
 use super::common::{
-    apply_edits, bom_len, byte_err, check_count, line_err, parse_f64, plain_err, show, Edit, Lexer, NumText, Span,
+    apply_edits, bom_len, byte_err, check_count, cr_as_lf, line_err, parse_f64, plain_err, show,
+    Edit, Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -157,7 +158,9 @@ fn vertex(lx: &mut Lexer) -> Result<([f64; 3], [Span; 3])> {
     Ok((p, s))
 }
 
-fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
+fn read_ascii(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
+    let lf = cr_as_lf(bytes);
+    let b: &[u8] = lf.as_deref().unwrap_or(bytes);
     let mut lx = Lexer::new(b, bom_len(b), None);
     let mut positions: Vec<[f64; 3]> = Vec::with_capacity(b.len() / 100);
     let mut coords: Vec<[Span; 3]> = Vec::with_capacity(b.len() / 100);
@@ -251,8 +254,15 @@ fn read_ascii(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
         return Err(plain_err(FORMAT, "the file is empty"));
     }
     Ok((
-        RawMesh { positions, triangles },
-        StlDoc { bytes: b.to_vec(), flavour: Flavour::Ascii { normals, coords }, facets },
+        RawMesh {
+            positions,
+            triangles,
+        },
+        StlDoc {
+            bytes: bytes.to_vec(),
+            flavour: Flavour::Ascii { normals, coords },
+            facets,
+        },
     ))
 }
 
@@ -368,6 +378,14 @@ mod tests {
     }
 
     #[test]
+    fn ascii_with_cr_line_ends() {
+        let src = ASCII.replace('\n', "\r");
+        let (m, d) = read(src.as_bytes()).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(d.write(&m.positions, &m.positions), src.as_bytes());
+    }
+
+    #[test]
     fn binary_with_solid_header() {
         let tris = [[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]; 2];
         let src = binary(&tris, b"solid but binary");
@@ -383,6 +401,12 @@ mod tests {
         assert_eq!(&out[84 + 50 + 48..], &src[84 + 50 + 48..], "attribute bytes kept");
         let nz = f32::from_le_bytes(out[84 + 50 + 8..84 + 50 + 12].try_into().unwrap());
         assert_eq!(nz, 1.0);
+        // Bytes past the last facet (some exporters pad) are kept.
+        let mut padded = binary(&tris, b"padded");
+        padded.extend([0u8; 7]);
+        let (m, d) = read(&padded).unwrap();
+        assert_eq!(m.triangles.len(), 2);
+        assert_eq!(d.write(&m.positions, &m.positions), padded);
     }
 
     #[test]
