@@ -64,12 +64,7 @@ pub(crate) fn bom_len(bytes: &[u8]) -> usize {
 pub(crate) fn cr_as_lf(bytes: &[u8]) -> Option<Vec<u8>> {
     let i = bytes.iter().position(|&c| c == b'\r' || c == b'\n')?;
     if bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n') && !bytes[i..].contains(&b'\n') {
-        Some(
-            bytes
-                .iter()
-                .map(|&c| if c == b'\r' { b'\n' } else { c })
-                .collect(),
-        )
+        Some(bytes.iter().map(|&c| if c == b'\r' { b'\n' } else { c }).collect())
     } else {
         None
     }

@@ -3,8 +3,8 @@
 //! vertex colours, `w`, line continuations, CRLF) is kept verbatim on write.
 
 use super::common::{
-    apply_edits, bom_len, cr_as_lf, fan, is_blank, line_err, parse_f64, parse_i64, plain_err,
-    push_vertex_edits, show, Edit, NumText, Span,
+    apply_edits, bom_len, cr_as_lf, fan, is_blank, line_err, parse_f64, parse_i64, plain_err, push_vertex_edits, show,
+    Edit, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -288,10 +288,7 @@ mod tests {
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
         let mut p = m.positions.clone();
         p[1][0] = 2.0;
-        assert_eq!(
-            d.write(&m.positions, &p),
-            b"v 0 0 0\rv 2 0 0\rv 0 1 0\rf 1 2 3\r"
-        );
+        assert_eq!(d.write(&m.positions, &p), b"v 0 0 0\rv 2 0 0\rv 0 1 0\rf 1 2 3\r");
     }
 
     #[test]

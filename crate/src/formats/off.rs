@@ -3,8 +3,8 @@
 //! (fan-triangulated, face colours kept). A write rewrites only changed coordinate tokens.
 
 use super::common::{
-    apply_edits, bom_len, check_count, cr_as_lf, fan, line_err, parse_f64, parse_i64, plain_err,
-    push_vertex_edits, show, Edit, Lexer, NumText, Span,
+    apply_edits, bom_len, check_count, cr_as_lf, fan, line_err, parse_f64, parse_i64, plain_err, push_vertex_edits,
+    show, Edit, Lexer, NumText, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -179,10 +179,7 @@ mod tests {
         let mut p = m.positions.clone();
         p[1][1] = 1e-9;
         let out = String::from_utf8(d.write(&m.positions, &p)).unwrap();
-        assert_eq!(
-            out,
-            src.replace("1 0 0 0 255 0 255", "1 1e-9 0 0 255 0 255")
-        );
+        assert_eq!(out, src.replace("1 0 0 0 255 0 255", "1 1e-9 0 0 255 0 255"));
         let (m, _) = read(b"OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r").unwrap();
         assert_eq!(m.triangles, vec![[0, 1, 2]], "CR line ends");
         for head in ["OFF 3 1 0\n", "NOFF\n3 1 3\n", "3 1 0\n", "STCNOFF\n3 1\n"] {

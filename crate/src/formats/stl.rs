@@ -3,8 +3,8 @@
 //! keeps the flavour, the header and attribute bytes, and recomputes the normals of moved facets.
 
 use super::common::{
-    apply_edits, bom_len, byte_err, check_count, cr_as_lf, line_err, parse_f64, plain_err, show,
-    Edit, Lexer, NumText, Span,
+    apply_edits, bom_len, byte_err, check_count, cr_as_lf, line_err, parse_f64, plain_err, show, Edit, Lexer, NumText,
+    Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -254,15 +254,8 @@ fn read_ascii(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
         return Err(plain_err(FORMAT, "the file is empty"));
     }
     Ok((
-        RawMesh {
-            positions,
-            triangles,
-        },
-        StlDoc {
-            bytes: bytes.to_vec(),
-            flavour: Flavour::Ascii { normals, coords },
-            facets,
-        },
+        RawMesh { positions, triangles },
+        StlDoc { bytes: bytes.to_vec(), flavour: Flavour::Ascii { normals, coords }, facets },
     ))
 }
 

@@ -416,10 +416,7 @@ fn detection() {
     assert_eq!(detect("x", b"  OFF\n").unwrap(), FormatKind::Off);
     assert_eq!(detect("x", b"# mac\rOFF\r").unwrap(), FormatKind::Off);
     assert_eq!(detect("x", b"# mac\rv 1 2 3\r").unwrap(), FormatKind::Obj);
-    assert_eq!(
-        detect("x", b"solid a\nendsolid a\n").unwrap(),
-        FormatKind::Stl
-    );
+    assert_eq!(detect("x", b"solid a\nendsolid a\n").unwrap(), FormatKind::Stl);
     let e = detect("x.glb", b"glTF\x02\0\0\0").unwrap_err();
     assert!(matches!(e, MeshmarkError::UnknownFormat { .. }));
     assert!(e.to_string().contains(".glb"), "{e}");
@@ -911,8 +908,7 @@ fn fuzz_regressions() {
     // cargo-fuzz crash 04776a8b: an OBJ (by content) with NULs whose written length became
     // 84 + 50·0, so detection by content then said "binary STL". Written files are re-read by
     // their kind's extension; this one must still read as OBJ that way.
-    let crash: &[u8] =
-        b"# \xef\xbb\xbf wizh every/4/2\r\nf 1//1\r\n 0\0\0\0\0\r\ns off\r\nf\n00\r\n\
+    let crash: &[u8] = b"# \xef\xbb\xbf wizh every/4/2\r\nf 1//1\r\n 0\0\0\0\0\r\ns off\r\nf\n00\r\n\
         v 1 0 1 1.0\rs off\r\nf\n /\"\0\0\0\0\0";
     let doc = read("", crash).unwrap();
     assert_eq!(doc.kind(), FormatKind::Obj);
