@@ -89,27 +89,21 @@ pub fn level_for_strength(strength: f64) -> i32 {
     ((2.0 * ratio.log2()).floor() as i32).clamp(*LEVELS.start(), *LEVELS.end())
 }
 
-/// Projections of each bit's features for the given positions.
-fn projections(model: &Model, bits: &[Vec<Feature>], positions: &[[f64; 3]], scale: f64) -> Vec<f64> {
-    projections_unsmoothed(model, bits, positions, scale, 0.0)
-}
-
-/// Projections after undoing a Laplacian smoothing of strength `t` (λ·iterations): umbrella
-/// smoothing shrinks harmonic k of a patch by about `exp(−t·μ_k)`, so each norm is scaled back
-/// by `exp(t·μ_k)` before projecting. `t = 0` reads the features as they are.
-fn projections_unsmoothed(
-    model: &Model,
-    bits: &[Vec<Feature>],
-    positions: &[[f64; 3]],
-    scale: f64,
-    t: f64,
-) -> Vec<f64> {
-    let coeffs: Vec<Vec<[f64; 3]>> = model
+/// Band coefficients of every patch for the given positions (welded order).
+fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
+    model
         .bases
         .iter()
         .enumerate()
         .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), band(b.len())))
-        .collect();
+        .collect()
+}
+
+/// Projections of each bit's features from the patches' band coefficients, after undoing a
+/// Laplacian smoothing of strength `t` (λ·iterations): umbrella smoothing shrinks harmonic k of a
+/// patch by about `exp(−t·μ_k)`, so each norm is scaled back by `exp(t·μ_k)` before projecting.
+/// `t = 0` reads the features as they are.
+fn project(model: &Model, bits: &[Vec<Feature>], coeffs: &[Vec<[f64; 3]>], scale: f64, t: f64) -> Vec<f64> {
     bits.iter()
         .map(|fs| {
             let l = (fs.len().max(1) as f64).sqrt();
@@ -153,17 +147,12 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     }
     let delta = step(model, level);
     let dith = dithers(key);
-    // Two passes: the first moves each projection onto its lattice; the second corrects what
+    // Three passes: the first moves each projection onto its lattice; the others correct what
     // the interaction of the changes (a norm is not linear in its triple) left over.
     for _ in 0..3 {
-        let u = projections(model, &bits, positions, scale);
+        let coeffs = all_band_coefficients(model, positions);
+        let u = project(model, &bits, &coeffs, scale, 0.0);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
-        let coeffs: Vec<Vec<[f64; 3]>> = model
-            .bases
-            .iter()
-            .enumerate()
-            .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), band(b.len())))
-            .collect();
         for (b, fs) in bits.iter().enumerate() {
             if fs.is_empty() {
                 continue;
@@ -253,8 +242,9 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let level_weight = |l: i32| if l == default_level { 0.5 } else { 0.5 / others };
     let smooth_weight = |i: usize| if i == 0 { 0.5 } else { 0.5 / (UNSMOOTH.len() - 1) as f64 };
     let mut best: Option<(BlindRead, i32, f64)> = None;
+    let coeffs = all_band_coefficients(model, positions);
     for (ti, &t) in UNSMOOTH.iter().enumerate() {
-        let u = projections_unsmoothed(model, &bits, positions, scale, t);
+        let u = project(model, &bits, &coeffs, scale, t);
         for level in LEVELS {
             let delta = step(model, level);
             let mut value = 0u64;
