@@ -84,3 +84,58 @@ pub fn extract_file(
 pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_string()
 }
+
+/// Result of an attack: the attacked file and its report.
+#[wasm_bindgen]
+pub struct AttackOutput {
+    bytes: Vec<u8>,
+    report: String,
+}
+
+#[wasm_bindgen]
+impl AttackOutput {
+    /// The attacked file's bytes (moved out; a second call returns an empty array).
+    #[wasm_bindgen(js_name = takeBytes)]
+    pub fn take_bytes(&mut self) -> Vec<u8> {
+        std::mem::take(&mut self.bytes)
+    }
+
+    /// The attack report as JSON (see `attack::file::AttackReport`).
+    #[wasm_bindgen(getter)]
+    pub fn report(&self) -> String {
+        self.report.clone()
+    }
+}
+
+/// Applies one attack of the suite to a mesh file. `seed` must be a whole number in [0, 2^53);
+/// `out_name` (optional) picks the output format by its extension.
+#[wasm_bindgen(js_name = attackFile)]
+pub fn attack_file(
+    bytes: &[u8],
+    name: &str,
+    attack: &str,
+    level: f64,
+    seed: f64,
+    out_name: Option<String>,
+) -> Result<AttackOutput, JsError> {
+    if !((0.0..9_007_199_254_740_992.0).contains(&seed) && seed.fract() == 0.0) {
+        return Err(js_err(MeshmarkError::InvalidArgument(format!(
+            "attack seed must be a whole number in [0, 2^53), got {seed}"
+        ))));
+    }
+    let (bytes, report) =
+        crate::attack::file::attack_file(name, bytes, attack, level, seed as u64, out_name.as_deref())
+            .map_err(js_err)?;
+    let report = serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))?;
+    Ok(AttackOutput { bytes, report })
+}
+
+/// The attack suite as JSON: `[{ "name", "levels", "unit" }]` in benchmark order.
+#[wasm_bindgen(js_name = attackSuite)]
+pub fn attack_suite() -> String {
+    let list: Vec<serde_json::Value> = crate::attack::STANDARD
+        .iter()
+        .map(|s| serde_json::json!({ "name": s.name, "levels": s.levels, "unit": s.unit }))
+        .collect();
+    serde_json::Value::Array(list).to_string()
+}

@@ -3,6 +3,7 @@
 // one place that writes errors and sets the exit code (0 ok, 1 bad input or usage, 2 a bug).
 
 import { coreVersion } from '../lib/index.js';
+import { runAttack } from './attack.js';
 import { runEmbed } from './embed.js';
 import { runExtract } from './extract.js';
 import { CliError } from './failure.js';
@@ -23,6 +24,8 @@ async function run(argv: string[]): Promise<void> {
       return runEmbed(call.args, print);
     case 'extract':
       return runExtract(call.args, print);
+    case 'attack':
+      return runAttack(call.args, print);
   }
 }
 

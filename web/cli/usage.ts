@@ -9,10 +9,11 @@ export const MAIN_HELP = `meshmark: invisible watermarks for 3D meshes, made and
 Usage:
   meshmark embed INPUT OUTPUT --key SECRET --message MSG [--strength S] [--scheme NAME] [--json]
   meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG] [--scheme NAME] [--json]
+  meshmark attack NAME LEVEL INPUT OUTPUT [--seed N] [--json]
   meshmark --help | --version
 
 Meshes: .obj, .ply, .off, .stl; the output is written in the input's format.
-Run 'meshmark embed --help' or 'meshmark extract --help' for details.`;
+Run 'meshmark embed --help', 'meshmark extract --help' or 'meshmark attack --help' for details.`;
 
 export const EMBED_HELP = `Usage: meshmark embed INPUT OUTPUT --key SECRET --message MSG [options]
 
@@ -39,6 +40,26 @@ Looks for a mark made with SECRET in SUSPECT and says whether it is there.
                     detected, pValue, bitErrors, ...)
   -h, --help        show this help`;
 
+export const ATTACK_HELP = `Usage: meshmark attack NAME LEVEL INPUT OUTPUT [options]
+
+Applies one attack of the robustness benchmark to INPUT and writes OUTPUT (its extension picks
+the format), to test whether a mark survives it. Attacks and their levels:
+
+  reorder             renumber vertices and faces (LEVEL ignored, give 0)
+  similarity          random rotation, translation and uniform scale (LEVEL ignored)
+  noise A             uniform noise, A in % of the mean distance to the centroid (0.05-0.5)
+  smooth N            N iterations of Laplacian smoothing (5-50)
+  quantize B          coordinates rounded to B bits over the bounding box (7-11)
+  subdivide-midpoint  one midpoint subdivision (LEVEL ignored)
+  subdivide-loop      one Loop subdivision (LEVEL ignored)
+  simplify P          quadric edge-collapse simplification removing P % of the faces (10-90)
+  crop P              cut away P % of the vertices with a random plane (10-50)
+  combined            simplify 50 %, crop 30 %, similarity (LEVEL ignored)
+
+  --seed N          seed of the attack's randomness (default 0); same seed, same output
+  --json            print the report as one JSON line
+  -h, --help        show this help`;
+
 /** A mistake in how the command was called: exit 1, with a pointer to the help. */
 export class UsageError extends CliError {
   constructor(message: string, command?: string) {
@@ -56,6 +77,15 @@ export interface EmbedArgs {
   json: boolean;
 }
 
+export interface AttackArgs {
+  attack: string;
+  level: number;
+  input: string;
+  output: string;
+  seed: number;
+  json: boolean;
+}
+
 export interface ExtractArgs {
   suspect: string;
   key: string;
@@ -70,7 +100,8 @@ export type Invocation =
   | { kind: 'help'; text: string }
   | { kind: 'version' }
   | { kind: 'embed'; args: EmbedArgs }
-  | { kind: 'extract'; args: ExtractArgs };
+  | { kind: 'extract'; args: ExtractArgs }
+  | { kind: 'attack'; args: AttackArgs };
 
 const shared = {
   key: { type: 'string' },
@@ -89,10 +120,19 @@ function parseCommand<E extends Record<string, { type: 'string' }>>(
   args: string[],
   extra: E,
 ) {
+  return parseWith(command, args, { ...shared, ...extra });
+}
+
+function parseWith<
+  O extends Record<
+    string,
+    { type: 'string' } | { type: 'boolean'; short?: string; default: boolean }
+  >,
+>(command: string, args: string[], options: O) {
   try {
     return parseArgs({
       args,
-      options: { ...shared, ...extra },
+      options,
       allowPositionals: true,
       strict: true,
     });
@@ -172,5 +212,34 @@ export function parseCommandLine(argv: string[]): Invocation {
       },
     };
   }
+  if (command === 'attack') return parseAttack(rest);
   throw new UsageError(`unknown command '${command}'`, undefined);
+}
+
+function parseAttack(rest: string[]): Invocation {
+  const { values, positionals: pos } = parseWith('attack', rest, {
+    seed: { type: 'string' },
+    json: { type: 'boolean', default: false },
+    help: { type: 'boolean', short: 'h', default: false },
+  });
+  if (values.help === true) return { kind: 'help', text: ATTACK_HELP };
+  const [attack, levelText, input, output] = positionals('attack', pos, [
+    'NAME',
+    'LEVEL',
+    'INPUT',
+    'OUTPUT',
+  ]) as [string, string, string, string];
+  const level = Number(levelText);
+  if (levelText.trim() === '' || !Number.isFinite(level)) {
+    throw new UsageError(`LEVEL must be a number, got '${levelText}'`, 'attack');
+  }
+  const seedText = values.seed;
+  const seed = seedText === undefined ? 0 : Number(seedText);
+  if (!Number.isSafeInteger(seed) || seed < 0 || seedText?.trim() === '') {
+    throw new UsageError(`--seed must be a whole number >= 0, got '${seedText}'`, 'attack');
+  }
+  return {
+    kind: 'attack',
+    args: { attack, level, input, output, seed, json: values.json === true },
+  };
 }

@@ -1,6 +1,8 @@
 // meshmark's npm API: mark a mesh file and find the mark again, entirely in this process (the
 // wasm core runs locally; no mesh is sent anywhere). Re-exports the typed wrappers.
 
+export { attackFile, attackSuite } from './attack.js';
+export type { AttackOptions, AttackReport, AttackResult, AttackSpec } from './attack.js';
 export { embedFile } from './embed.js';
 export type { EmbedOptions, EmbedReport, EmbedResult } from './embed.js';
 export { extractFile } from './extract.js';

@@ -12,6 +12,7 @@ use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 
 pub mod crop;
+pub mod file;
 pub mod noise;
 pub mod quantize;
 pub mod reorder;
@@ -44,6 +45,12 @@ pub const STANDARD: &[AttackSpec] = &[
     AttackSpec { name: "crop", levels: &[10.0, 30.0, 50.0], unit: "% of vertices removed" },
     AttackSpec { name: "combined", levels: &[0.0], unit: "" },
 ];
+
+/// Does the attack only move vertices (keeping the vertex list, its order and the faces), so its
+/// result can be written back into the attacked file in place?
+pub fn moves_vertices_only(name: &str) -> bool {
+    matches!(name, "similarity" | "noise" | "smooth" | "quantize")
+}
 
 /// Names accepted by [`apply`].
 pub fn names() -> Vec<&'static str> {

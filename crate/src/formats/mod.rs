@@ -6,6 +6,7 @@ use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
 
 mod common;
+pub mod fresh;
 pub mod obj;
 pub mod off;
 pub mod ply;

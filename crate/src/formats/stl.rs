@@ -261,7 +261,7 @@ fn read_ascii(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
 
 /// Unit normal of a polygon (Newell's method; the plain cross product for a triangle);
 /// zero for a degenerate one.
-fn normal(pts: &[[f64; 3]]) -> [f64; 3] {
+pub(super) fn normal(pts: &[[f64; 3]]) -> [f64; 3] {
     let mut n = [0.0f64; 3];
     for i in 0..pts.len() {
         let a = pts[i];

@@ -1,0 +1,114 @@
+//! Files written from a mesh alone, with no source file to patch: the output of attacks that
+//! change the vertex list or the faces (simplification, subdivision, cropping, reordering). Each
+//! format gets its plainest flavour that keeps `f64` coordinates where the format allows.
+
+use super::FormatKind;
+use crate::mesh::RawMesh;
+use std::fmt::Write as _;
+
+/// A new file of `kind` holding `mesh`: OBJ and OFF as text with the shortest decimal that reads
+/// back as the exact `f64`, PLY as binary little endian with `double` coordinates, STL as
+/// binary (its `f32` coordinates round the positions; STL has no other kind).
+pub fn write_new(kind: FormatKind, mesh: &RawMesh) -> Vec<u8> {
+    match kind {
+        FormatKind::Obj => obj(mesh),
+        FormatKind::Off => off(mesh),
+        FormatKind::Ply => ply(mesh),
+        FormatKind::Stl => stl(mesh),
+    }
+}
+
+fn obj(mesh: &RawMesh) -> Vec<u8> {
+    let mut s = String::with_capacity(mesh.positions.len() * 40 + mesh.triangles.len() * 20);
+    s.push_str("# written by meshmark\n");
+    for p in &mesh.positions {
+        let _ = writeln!(s, "v {} {} {}", p[0], p[1], p[2]);
+    }
+    for t in &mesh.triangles {
+        let _ = writeln!(s, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    s.into_bytes()
+}
+
+fn off(mesh: &RawMesh) -> Vec<u8> {
+    let mut s = String::with_capacity(mesh.positions.len() * 40 + mesh.triangles.len() * 20);
+    let _ = writeln!(s, "OFF\n{} {} 0", mesh.positions.len(), mesh.triangles.len());
+    for p in &mesh.positions {
+        let _ = writeln!(s, "{} {} {}", p[0], p[1], p[2]);
+    }
+    for t in &mesh.triangles {
+        let _ = writeln!(s, "3 {} {} {}", t[0], t[1], t[2]);
+    }
+    s.into_bytes()
+}
+
+fn ply(mesh: &RawMesh) -> Vec<u8> {
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\ncomment written by meshmark\nelement vertex {}\n\
+         property double x\nproperty double y\nproperty double z\nelement face {}\n\
+         property list uchar int vertex_indices\nend_header\n",
+        mesh.positions.len(),
+        mesh.triangles.len()
+    );
+    let mut out = Vec::with_capacity(header.len() + mesh.positions.len() * 24 + mesh.triangles.len() * 13);
+    out.extend_from_slice(header.as_bytes());
+    for p in &mesh.positions {
+        for c in p {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for t in &mesh.triangles {
+        out.push(3);
+        for &i in t {
+            out.extend_from_slice(&(i as i32).to_le_bytes());
+        }
+    }
+    out
+}
+
+fn stl(mesh: &RawMesh) -> Vec<u8> {
+    let mut out = Vec::with_capacity(84 + 50 * mesh.triangles.len());
+    let mut header = [b' '; 80];
+    let label = b"binary STL written by meshmark";
+    header[..label.len()].copy_from_slice(label);
+    out.extend_from_slice(&header);
+    out.extend_from_slice(&(mesh.triangles.len() as u32).to_le_bytes());
+    for t in &mesh.triangles {
+        let corners = t.map(|i| mesh.positions[i as usize]);
+        let n = super::stl::normal(&corners);
+        for c in n.iter().chain(corners.iter().flatten()) {
+            out.extend_from_slice(&(*c as f32).to_le_bytes());
+        }
+        out.extend_from_slice(&[0, 0]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tet() -> RawMesh {
+        RawMesh {
+            positions: vec![[0.1, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0 / 3.0, 0.0], [0.0, 0.0, 1.0]],
+            triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        }
+    }
+
+    #[test]
+    fn every_format_reads_back_the_mesh() {
+        let mesh = tet();
+        for kind in [FormatKind::Obj, FormatKind::Off, FormatKind::Ply, FormatKind::Stl] {
+            let bytes = write_new(kind, &mesh);
+            let doc = super::super::read(&format!("t.{}", kind.extension()), &bytes).unwrap();
+            assert_eq!(doc.kind(), kind);
+            if kind == FormatKind::Stl {
+                // STL lists every facet's corners and stores f32.
+                assert_eq!(doc.mesh().triangles.len(), 4);
+                assert_eq!(doc.mesh().positions[0], [0.1f32 as f64, 0.0, 0.0]);
+            } else {
+                assert_eq!(doc.mesh(), &mesh, "{kind:?}");
+            }
+        }
+    }
+}
