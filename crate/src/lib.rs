@@ -8,6 +8,7 @@ pub mod correspond;
 pub mod error;
 pub mod formats;
 pub mod key;
+pub mod lanczos;
 pub mod mesh;
 pub mod metrics;
 pub mod model;

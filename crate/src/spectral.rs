@@ -4,39 +4,10 @@
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::Adjacency;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::solvers::{Llt, Solve};
-use faer::matrix_free::eigen::{partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch, PartialEigenParams};
-use faer::matrix_free::LinOp;
-use faer::{Col, Mat, MatMut, MatRef, Par, Side};
+use faer::{Mat, Side};
 
-/// Patches smaller than this get the full dense decomposition even when few harmonics are needed.
-pub const LANCZOS_MIN_VERTICES: usize = 1200;
-
-/// `(L_sym + σI)⁻¹` as an operator, through a dense Cholesky factor.
-#[derive(Debug)]
-struct ShiftInvert {
-    llt: Llt<f64>,
-    n: usize,
-}
-
-impl LinOp<f64> for ShiftInvert {
-    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn nrows(&self) -> usize {
-        self.n
-    }
-    fn ncols(&self) -> usize {
-        self.n
-    }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
-        out.copy_from(self.llt.solve(rhs));
-    }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
-        self.apply(out, rhs, par, stack);
-    }
-}
+/// Lanczos is used when the harmonics wanted are at most 1/this of the patch's vertices.
+pub const LANCZOS_MAX_SHARE: usize = 4;
 
 /// The full spectral basis of one patch.
 #[derive(Debug, Clone)]
@@ -83,69 +54,23 @@ impl PatchBasis {
     }
 
     /// The `count` lowest harmonics of the patch only (eigenvalues and vectors of the smallest
-    /// eigenvalues, ascending), by Lanczos on the shifted inverse (L_sym + σI)⁻¹ with a dense
-    /// Cholesky factor: a few percent of the cost of the full decomposition when `count` is a
-    /// small part of the patch. Falls back to the full decomposition, truncated, where that is
-    /// cheaper or the iteration does not converge.
+    /// eigenvalues, ascending), by shift-invert Lanczos ([`crate::lanczos`]) where that is cheaper
+    /// than the full decomposition; falls back to the full decomposition, truncated, where it is
+    /// not or the iteration cannot deliver.
     pub fn compute_low(vertices: &[u32], adj: &Adjacency, count: usize) -> Result<PatchBasis> {
         let n = vertices.len();
         let count = count.min(n);
-        // Measured natively: below about a thousand vertices the dense decomposition is faster
-        // than restarted Lanczos with dense solves, so small patches take that route.
-        if count * 6 > n || n < LANCZOS_MIN_VERTICES {
-            let mut full = PatchBasis::compute(vertices, adj)?;
-            full.truncate(count);
-            return Ok(full);
-        }
-        let nbrs = local_graph(vertices, adj);
-        let sqrt_degree: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
-        const SHIFT: f64 = 1e-3;
-        let mut l = Mat::<f64>::zeros(n, n);
-        for i in 0..n {
-            l[(i, i)] = 1.0 + SHIFT;
-            for &j in &nbrs[i] {
-                l[(i, j)] = -1.0 / (sqrt_degree[i] * sqrt_degree[j]);
+        if count * LANCZOS_MAX_SHARE <= n {
+            let nbrs = local_graph(vertices, adj);
+            let sqrt_degree: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+            if let Some((eigenvalues, mut w)) = crate::lanczos::lowest(&nbrs, &sqrt_degree, count) {
+                canonical_signs(&mut w);
+                return Ok(PatchBasis { vertices: vertices.to_vec(), eigenvalues, w, sqrt_degree });
             }
         }
-        let llt = match l.llt(Side::Lower) {
-            Ok(f) => f,
-            Err(_) => {
-                let mut full = PatchBasis::compute(vertices, adj)?;
-                full.truncate(count);
-                return Ok(full);
-            }
-        };
-        let op = ShiftInvert { llt, n };
-        // A start vector fixed by the patch's structure: the square roots of the degrees (the
-        // lowest eigenvector) plus a degree-dependent term, so no vertex numbering enters.
-        let v0 = Col::<f64>::from_fn(n, |i| sqrt_degree[i] + 0.1 * (nbrs[i].len() as f64).ln_1p());
-        let mut vecs = Mat::<f64>::zeros(n, count);
-        let mut vals = vec![0.0f64; count];
-        let params = PartialEigenParams { max_dim: (2 * count + 24).min(n), ..Default::default() };
-        let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(&op, count, Par::Seq, params));
-        let info = partial_self_adjoint_eigen(
-            vecs.as_mut(),
-            &mut vals,
-            &op,
-            v0.as_ref(),
-            1e-13,
-            Par::Seq,
-            MemStack::new(&mut mem),
-            params,
-        );
-        if info.n_converged_eigen < count {
-            let mut full = PatchBasis::compute(vertices, adj)?;
-            full.truncate(count);
-            return Ok(full);
-        }
-        // Largest of the inverse = smallest of L: convert and sort ascending.
-        let mut order: Vec<usize> = (0..count).collect();
-        let lam: Vec<f64> = vals.iter().map(|&m| 1.0 / m - SHIFT).collect();
-        order.sort_by(|&a, &b| lam[a].total_cmp(&lam[b]));
-        let mut w = Mat::<f64>::from_fn(n, count, |i, k| vecs[(i, order[k])]);
-        canonical_signs(&mut w);
-        let eigenvalues = order.iter().map(|&k| lam[k].max(0.0)).collect();
-        Ok(PatchBasis { vertices: vertices.to_vec(), eigenvalues, w, sqrt_degree })
+        let mut full = PatchBasis::compute(vertices, adj)?;
+        full.truncate(count);
+        Ok(full)
     }
 
     /// Keeps only the `count` lowest harmonics.
