@@ -223,27 +223,71 @@ pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
 
 /// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
 pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &ExtractOptions) -> Result<ExtractReport> {
-    let scheme = scheme_name(&opts.scheme)?;
-    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let prepared = prepare_suspect(suspect, original, opts.scheme.as_deref())?;
+    read_prepared(&prepared, original, opts)
+}
+
+/// A suspect with everything that does not depend on the key done: welded and decomposed (blind)
+/// or registered and resampled onto the original (informed). [`read_prepared`] then reads it
+/// under any number of keys, as the false-positive measurement does.
+pub struct PreparedSuspect {
+    scheme: &'static str,
+    evidence: SuspectEvidence,
+}
+
+enum SuspectEvidence {
+    /// The suspect's own model, for a blind read.
+    Blind(Box<Model>),
+    /// Classic informed: the suspect's vertex nearest each original vertex.
+    Corresponded(Vec<[f64; 3]>),
+    /// Robust informed: positions resampled onto the original's vertices, which ones were found,
+    /// and the registration's residual (% of diagonal), overlap and erased vertices.
+    Resampled { positions: Vec<[f64; 3]>, found: Vec<bool>, registration: (f64, f64, usize) },
+}
+
+/// Does the key-independent part of an extraction (see [`PreparedSuspect`]).
+pub fn prepare_suspect(suspect: &RawMesh, original: Option<&Model>, scheme: Option<&str>) -> Result<PreparedSuspect> {
+    let scheme = match scheme_name(&scheme.map(str::to_string))? {
+        "classic" => "classic",
+        _ => "robust",
+    };
     let suspect = WeldedMesh::weld(suspect)?;
-    let key = Key::from_passphrase(&opts.key);
-    let mut registration = None;
-    let r = match (scheme, original) {
+    let evidence = match (scheme, original) {
         ("classic", Some(model)) => {
-            let mapped = correspond::nearest_vertices(&model.mesh.positions, &suspect.positions);
-            classic_reading(classic::extract(model, &mapped, &key, true, None), expected, "informed")
-        }
-        ("classic", None) => {
-            let model = &model_for(scheme, suspect)?;
-            let positions = model.mesh.positions.clone();
-            classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
+            SuspectEvidence::Corresponded(correspond::nearest_vertices(&model.mesh.positions, &suspect.positions))
         }
         (_, Some(model)) => {
             let suspect_raw = RawMesh { positions: suspect.positions.clone(), triangles: suspect.triangles.clone() };
             let (reg, resampled) =
                 resample::register_and_resample(&model.mesh, &suspect_raw, &resample::ResampleOptions::default())?;
-            registration = Some((reg.rms_percent, reg.overlap, resampled.erasures));
-            let soft = robust::read_informed(model, &key, &resampled.positions, &resampled.found);
+            SuspectEvidence::Resampled {
+                positions: resampled.positions,
+                found: resampled.found,
+                registration: (reg.rms_percent, reg.overlap, resampled.erasures),
+            }
+        }
+        (_, None) => SuspectEvidence::Blind(Box::new(model_for(scheme, suspect)?)),
+    };
+    Ok(PreparedSuspect { scheme, evidence })
+}
+
+/// Reads a prepared suspect under `opts.key` (and `opts.message`); `original` must be the model
+/// the suspect was prepared against, if any. `opts.original` and `opts.scheme` are not used.
+pub fn read_prepared(
+    prepared: &PreparedSuspect,
+    original: Option<&Model>,
+    opts: &ExtractOptions,
+) -> Result<ExtractReport> {
+    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let key = Key::from_passphrase(&opts.key);
+    let mut registration = None;
+    let r = match (&prepared.evidence, original) {
+        (SuspectEvidence::Corresponded(mapped), Some(model)) => {
+            classic_reading(classic::extract(model, mapped, &key, true, None), expected, "informed")
+        }
+        (SuspectEvidence::Resampled { positions, found, registration: reg }, Some(model)) => {
+            registration = Some(*reg);
+            let soft = robust::read_informed(model, &key, positions, found);
             Reading {
                 payload: soft.payload(),
                 ln_p: soft.ln_p_value(),
@@ -253,10 +297,12 @@ pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &Extr
                 evidence: "informed",
             }
         }
-        (_, None) => {
-            let model = &model_for(scheme, suspect)?;
+        (SuspectEvidence::Blind(model), _) if prepared.scheme == "classic" => {
             let positions = model.mesh.positions.clone();
-            let (read, _level, ln_p) = blind::read(model, &key, &positions);
+            classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
+        }
+        (SuspectEvidence::Blind(model), _) => {
+            let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions);
             Reading {
                 payload: read.payload,
                 ln_p,
@@ -265,6 +311,11 @@ pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &Extr
                 erased_bits: 0,
                 evidence: "blind",
             }
+        }
+        (_, None) => {
+            return Err(MeshmarkError::InvalidArgument(
+                "this suspect was prepared against an original; pass the same original to read it".into(),
+            ))
         }
     };
     let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
@@ -277,7 +328,7 @@ pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &Extr
         bit_errors,
         message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
         evidence: r.evidence.to_string(),
-        scheme: scheme.to_string(),
+        scheme: prepared.scheme.to_string(),
         carriers: r.carriers,
         erased_bits: r.erased_bits,
         log10_p_value: r.ln_p / std::f64::consts::LN_10,
