@@ -4,6 +4,7 @@
 pub mod attack;
 pub mod blind;
 pub mod classic;
+pub mod code;
 pub mod correspond;
 pub mod error;
 pub mod formats;

@@ -90,7 +90,8 @@ pub struct ExtractReport {
     pub scheme: String,
     /// Carriers that voted.
     pub carriers: usize,
-    /// Payload bits that got no vote at all.
+    /// Bits with no surviving carrier: payload bits (classic, robust blind) or coded bits of the
+    /// informed layer's 210-bit codeword (robust informed).
     pub erased_bits: usize,
     /// `log10` of `pValue`, which stays meaningful where `pValue` itself underflows.
     pub log10_p_value: f64,

@@ -1,13 +1,14 @@
 //! The `robust` scheme (the default). Its informed layer is a keyed spread-spectrum displacement
-//! along the vertex normals, shaped by the lowest harmonics of each patch, every payload bit
-//! spread over carriers in many patches; it is read against the original (after registration and
+//! along the vertex normals, shaped by the lowest harmonics of each patch, carrying the payload's
+//! convolutional codeword (`code`), every coded bit spread over carriers in many patches; it is read against the original (after registration and
 //! resampling onto the original's vertices) by least squares over the surviving vertices and soft
 //! correlation. Its blind layer (`blind`) is added on top, for suspects read alone.
 
+use crate::code::{self, CODED_BITS};
 use crate::error::{MeshmarkError, Result};
 use crate::key::Key;
 use crate::model::Model;
-use crate::payload::{bit, PAYLOAD_BITS};
+use crate::payload::PAYLOAD_BITS;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
@@ -21,12 +22,12 @@ pub const HARMONICS: usize = 40;
 /// Carriers wanted per payload bit before the band is widened on small meshes.
 const CARRIERS_PER_BIT: usize = 16;
 
-/// One carrier: a harmonic of a patch, the payload bit it carries and its keyed chip (±1).
+/// One carrier: a harmonic of a patch, the coded bit it carries and its keyed chip (±1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Carrier {
     /// Frequency index within the patch's basis.
     pub k: usize,
-    /// Payload bit (0 = most significant).
+    /// Index of the coded bit in the codeword.
     pub bit: usize,
     /// Keyed sign.
     pub chip: f64,
@@ -48,7 +49,7 @@ pub fn harmonics_needed(n: usize, patches: usize) -> usize {
 /// The keyed carriers of every patch.
 pub fn layout(model: &Model, key: &Key) -> Vec<Vec<Carrier>> {
     let patches = model.bases.len();
-    let perm = key.permutation(PAYLOAD_BITS);
+    let perm = key.permutation(CODED_BITS);
     let mut counter = 0usize;
     model
         .bases
@@ -59,7 +60,7 @@ pub fn layout(model: &Model, key: &Key) -> Vec<Vec<Carrier>> {
             let mut chips = key.stream("robust/chips", p as u64);
             (1..=band)
                 .map(|k| {
-                    let bit = perm[counter % PAYLOAD_BITS];
+                    let bit = perm[counter % CODED_BITS];
                     counter += 1;
                     Carrier { k, bit, chip: chips.sign() }
                 })
@@ -91,17 +92,14 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
     }
     let lay = layout(model, key);
     let capacity: usize = lay.iter().map(|c| c.len()).sum();
-    let mut per_bit = vec![0usize; PAYLOAD_BITS];
-    for c in lay.iter().flatten() {
-        per_bit[c.bit] += 1;
-    }
-    let covered = per_bit.iter().filter(|&&c| c > 0).count();
-    if covered < PAYLOAD_BITS || capacity < 2 * PAYLOAD_BITS {
+    // Every coded bit needs a carrier; short of that, say how many payload bits the carriers
+    // would hold at the code's rate.
+    if capacity < CODED_BITS {
         return Err(MeshmarkError::TooSmall {
             capacity,
             needed: PAYLOAD_BITS,
             vertices: model.mesh.vertex_count(),
-            covered_bits: covered,
+            covered_bits: capacity * PAYLOAD_BITS / CODED_BITS,
         });
     }
     let original = &model.mesh.positions;
@@ -135,10 +133,11 @@ pub fn rms_displacement(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
 /// scaled to an RMS displacement of `mrms` (absolute units).
 fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrms: f64) -> Vec<[f64; 3]> {
     let n = model.mesh.vertex_count();
+    let codeword = code::encode(payload);
     let mut field = vec![0.0f64; n];
     for (basis, carriers) in model.bases.iter().zip(lay) {
         for c in carriers {
-            let sigma = if bit(payload, c.bit) { 1.0 } else { -1.0 };
+            let sigma = if codeword[c.bit] { 1.0 } else { -1.0 };
             let col = basis.w.col(c.k);
             for (i, &v) in basis.vertices.iter().enumerate() {
                 field[v as usize] += c.chip * sigma * col[i] / basis.sqrt_degree[i];
@@ -160,24 +159,26 @@ fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrm
         .collect()
 }
 
-/// Soft evidence for each payload bit.
+/// Soft evidence for each coded bit.
 #[derive(Debug, Clone)]
 pub struct SoftRead {
-    /// Correlation of each bit (positive reads 1).
+    /// Correlation of each coded bit (positive reads 1).
     pub z: Vec<f64>,
-    /// Per bit, the sum of its squared carrier contributions: the null variance of `z[b]`.
+    /// Per coded bit, the sum of its squared carrier contributions: the null variance of `z[b]`.
     pub bit_variance: Vec<f64>,
     /// Carriers that contributed.
     pub carriers: usize,
-    /// Bits with no contributing carrier.
+    /// Coded bits with no contributing carrier (the decoder treats them as erasures).
     pub erased_bits: usize,
 }
 
 impl SoftRead {
-    /// The payload read (sign of each bit's correlation).
+    /// The payload read: the one whose codeword correlates best with the soft values. The raw
+    /// correlations, noise-weighted carrier sums, are the coded bits' log-likelihood ratios up to
+    /// a common factor, which is what the decoder wants (the normalised ones saturate at a few
+    /// carriers per bit).
     pub fn payload(&self) -> u64 {
-        let bits: Vec<bool> = self.z.iter().map(|&z| z > 0.0).collect();
-        crate::payload::from_bits(&bits)
+        code::decode(&self.z).0
     }
 
     /// Each bit's correlation over its null standard deviation (0 for an erased bit).
@@ -186,21 +187,18 @@ impl SoftRead {
     }
 
     /// `ln` of an upper bound on the chance that an unmarked mesh or a wrong key scores as high.
-    /// For one candidate payload σ, `S = Σ σ_b z_b / sd_b` is a sum of independent random signs
+    /// For one candidate codeword c, `S = Σ c_j z_j / sd_j` is a sum of independent random signs
     /// (the keyed chips) times values that do not depend on them, with squared weights summing to
-    /// the number of live bits `m`; Hoeffding bounds `P(S ≥ t)` by `exp(−t²/2m)`. The decoded
-    /// payload is the best of 2⁶⁴ candidates, `t = Σ |z_b| / sd_b`, hence the union bound.
+    /// the number of live coded bits `m`; Hoeffding bounds `P(S ≥ t)` by `exp(−t²/2m)`. The
+    /// decoded payload is one of 2⁶⁴ codewords, with `t` its correlation, hence the union bound.
     pub fn ln_p_value(&self) -> f64 {
-        let n = self.normalized();
-        let t: f64 = n.iter().map(|z| z.abs()).sum();
+        let t = code::correlation(self.payload(), &self.normalized());
         (ln_tail(t, self.live_bits()) + PAYLOAD_BITS as f64 * std::f64::consts::LN_2).min(0.0)
     }
 
     /// `ln` of the bound for one given payload (no union over candidates).
     pub fn ln_p_value_for(&self, payload: u64) -> f64 {
-        let n = self.normalized();
-        let t: f64 = n.iter().enumerate().map(|(b, z)| if bit(payload, b) { *z } else { -z }).sum();
-        ln_tail(t, self.live_bits())
+        ln_tail(code::correlation(payload, &self.normalized()), self.live_bits())
     }
 
     fn live_bits(&self) -> f64 {
@@ -230,10 +228,10 @@ pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bo
         .map(|((x, r), n)| (r[0] - x[0]) * n[0] + (r[1] - x[1]) * n[1] + (r[2] - x[2]) * n[2])
         .collect();
     remove_predictable(model, &normals, valid, &mut disp);
-    let mut z = vec![0.0; PAYLOAD_BITS];
-    let mut bit_variance = vec![0.0; PAYLOAD_BITS];
+    let mut z = vec![0.0; CODED_BITS];
+    let mut bit_variance = vec![0.0; CODED_BITS];
     let mut used = 0usize;
-    let mut per_bit = vec![0usize; PAYLOAD_BITS];
+    let mut per_bit = vec![0usize; CODED_BITS];
     let mut fits: Vec<(&Vec<Carrier>, Vec<f64>, f64)> = Vec::new();
     for (basis, carriers) in model.bases.iter().zip(&lay) {
         if carriers.is_empty() {

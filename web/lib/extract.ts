@@ -43,7 +43,7 @@ export interface ExtractReport {
   scheme: string;
   /** Carriers that voted. */
   carriers: number;
-  /** Payload bits that got no vote at all. */
+  /** Bits with no surviving carrier: payload bits (classic, robust blind) or coded bits of the 210-bit codeword (robust informed). */
   erasedBits: number;
 }
 
