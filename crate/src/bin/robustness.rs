@@ -1,7 +1,8 @@
 //! Robustness benchmark: for each mesh given, embed at the default strength with random keys and
 //! payloads, run every attack of the suite at every level, extract with and without the original,
 //! and print a table of mean and max bit error rates (plus distortion and extract time), with the
-//! classic scheme's row beside the robust one. `--json` prints one JSON line per cell instead.
+//! classic scheme's row beside the robust one. `--json` prints one JSON line per cell instead;
+//! `--strength S` marks the robust scheme at S instead of its default.
 
 use meshmark::attack::{self, STANDARD};
 use meshmark::pipeline::{embed_mesh, extract_prepared, prepare_original, EmbedOptions, ExtractOptions};
@@ -33,6 +34,7 @@ fn main() {
     let mut only: Option<String> = None;
     let mut files = Vec::new();
     let mut json = false;
+    let mut strength: Option<f64> = None;
     let mut args = std::env::args();
     args.next(); // the program itself
     while let Some(a) = args.next() {
@@ -41,6 +43,7 @@ fn main() {
             "--schemes" => schemes = args.next().unwrap_or_default().split(',').map(String::from).collect(),
             "--attack" => only = args.next(),
             "--json" => json = true,
+            "--strength" => strength = args.next().and_then(|t| t.parse().ok()),
             _ => files.push(a),
         }
     }
@@ -68,7 +71,8 @@ fn main() {
                 let opts = EmbedOptions {
                     key: key.clone(),
                     message: message.clone(),
-                    strength: None,
+                    // The strength given applies to the robust scheme (classic's is a percentile).
+                    strength: strength.filter(|_| scheme == "robust"),
                     scheme: Some(scheme.clone()),
                 };
                 let (positions, report) = match embed_mesh(&raw, &opts) {
