@@ -3,10 +3,11 @@
 // native bench binary (crate/src/bin/bench.rs), the native timings beside them.
 //
 //   npm run bench [-- --runs N] [-- FILE...]
+//   npm run bench -- --profile [FILE...]   time of each phase, Node wasm and native
 
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
-import { basename, join } from 'node:path';
+import { basename, join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { parseArgs } from 'node:util';
 import { build } from './build.mjs';
@@ -68,17 +69,60 @@ async function benchOne(file, runs) {
   );
 }
 
+/** Child mode with --profile: each phase of one embed, blind and informed read, in Node wasm. */
+async function profileOne(file) {
+  const wasm = await import(pathToFileURL(join(root, 'dist', 'wasm', 'meshmark.js')).href);
+  wasm.initSync({ module: readFileSync(join(root, 'dist', 'wasm', 'meshmark_bg.wasm')) });
+  const phases = JSON.parse(wasm.profileFile(new Uint8Array(readFileSync(file)), basename(file)));
+  console.log(JSON.stringify({ file: basename(file), profile: phases }));
+}
+
+/** Prints the per-phase table of every file: Node wasm seconds and native seconds. */
+function printProfiles(results, native) {
+  for (const r of results) {
+    console.log(
+      `\n${r.file}: seconds per phase (one run each; informed reuses the original's spectra)`,
+    );
+    if (r.error !== undefined) {
+      console.log(`  ${r.error}`);
+      continue;
+    }
+    const nat = native.rows.get(r.file)?.profile ?? [];
+    const rows = r.profile.map((p, i) => [
+      p.operation,
+      p.phase,
+      fmt(p.seconds, 3),
+      fmt(nat[i]?.seconds, 3),
+    ]);
+    const total = (list, op) =>
+      list.filter((p) => p.operation === op).reduce((a, p) => a + p.seconds, 0);
+    for (const op of ['embed', 'blind', 'informed']) {
+      rows.push([op, 'total', fmt(total(r.profile, op), 3), fmt(total(nat, op), 3)]);
+    }
+    console.log(table(['operation', 'phase', 'wasm s', 'native s'], rows));
+  }
+}
+
 // ---- Native timings slot -----------------------------------------------------------------
 // The core may add crate/src/bin/bench.rs, run as `cargo run --release --bin bench -- FILES...`,
 // printing one JSON line per file with `file` (path or name), `embedSeconds`, `extractSeconds`
 // and `informedExtractSeconds`. Lines that are not JSON are ignored.
-function nativeTimings(files, runs) {
+function nativeTimings(files, runs, profile = false) {
   if (!existsSync(join(crateDir, 'src', 'bin', 'bench.rs'))) {
     return { note: 'native: crate/src/bin/bench.rs not present yet', rows: new Map() };
   }
   const out = capture(
     'cargo',
-    ['run', '--quiet', '--release', '--bin', 'bench', '--', '--runs', String(runs), ...files],
+    [
+      'run',
+      '--quiet',
+      '--release',
+      '--bin',
+      'bench',
+      '--',
+      ...(profile ? ['--profile'] : ['--runs', String(runs)]),
+      ...files,
+    ],
     {
       cwd: crateDir,
     },
@@ -123,13 +167,18 @@ function table(header, rows) {
 
 async function main() {
   const { values, positionals } = parseArgs({
-    options: { runs: { type: 'string', default: '3' }, one: { type: 'string' } },
+    options: {
+      runs: { type: 'string', default: '3' },
+      one: { type: 'string' },
+      profile: { type: 'boolean', default: false },
+    },
     allowPositionals: true,
   });
   const runs = Number(values.runs);
   if (!Number.isInteger(runs) || runs < 1) throw new Error(`--runs must be a positive integer`);
   if (values.one !== undefined) {
-    return benchOne(values.one, runs).catch((e) => {
+    const work = values.profile ? profileOne(values.one) : benchOne(values.one, runs);
+    return work.catch((e) => {
       console.log(
         JSON.stringify({ file: basename(values.one), error: `${e.code ?? e.name}: ${e.message}` }),
       );
@@ -138,13 +187,23 @@ async function main() {
 
   setup();
   build();
-  const files = positionals.length > 0 ? positionals : MESHES.map(meshPath);
+  // Absolute, since the native bench runs in crate/.
+  const files = (positionals.length > 0 ? positionals : MESHES.map(meshPath)).map((f) =>
+    resolve(f),
+  );
   const results = [];
   for (const file of files) {
     console.error(`bench: ${basename(file)} (${runs} runs each)…`);
     const child = spawnSync(
       process.execPath,
-      [process.argv[1], '--one', file, '--runs', String(runs)],
+      [
+        process.argv[1],
+        '--one',
+        file,
+        '--runs',
+        String(runs),
+        ...(values.profile ? ['--profile'] : []),
+      ],
       {
         encoding: 'utf8',
         stdio: ['ignore', 'pipe', 'pipe'],
@@ -160,7 +219,8 @@ async function main() {
       });
     }
   }
-  const native = nativeTimings(files, runs);
+  const native = nativeTimings(files, runs, values.profile);
+  if (values.profile) return printProfiles(results, native);
   const rows = results.map((r) =>
     COLUMNS.map(([, cell]) => cell(r, native.rows.get(r.file) ?? {})),
   );

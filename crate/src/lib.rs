@@ -16,6 +16,7 @@ pub mod model;
 pub mod partition;
 pub mod payload;
 pub mod pipeline;
+pub mod profile;
 pub mod register;
 pub mod resample;
 pub mod robust;

@@ -139,3 +139,19 @@ pub fn attack_suite() -> String {
         .collect();
     serde_json::Value::Array(list).to_string()
 }
+
+#[wasm_bindgen]
+extern "C" {
+    /// The host's monotonic clock in milliseconds (browsers and Node both have it).
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+/// Times each phase of an embed, a blind read and an informed read of the file with the default
+/// scheme; returns JSON `[{ "operation", "phase", "seconds" }]` (for `npm run bench -- --profile`).
+#[wasm_bindgen(js_name = profileFile)]
+pub fn profile_file(bytes: &[u8], name: &str) -> Result<String, JsError> {
+    let mut clock = || performance_now() / 1000.0;
+    let phases = crate::profile::profile(name, bytes, &mut clock).map_err(js_err)?;
+    serde_json::to_string(&phases).map_err(|e| JsError::new(&e.to_string()))
+}

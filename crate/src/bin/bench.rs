@@ -1,5 +1,6 @@
 //! Native benchmark: embed and extract each file given on the command line several times and
-//! print one JSON line per file (median seconds), for `npm run bench` to show beside Node wasm.
+//! print one JSON line per file (median seconds), for `npm run bench` to show beside Node wasm;
+//! with `--profile`, the time of each phase of one embed, blind and informed read instead.
 
 use meshmark::pipeline::{embed_file, extract_file, EmbedOptions, ExtractOptions};
 use std::time::Instant;
@@ -14,6 +15,7 @@ fn main() {
     let mut scheme: Option<String> = None;
     let mut strength: Option<f64> = None;
     let mut files = Vec::new();
+    let mut profile = false;
     let mut args = std::env::args();
     args.next(); // the program itself
     while let Some(a) = args.next() {
@@ -21,6 +23,7 @@ fn main() {
             "--runs" => runs = args.next().and_then(|r| r.parse().ok()).unwrap_or(3),
             "--scheme" => scheme = args.next(),
             "--strength" => strength = args.next().and_then(|s| s.parse().ok()),
+            "--profile" => profile = true,
             _ => files.push(a),
         }
     }
@@ -33,6 +36,21 @@ fn main() {
                 std::process::exit(1);
             }
         };
+        if profile {
+            let started = Instant::now();
+            let mut clock = || started.elapsed().as_secs_f64();
+            match meshmark::profile::profile(&name, &bytes, &mut clock) {
+                Ok(phases) => println!(
+                    "{{\"file\":\"{name}\",\"profile\":{}}}",
+                    serde_json::to_string(&phases).expect("phases serialize")
+                ),
+                Err(e) => {
+                    eprintln!("bench: {path}: {e}");
+                    std::process::exit(1);
+                }
+            }
+            continue;
+        }
         let opts = EmbedOptions {
             key: "bench-key".into(),
             message: "hex:0123456789abcdef".into(),
