@@ -56,6 +56,17 @@ pub enum MeshmarkError {
         /// Payload bits that got at least one carrier.
         covered_bits: usize,
     },
+    /// A file the main file refers to (a glTF's external `.bin` buffer) was not given.
+    MissingFile {
+        /// The file name as the main file refers to it (URI decoded).
+        name: String,
+    },
+    /// The geometry is compressed with an extension the core does not decode (the JS library
+    /// decodes it before calling the core).
+    Compressed {
+        /// The extension, e.g. `KHR_draco_mesh_compression`.
+        extension: String,
+    },
     /// The mesh is larger than this build can process.
     TooLarge {
         /// Vertices in the file.
@@ -77,7 +88,7 @@ impl fmt::Display for MeshmarkError {
         match self {
             UnknownFormat { hint } => write!(
                 f,
-                "unknown mesh format ({hint}); meshmark reads OBJ, PLY, OFF and STL"
+                "unknown mesh format ({hint}); meshmark reads OBJ, PLY, OFF, STL, glTF and GLB"
             ),
             Parse { format, detail } => write!(f, "not a valid {format} file: {detail}"),
             CountTooLarge { format, what, declared, possible } => write!(
@@ -96,6 +107,14 @@ impl fmt::Display for MeshmarkError {
             TooSmall { capacity, needed, vertices, covered_bits } => write!(
                 f,
                 "the mesh is too small to carry a {needed}-bit mark: its {vertices} vertices give {capacity} carriers covering {covered_bits} of the {needed} bits; try a higher --strength or a denser mesh"
+            ),
+            MissingFile { name } => write!(
+                f,
+                "it refers to the file '{name}', which was not given (it belongs next to the .gltf file)"
+            ),
+            Compressed { extension } => write!(
+                f,
+                "the geometry is compressed with {extension}; the meshmark library and command line decode it first (the bare core does not)"
             ),
             TooLarge { vertices, limit } => write!(
                 f,
@@ -123,6 +142,8 @@ impl MeshmarkError {
             NonFinite { .. } => "NON_FINITE",
             NoFaces => "NO_FACES",
             TooSmall { .. } => "TOO_SMALL",
+            MissingFile { .. } => "MISSING_FILE",
+            Compressed { .. } => "COMPRESSED",
             TooLarge { .. } => "TOO_LARGE",
             InvalidArgument(_) => "INVALID_ARGUMENT",
             Mismatch(_) => "MISMATCH",

@@ -51,6 +51,26 @@ pub struct EmbedReport {
     pub max_displacement_percent: f64,
     /// File format of input and output.
     pub format: String,
+    /// Things the user should know about the output (e.g. quantized positions weakening the mark).
+    pub warnings: Vec<String>,
+    /// For quantized glTF positions (`KHR_mesh_quantization`): the mark read back from the
+    /// written file, so the rounding's effect is measured, not guessed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quantization: Option<QuantizationCheck>,
+}
+
+/// What re-reading a quantized output found.
+#[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct QuantizationCheck {
+    /// Bits per stored coordinate (the smallest over the POSITION accessors).
+    pub bits: u32,
+    /// Payload bits read wrong from the written file alone.
+    pub blind_bit_errors: u32,
+    /// Payload bits read wrong from the written file against the input.
+    pub informed_bit_errors: u32,
+    /// Whether the informed reading still detects the mark.
+    pub informed_detected: bool,
 }
 
 /// How to extract.
@@ -132,12 +152,68 @@ fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
     }
 }
 
-/// Embeds a mark in a file; returns the new file's bytes (same format) and a report.
+/// Embeds a mark in a file; returns the new file's bytes (same format) and a report. A `.gltf`
+/// with external buffers needs [`embed_files`].
 pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<u8>, EmbedReport)> {
-    let doc = formats::read(name, bytes)?;
+    let stem = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    let out_name = match stem.rsplit_once('.') {
+        Some((s, e)) => format!("{s}.marked.{e}"),
+        None => format!("{stem}.marked"),
+    };
+    let (mut files, report) = embed_files(name, bytes, &[], &out_name, opts)?;
+    if files.len() > 1 {
+        return Err(MeshmarkError::InvalidArgument(
+            "this glTF keeps its buffers in separate files; the output is several files (embed_files)".into(),
+        ));
+    }
+    Ok((files.remove(0).bytes, report))
+}
+
+/// Embeds a mark in a main file read with its `siblings` (a `.gltf`'s external buffers) and
+/// returns the output files: the main one named `output_name` first, then each rewritten
+/// buffer (see [`formats::Document::write_files`]).
+pub fn embed_files(
+    name: &str,
+    bytes: &[u8],
+    siblings: &[(String, Vec<u8>)],
+    output_name: &str,
+    opts: &EmbedOptions,
+) -> Result<(Vec<formats::OutputFile>, EmbedReport)> {
+    let doc = formats::read_set(name, bytes, siblings)?;
     let (positions, mut report) = embed_mesh(doc.mesh(), opts)?;
     report.format = doc.kind().name().to_string();
-    Ok((doc.write(&positions)?, report))
+    let files = doc.write_files(&positions, output_name)?;
+    if let Some(bits) = doc.gltf().and_then(|g| g.quantized_bits()) {
+        // Rounding to the stored integer grid can erase displacements smaller than one step:
+        // read the written file back, blind and against the input, and say what survived.
+        let mut set: Vec<(String, Vec<u8>)> = files[1..].iter().map(|f| (f.name.clone(), f.bytes.clone())).collect();
+        set.extend(siblings.iter().cloned());
+        let written = formats::read_set(output_name, &files[0].bytes, &set)?;
+        let xo = ExtractOptions {
+            key: opts.key.clone(),
+            original: None,
+            message: Some(opts.message.clone()),
+            scheme: opts.scheme.clone(),
+        };
+        let blind = extract_mesh(written.mesh(), None, &xo)?;
+        let informed = extract_mesh(written.mesh(), Some(doc.mesh()), &xo)?;
+        let check = QuantizationCheck {
+            bits,
+            blind_bit_errors: blind.bit_errors.unwrap_or(64),
+            informed_bit_errors: informed.bit_errors.unwrap_or(64),
+            informed_detected: informed.detected,
+        };
+        if check.blind_bit_errors > 0 || check.informed_bit_errors > 0 || !check.informed_detected {
+            report.warnings.push(format!(
+                "positions are stored quantized ({bits}-bit, KHR_mesh_quantization) and the rounding weakens the mark: \
+                 read back from the output, {} of 64 bits are wrong blind and {} against the original; \
+                 a higher --strength (or float positions) makes it survive",
+                check.blind_bit_errors, check.informed_bit_errors
+            ));
+        }
+        report.quantization = Some(check);
+    }
+    Ok((files, report))
 }
 
 /// Embeds a mark in a mesh; returns new positions for every raw vertex (unreferenced ones
@@ -179,6 +255,8 @@ pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, 
         hausdorff_percent: d.hausdorff_percent,
         max_displacement_percent: d.max_displacement_percent,
         format: String::new(),
+        warnings: Vec::new(),
+        quantization: None,
     };
     Ok((out, report))
 }
@@ -195,9 +273,21 @@ struct Reading {
 
 /// Reads a mark from a suspect file, optionally against the original (`opts.original`).
 pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<ExtractReport> {
-    let suspect = formats::read(name, bytes)?;
+    extract_files(name, bytes, &[], &[], opts)
+}
+
+/// [`extract_file`] for files with siblings: `siblings` are the suspect's referenced files,
+/// `original_siblings` those of `opts.original`.
+pub fn extract_files(
+    name: &str,
+    bytes: &[u8],
+    siblings: &[(String, Vec<u8>)],
+    original_siblings: &[(String, Vec<u8>)],
+    opts: &ExtractOptions,
+) -> Result<ExtractReport> {
+    let suspect = formats::read_set(name, bytes, siblings)?;
     let original = match &opts.original {
-        Some((oname, obytes)) => Some(formats::read(oname, obytes)?),
+        Some((oname, obytes)) => Some(formats::read_set(oname, obytes, original_siblings)?),
         None => None,
     };
     extract_mesh(suspect.mesh(), original.as_ref().map(|d| d.mesh()), opts)
