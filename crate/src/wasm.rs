@@ -9,11 +9,45 @@ fn js_err(e: MeshmarkError) -> JsError {
     JsError::new(&format!("[{}] {}", e.code(), e))
 }
 
-/// Result of an embed: the marked file and its report.
+/// Sibling files packed flat for the boundary: names as a JSON array of strings, contents
+/// concatenated, and each content's length. All three absent: no siblings.
+fn unpack_siblings(
+    names: Option<String>,
+    bytes: Option<Vec<u8>>,
+    lengths: Option<Vec<u32>>,
+) -> Result<Vec<(String, Vec<u8>)>, MeshmarkError> {
+    let bad = |m: &str| MeshmarkError::InvalidArgument(format!("siblings: {m}"));
+    let Some(names) = names.filter(|n| !n.is_empty()) else { return Ok(Vec::new()) };
+    let names: Vec<String> = serde_json::from_str(&names).map_err(|_| bad("names must be a JSON array of strings"))?;
+    let bytes = bytes.unwrap_or_default();
+    let lengths = lengths.unwrap_or_default();
+    if lengths.len() != names.len() {
+        return Err(bad("one length per name is needed"));
+    }
+    let mut out = Vec::with_capacity(names.len());
+    let mut at = 0usize;
+    for (name, len) in names.into_iter().zip(lengths) {
+        let end = at
+            .checked_add(len as usize)
+            .filter(|&e| e <= bytes.len())
+            .ok_or_else(|| bad("lengths exceed the bytes"))?;
+        out.push((name, bytes[at..end].to_vec()));
+        at = end;
+    }
+    if at != bytes.len() {
+        return Err(bad("lengths do not add up to the bytes"));
+    }
+    Ok(out)
+}
+
+/// Result of an embed: the marked file(s) and the report.
 #[wasm_bindgen]
 pub struct EmbedOutput {
     bytes: Vec<u8>,
     report: String,
+    /// Files after the main one (a `.gltf`'s rewritten buffers).
+    extra: Vec<(String, Vec<u8>)>,
+    main_name: String,
 }
 
 #[wasm_bindgen]
@@ -29,10 +63,38 @@ impl EmbedOutput {
     pub fn report(&self) -> String {
         self.report.clone()
     }
+
+    /// The main output file's name (the `outputName` given, or `<stem>.marked.<ext>`).
+    #[wasm_bindgen(getter, js_name = mainName)]
+    pub fn main_name(&self) -> String {
+        self.main_name.clone()
+    }
+
+    /// How many files follow the main one (rewritten external buffers of a `.gltf`).
+    #[wasm_bindgen(getter, js_name = extraCount)]
+    pub fn extra_count(&self) -> usize {
+        self.extra.len()
+    }
+
+    /// The name of extra file `i`.
+    #[wasm_bindgen(js_name = extraName)]
+    pub fn extra_name(&self, i: usize) -> String {
+        self.extra.get(i).map(|f| f.0.clone()).unwrap_or_default()
+    }
+
+    /// The bytes of extra file `i` (moved out; a second call returns an empty array).
+    #[wasm_bindgen(js_name = takeExtra)]
+    pub fn take_extra(&mut self, i: usize) -> Vec<u8> {
+        self.extra.get_mut(i).map(|f| std::mem::take(&mut f.1)).unwrap_or_default()
+    }
 }
 
 /// Embeds a mark into a mesh file. `strength` NaN or undefined and `scheme` empty pick defaults.
+/// Optional trailing arguments: the files a `.gltf` refers to (`sibling_names` a JSON array,
+/// `sibling_bytes` their contents concatenated, `sibling_lengths` each length) and the main
+/// output's name, which names rewritten buffers (`<stem>.bin`).
 #[wasm_bindgen(js_name = embedFile)]
+#[allow(clippy::too_many_arguments)]
 pub fn embed_file(
     bytes: &[u8],
     name: &str,
@@ -40,6 +102,10 @@ pub fn embed_file(
     message: &str,
     strength: Option<f64>,
     scheme: Option<String>,
+    sibling_names: Option<String>,
+    sibling_bytes: Option<Vec<u8>>,
+    sibling_lengths: Option<Vec<u32>>,
+    output_name: Option<String>,
 ) -> Result<EmbedOutput, JsError> {
     let opts = EmbedOptions {
         key: key.to_string(),
@@ -47,12 +113,24 @@ pub fn embed_file(
         strength: strength.filter(|s| !s.is_nan()),
         scheme: scheme.filter(|s| !s.is_empty()),
     };
-    let (bytes, report) = pipeline::embed_file(name, bytes, &opts).map_err(js_err)?;
+    let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
+    let main_name = output_name.filter(|n| !n.is_empty()).unwrap_or_else(|| {
+        let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+        match base.rsplit_once('.') {
+            Some((s, e)) => format!("{s}.marked.{e}"),
+            None => format!("{base}.marked"),
+        }
+    });
+    let (files, report) = pipeline::embed_files(name, bytes, &siblings, &main_name, &opts).map_err(js_err)?;
     let report = serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))?;
-    Ok(EmbedOutput { bytes, report })
+    let mut files = files.into_iter();
+    let main = files.next().expect("the main file is always written");
+    Ok(EmbedOutput { bytes: main.bytes, report, extra: files.map(|f| (f.name, f.bytes)).collect(), main_name })
 }
 
 /// Extracts a mark from a suspect file, optionally against the original; returns JSON.
+/// Optional trailing arguments: the suspect's and then the original's sibling files, packed as
+/// for [`embed_file`].
 #[wasm_bindgen(js_name = extractFile)]
 #[allow(clippy::too_many_arguments)]
 pub fn extract_file(
@@ -63,6 +141,12 @@ pub fn extract_file(
     original_name: Option<String>,
     message: Option<String>,
     scheme: Option<String>,
+    sibling_names: Option<String>,
+    sibling_bytes: Option<Vec<u8>>,
+    sibling_lengths: Option<Vec<u32>>,
+    original_sibling_names: Option<String>,
+    original_sibling_bytes: Option<Vec<u8>>,
+    original_sibling_lengths: Option<Vec<u32>>,
 ) -> Result<String, JsError> {
     let original = match (original_bytes, original_name) {
         (Some(b), Some(n)) => Some((n, b)),
@@ -75,7 +159,10 @@ pub fn extract_file(
         message: message.filter(|m| !m.is_empty()),
         scheme: scheme.filter(|s| !s.is_empty()),
     };
-    let report = pipeline::extract_file(name, bytes, &opts).map_err(js_err)?;
+    let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
+    let original_siblings =
+        unpack_siblings(original_sibling_names, original_sibling_bytes, original_sibling_lengths).map_err(js_err)?;
+    let report = pipeline::extract_files(name, bytes, &siblings, &original_siblings, &opts).map_err(js_err)?;
     serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))
 }
 

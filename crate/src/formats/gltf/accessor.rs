@@ -134,15 +134,21 @@ fn components_of(kind: &str) -> Option<usize> {
 }
 
 /// The byte range `[offset, offset + len)` of buffer view `view`, checked, and its stride.
-fn view_range(root: &Root, view: u64, buffers: &[Option<BufferData>], what: &str) -> Result<(usize, usize, usize, Option<u64>)> {
-    let v = root
-        .buffer_views
-        .get(view as usize)
-        .ok_or_else(|| super::err(super::FORMAT_GLTF, format!("{what} refers to buffer view {view}, which does not exist")))?;
-    let data = buffers
-        .get(v.buffer as usize)
-        .and_then(|b| b.as_ref())
-        .ok_or_else(|| super::err(super::FORMAT_GLTF, format!("buffer view {view} refers to buffer {}, which does not exist", v.buffer)))?;
+fn view_range(
+    root: &Root,
+    view: u64,
+    buffers: &[Option<BufferData>],
+    what: &str,
+) -> Result<(usize, usize, usize, Option<u64>)> {
+    let v = root.buffer_views.get(view as usize).ok_or_else(|| {
+        super::err(super::FORMAT_GLTF, format!("{what} refers to buffer view {view}, which does not exist"))
+    })?;
+    let data = buffers.get(v.buffer as usize).and_then(|b| b.as_ref()).ok_or_else(|| {
+        super::err(
+            super::FORMAT_GLTF,
+            format!("buffer view {view} refers to buffer {}, which does not exist", v.buffer),
+        )
+    })?;
     let end = v.byte_offset.checked_add(v.byte_length);
     if end.is_none_or(|e| e > data.bytes.len() as u64) {
         return Err(super::err(
@@ -186,7 +192,11 @@ pub(crate) fn layout(root: &Root, index: usize, buffers: &[Option<BufferData>], 
                 return Err(acc_err(index, format!("byteStride {stride} does not fit elements of {elem} bytes")));
             }
             // Every element must lie inside the view; u128 so no count can overflow.
-            let need = if count == 0 { 0 } else { a.byte_offset as u128 + (count as u128 - 1) * stride as u128 + elem as u128 };
+            let need = if count == 0 {
+                0
+            } else {
+                a.byte_offset as u128 + (count as u128 - 1) * stride as u128 + elem as u128
+            };
             if need > len as u128 {
                 let possible = if (len as u64) < a.byte_offset + elem as u64 {
                     0
@@ -213,8 +223,10 @@ pub(crate) fn layout(root: &Root, index: usize, buffers: &[Option<BufferData>], 
             .filter(|c| matches!(c, Comp::U8 | Comp::U16 | Comp::U32))
             .ok_or_else(|| acc_err(index, "sparse indices must be unsigned integers"))?;
         let n = s.count as usize;
-        let (ib, ioff, ilen, _) = view_range(root, s.indices.buffer_view, buffers, &format!("accessor {index} sparse indices"))?;
-        let (vb, voff, vlen, _) = view_range(root, s.values.buffer_view, buffers, &format!("accessor {index} sparse values"))?;
+        let (ib, ioff, ilen, _) =
+            view_range(root, s.indices.buffer_view, buffers, &format!("accessor {index} sparse indices"))?;
+        let (vb, voff, vlen, _) =
+            view_range(root, s.values.buffer_view, buffers, &format!("accessor {index} sparse values"))?;
         if s.indices.byte_offset as u128 + n as u128 * icomp.size() as u128 > ilen as u128
             || s.values.byte_offset as u128 + n as u128 * elem as u128 > vlen as u128
         {

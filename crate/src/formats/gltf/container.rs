@@ -58,7 +58,10 @@ pub(crate) fn parse_glb(b: &[u8]) -> Result<Glb> {
         if len > b.len() - start {
             return Err(err(
                 FORMAT_GLB,
-                format!("byte offset {at}: chunk of {len} bytes runs past the end of the file ({} bytes left)", b.len() - start),
+                format!(
+                    "byte offset {at}: chunk of {len} bytes runs past the end of the file ({} bytes left)",
+                    b.len() - start
+                ),
             ));
         }
         chunks.push((kind, Span::new(start, start + len)));
@@ -118,7 +121,7 @@ fn b64_value(c: u8) -> Option<u32> {
 pub(crate) fn base64_decode(text: &[u8]) -> std::result::Result<Vec<u8>, String> {
     let body = match text.iter().position(|&c| c == b'=') {
         Some(i) => {
-            if text[i..].iter().any(|&c| c != b'=') || text.len() - i > 2 || text.len() % 4 != 0 {
+            if text[i..].iter().any(|&c| c != b'=') || text.len() - i > 2 || !text.len().is_multiple_of(4) {
                 return Err(format!("misplaced '=' at character {i}"));
             }
             &text[..i]
@@ -132,7 +135,8 @@ pub(crate) fn base64_decode(text: &[u8]) -> std::result::Result<Vec<u8>, String>
     for (q, chunk) in body.chunks(4).enumerate() {
         let mut acc = 0u32;
         for (k, &c) in chunk.iter().enumerate() {
-            let v = b64_value(c).ok_or_else(|| format!("character {} ('{}') is not base64", q * 4 + k, c.escape_ascii()))?;
+            let v = b64_value(c)
+                .ok_or_else(|| format!("character {} ('{}') is not base64", q * 4 + k, c.escape_ascii()))?;
             acc |= v << (18 - 6 * k);
         }
         let bytes = acc.to_be_bytes();
@@ -246,13 +250,18 @@ pub(crate) fn load_buffer(
                 return Err(err(format, format!("buffer {index}: data URI is not base64")));
             }
             let payload = &u.as_bytes()[comma + 1..];
-            let bytes =
-                base64_decode(payload).map_err(|e| err(format, format!("buffer {index}: bad base64 in data URI: {e}")))?;
+            let bytes = base64_decode(payload)
+                .map_err(|e| err(format, format!("buffer {index}: bad base64 in data URI: {e}")))?;
             (bytes, Source::DataUri { span, head: u[..comma + 1].to_string(), pad: payload.ends_with(b"=") })
         }
         (Some(u), Some(span)) => {
             if u.contains("://") || u.starts_with('/') {
-                return Err(err(format, format!("buffer {index} refers to '{u}', not a relative file; meshmark reads only files given to it")));
+                return Err(err(
+                    format,
+                    format!(
+                        "buffer {index} refers to '{u}', not a relative file; meshmark reads only files given to it"
+                    ),
+                ));
             }
             let Some(bytes) = find_sibling(u, siblings) else {
                 return Err(MeshmarkError::MissingFile { name: percent_decode(u) });

@@ -154,7 +154,9 @@ impl Parser<'_> {
                 Err(self.err("unknown literal"))
             }
             Some(c) if *c == b'-' || c.is_ascii_digit() => {
-                while self.pos < self.b.len() && matches!(self.b[self.pos], b'-' | b'+' | b'.' | b'e' | b'E' | b'0'..=b'9') {
+                while self.pos < self.b.len()
+                    && matches!(self.b[self.pos], b'-' | b'+' | b'.' | b'e' | b'E' | b'0'..=b'9')
+                {
                     self.pos += 1;
                 }
                 Ok(JNode::Number(Span::new(start, self.pos)))

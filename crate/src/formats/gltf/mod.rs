@@ -8,8 +8,8 @@
 mod accessor;
 mod container;
 mod json;
-mod schema;
 mod scene;
+mod schema;
 #[cfg(test)]
 mod tests;
 
@@ -150,7 +150,15 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
             JNode::Str(s) => Some(Span::new(s.start + json_at, s.end + json_at)),
             _ => None,
         });
-        buffers.push(Some(container::load_buffer(i, b.uri.as_deref(), uri_span, b.byte_length, bin, siblings, format)?));
+        buffers.push(Some(container::load_buffer(
+            i,
+            b.uri.as_deref(),
+            uri_span,
+            b.byte_length,
+            bin,
+            siblings,
+            format,
+        )?));
     }
 
     // Element counts are bounded by the bytes present: an accessor needs at least one byte per
@@ -223,13 +231,22 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
                 }
                 index_total += l.count as u64;
                 if index_total > 4 * budget {
-                    return Err(MeshmarkError::CountTooLarge { format, what: "indices", declared: index_total, possible: 4 * budget });
+                    return Err(MeshmarkError::CountTooLarge {
+                        format,
+                        what: "indices",
+                        declared: index_total,
+                        possible: 4 * budget,
+                    });
                 }
                 indices.reserve(l.count);
                 for k in 0..l.count {
                     let v = l.raw(&buffers, k, 0) as u64;
                     if v >= count as u64 {
-                        return Err(MeshmarkError::IndexOutOfRange { face: triangles.len(), index: v as i64, vertices: count });
+                        return Err(MeshmarkError::IndexOutOfRange {
+                            face: triangles.len(),
+                            index: v as i64,
+                            vertices: count,
+                        });
                     }
                     indices.push((first as u64 + v) as u32);
                 }
@@ -237,7 +254,12 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
             None => {
                 index_total += count as u64;
                 if index_total > 4 * budget {
-                    return Err(MeshmarkError::CountTooLarge { format, what: "indices", declared: index_total, possible: 4 * budget });
+                    return Err(MeshmarkError::CountTooLarge {
+                        format,
+                        what: "indices",
+                        declared: index_total,
+                        possible: 4 * budget,
+                    });
                 }
                 indices.extend((first..first + count).map(|i| i as u32));
             }
@@ -293,7 +315,12 @@ impl GltfDoc {
     /// output is the main file, named `main_name`; then one rewritten `.bin` per external buffer
     /// that changed, named after `main_name`'s stem (`stem.bin`, or `stem_N.bin` for buffer N
     /// when several change). Unchanged positions give back the input byte for byte.
-    pub fn write_files(&self, original: &[[f64; 3]], positions: &[[f64; 3]], main_name: &str) -> Result<Vec<OutputFile>> {
+    pub fn write_files(
+        &self,
+        original: &[[f64; 3]],
+        positions: &[[f64; 3]],
+        main_name: &str,
+    ) -> Result<Vec<OutputFile>> {
         let mut changed: Vec<Option<Vec<u8>>> = vec![None; self.buffers.len()];
         let mut touched: Vec<&Target> = Vec::new();
         for t in &self.targets {
@@ -363,7 +390,9 @@ impl GltfDoc {
         }
         let stem = main_name.rsplit_once('.').map_or(main_name, |(s, _)| s);
         let external: Vec<usize> = (0..changed.len())
-            .filter(|&b| changed[b].is_some() && matches!(self.buffers[b].as_ref().unwrap().source, Source::External { .. }))
+            .filter(|&b| {
+                changed[b].is_some() && matches!(self.buffers[b].as_ref().unwrap().source, Source::External { .. })
+            })
             .collect();
         let mut extra = Vec::new();
         for (b, data) in changed.iter().enumerate() {
@@ -371,7 +400,8 @@ impl GltfDoc {
             match &self.buffers[b].as_ref().unwrap().source {
                 Source::Bin => {}
                 Source::DataUri { span, head, pad } => {
-                    let uri = format!("{head}{}", String::from_utf8(container::base64_encode(data, *pad)).expect("ASCII"));
+                    let uri =
+                        format!("{head}{}", String::from_utf8(container::base64_encode(data, *pad)).expect("ASCII"));
                     reps.push((*span, serde_json::to_string(&uri).expect("a string serialises").into_bytes()));
                 }
                 Source::External { span, uri } => {

@@ -31,9 +31,21 @@ pub(crate) fn apply(m: &Mat4, p: [f64; 3]) -> [f64; 3] {
 pub(crate) fn inverse_linear(m: &Mat4) -> Option<[[f64; 3]; 3]> {
     let a = |r: usize, c: usize| m[c * 4 + r];
     let cof = [
-        [a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1), a(0, 2) * a(2, 1) - a(0, 1) * a(2, 2), a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1)],
-        [a(1, 2) * a(2, 0) - a(1, 0) * a(2, 2), a(0, 0) * a(2, 2) - a(0, 2) * a(2, 0), a(0, 2) * a(1, 0) - a(0, 0) * a(1, 2)],
-        [a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0), a(0, 1) * a(2, 0) - a(0, 0) * a(2, 1), a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0)],
+        [
+            a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1),
+            a(0, 2) * a(2, 1) - a(0, 1) * a(2, 2),
+            a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1),
+        ],
+        [
+            a(1, 2) * a(2, 0) - a(1, 0) * a(2, 2),
+            a(0, 0) * a(2, 2) - a(0, 2) * a(2, 0),
+            a(0, 2) * a(1, 0) - a(0, 0) * a(1, 2),
+        ],
+        [
+            a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0),
+            a(0, 1) * a(2, 0) - a(0, 0) * a(2, 1),
+            a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0),
+        ],
     ];
     let det = a(0, 0) * cof[0][0] + a(0, 1) * cof[1][0] + a(0, 2) * cof[2][0];
     let scale = (0..3).flat_map(|r| (0..3).map(move |c| (r, c))).map(|(r, c)| a(r, c).abs()).fold(0.0, f64::max);
@@ -80,9 +92,12 @@ fn local_matrix(i: usize, n: &Node) -> Result<Mat4> {
 pub(crate) fn mesh_instances(root: &Root) -> Result<Vec<(usize, Mat4)>> {
     let nodes = &root.nodes;
     let roots: Vec<u64> = match (root.scene, root.scenes.is_empty()) {
-        (Some(s), _) => {
-            root.scenes.get(s as usize).ok_or_else(|| err(FORMAT_GLTF, format!("the default scene {s} does not exist")))?.nodes.clone()
-        }
+        (Some(s), _) => root
+            .scenes
+            .get(s as usize)
+            .ok_or_else(|| err(FORMAT_GLTF, format!("the default scene {s} does not exist")))?
+            .nodes
+            .clone(),
         // No default scene: every node that is nobody's child.
         _ => {
             let mut is_child = vec![false; nodes.len()];
@@ -102,7 +117,10 @@ pub(crate) fn mesh_instances(root: &Root) -> Result<Vec<(usize, Mat4)>> {
     while let Some((i, parent)) = stack.pop() {
         let node = nodes.get(i as usize).ok_or_else(|| err(FORMAT_GLTF, format!("node {i} does not exist")))?;
         if std::mem::replace(&mut seen[i as usize], true) {
-            return Err(err(FORMAT_GLTF, format!("node {i} is reached twice (two parents, or a cycle in the node hierarchy)")));
+            return Err(err(
+                FORMAT_GLTF,
+                format!("node {i} is reached twice (two parents, or a cycle in the node hierarchy)"),
+            ));
         }
         let world = mul(&parent, &local_matrix(i as usize, node)?);
         if let Some(m) = node.mesh {
@@ -124,7 +142,10 @@ mod tests {
 
     #[test]
     fn trs_composes_and_inverts() {
-        let n: Node = serde_json::from_str(r#"{"translation":[1,2,3],"rotation":[0,0,0.7071067811865476,0.7071067811865476],"scale":[2,2,2]}"#).unwrap();
+        let n: Node = serde_json::from_str(
+            r#"{"translation":[1,2,3],"rotation":[0,0,0.7071067811865476,0.7071067811865476],"scale":[2,2,2]}"#,
+        )
+        .unwrap();
         let m = local_matrix(0, &n).unwrap();
         let p = apply(&m, [1.0, 0.0, 0.0]);
         assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] - 4.0).abs() < 1e-12 && (p[2] - 3.0).abs() < 1e-12, "{p:?}");
@@ -138,7 +159,9 @@ mod tests {
 
     #[test]
     fn cycles_and_bad_references_are_errors() {
-        let r: Root = serde_json::from_str(r#"{"nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}],"scene":0}"#).unwrap();
+        let r: Root =
+            serde_json::from_str(r#"{"nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}],"scene":0}"#)
+                .unwrap();
         assert!(mesh_instances(&r).unwrap_err().to_string().contains("reached twice"));
         let r: Root = serde_json::from_str(r#"{"nodes":[{"children":[7]}]}"#).unwrap();
         assert!(mesh_instances(&r).unwrap_err().to_string().contains("node 7 does not exist"));
