@@ -3,6 +3,9 @@
 //! external buffers, data URIs, interleaving, sparse and quantized accessors, instancing,
 //! strips and fans, and hostile input.
 
+// Axis loops index several arrays at once (positions, bounds, bytes); iterators would hide that.
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 use crate::formats::{self, FormatKind};
 use crate::pipeline::{self, EmbedOptions, ExtractOptions};
