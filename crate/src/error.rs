@@ -106,7 +106,9 @@ impl fmt::Display for MeshmarkError {
             NoFaces => write!(f, "the mesh has no usable triangles (no faces, or only degenerate ones)"),
             TooSmall { capacity, needed, vertices, covered_bits } => write!(
                 f,
-                "the mesh is too small to carry a {needed}-bit mark: its {vertices} vertices give {capacity} carriers covering {covered_bits} of the {needed} bits; try a higher --strength or a denser mesh"
+                "the mesh is too small to carry a {needed}-bit mark (it could carry {covered_bits} bit{}): its {vertices} vertices give {capacity} carrier{}; try a higher --strength or a denser mesh",
+                if *covered_bits == 1 { "" } else { "s" },
+                if *capacity == 1 { "" } else { "s" }
             ),
             MissingFile { name } => write!(
                 f,

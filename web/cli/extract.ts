@@ -4,7 +4,7 @@
 import { basename } from 'node:path';
 import { extractFile, ready, type ExtractReport } from '../lib/index.js';
 import { blame } from './failure.js';
-import { readInput } from './files.js';
+import { readInput, readSiblings } from './files.js';
 import { probability, seconds } from '../common/numbers.js';
 import type { ExtractArgs } from './usage.js';
 
@@ -16,10 +16,16 @@ function verdict(report: ExtractReport): string {
 /** Runs `meshmark extract`; `print` receives each line for stdout. */
 export async function runExtract(args: ExtractArgs, print: (line: string) => void): Promise<void> {
   const suspect = await readInput(args.suspect);
-  const original =
-    args.original === undefined
-      ? undefined
-      : { bytes: await readInput(args.original), name: basename(args.original) };
+  const siblings = await readSiblings(args.suspect, suspect);
+  let original;
+  if (args.original !== undefined) {
+    const bytes = await readInput(args.original);
+    original = {
+      bytes,
+      name: basename(args.original),
+      siblings: await readSiblings(args.original, bytes),
+    };
+  }
   // The core does not say which of the two files a parse error is in, so both are named.
   const label =
     args.original === undefined
@@ -34,6 +40,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       original,
       message: args.message,
       scheme: args.scheme,
+      siblings,
     }),
   );
   const elapsed = (performance.now() - started) / 1000;

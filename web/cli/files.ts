@@ -3,7 +3,8 @@
 
 import { randomBytes } from 'node:crypto';
 import { readFile, rename, rm, writeFile } from 'node:fs/promises';
-import { basename, dirname, join } from 'node:path';
+import { basename, dirname, join, resolve } from 'node:path';
+import type { MeshFile } from '../lib/index.js';
 import { CliError } from './failure.js';
 
 /** Plain words for the errno codes a user can cause by naming the wrong path. */
@@ -32,16 +33,66 @@ export async function readInput(path: string): Promise<Uint8Array> {
 }
 
 /**
- * Writes `bytes` to `path` atomically: into a hidden temp file beside it, then renamed over it.
- * Readers never see half a file, and on failure nothing is left at `path` or beside it.
+ * The files a `.gltf` at `path` refers to for its buffers (relative URIs, read from its
+ * folder), named as the URIs say. A missing one is left out: the core then names it.
  */
-export async function writeOutput(path: string, bytes: Uint8Array): Promise<void> {
-  const temp = join(dirname(path), `.${basename(path)}.${randomBytes(4).toString('hex')}.tmp`);
+export async function readSiblings(path: string, bytes: Uint8Array): Promise<MeshFile[]> {
+  if (!path.toLowerCase().endsWith('.gltf')) return [];
+  let uris: string[];
   try {
-    await writeFile(temp, bytes, { flag: 'wx' });
-    await rename(temp, path);
-  } catch (e) {
-    await rm(temp, { force: true });
-    throw new CliError(`${path}: cannot write: ${reason(e)}`);
+    const json = JSON.parse(new TextDecoder().decode(bytes)) as { buffers?: { uri?: unknown }[] };
+    uris = (json.buffers ?? [])
+      .map((b) => b.uri)
+      .filter((u): u is string => typeof u === 'string' && !/^[a-z][a-z0-9+.-]*:/i.test(u));
+  } catch {
+    return []; // not JSON: the core says what is wrong with it
   }
+  const files: MeshFile[] = [];
+  for (const uri of new Set(uris)) {
+    let name: string;
+    try {
+      name = decodeURIComponent(uri);
+    } catch {
+      name = uri;
+    }
+    const file = join(dirname(path), name);
+    try {
+      files.push({ name, bytes: new Uint8Array(await readFile(file)) });
+    } catch (e) {
+      if ((e as NodeJS.ErrnoException).code === 'ENOENT') continue;
+      throw new CliError(`${file}: cannot read: ${reason(e)}`);
+    }
+  }
+  return files;
+}
+
+/**
+ * Writes several files all or nothing: each into a temp file beside it, then all renamed. If
+ * any step fails, the temp files and the outputs already renamed are removed.
+ */
+export async function writeOutputs(files: { path: string; bytes: Uint8Array }[]): Promise<void> {
+  const temps = files.map((f) =>
+    join(dirname(f.path), `.${basename(f.path)}.${randomBytes(4).toString('hex')}.tmp`),
+  );
+  const renamed: string[] = [];
+  let current = files[0]?.path ?? '';
+  try {
+    for (const [i, f] of files.entries()) {
+      current = f.path;
+      await writeFile(temps[i]!, f.bytes, { flag: 'wx' });
+    }
+    for (const [i, f] of files.entries()) {
+      current = f.path;
+      await rename(temps[i]!, f.path);
+      renamed.push(f.path);
+    }
+  } catch (e) {
+    await Promise.all([...temps, ...renamed].map((t) => rm(t, { force: true })));
+    throw new CliError(`${current}: cannot write: ${reason(e)}`);
+  }
+}
+
+/** Whether two paths name the same file (by absolute path). */
+export function samePath(a: string, b: string): boolean {
+  return resolve(a) === resolve(b);
 }

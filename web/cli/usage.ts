@@ -11,7 +11,9 @@ Usage:
   meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG] [--scheme NAME] [--json]
   meshmark --help | --version
 
-Meshes: .obj, .ply, .off, .stl; the output is written in the input's format.
+Meshes: .obj, .ply, .off, .stl, .glb, .gltf; the output is written in the input's format.
+A .gltf's external buffers are read from its folder; rewritten ones are written beside
+OUTPUT as <OUTPUT stem>.bin.
 Run 'meshmark embed --help' or 'meshmark extract --help' for details.`;
 
 export const EMBED_HELP = `Usage: meshmark embed INPUT OUTPUT --key SECRET --message MSG [options]

@@ -2,6 +2,9 @@
 // free() so callers only ever see plain bytes and a report.
 
 import { guard } from './errors.js';
+import { compressionOf, decompressGltf } from './decompress.js';
+import type { MeshFile } from './extract.js';
+import { packFiles } from './siblings.js';
 import {
   parseReport,
   optionalNumber,
@@ -21,6 +24,26 @@ export interface EmbedOptions {
   strength?: number;
   /** Scheme name; omitted, the default scheme. */
   scheme?: string;
+  /** Files the input refers to: a `.gltf`'s external `.bin` buffers, named as its URIs say. */
+  siblings?: MeshFile[];
+  /**
+   * Name of the main output file; rewritten external buffers are named after its stem
+   * (`<stem>.bin`, or `<stem>_N.bin` for buffer N when several change). Default:
+   * `<input stem>.marked.<ext>`.
+   */
+  outputName?: string;
+}
+
+/** For quantized glTF positions: the mark as read back from the written file. */
+export interface QuantizationCheck {
+  /** Bits per stored coordinate. */
+  bits: number;
+  /** Payload bits read wrong from the output alone. */
+  blindBitErrors: number;
+  /** Payload bits read wrong from the output against the input. */
+  informedBitErrors: number;
+  /** Whether the informed reading still detects the mark. */
+  informedDetected: boolean;
 }
 
 /** What an embed did (field names as in the CLI's JSON). */
@@ -49,19 +72,31 @@ export interface EmbedReport {
   maxDisplacementPercent: number;
   /** File format of input and output, e.g. "OBJ". */
   format: string;
+  /** What the user should know about the output (decoded compression, weakening quantization). */
+  warnings: string[];
+  /** Present when glTF positions are stored quantized (`KHR_mesh_quantization`). */
+  quantization?: QuantizationCheck;
 }
 
 /** A marked file and what marking it did. */
 export interface EmbedResult {
   /** The marked file, in the input's format. */
   bytes: Uint8Array;
+  /**
+   * Every output file, the main one (`bytes`, named `outputName`) first, then each rewritten
+   * external buffer of a `.gltf`, under the name its URI in the main file now gives.
+   */
+  files: MeshFile[];
   /** Capacity, distortion and the payload written. */
   report: EmbedReport;
 }
 
 /**
- * Embeds a mark in a mesh file (OBJ, PLY, OFF or STL, told by `name`'s extension) and returns
- * the marked file in the same format. Throws a {@link MeshmarkError} for a bad file or option.
+ * Embeds a mark in a mesh file (OBJ, PLY, OFF, STL, GLB or glTF, told by `name`'s extension)
+ * and returns the marked file in the same format. A `.gltf` with external buffers needs them
+ * in `options.siblings`. Draco- or meshopt-compressed glTF is decoded first and written
+ * uncompressed (the report's `warnings` say so). Throws a {@link MeshmarkError} for a bad file
+ * or option.
  *
  * @example
  * ```ts
@@ -87,13 +122,33 @@ export async function embedFile(
   const message = requireString('message', options.message);
   const strength = optionalNumber('strength', options.strength);
   const scheme = optionalString('scheme', options.scheme);
+  const outputName = optionalString('outputName', options.outputName);
+  const warnings: string[] = [];
+  let input = bytes;
+  let siblings = options.siblings;
+  const compressed = compressionOf(bytes, name);
+  if (compressed.length > 0) {
+    input = (await decompressGltf(bytes, name, siblings ?? [])).bytes;
+    siblings = undefined;
+    warnings.push(
+      `the input was compressed (${compressed.join(', ')}); it was decoded and the marked file ` +
+        'is written uncompressed (re-compressing would move the positions again and weaken the mark)',
+    );
+  }
+  const packed = packFiles('siblings', siblings);
   const core = await loadCore();
-  const out = guard(() => core.embedFile(bytes, name, key, message, strength, scheme));
+  const out = guard(() =>
+    core.embedFile(input, name, key, message, strength, scheme, ...packed, outputName),
+  );
   try {
-    return {
-      bytes: guard(() => out.takeBytes()),
-      report: parseReport<EmbedReport>(guard(() => out.report)),
-    };
+    const report = parseReport<EmbedReport>(guard(() => out.report));
+    report.warnings = [...warnings, ...report.warnings];
+    const main = { bytes: guard(() => out.takeBytes()), name: out.mainName };
+    const files: MeshFile[] = [main];
+    for (let i = 0; i < out.extraCount; i++) {
+      files.push({ name: out.extraName(i), bytes: guard(() => out.takeExtra(i)) });
+    }
+    return { bytes: main.bytes, files, report };
   } finally {
     out.free();
   }

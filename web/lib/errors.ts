@@ -10,6 +10,8 @@ export type CoreErrorCode =
   | 'NON_FINITE'
   | 'NO_FACES'
   | 'TOO_SMALL'
+  | 'MISSING_FILE'
+  | 'COMPRESSED'
   | 'TOO_LARGE'
   | 'INVALID_ARGUMENT'
   | 'MISMATCH'
@@ -29,6 +31,8 @@ const CORE_CODES: ReadonlySet<string> = new Set<CoreErrorCode>([
   'NON_FINITE',
   'NO_FACES',
   'TOO_SMALL',
+  'MISSING_FILE',
+  'COMPRESSED',
   'TOO_LARGE',
   'INVALID_ARGUMENT',
   'MISMATCH',

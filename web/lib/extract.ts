@@ -2,6 +2,8 @@
 // informed (against the original), with the verdict as a typed report.
 
 import { guard } from './errors.js';
+import { compressionOf, decompressGltf } from './decompress.js';
+import { packFiles } from './siblings.js';
 import { optionalString, parseReport, requireBytes, requireString } from './check.js';
 import { loadCore } from './loader.js';
 
@@ -9,6 +11,8 @@ import { loadCore } from './loader.js';
 export interface MeshFile {
   bytes: Uint8Array;
   name: string;
+  /** Files this one refers to (a `.gltf`'s external buffers), for the original in extraction. */
+  siblings?: MeshFile[];
 }
 
 /** How to look for a mark. */
@@ -21,6 +25,8 @@ export interface ExtractOptions {
   message?: string;
   /** Scheme name; omitted, the default scheme. */
   scheme?: string;
+  /** Files the suspect refers to: a `.gltf`'s external `.bin` buffers. */
+  siblings?: MeshFile[];
 }
 
 /** What an extraction found (field names as in the CLI's JSON). */
@@ -80,8 +86,29 @@ export async function extractFile(
     requireString('original.name', original.name);
   }
   const core = await loadCore();
+  // Compressed glTF is decoded first (the core reads raw accessors only), suspect and
+  // original alike, the way embedding decoded it.
+  const plain = async (file: MeshFile): Promise<MeshFile> =>
+    compressionOf(file.bytes, file.name).length === 0
+      ? file
+      : {
+          bytes: (await decompressGltf(file.bytes, file.name, file.siblings ?? [])).bytes,
+          name: file.name,
+        };
+  const s = await plain({ bytes, name, siblings: options.siblings });
+  const o = original === undefined ? undefined : await plain(original);
   const json = guard(() =>
-    core.extractFile(bytes, name, key, original?.bytes, original?.name, message, scheme),
+    core.extractFile(
+      s.bytes,
+      s.name,
+      key,
+      o?.bytes,
+      o?.name,
+      message,
+      scheme,
+      ...packFiles('siblings', s.siblings),
+      ...packFiles('original.siblings', o?.siblings),
+    ),
   );
   return parseReport<ExtractReport>(json);
 }

@@ -2,7 +2,9 @@
 // wasm core runs locally; no mesh is sent anywhere). Re-exports the typed wrappers.
 
 export { embedFile } from './embed.js';
-export type { EmbedOptions, EmbedReport, EmbedResult } from './embed.js';
+export type { EmbedOptions, EmbedReport, EmbedResult, QuantizationCheck } from './embed.js';
+export { compressionOf, decompressGltf } from './decompress.js';
+export type { Decompressed } from './decompress.js';
 export { extractFile } from './extract.js';
 export type { ExtractOptions, ExtractReport, MeshFile } from './extract.js';
 export { MeshmarkError, toMeshmarkError } from './errors.js';

@@ -166,7 +166,7 @@ fn box_textured_is_too_small() {
     let e = pipeline::embed_file("BoxTextured.glb", &fixture("BoxTextured.glb"), &opts("x")).unwrap_err();
     assert_eq!(e.code(), "TOO_SMALL", "{e}");
     let text = e.to_string();
-    assert!(text.contains("too small to carry a 64-bit mark") && text.contains("carriers"), "{text}");
+    assert!(text.contains("too small to carry a 64-bit mark (it could carry 1 bit)"), "{text}");
 }
 
 /// A bumpy torus: a closed surface big enough to carry 64 bits.
