@@ -1,0 +1,102 @@
+// glTF helpers for the tests: the Khronos validator's errors and warnings for a file, a GLB
+// split into .gltf + .bin, a GLB baked into one OBJ (world transforms applied, meshes merged),
+// and a Draco-compressed copy of a GLB, all built here from the fixtures.
+
+import { readFile } from 'node:fs/promises';
+import { dirname, join } from 'node:path';
+import { WebIO, type Node as GltfNode } from '@gltf-transform/core';
+import { ALL_EXTENSIONS, KHRDracoMeshCompression } from '@gltf-transform/extensions';
+import draco3d from 'draco3dgltf';
+import validator from 'gltf-validator';
+
+/** Errors and warnings (severity 0 and 1) as "CODE at pointer" lines, sorted. */
+export async function validationIssues(bytes: Uint8Array, path: string): Promise<string[]> {
+  const report = await validator.validateBytes(new Uint8Array(bytes), {
+    uri: path,
+    maxIssues: 1000,
+    externalResourceFunction: async (uri) =>
+      new Uint8Array(await readFile(join(dirname(path), decodeURIComponent(uri)))),
+  });
+  return report.issues.messages
+    .filter((m) => m.severity <= 1)
+    .map((m) => `${m.code} at ${m.pointer ?? '?'}`)
+    .sort();
+}
+
+/** The JSON and BIN chunks of a GLB. */
+export function glbChunks(glb: Uint8Array): { json: Record<string, unknown>; bin: Uint8Array } {
+  const view = new DataView(glb.buffer, glb.byteOffset, glb.byteLength);
+  const jsonLength = view.getUint32(12, true);
+  const json = JSON.parse(new TextDecoder().decode(glb.subarray(20, 20 + jsonLength))) as Record<
+    string,
+    unknown
+  >;
+  const binAt = 20 + jsonLength;
+  const bin = glb.subarray(binAt + 8, binAt + 8 + view.getUint32(binAt, true));
+  return { json, bin };
+}
+
+/** A GLB as a .gltf (pretty JSON) whose one buffer is the external file `binName`. */
+export function glbToGltf(glb: Uint8Array, binName: string): { gltf: Uint8Array; bin: Uint8Array } {
+  const { json, bin } = glbChunks(glb);
+  const buffers = json.buffers as { uri?: string }[];
+  buffers[0]!.uri = encodeURI(binName);
+  return {
+    gltf: new TextEncoder().encode(JSON.stringify(json, null, 2)),
+    bin: new Uint8Array(bin),
+  };
+}
+
+function io(): Promise<WebIO> {
+  return draco3d.createDecoderModule().then(async (decoder) =>
+    new WebIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
+      'draco3d.decoder': decoder,
+      'draco3d.encoder': await draco3d.createEncoderModule(),
+    }),
+  );
+}
+
+/** Every triangle of the default scene in world space, as one OBJ (meshes merged). */
+export async function glbToObj(glb: Uint8Array): Promise<string> {
+  const doc = await (await io()).readBinary(glb);
+  const lines: string[] = [];
+  let base = 1;
+  const visit = (node: GltfNode): void => {
+    const mesh = node.getMesh();
+    const m = node.getWorldMatrix();
+    for (const prim of mesh?.listPrimitives() ?? []) {
+      if (prim.getMode() !== 4) continue;
+      const pos = prim.getAttribute('POSITION');
+      if (pos === null) continue;
+      const p = [0, 0, 0];
+      for (let i = 0; i < pos.getCount(); i++) {
+        pos.getElement(i, p);
+        const [x, y, z] = p as [number, number, number];
+        lines.push(
+          `v ${m[0] * x + m[4] * y + m[8] * z + m[12]} ${m[1] * x + m[5] * y + m[9] * z + m[13]} ${
+            m[2] * x + m[6] * y + m[10] * z + m[14]
+          }`,
+        );
+      }
+      const idx = prim.getIndices();
+      const n = idx?.getCount() ?? pos.getCount();
+      for (let k = 0; k + 2 < n; k += 3) {
+        const at = (j: number) => (idx === null ? j : idx.getScalar(j)) + base;
+        lines.push(`f ${at(k)} ${at(k + 1)} ${at(k + 2)}`);
+      }
+      base += pos.getCount();
+    }
+    node.listChildren().forEach(visit);
+  };
+  const scene = doc.getRoot().getDefaultScene() ?? doc.getRoot().listScenes()[0];
+  scene?.listChildren().forEach(visit);
+  return `${lines.join('\n')}\n`;
+}
+
+/** A Draco-compressed copy of a GLB. */
+export async function dracoCompressed(glb: Uint8Array): Promise<Uint8Array> {
+  const rw = await io();
+  const doc = await rw.readBinary(glb);
+  doc.createExtension(KHRDracoMeshCompression).setRequired(true);
+  return rw.writeBinary(doc);
+}

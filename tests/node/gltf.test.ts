@@ -1,0 +1,151 @@
+// glTF and GLB end to end through the CLI and the library: the GLB fixtures marked and read
+// back, the Khronos validator finding nothing new in any output, a .gltf with an external .bin,
+// a GLB re-exported as one baked OBJ still verifying, and a Draco-compressed input decoded.
+
+import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { afterAll, describe, expect, it } from 'vitest';
+import { embedFile, extractFile } from '../../dist/lib/index.js';
+import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
+import {
+  dracoCompressed,
+  glbChunks,
+  glbToGltf,
+  glbToObj,
+  validationIssues,
+} from '../helpers/gltf.js';
+import { fixture } from '../helpers/paths.js';
+
+const dir = mkdtempSync(join(tmpdir(), 'meshmark-gltf-'));
+afterAll(() => rmSync(dir, { recursive: true, force: true }));
+const key = 'gltf passphrase';
+
+describe.each(['Duck.glb', 'CesiumMilkTruck.glb'])('%s', (name) => {
+  const input = fixture(name);
+  const output = join(dir, `marked-${name}`);
+
+  it('is marked with only positions changed, stays valid and reads back', async () => {
+    const embedded = lastJson(
+      await meshmarkOk('embed', input, output, '--key', key, '--message', 'glb-ok', '--json'),
+    );
+    expect(embedded).toMatchObject({ format: 'GLB', warnings: [] });
+    const before = readFileSync(input);
+    const after = readFileSync(output);
+    // The JSON chunk may grow by the padding of longer min/max numbers; the BIN chunk may not.
+    expect(glbChunks(after).bin.length).toBe(glbChunks(before).bin.length);
+    expect(await validationIssues(after, output)).toEqual(await validationIssues(before, input));
+
+    const informed = lastJson(
+      await meshmarkOk('extract', output, '--key', key, '--original', input, '--json'),
+    );
+    expect(informed).toMatchObject({ message: 'glb-ok', detected: true, evidence: 'informed' });
+    if (name === 'Duck.glb') {
+      const blind = lastJson(await meshmarkOk('extract', output, '--key', key, '--json'));
+      expect(blind).toMatchObject({ message: 'glb-ok', detected: true, evidence: 'blind' });
+    }
+  });
+
+  it('still verifies against the original after a re-export to one baked OBJ', async () => {
+    const obj = join(dir, `${name}.baked.obj`);
+    writeFileSync(obj, await glbToObj(readFileSync(output)));
+    const found = lastJson(
+      await meshmarkOk('extract', obj, '--key', key, '--original', input, '--json'),
+    );
+    expect(found).toMatchObject({ message: 'glb-ok', detected: true });
+  });
+});
+
+it('BoxTextured (24 vertices) is too small, says how much it could carry, writes nothing', async () => {
+  const out = join(dir, 'box.glb');
+  const run = await meshmark(
+    'embed',
+    fixture('BoxTextured.glb'),
+    out,
+    '--key',
+    key,
+    '--message',
+    'x',
+  );
+  expect(run.code).toBe(1);
+  expect(run.stderr).toMatch(
+    /BoxTextured\.glb: the mesh is too small to carry a 64-bit mark \(it could carry \d+ bits?\)/,
+  );
+  expect(existsSync(out)).toBe(false);
+});
+
+describe('.gltf with an external .bin', () => {
+  const folder = mkdtempSync(join(dir, 'ext-'));
+  const { gltf, bin } = glbToGltf(readFileSync(fixture('Duck.glb')), 'duck data.bin');
+  const input = join(folder, 'duck.gltf');
+  writeFileSync(input, gltf);
+  writeFileSync(join(folder, 'duck data.bin'), bin);
+
+  it('writes out.gltf plus out.bin, leaves the inputs alone, validates and reads back', async () => {
+    const output = join(folder, 'out.gltf');
+    const embedded = lastJson(
+      await meshmarkOk('embed', input, output, '--key', key, '--message', 'ext-bin', '--json'),
+    );
+    expect(embedded.outputs).toEqual([output, join(folder, 'out.bin')]);
+    expect(readFileSync(input)).toEqual(Buffer.from(gltf));
+    expect(readFileSync(join(folder, 'duck data.bin'))).toEqual(Buffer.from(bin));
+    const json = JSON.parse(readFileSync(output, 'utf8')) as { buffers: { uri: string }[] };
+    expect(json.buffers[0]!.uri).toBe('out.bin');
+    expect(await validationIssues(readFileSync(output), output)).toEqual(
+      await validationIssues(gltf, input),
+    );
+    const found = lastJson(await meshmarkOk('extract', output, '--key', key, '--json'));
+    expect(found).toMatchObject({ message: 'ext-bin', detected: true });
+  });
+
+  it('a missing .bin is an error naming it, and nothing is written', async () => {
+    const lonely = mkdtempSync(join(dir, 'lonely-'));
+    writeFileSync(join(lonely, 'duck.gltf'), gltf);
+    const run = await meshmark(
+      'embed',
+      join(lonely, 'duck.gltf'),
+      join(lonely, 'out.gltf'),
+      '--key',
+      key,
+      '--message',
+      'x',
+    );
+    expect(run.code).toBe(1);
+    expect(run.stderr).toContain("'duck data.bin'");
+    expect(readdirSync(lonely)).toEqual(['duck.gltf']);
+  });
+
+  it('refuses an output that would overwrite an input', async () => {
+    const run = await meshmark(
+      'embed',
+      input,
+      join(folder, 'duck data.gltf'),
+      '--key',
+      key,
+      '--message',
+      'x',
+    );
+    expect(run.code).toBe(1);
+    expect(run.stderr).toMatch(/overwrite|a file this glTF reads/);
+  });
+});
+
+describe('compressed input', () => {
+  it('a Draco GLB is decoded, marked, written uncompressed and says so', async () => {
+    const draco = await dracoCompressed(readFileSync(fixture('Duck.glb')));
+    expect(JSON.stringify(glbChunks(draco).json)).toContain('KHR_draco_mesh_compression');
+    const { bytes, report } = await embedFile(draco, 'duck-draco.glb', { key, message: 'draco' });
+    expect(report.warnings.join(' ')).toMatch(/KHR_draco_mesh_compression.*uncompressed/);
+    expect(JSON.stringify(glbChunks(bytes).json)).not.toContain('KHR_draco_mesh_compression');
+    const path = join(dir, 'draco-marked.glb');
+    writeFileSync(path, bytes);
+    expect((await validationIssues(bytes, path)).filter((i) => !i.startsWith('UNUSED'))).toEqual(
+      [],
+    );
+    const found = await extractFile(bytes, 'duck-draco.glb', {
+      key,
+      original: { bytes: draco, name: 'duck-draco.glb' },
+    });
+    expect(found).toMatchObject({ message: 'draco', detected: true });
+  });
+});
