@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use meshmark::formats;
 
 fuzz_target!(|data: &[u8]| {
-    for name in ["", "f.obj", "f.ply", "f.off", "f.stl"] {
+    for name in ["", "f.obj", "f.ply", "f.off", "f.stl", "f.glb", "f.gltf"] {
         let Ok(doc) = formats::read(name, data) else {
             continue;
         };

@@ -900,6 +900,10 @@ fn fuzz_seeds() -> Vec<(String, Vec<u8>)> {
     seeds.push(("cow.stl".into(), to_stl_binary(&small)));
     let obj: Vec<u8> = load("meshes", "spot.obj")[..4000].to_vec();
     seeds.push(("spot.obj".into(), obj));
+    // glTF: the small cube fixtures and the real BoxTextured GLB.
+    seeds.push(("cube.glb".into(), load("gltf", "cube.glb")));
+    seeds.push(("cube_data_uri.gltf".into(), load("gltf", "cube_data_uri.gltf")));
+    seeds.push(("BoxTextured.glb".into(), load("meshes", "BoxTextured.glb")));
     seeds
 }
 
@@ -924,7 +928,7 @@ fn fuzz_mutations_do_not_panic_or_blow_up() {
     let budget = secs.unwrap_or(5.0);
     let max_inputs = if secs.is_some() { usize::MAX } else { 200_000 };
     let seeds = fuzz_seeds();
-    let names = ["", "x.obj", "x.ply", "x.off", "x.stl"];
+    let names = ["", "x.obj", "x.ply", "x.off", "x.stl", "x.glb", "x.gltf"];
     let mut rng = Rng(0x5EED);
     let t = Instant::now();
     let mut count = 0usize;

@@ -115,6 +115,8 @@ pub(crate) struct Layout {
     pub base: Option<(usize, usize, usize)>,
     /// Sparse substitutions, sorted by element: (element, buffer, byte offset of its value).
     pub sparse: Vec<(u32, usize, usize)>,
+    /// Where the sparse indices are: (buffer, first byte, byte length).
+    pub sparse_indices: Option<(usize, usize, usize)>,
 }
 
 fn acc_err(index: usize, detail: impl std::fmt::Display) -> MeshmarkError {
@@ -215,6 +217,7 @@ pub(crate) fn layout(root: &Root, index: usize, buffers: &[Option<BufferData>], 
         None => None,
     };
     let mut sparse = Vec::new();
+    let mut sparse_indices = None;
     if let Some(s) = &a.sparse {
         if s.count > a.count {
             return Err(acc_err(index, format!("sparse count {} exceeds the accessor's count {}", s.count, a.count)));
@@ -234,6 +237,7 @@ pub(crate) fn layout(root: &Root, index: usize, buffers: &[Option<BufferData>], 
         }
         let ibytes = &buffers[ib].as_ref().unwrap().bytes;
         let istart = ioff + s.indices.byte_offset as usize;
+        sparse_indices = Some((ib, istart, n * icomp.size()));
         let vstart = voff + s.values.byte_offset as usize;
         sparse.reserve(n);
         for k in 0..n {
@@ -254,10 +258,16 @@ pub(crate) fn layout(root: &Root, index: usize, buffers: &[Option<BufferData>], 
         }
         sparse = dedup;
     }
-    Ok(Layout { comp, normalized: a.normalized, count, base, sparse })
+    Ok(Layout { comp, normalized: a.normalized, count, base, sparse, sparse_indices })
 }
 
 impl Layout {
+    /// Byte ranges of everything this accessor reads except its element values: the sparse
+    /// indices (buffer, start, length).
+    pub fn index_bytes(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.sparse_indices.into_iter()
+    }
+
     /// (buffer, byte offset) of element `i`'s first component, or `None` when it is implicit zero.
     #[inline]
     pub fn location(&self, i: usize) -> Option<(usize, usize)> {

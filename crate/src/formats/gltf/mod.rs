@@ -171,6 +171,7 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut index_total = 0u64;
     let mut indices: Vec<u32> = Vec::new();
+    let mut index_layouts: Vec<(usize, Layout)> = Vec::new();
     for p in &prims {
         if !seen_prims.insert((p.position, p.indices, p.mode)) {
             continue; // another instance of a primitive already read
@@ -229,6 +230,9 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
                 if !matches!(l.comp, Comp::U8 | Comp::U16 | Comp::U32) {
                     return Err(err(format, format!("accessor {ia}: indices must be unsigned integers")));
                 }
+                if !index_layouts.iter().any(|(a, _)| *a == ia) {
+                    index_layouts.push((ia, l.clone()));
+                }
                 index_total += l.count as u64;
                 if index_total > 4 * budget {
                     return Err(MeshmarkError::CountTooLarge {
@@ -283,8 +287,63 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
     if positions.is_empty() {
         return Err(err(format, "no triangle mesh in the scene (no primitive with POSITION in triangle mode)"));
     }
+    check_no_shared_bytes(&targets, &index_layouts, &buffers, format)?;
     let doc = GltfDoc { file: bytes.to_vec(), glb, json_at, json_len, buffers, targets };
     Ok((RawMesh { positions, triangles }, doc))
+}
+
+/// A write changes POSITION bytes, so those bytes must belong to one POSITION element and to
+/// nothing else that is read (indices, sparse indices): else the written file would read back
+/// as another mesh. Valid files never share them; hostile ones may.
+fn check_no_shared_bytes(
+    targets: &[Target],
+    index_layouts: &[(usize, Layout)],
+    buffers: &[Option<BufferData>],
+    format: &'static str,
+) -> Result<()> {
+    const FREE: u32 = u32::MAX;
+    let mut owner: Vec<Vec<u32>> =
+        buffers.iter().map(|b| vec![FREE; b.as_ref().map_or(0, |b| b.bytes.len())]).collect();
+    for t in targets {
+        let width = 3 * t.layout.comp.size();
+        for i in 0..t.layout.count {
+            let Some((b, off)) = t.layout.location(i) else { continue };
+            for o in &mut owner[b][off..off + width] {
+                if *o != FREE {
+                    return Err(err(
+                        format,
+                        format!(
+                            "POSITION accessors {} and {} share bytes in buffer {b}; each vertex needs its own",
+                            *o, t.accessor
+                        ),
+                    ));
+                }
+                *o = t.accessor as u32;
+            }
+        }
+    }
+    let clash = |b: usize, range: std::ops::Range<usize>, what: String| -> Result<()> {
+        match owner[b][range].iter().find(|&&o| o != FREE) {
+            Some(&o) => Err(err(format, format!("{what} shares bytes with the POSITION data of accessor {o}"))),
+            None => Ok(()),
+        }
+    };
+    for t in targets {
+        for (b, start, len) in t.layout.index_bytes() {
+            clash(b, start..start + len, format!("the sparse indices of accessor {}", t.accessor))?;
+        }
+    }
+    for (a, l) in index_layouts {
+        for (b, start, len) in l.index_bytes() {
+            clash(b, start..start + len, format!("the sparse indices of accessor {a}"))?;
+        }
+        for k in 0..l.count {
+            if let Some((b, off)) = l.location(k) {
+                clash(b, off..off + l.comp.size(), format!("index accessor {a}"))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The text of a replacement `min`/`max` entry: the stored value exactly (an `f32` as the

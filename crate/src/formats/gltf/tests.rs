@@ -698,6 +698,13 @@ fn hostile_input_gives_clear_errors() {
     let aliased = to_glb(&j, &bin);
     match formats::read("t.glb", &aliased) {
         Ok(d) => assert!(d.mesh().positions.len() <= aliased.len(), "more vertices than bytes"),
-        Err(e) => assert_eq!(e.code(), "COUNT_TOO_LARGE"),
+        Err(e) => assert!(e.to_string().contains("share bytes"), "{e}"),
     }
+    let pos_len = p.len() * 12;
+    expect(
+        "t.glb",
+        &with(&|j| j["bufferViews"][0]["byteOffset"] = json!(pos_len)),
+        "PARSE",
+        "index accessor 1 shares bytes",
+    );
 }
