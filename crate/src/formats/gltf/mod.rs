@@ -301,32 +301,33 @@ fn check_no_shared_bytes(
     buffers: &[Option<BufferData>],
     format: &'static str,
 ) -> Result<()> {
-    const FREE: u32 = u32::MAX;
-    let mut owner: Vec<Vec<u32>> =
-        buffers.iter().map(|b| vec![FREE; b.as_ref().map_or(0, |b| b.bytes.len())]).collect();
+    // One bit per byte of each buffer POSITION data lives in: an eighth of the buffer's size.
+    let mut taken: Vec<Vec<u64>> = vec![Vec::new(); buffers.len()];
+    let is_set = |t: &[u64], i: usize| t.get(i / 64).is_some_and(|w| w >> (i % 64) & 1 == 1);
     for t in targets {
         let width = 3 * t.layout.comp.size();
         for i in 0..t.layout.count {
             let Some((b, off)) = t.layout.location(i) else { continue };
-            for o in &mut owner[b][off..off + width] {
-                if *o != FREE {
+            let bits = &mut taken[b];
+            if bits.is_empty() {
+                bits.resize(buffers[b].as_ref().map_or(0, |d| d.bytes.len()).div_ceil(64), 0);
+            }
+            for k in off..off + width {
+                if is_set(bits, k) {
                     return Err(err(
                         format,
-                        format!(
-                            "POSITION accessors {} and {} share bytes in buffer {b}; each vertex needs its own",
-                            *o, t.accessor
-                        ),
+                        format!("POSITION accessor {} shares bytes in buffer {b} with other POSITION data; each vertex needs its own", t.accessor),
                     ));
                 }
-                *o = t.accessor as u32;
+                bits[k / 64] |= 1 << (k % 64);
             }
         }
     }
     let clash = |b: usize, range: std::ops::Range<usize>, what: String| -> Result<()> {
-        match owner[b][range].iter().find(|&&o| o != FREE) {
-            Some(&o) => Err(err(format, format!("{what} shares bytes with the POSITION data of accessor {o}"))),
-            None => Ok(()),
+        if range.clone().any(|k| is_set(&taken[b], k)) {
+            return Err(err(format, format!("{what} shares bytes with POSITION data")));
         }
+        Ok(())
     };
     for t in targets {
         for (b, start, len) in t.layout.index_bytes() {

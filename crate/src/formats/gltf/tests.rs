@@ -698,7 +698,7 @@ fn hostile_input_gives_clear_errors() {
     let aliased = to_glb(&j, &bin);
     match formats::read("t.glb", &aliased) {
         Ok(d) => assert!(d.mesh().positions.len() <= aliased.len(), "more vertices than bytes"),
-        Err(e) => assert!(e.to_string().contains("share bytes"), "{e}"),
+        Err(e) => assert!(e.to_string().contains("shares bytes"), "{e}"),
     }
     let pos_len = p.len() * 12;
     expect(
