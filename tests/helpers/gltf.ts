@@ -1,13 +1,18 @@
 // glTF helpers for the tests: the Khronos validator's errors and warnings for a file, a GLB
 // split into .gltf + .bin, a GLB baked into one OBJ (world transforms applied, meshes merged),
-// and a Draco-compressed copy of a GLB, all built here from the fixtures.
+// and Draco- or meshopt-compressed copies of a GLB, all built here from the fixtures.
 
 import { readFile } from 'node:fs/promises';
 import { dirname, join } from 'node:path';
 import { WebIO, type Node as GltfNode } from '@gltf-transform/core';
-import { ALL_EXTENSIONS, KHRDracoMeshCompression } from '@gltf-transform/extensions';
+import {
+  ALL_EXTENSIONS,
+  EXTMeshoptCompression,
+  KHRDracoMeshCompression,
+} from '@gltf-transform/extensions';
 import draco3d from 'draco3dgltf';
 import validator from 'gltf-validator';
+import { MeshoptDecoder, MeshoptEncoder } from 'meshoptimizer';
 
 /** Errors and warnings (severity 0 and 1) as "CODE at pointer" lines, sorted. */
 export async function validationIssues(bytes: Uint8Array, path: string): Promise<string[]> {
@@ -47,13 +52,14 @@ export function glbToGltf(glb: Uint8Array, binName: string): { gltf: Uint8Array;
   };
 }
 
-function io(): Promise<WebIO> {
-  return draco3d.createDecoderModule().then(async (decoder) =>
-    new WebIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
-      'draco3d.decoder': decoder,
-      'draco3d.encoder': await draco3d.createEncoderModule(),
-    }),
-  );
+async function io(): Promise<WebIO> {
+  await Promise.all([MeshoptEncoder.ready, MeshoptDecoder.ready]);
+  return new WebIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
+    'draco3d.decoder': await draco3d.createDecoderModule(),
+    'draco3d.encoder': await draco3d.createEncoderModule(),
+    'meshopt.encoder': MeshoptEncoder,
+    'meshopt.decoder': MeshoptDecoder,
+  });
 }
 
 /** Every triangle of the default scene in world space, as one OBJ (meshes merged). */
@@ -93,10 +99,16 @@ export async function glbToObj(glb: Uint8Array): Promise<string> {
   return `${lines.join('\n')}\n`;
 }
 
-/** A Draco-compressed copy of a GLB. */
-export async function dracoCompressed(glb: Uint8Array): Promise<Uint8Array> {
+/** A copy of a GLB compressed with Draco or meshopt. */
+export async function compressed(glb: Uint8Array, how: 'draco' | 'meshopt'): Promise<Uint8Array> {
   const rw = await io();
   const doc = await rw.readBinary(glb);
-  doc.createExtension(KHRDracoMeshCompression).setRequired(true);
+  if (how === 'draco') doc.createExtension(KHRDracoMeshCompression).setRequired(true);
+  else {
+    doc
+      .createExtension(EXTMeshoptCompression)
+      .setRequired(true)
+      .setEncoderOptions({ method: EXTMeshoptCompression.EncoderMethod.FILTER });
+  }
   return rw.writeBinary(doc);
 }

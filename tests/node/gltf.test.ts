@@ -1,6 +1,6 @@
 // glTF and GLB end to end through the CLI and the library: the GLB fixtures marked and read
 // back, the Khronos validator finding nothing new in any output, a .gltf with an external .bin,
-// a GLB re-exported as one baked OBJ still verifying, and a Draco-compressed input decoded.
+// a GLB re-exported as one baked OBJ still verifying, and Draco and meshopt inputs decoded.
 
 import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -8,13 +8,7 @@ import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
 import { embedFile, extractFile } from '../../dist/lib/index.js';
 import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
-import {
-  dracoCompressed,
-  glbChunks,
-  glbToGltf,
-  glbToObj,
-  validationIssues,
-} from '../helpers/gltf.js';
+import { compressed, glbChunks, glbToGltf, glbToObj, validationIssues } from '../helpers/gltf.js';
 import { fixture } from '../helpers/paths.js';
 
 const dir = mkdtempSync(join(tmpdir(), 'meshmark-gltf-'));
@@ -130,22 +124,28 @@ describe('.gltf with an external .bin', () => {
   });
 });
 
-describe('compressed input', () => {
-  it('a Draco GLB is decoded, marked, written uncompressed and says so', async () => {
-    const draco = await dracoCompressed(readFileSync(fixture('Duck.glb')));
-    expect(JSON.stringify(glbChunks(draco).json)).toContain('KHR_draco_mesh_compression');
-    const { bytes, report } = await embedFile(draco, 'duck-draco.glb', { key, message: 'draco' });
-    expect(report.warnings.join(' ')).toMatch(/KHR_draco_mesh_compression.*uncompressed/);
-    expect(JSON.stringify(glbChunks(bytes).json)).not.toContain('KHR_draco_mesh_compression');
-    const path = join(dir, 'draco-marked.glb');
+describe.each([
+  { how: 'draco', extension: 'KHR_draco_mesh_compression' },
+  { how: 'meshopt', extension: 'EXT_meshopt_compression' },
+] as const)('$extension input', ({ how, extension }) => {
+  it('is decoded, marked, written uncompressed and says so', async () => {
+    const input = await compressed(readFileSync(fixture('Duck.glb')), how);
+    expect(JSON.stringify(glbChunks(input).json)).toContain(extension);
+    const { bytes, report } = await embedFile(input, `duck-${how}.glb`, { key, message: how });
+    expect(report.warnings.join(' ')).toContain(`(${extension}); it was decoded`);
+    expect(report.warnings.join(' ')).toContain('written uncompressed');
+    expect(JSON.stringify(glbChunks(bytes).json)).not.toContain(extension);
+    const path = join(dir, `${how}-marked.glb`);
     writeFileSync(path, bytes);
-    expect((await validationIssues(bytes, path)).filter((i) => !i.startsWith('UNUSED'))).toEqual(
-      [],
-    );
-    const found = await extractFile(bytes, 'duck-draco.glb', {
+    // Nothing new compared with the input (glTF-Transform's meshopt filter itself stores
+    // normals as bytes without declaring KHR_mesh_quantization; the decoded copy inherits it).
+    const before = await validationIssues(input, join(dir, `duck-${how}.glb`));
+    const after = await validationIssues(bytes, path);
+    expect(after.filter((i) => !before.includes(i))).toEqual([]);
+    const found = await extractFile(bytes, `duck-${how}.glb`, {
       key,
-      original: { bytes: draco, name: 'duck-draco.glb' },
+      original: { bytes: input, name: `duck-${how}.glb` },
     });
-    expect(found).toMatchObject({ message: 'draco', detected: true });
+    expect(found).toMatchObject({ message: how, detected: true });
   });
 });
