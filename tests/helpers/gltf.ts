@@ -9,6 +9,7 @@ import {
   ALL_EXTENSIONS,
   EXTMeshoptCompression,
   KHRDracoMeshCompression,
+  KHRMeshQuantization,
 } from '@gltf-transform/extensions';
 import draco3d from 'draco3dgltf';
 import validator from 'gltf-validator';
@@ -109,6 +110,41 @@ export async function compressed(glb: Uint8Array, how: 'draco' | 'meshopt'): Pro
       .createExtension(EXTMeshoptCompression)
       .setRequired(true)
       .setEncoderOptions({ method: EXTMeshoptCompression.EncoderMethod.FILTER });
+  }
+  return rw.writeBinary(doc);
+}
+
+/**
+ * A copy of a GLB whose POSITION accessors are stored as `variant` says: `quantized` (SHORT,
+ * normalized, KHR_mesh_quantization, the scale moved into each mesh node) or `sparse` (a zero
+ * base with every vertex in the sparse values). glTF-Transform writes interleaved vertex data.
+ */
+export async function restored(
+  glb: Uint8Array,
+  variant: 'quantized' | 'sparse',
+): Promise<Uint8Array> {
+  const rw = await io();
+  const doc = await rw.readBinary(glb);
+  if (variant === 'quantized') doc.createExtension(KHRMeshQuantization).setRequired(true);
+  for (const node of doc.getRoot().listNodes()) {
+    const prims = node.getMesh()?.listPrimitives() ?? [];
+    for (const prim of prims) {
+      const pos = prim.getAttribute('POSITION');
+      if (pos === null) continue;
+      if (variant === 'sparse') {
+        pos.setSparse(true);
+        continue;
+      }
+      const src = pos.getArray()!;
+      let extent = 0;
+      for (const c of src) extent = Math.max(extent, Math.abs(c));
+      const q = new Int16Array(src.length);
+      for (let i = 0; i < src.length; i++) q[i] = Math.round((src[i]! / extent) * 32767);
+      pos.setArray(q).setNormalized(true);
+      // The node undoes the normalization, as a quantizing exporter does.
+      const s = node.getScale();
+      node.setScale([s[0] * extent, s[1] * extent, s[2] * extent]);
+    }
   }
   return rw.writeBinary(doc);
 }

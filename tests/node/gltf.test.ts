@@ -8,7 +8,14 @@ import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
 import { embedFile, extractFile } from '../../dist/lib/index.js';
 import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
-import { compressed, glbChunks, glbToGltf, glbToObj, validationIssues } from '../helpers/gltf.js';
+import {
+  compressed,
+  glbChunks,
+  restored,
+  glbToGltf,
+  glbToObj,
+  validationIssues,
+} from '../helpers/gltf.js';
 import { fixture } from '../helpers/paths.js';
 
 const dir = mkdtempSync(join(tmpdir(), 'meshmark-gltf-'));
@@ -147,5 +154,36 @@ describe.each([
       original: { bytes: input, name: `duck-${how}.glb` },
     });
     expect(found).toMatchObject({ message: how, detected: true });
+  });
+});
+
+describe.each(['quantized', 'sparse'] as const)('%s POSITION (built from the Duck)', (variant) => {
+  it('is marked in place, stays valid and reads back', async () => {
+    const input = join(dir, `duck-${variant}.glb`);
+    const output = join(dir, `duck-${variant}.marked.glb`);
+    writeFileSync(input, await restored(readFileSync(fixture('Duck.glb')), variant));
+    const embedded = lastJson(
+      await meshmarkOk(
+        'embed',
+        input,
+        output,
+        '--key',
+        key,
+        '--message',
+        variant.slice(0, 8),
+        '--json',
+      ),
+    );
+    if (variant === 'quantized') {
+      expect(embedded.quantization).toMatchObject({ bits: 16, informedBitErrors: 0 });
+    }
+    const before = readFileSync(input);
+    const after = readFileSync(output);
+    expect(glbChunks(after).bin.length).toBe(glbChunks(before).bin.length);
+    expect(await validationIssues(after, output)).toEqual(await validationIssues(before, input));
+    const found = lastJson(
+      await meshmarkOk('extract', output, '--key', key, '--original', input, '--json'),
+    );
+    expect(found).toMatchObject({ message: variant.slice(0, 8), detected: true });
   });
 });
