@@ -183,6 +183,12 @@ pub fn embed_files(
     let (positions, mut report) = embed_mesh(doc.mesh(), opts)?;
     report.format = doc.kind().name().to_string();
     let files = doc.write_files(&positions, output_name)?;
+    let fixed = doc.gltf().map_or(0, |g| g.fixed_vertices());
+    if fixed > 0 {
+        report.warnings.push(format!(
+            "{fixed} vertices come from a sparse accessor's implicit zeros and have no bytes to rewrite; they were left in place, which weakens the mark"
+        ));
+    }
     if let Some(bits) = doc.gltf().and_then(|g| g.quantized_bits()) {
         // Rounding to the stored integer grid can erase displacements smaller than one step:
         // read the written file back, blind and against the input, and say what survived.

@@ -366,6 +366,12 @@ impl GltfDoc {
         self.targets.iter().filter(|t| t.layout.comp != Comp::F32).map(|t| t.layout.comp.bits()).min()
     }
 
+    /// Vertices a write cannot move: elements of a sparse POSITION accessor without base data
+    /// that the sparse values do not cover (implicit zeros have no bytes to rewrite).
+    pub fn fixed_vertices(&self) -> usize {
+        self.targets.iter().map(|t| (0..t.layout.count).filter(|&i| t.layout.location(i).is_none()).count()).sum()
+    }
+
     /// Whether the file's buffers include external files (a write may then give several files).
     pub fn has_external_buffers(&self) -> bool {
         self.buffers.iter().flatten().any(|b| matches!(b.source, Source::External { .. }))

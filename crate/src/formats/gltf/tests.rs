@@ -426,8 +426,14 @@ fn sparse_positions_are_read_and_written_where_they_come_from() {
     let again = formats::read("s.glb", &out).unwrap();
     assert_eq!(again.mesh().positions[3][1] as f32, moved[3][1] as f32);
     assert_eq!(again.mesh().positions[k + 3][1] as f32, moved[k + 3][1] as f32);
-    let (out, _) = pipeline::embed_file("s.glb", &glb, &opts("synth")).unwrap();
+    let (out, report) = pipeline::embed_file("s.glb", &glb, &opts("synth")).unwrap();
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
     assert_eq!(pipeline::extract_file("s.glb", &out, &xopts("synth", None)).unwrap().bit_errors, Some(0));
+    // Without base data, the vertices the sparse values leave out are implicit zeros: fixed.
+    let mut j2 = j.clone();
+    j2["accessors"][0].as_object_mut().unwrap().remove("bufferView");
+    let doc = formats::read("s.glb", &to_glb(&j2, &b)).unwrap();
+    assert_eq!(doc.gltf().unwrap().fixed_vertices(), n - k);
 }
 
 /// The torus quantized to `comp` (5120/5122 signed, 5121/5123 unsigned), normalized, with a
