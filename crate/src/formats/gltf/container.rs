@@ -242,7 +242,7 @@ pub(crate) fn load_buffer(
             };
             (bin.to_vec(), Source::Bin)
         }
-        (Some(u), Some(span)) if u.len() >= 5 && u[..5].eq_ignore_ascii_case("data:") => {
+        (Some(u), Some(span)) if u.len() >= 5 && u.as_bytes()[..5].eq_ignore_ascii_case(b"data:") => {
             let Some(comma) = u.find(',') else {
                 return Err(err(format, format!("buffer {index}: data URI without a ','")));
             };

@@ -675,6 +675,8 @@ fn hostile_input_gives_clear_errors() {
     let mut j = json.clone();
     j["buffers"][0]["uri"] = json!("https://example.com/x.bin");
     expect("t.gltf", &gltf(&j), "PARSE", "not a relative file");
+    j["buffers"][0]["uri"] = json!("abcd\u{e9}.bin"); // a character across byte 5 ("data:" is 5)
+    expect("t.gltf", &gltf(&j), "MISSING_FILE", "'abcd\u{e9}.bin'");
     j["buffers"][0]["uri"] = json!("missing.bin");
     expect("t.gltf", &gltf(&j), "MISSING_FILE", "'missing.bin'");
     // An index past the vertices, and a NaN coordinate.
