@@ -883,6 +883,28 @@ fn check_input(name: &str, data: &[u8], max_ratio: &mut f64) -> bool {
     true
 }
 
+/// A mutated GLB usually fails its first length check; half the time, make the header's total
+/// length and the JSON chunk's length agree with the bytes again, so mutations reach the JSON
+/// and the accessors behind it.
+fn fix_glb_lengths(rng: &mut Rng, b: &mut [u8]) {
+    if b.len() < 20 || &b[..4] != b"glTF" || rng.below(2) == 0 {
+        return;
+    }
+    let n = b.len() as u32;
+    b[8..12].copy_from_slice(&n.to_le_bytes());
+    if let Some(at) = b[20..].windows(4).position(|w| w == b"BIN\0") {
+        let json_len = at.saturating_sub(4) as u32;
+        b[12..16].copy_from_slice(&json_len.to_le_bytes());
+        let bin_len_at = 20 + at - 4;
+        if bin_len_at + 8 <= b.len() {
+            let bin_len = (b.len() - bin_len_at - 8) as u32;
+            b[bin_len_at..bin_len_at + 4].copy_from_slice(&bin_len.to_le_bytes());
+        }
+    } else {
+        b[12..16].copy_from_slice(&(n - 20).to_le_bytes());
+    }
+}
+
 fn fuzz_seeds() -> Vec<(String, Vec<u8>)> {
     let mut seeds = format_fixtures();
     // Small pieces of real meshes in every format: the first faces of the cow.
@@ -933,20 +955,26 @@ fn fuzz_mutations_do_not_panic_or_blow_up() {
     let t = Instant::now();
     let mut count = 0usize;
     let mut ok = 0usize;
+    let (mut gltf_count, mut gltf_ok) = (0usize, 0usize);
     let mut max_ratio = 0.0f64;
     while count < max_inputs && t.elapsed().as_secs_f64() < budget {
         let (seed_name, seed) = &seeds[rng.below(seeds.len())];
         let other = &seeds[rng.below(seeds.len())].1;
-        let data = mutate(&mut rng, seed, other);
+        let mut data = mutate(&mut rng, seed, other);
+        fix_glb_lengths(&mut rng, &mut data);
         // Mostly the seed's own name; sometimes another or none, to exercise detection.
         let name = if rng.below(4) == 0 { names[rng.below(names.len())] } else { seed_name.as_str() };
+        let gltf = seed_name.ends_with(".glb") || seed_name.ends_with(".gltf");
         if check_input(name, &data, &mut max_ratio) {
             ok += 1;
+            gltf_ok += gltf as usize;
         }
         count += 1;
+        gltf_count += gltf as usize;
     }
     eprintln!(
-        "formats fuzz: {count} inputs in {:.2} s, {ok} parsed, peak allocation ≤ {max_ratio:.1}× input size",
+        "formats fuzz: {count} inputs in {:.2} s, {ok} parsed ({gltf_count} from glTF seeds, {gltf_ok} of them parsed), \
+         peak allocation ≤ {max_ratio:.1}× input size",
         t.elapsed().as_secs_f64()
     );
     assert!(count >= 1000, "only {count} inputs ran");
