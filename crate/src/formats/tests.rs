@@ -417,9 +417,12 @@ fn detection() {
     assert_eq!(detect("x", b"# mac\rOFF\r").unwrap(), FormatKind::Off);
     assert_eq!(detect("x", b"# mac\rv 1 2 3\r").unwrap(), FormatKind::Obj);
     assert_eq!(detect("x", b"solid a\nendsolid a\n").unwrap(), FormatKind::Stl);
-    let e = detect("x.glb", b"glTF\x02\0\0\0").unwrap_err();
+    assert_eq!(detect("x.GLB", b"").unwrap(), FormatKind::Glb);
+    assert_eq!(detect("x", b"glTF\x02\0\0\0").unwrap(), FormatKind::Glb);
+    assert_eq!(detect("x", b"\xEF\xBB\xBF {\"asset\": {}}").unwrap(), FormatKind::Gltf);
+    let e = detect("x.fbx", b"Kaydara FBX Binary").unwrap_err();
     assert!(matches!(e, MeshmarkError::UnknownFormat { .. }));
-    assert!(e.to_string().contains(".glb"), "{e}");
+    assert!(e.to_string().contains(".fbx"), "{e}");
     let e = detect("x", b"").unwrap_err();
     assert!(e.to_string().contains("empty"), "{e}");
     let e = detect("x", b"hello world").unwrap_err();
@@ -506,7 +509,8 @@ fn malformed_inputs_give_the_right_error() {
         ("m.stl", b"hello, world".to_vec(), "PARSE", "wrong magic"),
         ("m.obj", b"<html>not a mesh</html>\n".to_vec(), "PARSE", "no vertices"),
         ("m", b"\x89PNG\r\n".to_vec(), "UNKNOWN_FORMAT", "not recognised"),
-        ("m.glb", b"glTF".to_vec(), "UNKNOWN_FORMAT", ".glb"),
+        ("m.glb", b"glTF".to_vec(), "PARSE", "truncated"),
+        ("m.fbx", b"Kaydara".to_vec(), "UNKNOWN_FORMAT", ".fbx"),
         // bad number
         ("n.obj", b"v 0 0 0\nv 1,5 0 0\n".to_vec(), "PARSE", "line 2: bad coordinate '1,5'"),
         ("n.obj", format!("{tri_obj}f 1 2 x\n").into_bytes(), "PARSE", "line 5: bad face index 'x'"),
