@@ -50,12 +50,25 @@ fn cmp_pos(a: &[f64; 3], b: &[f64; 3]) -> Ordering {
     Ordering::Equal
 }
 
-/// The welded, canonical mesh: one vertex per distinct referenced position, numbered in
-/// lexicographic position order; triangles canonical (smallest index first), sorted,
+/// Side of the grid cells that order welded vertices: about 1/1024 of the bounding-box diagonal of
+/// the vertices `used`, rounded down to a power of two so that the small change a mark makes to
+/// the diagonal leaves it as it is. The grid's origin is the coordinate origin, not the box's
+/// corner, which a mark moves.
+fn coarse_cell(positions: &[[f64; 3]], used: &[u32]) -> f64 {
+    let pts: Vec<[f64; 3]> = used.iter().map(|&i| positions[i as usize]).collect();
+    let d = bbox_diagonal(&pts);
+    if !(d.is_finite() && d > 0.0) {
+        return 1.0;
+    }
+    2f64.powi((d / 1024.0).log2().floor() as i32)
+}
+
+/// The welded, canonical mesh: one vertex per distinct referenced position, numbered by coarse
+/// grid cell, then lexicographic position order; triangles canonical (smallest index first), sorted,
 /// without degenerate or duplicate faces.
 #[derive(Debug, Clone)]
 pub struct WeldedMesh {
-    /// Distinct positions, sorted lexicographically.
+    /// Distinct positions, sorted by grid cell (see `coarse_cell`), then lexicographically.
     pub positions: Vec<[f64; 3]>,
     /// Triangles over `positions`, canonical and sorted.
     pub triangles: Vec<[u32; 3]>,
@@ -75,7 +88,21 @@ impl WeldedMesh {
             }
         }
         let mut order: Vec<u32> = (0..n as u32).filter(|&i| used[i as usize]).collect();
-        order.sort_by(|&a, &b| cmp_pos(&raw.positions[a as usize], &raw.positions[b as usize]).then(a.cmp(&b)));
+        // Ordered by a coarse grid cell first, exact position second. The order is what the
+        // structural partition falls back on where connectivity cannot tell vertices apart
+        // (identical components, regular grids), and a mark moves vertices by far less than a
+        // cell: ordered by exact coordinates, vertices on one axis-aligned plane would swap
+        // places under the mark and the marked copy would get other patches.
+        let cell = coarse_cell(&raw.positions, &order);
+        let key = |i: u32| {
+            let p = raw.positions[i as usize];
+            p.map(|c| (c / cell).floor())
+        };
+        order.sort_by(|&a, &b| {
+            cmp_pos(&key(a), &key(b))
+                .then_with(|| cmp_pos(&raw.positions[a as usize], &raw.positions[b as usize]))
+                .then(a.cmp(&b))
+        });
         let mut raw_to_welded = vec![UNREFERENCED; n];
         let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
         let near = RawNeighbours::new(raw);

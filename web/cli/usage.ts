@@ -12,7 +12,9 @@ Usage:
   meshmark attack NAME LEVEL INPUT OUTPUT [--seed N] [--json]
   meshmark --help | --version
 
-Meshes: .obj, .ply, .off, .stl; the output is written in the input's format.
+Meshes: .obj, .ply, .off, .stl, .glb, .gltf; the output is written in the input's format.
+A .gltf's external buffers are read from its folder; rewritten ones are written beside
+OUTPUT as <OUTPUT stem>.bin.
 Run 'meshmark embed --help', 'meshmark extract --help' or 'meshmark attack --help' for details.`;
 
 export const EMBED_HELP = `Usage: meshmark embed INPUT OUTPUT --key SECRET --message MSG [options]
