@@ -97,6 +97,10 @@ describe('.gltf with an external .bin', () => {
     );
     const found = lastJson(await meshmarkOk('extract', output, '--key', key, '--json'));
     expect(found).toMatchObject({ message: 'ext-bin', detected: true });
+    const informed = lastJson(
+      await meshmarkOk('extract', output, '--key', key, '--original', input, '--json'),
+    );
+    expect(informed).toMatchObject({ message: 'ext-bin', detected: true, evidence: 'informed' });
   });
 
   it('a missing .bin is an error naming it, and nothing is written', async () => {

@@ -176,6 +176,10 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
         if !seen_prims.insert((p.position, p.indices, p.mode)) {
             continue; // another instance of a primitive already read
         }
+        // A mesh shown by several nodes has one set of vertices, which can move one way only:
+        // the accessor joins the mesh once, where its first instance puts it. Adding every
+        // instance would have the embedder plan separate displacements for copies that must
+        // move together, and the copies would then carry contradicting marks.
         let t = match by_accessor.get(&p.position) {
             Some(&t) => t,
             None => {
