@@ -540,3 +540,67 @@ impl GltfDoc {
         self.targets.iter().map(|t| t.world).collect()
     }
 }
+
+/// The JSON of a minimal glTF holding `mesh`: one node, one triangle primitive, `f32`
+/// positions (accessor 0, with min/max) and `u32` indices (accessor 1) in one buffer of `len`
+/// bytes at `uri` (none for a GLB's BIN chunk).
+fn new_json(mesh: &RawMesh, len: usize, uri: Option<String>) -> Vec<u8> {
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for p in &mesh.positions {
+        for c in 0..3 {
+            lo[c] = lo[c].min(p[c] as f32);
+            hi[c] = hi[c].max(p[c] as f32);
+        }
+    }
+    let (lo, hi) = if mesh.positions.is_empty() { ([0.0; 3], [0.0; 3]) } else { (lo, hi) };
+    let pos_len = mesh.positions.len() * 12;
+    let mut buffer = serde_json::json!({ "byteLength": len });
+    if let Some(u) = uri {
+        buffer["uri"] = serde_json::Value::String(u);
+    }
+    let json = serde_json::json!({
+        "asset": { "version": "2.0", "generator": "meshmark" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "mode": 4 }] }],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": mesh.positions.len(), "type": "VEC3",
+              "min": lo.map(f64::from), "max": hi.map(f64::from) },
+            { "bufferView": 1, "componentType": 5125, "count": mesh.triangles.len() * 3, "type": "SCALAR" }
+        ],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": pos_len, "target": 34962 },
+            { "buffer": 0, "byteOffset": pos_len, "byteLength": mesh.triangles.len() * 12, "target": 34963 }
+        ],
+        "buffers": [buffer]
+    });
+    serde_json::to_vec(&json).expect("a JSON value serialises")
+}
+
+fn new_buffer(mesh: &RawMesh) -> Vec<u8> {
+    let mut bin = Vec::with_capacity(mesh.positions.len() * 12 + mesh.triangles.len() * 12);
+    bin.extend(mesh.positions.iter().flatten().flat_map(|&c| (c as f32).to_le_bytes()));
+    bin.extend(mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()));
+    bin
+}
+
+/// A new GLB holding `mesh` alone (no source file to patch, e.g. an attack that changes the
+/// faces): one node, `f32` positions (which round the coordinates), `u32` indices.
+pub fn new_glb(mesh: &RawMesh) -> Vec<u8> {
+    let mut bin = new_buffer(mesh);
+    let json = new_json(mesh, bin.len(), None);
+    bin.resize(bin.len().div_ceil(4) * 4, 0);
+    container::write_glb(&json, None, &[(0x004E_4942, &bin)])
+}
+
+/// A new `.gltf` holding `mesh` alone, its buffer embedded as a base64 data URI.
+pub fn new_gltf(mesh: &RawMesh) -> Vec<u8> {
+    let bin = new_buffer(mesh);
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        String::from_utf8(container::base64_encode(&bin, true)).expect("base64 is ASCII")
+    );
+    new_json(mesh, bin.len(), Some(uri))
+}

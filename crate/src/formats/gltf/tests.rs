@@ -716,3 +716,19 @@ fn hostile_input_gives_clear_errors() {
         "index accessor 1 shares bytes",
     );
 }
+
+#[test]
+fn new_files_from_a_mesh_read_back() {
+    let (p, t) = torus(12, 8);
+    let mesh = crate::mesh::RawMesh {
+        positions: p.iter().map(|v| v.map(|c| c as f64 + 0.1)).collect(),
+        triangles: t.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+    };
+    for (name, bytes) in [("n.glb", new_glb(&mesh)), ("n.gltf", new_gltf(&mesh))] {
+        let doc = formats::read(name, &bytes).unwrap();
+        assert_eq!(doc.mesh().triangles, mesh.triangles, "{name}");
+        let want: Vec<[f64; 3]> = mesh.positions.iter().map(|v| v.map(|c| c as f32 as f64)).collect();
+        assert_eq!(doc.mesh().positions, want, "{name}");
+        assert_eq!(doc.write(&doc.mesh().positions).unwrap(), bytes, "{name}");
+    }
+}
