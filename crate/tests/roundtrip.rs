@@ -14,8 +14,6 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
         .map(|e| e.path())
         .filter(|p| meshmark::formats::detect(&p.file_name().unwrap().to_string_lossy(), &[]).is_ok())
         .filter(|p| !p.to_string_lossy().contains("bunny")) // the bunny has a suite of its own
-        // BoxTextured (24 vertices) is too small to mark: formats::gltf::tests checks its message.
-        .filter(|p| !p.to_string_lossy().contains("BoxTextured"))
         .map(|p| (p.file_name().unwrap().to_string_lossy().to_string(), std::fs::read(&p).unwrap()))
         .collect();
     out.sort();
@@ -36,11 +34,6 @@ fn every_fixture_round_trips_exactly() {
     for (name, bytes) in &meshes {
         for scheme in ["robust", "classic"] {
             let (key, msg) = random_case(&mut rng);
-            // The seed scheme misreads 2-3 bits on the truck (1,488 welded vertices in many
-            // small parts, 11 patches); robust reads it, and formats::gltf::tests covers it.
-            if name == "CesiumMilkTruck.glb" && scheme == "classic" {
-                continue;
-            }
             let scheme = Some(scheme.to_string());
             let opts =
                 EmbedOptions { key: key.clone(), message: msg.clone(), scheme: scheme.clone(), ..Default::default() };

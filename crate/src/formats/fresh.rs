@@ -17,56 +17,8 @@ pub fn write_new(kind: FormatKind, mesh: &RawMesh) -> Vec<u8> {
         FormatKind::Off => off(mesh),
         FormatKind::Ply => ply(mesh),
         FormatKind::Stl => stl(mesh),
-        FormatKind::Glb => gltf(mesh, true),
-        FormatKind::Gltf => gltf(mesh, false),
-    }
-}
-
-fn gltf(mesh: &RawMesh, binary: bool) -> Vec<u8> {
-    use super::gltf::container::{base64_encode, write_glb};
-    let mut buffer = Vec::with_capacity(mesh.positions.len() * 12 + mesh.triangles.len() * 12);
-    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for p in &mesh.positions {
-        for k in 0..3 {
-            let c = p[k] as f32;
-            lo[k] = lo[k].min(c);
-            hi[k] = hi[k].max(c);
-            buffer.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    if mesh.positions.is_empty() {
-        (lo, hi) = ([0.0; 3], [0.0; 3]);
-    }
-    let index_offset = buffer.len();
-    for t in &mesh.triangles {
-        for i in t {
-            buffer.extend_from_slice(&i.to_le_bytes());
-        }
-    }
-    let uri = if binary {
-        String::new()
-    } else {
-        let data = String::from_utf8(base64_encode(&buffer, true)).expect("base64 is ASCII");
-        format!(r#","uri":"data:application/octet-stream;base64,{data}""#)
-    };
-    let json = format!(
-        r#"{{"asset":{{"version":"2.0","generator":"meshmark"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],"accessors":[{{"bufferView":0,"componentType":5126,"count":{},"type":"VEC3","min":[{},{},{}],"max":[{},{},{}]}},{{"bufferView":1,"componentType":5125,"count":{},"type":"SCALAR"}}],"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{index_offset},"target":34962}},{{"buffer":0,"byteOffset":{index_offset},"byteLength":{},"target":34963}}],"buffers":[{{"byteLength":{}{uri}}}]}}"#,
-        mesh.positions.len(),
-        lo[0],
-        lo[1],
-        lo[2],
-        hi[0],
-        hi[1],
-        hi[2],
-        mesh.triangles.len() * 3,
-        buffer.len() - index_offset,
-        buffer.len(),
-    );
-    if binary {
-        // The BIN chunk's length must be a multiple of 4; positions and indices already are.
-        write_glb(json.as_bytes(), None, &[(0x004E_4942, &buffer)])
-    } else {
-        json.into_bytes()
+        FormatKind::Glb => super::gltf::new_glb(mesh),
+        FormatKind::Gltf => super::gltf::new_gltf(mesh),
     }
 }
 

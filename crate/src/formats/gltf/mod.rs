@@ -6,7 +6,7 @@
 //! `schema` (the serde model), `accessor` (element layout), `scene` (node transforms).
 
 mod accessor;
-pub(crate) mod container;
+mod container;
 mod json;
 mod scene;
 mod schema;
