@@ -120,7 +120,7 @@ impl fmt::Display for MeshmarkError {
             ),
             TooLarge { vertices, limit } => write!(
                 f,
-                "the mesh has {vertices} vertices, more than this mode supports ({limit})"
+                "the mesh has {vertices} vertices, more than this scheme handles within WebAssembly's 4 GB of memory ({limit}); mark a simplified copy, or use the robust scheme (up to 1,500,000)"
             ),
             InvalidArgument(m) => write!(f, "{m}"),
             Mismatch(m) => write!(f, "suspect and original do not match: {m}"),

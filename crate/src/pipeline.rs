@@ -145,8 +145,31 @@ fn scheme_name(scheme: &Option<String>) -> Result<&str> {
     }
 }
 
+/// Largest welded vertex count each scheme takes in WebAssembly, whose memory ends at 4 GB: the
+/// robust scheme keeps about 2 KB per vertex at its peak, the classic one a dense basis of 4 KB
+/// per vertex. Natively there is no limit.
+pub const WASM_VERTEX_LIMITS: [(&str, usize); 2] = [("robust", 1_500_000), ("classic", 250_000)];
+
+/// Refuses a mesh of `vertices` (welded) that `scheme` cannot hold within `limits`, before any
+/// large allocation; `limits` is [`WASM_VERTEX_LIMITS`] in wasm and empty natively.
+fn check_size(scheme: &str, vertices: usize, limits: &[(&str, usize)]) -> Result<()> {
+    match limits.iter().find(|(s, _)| *s == scheme) {
+        Some(&(_, limit)) if vertices > limit => Err(MeshmarkError::TooLarge { vertices, limit }),
+        _ => Ok(()),
+    }
+}
+
+fn size_limits() -> &'static [(&'static str, usize)] {
+    if cfg!(target_arch = "wasm32") {
+        &WASM_VERTEX_LIMITS
+    } else {
+        &[]
+    }
+}
+
 /// The model a scheme needs: every harmonic for `classic`, the low band for `robust`.
 fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
+    check_size(scheme, mesh.vertex_count(), size_limits())?;
     match scheme {
         "classic" => Model::new(mesh, DEFAULT_PATCH_SIZE),
         _ => Model::new_low(mesh, DEFAULT_PATCH_SIZE, robust::harmonics_needed),
@@ -354,6 +377,7 @@ pub fn prepare_suspect(suspect: &RawMesh, original: Option<&Model>, scheme: Opti
             SuspectEvidence::Corresponded(correspond::nearest_vertices(&model.mesh.positions, &suspect.positions))
         }
         (_, Some(model)) => {
+            check_size(scheme, suspect.vertex_count(), size_limits())?;
             let suspect_raw = RawMesh { positions: suspect.positions.clone(), triangles: suspect.triangles.clone() };
             let (reg, resampled) =
                 resample::register_and_resample(&model.mesh, &suspect_raw, &resample::ResampleOptions::default())?;
@@ -451,5 +475,21 @@ fn classic_reading(read: classic::ClassicRead, expected: Option<u64>, evidence: 
         carriers: read.tally.total() as usize,
         erased_bits: erased,
         evidence,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn meshes_beyond_the_wasm_limits_are_refused_before_any_work() {
+        assert!(check_size("robust", 1_500_000, &WASM_VERTEX_LIMITS).is_ok());
+        let e = check_size("robust", 5_000_000, &WASM_VERTEX_LIMITS).unwrap_err();
+        assert_eq!(e.code(), "TOO_LARGE");
+        assert!(e.to_string().contains("5000000 vertices"), "{e}");
+        assert!(check_size("classic", 300_000, &WASM_VERTEX_LIMITS).is_err());
+        // Natively nothing is refused.
+        assert!(check_size("robust", 50_000_000, size_limits()).is_ok());
     }
 }

@@ -1,0 +1,54 @@
+// A 5-million-vertex mesh through the real wasm build: more than the robust scheme can hold in
+// WebAssembly's 4 GB, so the core must refuse it with TOO_LARGE (naming the count and the limit)
+// after reading it, within memory, instead of running out of memory halfway.
+
+import { describe, expect, it } from 'vitest';
+import { embedFile, MeshmarkError, wasmMemoryBytes } from '../../web/lib/index.js';
+
+/** A binary PLY ribbon: two rows of `n / 2` vertices joined by triangles, a valid surface. */
+function ribbon(n: number): Uint8Array {
+  const half = n / 2;
+  const faces = 2 * (half - 1);
+  const header = new TextEncoder().encode(
+    `ply\nformat binary_little_endian 1.0\nelement vertex ${n}\nproperty float x\nproperty float y\n` +
+      `property float z\nelement face ${faces}\nproperty list uchar int vertex_indices\nend_header\n`,
+  );
+  const bytes = new Uint8Array(header.length + n * 12 + faces * 13);
+  bytes.set(header);
+  const view = new DataView(bytes.buffer);
+  let at = header.length;
+  for (let row = 0; row < 2; row++) {
+    for (let i = 0; i < half; i++) {
+      view.setFloat32(at, i, true);
+      view.setFloat32(at + 4, row, true);
+      view.setFloat32(at + 8, Math.sin(i * 0.37) * 0.1, true);
+      at += 12;
+    }
+  }
+  for (let i = 0; i < half - 1; i++) {
+    for (const tri of [
+      [i, i + 1, half + i],
+      [i + 1, half + i + 1, half + i],
+    ]) {
+      bytes[at] = 3;
+      view.setInt32(at + 1, tri[0] ?? 0, true);
+      view.setInt32(at + 5, tri[1] ?? 0, true);
+      view.setInt32(at + 9, tri[2] ?? 0, true);
+      at += 13;
+    }
+  }
+  return bytes;
+}
+
+describe('a 5-million-vertex mesh', () => {
+  it('is refused as too large for the wasm build, within memory', async () => {
+    const file = ribbon(5_000_000);
+    const error = await embedFile(file, 'scan.ply', { key: 'k', message: 'big' }).catch(
+      (e: unknown) => e,
+    );
+    expect(error).toBeInstanceOf(MeshmarkError);
+    expect((error as MeshmarkError).code).toBe('TOO_LARGE');
+    expect((error as MeshmarkError).message).toMatch(/5000000 vertices.*\(1500000\)/);
+    expect(wasmMemoryBytes()).toBeLessThan(2 ** 31);
+  }, 120_000);
+});
