@@ -10,6 +10,9 @@ import { chromium, type BrowserContext } from 'playwright-core';
 export const CHROMIUM = '/usr/bin/chromium';
 
 const ARGS = [
+  // WebGL without a GPU: SwiftShader, which headless Chromium no longer picks on its own.
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
   '--no-sandbox',
   '--disable-gpu',
   '--disable-background-networking',

@@ -1,19 +1,29 @@
-// The page's side of the core worker: starts it, sends requests with their input buffers
-// transferred, and resolves each request's promise from its reply (errors as MeshmarkError).
+// The page's side of a core worker: starts it on first use, sends requests with their input
+// buffers transferred, resolves each request from its reply (errors as MeshmarkError), and
+// cancels by terminating the worker (the wasm cannot be interrupted); the next request starts a new one.
 
 import { MeshmarkError, type EmbedOptions, type ExtractOptions } from '../lib/index.js';
 import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
 type Pending = { resolve: (value: never) => void; reject: (error: Error) => void };
 
-/** Runs meshmark operations in a Web Worker. */
+/** The error a request rejects with when it was cancelled. */
+export class Cancelled extends Error {
+  constructor() {
+    super('cancelled');
+    this.name = 'Cancelled';
+  }
+}
+
+/** Runs meshmark operations in a Web Worker of its own. */
 export class CoreClient {
-  private readonly worker = new Worker(new URL('./worker.ts', import.meta.url), { type: 'module' });
+  private worker: Worker | undefined;
   private readonly pending = new Map<number, Pending>();
   private nextId = 1;
 
-  constructor() {
-    this.worker.addEventListener('message', (event: MessageEvent<WorkerReply>) => {
+  private start(): Worker {
+    const worker = new Worker(new URL('./worker.ts', import.meta.url), { type: 'module' });
+    worker.addEventListener('message', (event: MessageEvent<WorkerReply>) => {
       const reply = event.data;
       const waiting = this.pending.get(reply.id);
       if (waiting === undefined) return;
@@ -21,31 +31,56 @@ export class CoreClient {
       if (reply.ok) waiting.resolve(reply.result as never);
       else waiting.reject(new MeshmarkError(reply.code, reply.message));
     });
-    this.worker.addEventListener('error', (event) => {
-      // A worker that failed to start (or died) fails every request still waiting.
+    worker.addEventListener('error', (event) => {
+      // A worker that failed to start (or died, e.g. out of memory) fails what is still waiting.
       const error = new MeshmarkError('INTERNAL', `the meshmark worker failed: ${event.message}`);
-      for (const waiting of this.pending.values()) waiting.reject(error);
-      this.pending.clear();
+      this.failAll(error);
+      worker.terminate();
+      if (this.worker === worker) this.worker = undefined;
     });
+    return worker;
   }
 
-  private send<R>(request: Omit<WorkerRequest, 'id'>, transfer: ArrayBuffer[]): Promise<R> {
+  private failAll(error: Error): void {
+    for (const waiting of this.pending.values()) waiting.reject(error);
+    this.pending.clear();
+  }
+
+  /** Whether a request is in flight. */
+  get busy(): boolean {
+    return this.pending.size > 0;
+  }
+
+  /** Stops whatever runs: terminates the worker and rejects every waiting request with {@link Cancelled}. */
+  cancel(): void {
+    this.worker?.terminate();
+    this.worker = undefined;
+    this.failAll(new Cancelled());
+  }
+
+  /** Sends one request; `transfer` lists the buffers handed over to the worker. */
+  send<K extends keyof Results>(
+    request: Extract<WorkerRequest, { op: K }> extends infer R ? Omit<R, 'id'> : never,
+    transfer: ArrayBuffer[] = [],
+  ): Promise<Results[K]> {
+    this.worker ??= this.start();
+    const worker = this.worker;
     const id = this.nextId++;
-    return new Promise<R>((resolve, reject) => {
+    return new Promise<Results[K]>((resolve, reject) => {
       this.pending.set(id, { resolve: resolve as (value: never) => void, reject });
-      this.worker.postMessage({ ...request, id }, transfer);
+      worker.postMessage({ ...request, id }, transfer);
     });
   }
 
   /** Marks a file; `bytes` is transferred to the worker (unusable here afterwards). */
   embed(bytes: Uint8Array, name: string, options: EmbedOptions): Promise<Results['embed']> {
-    return this.send({ op: 'embed', bytes, name, options }, [bytes.buffer as ArrayBuffer]);
+    return this.send<'embed'>({ op: 'embed', bytes, name, options }, [bytes.buffer as ArrayBuffer]);
   }
 
   /** Looks for a mark; `bytes` and the original's bytes are transferred to the worker. */
   extract(bytes: Uint8Array, name: string, options: ExtractOptions): Promise<Results['extract']> {
     const transfer = [bytes.buffer as ArrayBuffer];
     if (options.original !== undefined) transfer.push(options.original.bytes.buffer as ArrayBuffer);
-    return this.send({ op: 'extract', bytes, name, options }, transfer);
+    return this.send<'extract'>({ op: 'extract', bytes, name, options }, transfer);
   }
 }

@@ -1,15 +1,15 @@
-// File pickers that also accept a dropped file: wraps an <input type=file> in its labelled drop
-// zone and reports the chosen File, and saves bytes as a download without any server.
+// File pickers that also accept dropped files: wraps an <input type=file> in its labelled drop
+// zone and reports every chosen File, and saves bytes as a download without any server.
 
-/** Makes `zone` (which contains `input`) accept a picked or dropped file. */
+/** Makes `zone` (which contains `input`) accept picked or dropped files. */
 export function fileSlot(
   zone: HTMLElement,
   input: HTMLInputElement,
-  onFile: (file: File) => void,
+  onFiles: (files: File[]) => void,
 ): void {
   input.addEventListener('change', () => {
-    const file = input.files?.[0];
-    if (file !== undefined) onFile(file);
+    const files = [...(input.files ?? [])];
+    if (files.length > 0) onFiles(files);
   });
   zone.addEventListener('dragover', (event) => {
     event.preventDefault();
@@ -19,18 +19,27 @@ export function fileSlot(
   zone.addEventListener('drop', (event) => {
     event.preventDefault();
     zone.classList.remove('over');
-    const file = event.dataTransfer?.files[0];
-    if (file !== undefined) onFile(file);
+    const files = [...(event.dataTransfer?.files ?? [])];
+    if (files.length > 0) onFiles(files);
   });
 }
 
-/** Offers `bytes` as a download named `name` through `link`, which stays visible to save it again. */
-export function download(bytes: Uint8Array, name: string, link: HTMLAnchorElement): void {
+/**
+ * Offers `data` as a download named `name` through `link`, which stays visible to save it again.
+ * `click` false only prepares the link.
+ */
+export function download(
+  data: Uint8Array | string,
+  name: string,
+  link: HTMLAnchorElement,
+  type = 'application/octet-stream',
+  click = true,
+): void {
   if (link.href.startsWith('blob:')) URL.revokeObjectURL(link.href);
-  const blob = new Blob([bytes as Uint8Array<ArrayBuffer>], { type: 'application/octet-stream' });
-  link.href = URL.createObjectURL(blob);
+  const part = typeof data === 'string' ? data : (data as Uint8Array<ArrayBuffer>);
+  link.href = URL.createObjectURL(new Blob([part], { type }));
   link.download = name;
   link.textContent = `Download ${name}`;
   link.hidden = false;
-  link.click();
+  if (click) link.click();
 }

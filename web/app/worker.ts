@@ -1,23 +1,33 @@
 // The Web Worker that runs the wasm core, so a long embed never freezes the page. It loads the
-// core once and answers requests in order; the marked file's buffer is transferred, not copied.
+// core once and answers requests in order; result buffers are transferred, not copied.
+// The page cancels by terminating the worker: the wasm cannot be interrupted from inside.
 
-import { embedFile, extractFile, ready, toMeshmarkError } from '../lib/index.js';
-import type { WorkerReply, WorkerRequest } from './protocol.js';
+import { coreVersion, embedFile, extractFile, ready, toMeshmarkError } from '../lib/index.js';
+import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
 const loading = ready();
 
+async function run(request: WorkerRequest): Promise<Results[keyof Results]> {
+  await loading;
+  const started = performance.now();
+  const took = (): number => (performance.now() - started) / 1000;
+  switch (request.op) {
+    case 'embed': {
+      const { bytes, report } = await embedFile(request.bytes, request.name, request.options);
+      return { bytes, report, seconds: took() };
+    }
+    case 'extract': {
+      const report = await extractFile(request.bytes, request.name, request.options);
+      return { report, seconds: took() };
+    }
+    case 'version':
+      return { version: await coreVersion() };
+  }
+}
+
 async function answer(request: WorkerRequest): Promise<WorkerReply> {
   try {
-    await loading;
-    const started = performance.now();
-    if (request.op === 'embed') {
-      const { bytes, report } = await embedFile(request.bytes, request.name, request.options);
-      const seconds = (performance.now() - started) / 1000;
-      return { id: request.id, ok: true, result: { bytes, report, seconds } };
-    }
-    const report = await extractFile(request.bytes, request.name, request.options);
-    const seconds = (performance.now() - started) / 1000;
-    return { id: request.id, ok: true, result: { report, seconds } };
+    return { id: request.id, ok: true, result: await run(request) };
   } catch (e) {
     const error = toMeshmarkError(e);
     return { id: request.id, ok: false, code: error.code, message: error.message };

@@ -1,0 +1,41 @@
+// The offline cache of the built app: on install it stores every file of the build (listed in
+// precache.json, written by vite.config.ts), then answers same-origin GETs from the network when
+// it can (so an update shows at once) and from the cache when offline. Other origins: untouched.
+
+const CACHE = 'meshmark';
+
+self.addEventListener('install', (event) => {
+  event.waitUntil(
+    (async () => {
+      const list = await (await fetch('./precache.json', { cache: 'no-store' })).json();
+      const cache = await caches.open(CACHE);
+      await cache.addAll(['./', ...list.map((file) => `./${file}`)]);
+      await self.skipWaiting();
+    })(),
+  );
+});
+
+self.addEventListener('activate', (event) => {
+  event.waitUntil(self.clients.claim());
+});
+
+self.addEventListener('fetch', (event) => {
+  const request = event.request;
+  if (request.method !== 'GET' || new URL(request.url).origin !== self.location.origin) return;
+  event.respondWith(
+    (async () => {
+      try {
+        const response = await fetch(request);
+        if (response.ok) {
+          const cache = await caches.open(CACHE);
+          await cache.put(request, response.clone());
+        }
+        return response;
+      } catch (error) {
+        const cached = await caches.match(request, { ignoreSearch: true });
+        if (cached !== undefined) return cached;
+        throw error;
+      }
+    })(),
+  );
+});

@@ -1,0 +1,179 @@
+// The Mark section: choose a model (or the sample), see it in the viewer, set owner text,
+// passphrase and strength, mark it in the worker, download `<stem>.marked.<ext>`, and hand the
+// result on to Compare and Robustness.
+
+import type { EmbedReport } from '../lib/index.js';
+import { percent, seconds } from '../common/numbers.js';
+import { CoreClient } from './core-client.js';
+import { byId } from './dom.js';
+import { download, fileSlot } from './drop.js';
+import { modelSet, readBytes, type ModelSet } from './files.js';
+import { localBox } from './geometry.js';
+import { loadModel, type LoadedModel } from './model-load.js';
+import { DEFAULT_STRENGTH_INDEX, STRENGTHS, strengthWords } from './strength.js';
+import { Task } from './task.js';
+import { createViewer } from './viewer.js';
+import { fileSize, markedName } from './words.js';
+
+/** A finished mark: everything Compare and Robustness need. */
+export interface Marked {
+  /** The model that was marked, with the files dropped alongside it. */
+  original: ModelSet;
+  originalBytes: Uint8Array;
+  /** The marked file and its name. */
+  bytes: Uint8Array;
+  name: string;
+  key: string;
+  message: string;
+  report: EmbedReport;
+  seconds: number;
+}
+
+const SAMPLE = { url: './samples/spot.obj', name: 'spot.obj' };
+
+/** Wires the Mark section; `onMarked` gets every successful mark. */
+export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): Promise<void> } {
+  const ui = {
+    form: byId('mark-form', HTMLFormElement),
+    drop: byId('mark-drop', HTMLLabelElement),
+    file: byId('mark-file', HTMLInputElement),
+    fileName: byId('mark-file-name', HTMLSpanElement),
+    message: byId('mark-message', HTMLInputElement),
+    key: byId('mark-key', HTMLInputElement),
+    strength: byId('mark-strength', HTMLInputElement),
+    strengthWords: byId('strength-words', HTMLElement),
+    strengthHint: byId('strength-hint', HTMLElement),
+    button: byId('mark-button', HTMLButtonElement),
+    report: byId('mark-report', HTMLElement),
+    download: byId('mark-download', HTMLAnchorElement),
+    canvas: byId('mark-canvas', HTMLCanvasElement),
+    frame: byId('mark-frame', HTMLButtonElement),
+    note: byId('mark-view-note', HTMLElement),
+  };
+  const task = new Task(new CoreClient(), {
+    status: byId('mark-status', HTMLElement),
+    progress: byId('mark-progress', HTMLProgressElement),
+    elapsed: byId('mark-elapsed', HTMLElement),
+    cancel: byId('mark-cancel', HTMLButtonElement),
+    error: byId('mark-error', HTMLElement),
+  });
+  const viewer = createViewer(ui.canvas, ui.note);
+  ui.frame.addEventListener('click', () => viewer?.frame());
+  let chosen: ModelSet | undefined;
+  let shown: LoadedModel | undefined;
+  let diagonal: number | undefined;
+
+  const strength = (): number => STRENGTHS[ui.strength.valueAsNumber] ?? 0.008;
+  const describeStrength = (): void => {
+    const words = strengthWords(strength(), diagonal);
+    ui.strengthWords.textContent = words.distortion;
+    ui.strengthHint.textContent = words.robustness;
+    ui.strength.setAttribute('aria-valuetext', `${strength()} % of the diagonal`);
+  };
+  ui.strength.max = String(STRENGTHS.length - 1);
+  ui.strength.value = String(DEFAULT_STRENGTH_INDEX);
+  ui.strength.addEventListener('input', describeStrength);
+  describeStrength();
+
+  async function preview(set: ModelSet): Promise<void> {
+    shown?.dispose();
+    shown = undefined;
+    diagonal = undefined;
+    viewer?.show([]);
+    ui.note.textContent = `Loading ${set.main.name}…`;
+    try {
+      const model = await loadModel(set.main.name, await readBytes(set.main), set.resources);
+      if (chosen !== set) return model.dispose(); // another file was chosen meanwhile
+      shown = model;
+      const box = localBox(model.object);
+      diagonal = box.max.clone().sub(box.min).length();
+      viewer?.show([model.object]);
+      ui.note.textContent =
+        model.missing.length > 0
+          ? `Not dropped, shown without: ${model.missing.join(', ')}`
+          : 'Drag to turn, scroll to zoom.';
+    } catch (error) {
+      if (chosen === set) {
+        ui.note.textContent = `Cannot show ${set.main.name}: ${error instanceof Error ? error.message : String(error)}`;
+      }
+    }
+    describeStrength();
+  }
+
+  function choose(set: ModelSet, note = ''): void {
+    chosen = set;
+    const extra = set.resources.size > 0 ? ` + ${set.resources.size} more` : '';
+    ui.fileName.textContent = `${set.main.name}${note}${extra} (${fileSize(set.main.size)})`;
+    ui.button.disabled = false;
+    ui.report.hidden = true;
+    ui.download.hidden = true;
+    task.showError();
+    void preview(set);
+  }
+
+  fileSlot(ui.drop, ui.file, (files) => {
+    try {
+      choose(modelSet(files));
+    } catch (error) {
+      task.showError(error instanceof Error ? error.message : String(error));
+    }
+  });
+
+  ui.form.addEventListener('submit', (event) => {
+    event.preventDefault();
+    if (chosen !== undefined && !task.busy) void mark(chosen);
+  });
+
+  async function mark(set: ModelSet): Promise<void> {
+    ui.button.disabled = true;
+    ui.report.hidden = true;
+    ui.download.hidden = true; // a link to an earlier result would look like this one's
+    const key = ui.key.value;
+    const message = ui.message.value;
+    const originalBytes = await readBytes(set.main);
+    const result = await task.run(set.main.name, `Marking ${set.main.name}…`, () =>
+      // A copy goes to the worker (transferred); the original bytes stay for Compare/Robustness.
+      task.core.embed(originalBytes.slice(), set.main.name, { key, message, strength: strength() }),
+    );
+    ui.button.disabled = false;
+    if (result === undefined) return;
+    const { bytes, report, seconds: took } = result;
+    byId('r-capacity', HTMLElement).textContent =
+      `${report.capacity} carriers in ${report.patches} patches (${report.vertices.toLocaleString('en')} vertices)`;
+    byId('r-mrms', HTMLElement).textContent =
+      `${percent(report.mrmsPercent)} of the bounding-box diagonal`;
+    byId('r-hausdorff', HTMLElement).textContent =
+      `${percent(report.hausdorffPercent)} of the diagonal`;
+    byId('r-time', HTMLElement).textContent = seconds(took);
+    ui.report.hidden = false;
+    const name = markedName(set.main.name);
+    task.say(`Marked ${set.main.name}; ${name} is downloading.`);
+    download(bytes, name, ui.download);
+    onMarked({
+      original: set,
+      originalBytes,
+      bytes,
+      name,
+      key,
+      message,
+      report,
+      seconds: took,
+    });
+  }
+
+  return {
+    async loadSample() {
+      try {
+        const response = await fetch(SAMPLE.url);
+        if (!response.ok) throw new Error(`HTTP ${response.status}`);
+        const file = new File([await response.blob()], SAMPLE.name);
+        if (chosen === undefined) choose(modelSet([file]), ', the sample model');
+      } catch (error) {
+        ui.fileName.textContent = 'No file chosen';
+        task.showError(
+          `The sample model could not be loaded (${error instanceof Error ? error.message : String(error)}); pick a file instead.`,
+        );
+      }
+    },
+  };
+}

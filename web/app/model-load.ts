@@ -1,0 +1,169 @@
+// Turns model files into three.js objects for display only (the core reads the files itself):
+// OBJ (+ MTL and textures), PLY, STL, OFF, and glTF/GLB with its buffers and textures, all from
+// bytes in memory. Resources are served to the loaders as blob: URLs, never fetched from anywhere.
+
+import {
+  BufferGeometry,
+  DoubleSide,
+  LoadingManager,
+  Mesh,
+  MeshStandardMaterial,
+  Object3D,
+  SRGBColorSpace,
+  TextureLoader,
+  type Material,
+} from 'three';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { MTLLoader } from 'three/examples/jsm/loaders/MTLLoader.js';
+import { OBJLoader } from 'three/examples/jsm/loaders/OBJLoader.js';
+import { PLYLoader } from 'three/examples/jsm/loaders/PLYLoader.js';
+import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
+import { baseName, extensionOf, modelExtension } from './files.js';
+import { ensureNormals, finitePositions, meshesOf } from './geometry.js';
+import { parseOff } from './off.js';
+
+/** A model ready to show, and what could not be loaded with it. */
+export interface LoadedModel {
+  object: Object3D;
+  /** Referenced files that were not dropped (textures, .mtl, .bin). */
+  missing: string[];
+  /** Frees the GPU buffers and the blob: URLs of the resources. */
+  dispose(): void;
+}
+
+const IMAGE = new Set(['png', 'jpg', 'jpeg', 'webp']);
+
+/** The material for formats without their own: neutral, lit from both sides. */
+export function plainMaterial(): MeshStandardMaterial {
+  return new MeshStandardMaterial({
+    color: 0xb9bec9,
+    roughness: 0.55,
+    metalness: 0.05,
+    side: DoubleSide,
+  });
+}
+
+/**
+ * Builds a displayable object from a model file and the files dropped with it. Throws an Error
+ * in words when the file cannot be shown.
+ */
+export async function loadModel(
+  name: string,
+  bytes: Uint8Array,
+  resources: ReadonlyMap<string, Blob>,
+): Promise<LoadedModel> {
+  const urls = new Map<string, string>();
+  const missing = new Set<string>();
+  const manager = new LoadingManager();
+  manager.setURLModifier((url) => {
+    if (url.startsWith('blob:') || url.startsWith('data:')) return url;
+    const key = baseName(url);
+    const file = resources.get(key);
+    if (file === undefined) {
+      missing.add(key);
+      return 'data:,'; // a missing texture must not turn into a request to the server
+    }
+    let blobUrl = urls.get(key);
+    if (blobUrl === undefined) {
+      blobUrl = URL.createObjectURL(file);
+      urls.set(key, blobUrl);
+    }
+    return blobUrl;
+  });
+  const object = await build(name, bytes, resources, manager);
+  if (!finitePositions(object)) throw new Error('some positions are not numbers');
+  let triangles = 0;
+  for (const mesh of meshesOf(object)) {
+    ensureNormals(mesh.geometry);
+    triangles += mesh.geometry.index?.count ?? mesh.geometry.getAttribute('position').count;
+  }
+  if (triangles === 0) throw new Error('there are no triangles to show');
+  return {
+    object,
+    missing: [...missing],
+    dispose() {
+      object.traverse((node) => {
+        if (node instanceof Mesh) {
+          (node.geometry as BufferGeometry).dispose();
+          const materials: Material[] = Array.isArray(node.material)
+            ? node.material
+            : [node.material];
+          for (const material of materials) material.dispose();
+        }
+      });
+      for (const url of urls.values()) URL.revokeObjectURL(url);
+    },
+  };
+}
+
+function arrayBuffer(bytes: Uint8Array): ArrayBuffer {
+  return bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer;
+}
+
+function meshOf(geometry: BufferGeometry): Mesh {
+  const material = plainMaterial();
+  if (geometry.hasAttribute('color')) material.vertexColors = true;
+  return new Mesh(geometry, material);
+}
+
+async function build(
+  name: string,
+  bytes: Uint8Array,
+  resources: ReadonlyMap<string, Blob>,
+  manager: LoadingManager,
+): Promise<Object3D> {
+  switch (modelExtension(name)) {
+    case 'glb':
+    case 'gltf': {
+      const data =
+        extensionOf(name) === 'glb' ? arrayBuffer(bytes) : new TextDecoder().decode(bytes);
+      const gltf = await new GLTFLoader(manager).parseAsync(data, '');
+      return gltf.scene;
+    }
+    case 'obj':
+      return buildObj(new TextDecoder().decode(bytes), resources, manager);
+    case 'ply':
+      return meshOf(new PLYLoader(manager).parse(arrayBuffer(bytes)));
+    case 'stl': {
+      const geometry = new STLLoader(manager).parse(arrayBuffer(bytes));
+      geometry.userData.faceNormals = true; // STL stores one normal per face: recompute smooth ones
+      return meshOf(geometry);
+    }
+    case 'off':
+      return meshOf(parseOff(new TextDecoder().decode(bytes)));
+    default:
+      throw new Error('not a model file the viewer knows');
+  }
+}
+
+async function buildObj(
+  text: string,
+  resources: ReadonlyMap<string, Blob>,
+  manager: LoadingManager,
+): Promise<Object3D> {
+  const loader = new OBJLoader(manager);
+  const mtlName = /^mtllib\s+(.+)$/m.exec(text)?.[1]?.trim();
+  const mtl =
+    (mtlName !== undefined ? resources.get(baseName(mtlName)) : undefined) ??
+    [...resources].find(([key]) => extensionOf(key) === 'mtl')?.[1];
+  if (mtl !== undefined) {
+    const materials = new MTLLoader(manager).parse(await mtl.text(), '');
+    materials.preload();
+    loader.setMaterials(materials);
+  }
+  const group = loader.parse(text);
+  if (mtl !== undefined) return group;
+  // No .mtl: the plain material, and a single dropped image as its texture when the OBJ has UVs.
+  const image = [...resources].find(([key]) => IMAGE.has(extensionOf(key)))?.[0];
+  for (const mesh of meshesOf(group)) {
+    const material = plainMaterial();
+    if (image !== undefined && mesh.geometry.hasAttribute('uv')) {
+      const texture = new TextureLoader(manager).load(image);
+      texture.colorSpace = SRGBColorSpace;
+      material.map = texture;
+      material.color.set(0xffffff);
+    }
+    mesh.material = material;
+  }
+  return group;
+}

@@ -1,0 +1,260 @@
+// The Verify section: a suspect (and optionally the original) plus the passphrase, the verdict in
+// plain words with its figures, the suspect drawn over the original, and the downloadable
+// verification report.
+
+import { Matrix4, MeshStandardMaterial, type Object3D } from 'three';
+import type { ExtractReport } from '../lib/index.js';
+import { percent, probability } from '../common/numbers.js';
+import { CoreClient } from './core-client.js';
+import { byId } from './dom.js';
+import { download, fileSlot } from './drop.js';
+import { modelSet, readBytes, type ModelSet } from './files.js';
+import { meshesOf } from './geometry.js';
+import { loadModel, type LoadedModel } from './model-load.js';
+import { Task } from './task.js';
+import { hashedFile, reportName, verificationReport } from './verify-report.js';
+import { createViewer } from './viewer.js';
+import { chance, verdict } from './words.js';
+
+/** Colours of the overlay: the original a translucent blue-grey, the suspect solid orange. */
+function paint(object: Object3D, color: number, opacity: number): void {
+  for (const mesh of meshesOf(object)) {
+    mesh.material = new MeshStandardMaterial({
+      color,
+      roughness: 0.6,
+      transparent: opacity < 1,
+      opacity,
+      depthWrite: opacity === 1,
+    });
+  }
+}
+
+/**
+ * The registration transform if the core reports one: 16 numbers, row-major, mapping suspect
+ * coordinates onto the original's. Today's core reports only the registration's RMS and overlap.
+ */
+function transformOf(report: ExtractReport): Matrix4 | undefined {
+  const t = (report as { transform?: unknown }).transform;
+  if (!Array.isArray(t) || t.length !== 16 || !t.every((x) => typeof x === 'number')) {
+    return undefined;
+  }
+  return new Matrix4().set(...(t as Parameters<Matrix4['set']>));
+}
+
+/** The figures under the verdict, as term/definition pairs. */
+function figures(report: ExtractReport, expected: string): [string, string][] {
+  const rows: [string, string][] = [
+    [
+      'Read',
+      report.evidence === 'informed'
+        ? 'against the original (informed)'
+        : 'from the suspect alone (blind)',
+    ],
+    ['Message read', report.message ?? `payload ${report.payload}`],
+    [
+      'Bit errors',
+      report.bitErrors !== undefined
+        ? `${report.bitErrors} of 64 bits differ from “${expected}”`
+        : 'enter the expected owner text to count them',
+    ],
+    [
+      'Chance that an unmarked model scores this well',
+      `${chance(report.pValue)} (p = ${probability(report.pValue)})`,
+    ],
+    ['Carriers that voted', `${report.carriers} (bits with no vote: ${report.erasedBits})`],
+  ];
+  const extra = report as { registrationRmsPercent?: number; overlap?: number };
+  if (extra.registrationRmsPercent !== undefined) {
+    rows.push(['Registration error', `${percent(extra.registrationRmsPercent)} of the diagonal`]);
+  }
+  if (extra.overlap !== undefined) {
+    rows.push(['Overlap with the original', `${Math.round(extra.overlap * 100)} %`]);
+  }
+  return rows;
+}
+
+/** Wires the Verify section. */
+export function setupVerify(): void {
+  const ui = {
+    form: byId('verify-form', HTMLFormElement),
+    drop: byId('verify-drop', HTMLLabelElement),
+    file: byId('verify-file', HTMLInputElement),
+    fileName: byId('verify-file-name', HTMLSpanElement),
+    originalDrop: byId('original-drop', HTMLLabelElement),
+    original: byId('original-file', HTMLInputElement),
+    originalName: byId('original-file-name', HTMLSpanElement),
+    originalClear: byId('original-clear', HTMLButtonElement),
+    key: byId('verify-key', HTMLInputElement),
+    message: byId('verify-message', HTMLInputElement),
+    button: byId('verify-button', HTMLButtonElement),
+    verdict: byId('verdict', HTMLDivElement),
+    headline: byId('verdict-headline', HTMLParagraphElement),
+    detail: byId('verdict-detail', HTMLParagraphElement),
+    figures: byId('verdict-figures', HTMLElement),
+    reportButton: byId('verify-report-button', HTMLButtonElement),
+    reportLink: byId('verify-report-link', HTMLAnchorElement),
+    canvas: byId('verify-canvas', HTMLCanvasElement),
+    frame: byId('verify-frame', HTMLButtonElement),
+    note: byId('verify-view-note', HTMLElement),
+  };
+  const core = new CoreClient();
+  const task = new Task(core, {
+    status: byId('verify-status', HTMLElement),
+    progress: byId('verify-progress', HTMLProgressElement),
+    elapsed: byId('verify-elapsed', HTMLElement),
+    cancel: byId('verify-cancel', HTMLButtonElement),
+    error: byId('verify-error', HTMLElement),
+  });
+  const viewer = createViewer(ui.canvas, ui.note);
+  ui.frame.addEventListener('click', () => viewer?.frame());
+  let suspect: ModelSet | undefined;
+  let original: ModelSet | undefined;
+  let shown: LoadedModel[] = [];
+  let makeReport: (() => Promise<void>) | undefined;
+
+  const pick = (onSet: (set: ModelSet) => void) => (files: File[]) => {
+    try {
+      onSet(modelSet(files));
+      task.showError();
+    } catch (error) {
+      task.showError(error instanceof Error ? error.message : String(error));
+    }
+  };
+  fileSlot(
+    ui.drop,
+    ui.file,
+    pick((set) => {
+      suspect = set;
+      ui.fileName.textContent = set.main.name;
+      ui.button.disabled = false;
+      void overlay();
+    }),
+  );
+  fileSlot(
+    ui.originalDrop,
+    ui.original,
+    pick((set) => {
+      original = set;
+      ui.originalName.textContent = set.main.name;
+      ui.originalClear.hidden = false;
+      void overlay();
+    }),
+  );
+  ui.originalClear.addEventListener('click', () => {
+    original = undefined;
+    ui.original.value = ''; // so picking the same file again fires a change
+    ui.originalName.textContent = 'No original';
+    ui.originalClear.hidden = true;
+    void overlay();
+  });
+
+  /** Draws the suspect over the original, moved by the registration when one is known. */
+  async function overlay(report?: ExtractReport): Promise<void> {
+    for (const model of shown) model.dispose();
+    shown = [];
+    viewer?.show([]);
+    if (suspect === undefined) return;
+    const sets = original !== undefined ? [suspect, original] : [suspect];
+    try {
+      const [s, o] = await Promise.all(
+        sets.map(async (set) => loadModel(set.main.name, await readBytes(set.main), set.resources)),
+      );
+      if (s === undefined) return;
+      shown = o !== undefined ? [s, o] : [s];
+      paint(s.object, 0xf07b3f, 1);
+      if (o === undefined) {
+        viewer?.show([s.object]);
+        ui.note.textContent = 'The suspect; add the original to see one over the other.';
+        return;
+      }
+      paint(o.object, 0x7f9cc7, 0.35);
+      const transform = report !== undefined ? transformOf(report) : undefined;
+      if (transform !== undefined) {
+        s.object.applyMatrix4(transform);
+        ui.note.textContent = 'Suspect (orange) registered onto the original (translucent blue).';
+      } else {
+        ui.note.textContent =
+          'Suspect (orange) over the original (translucent blue), drawn as they are in their ' +
+          'files: the core does not report its registration transform, so a moved or scaled ' +
+          'copy shows offset here even when the check registered it.';
+      }
+      viewer?.show([o.object, s.object]);
+    } catch (error) {
+      ui.note.textContent = `Cannot show the models: ${error instanceof Error ? error.message : String(error)}`;
+    }
+  }
+
+  ui.form.addEventListener('submit', (event) => {
+    event.preventDefault();
+    if (suspect !== undefined && !task.busy) void check(suspect, original);
+  });
+
+  async function check(file: ModelSet, originalSet: ModelSet | undefined): Promise<void> {
+    ui.button.disabled = true;
+    ui.verdict.hidden = true;
+    ui.reportLink.hidden = true;
+    const name = file.main.name;
+    // The core does not say which file a parse error is in, so an informed check names both.
+    const label =
+      originalSet === undefined ? name : `${name} (or the original ${originalSet.main.name})`;
+    const key = ui.key.value;
+    const expected = ui.message.value;
+    const bytes = await readBytes(file.main);
+    const originalBytes = originalSet !== undefined ? await readBytes(originalSet.main) : undefined;
+    const result = await task.run(label, `Looking for a mark in ${name}…`, () =>
+      core.extract(bytes.slice(), name, {
+        key,
+        message: expected === '' ? undefined : expected,
+        original:
+          originalSet === undefined || originalBytes === undefined
+            ? undefined
+            : { bytes: originalBytes.slice(), name: originalSet.main.name },
+      }),
+    );
+    ui.button.disabled = false;
+    if (result === undefined) return;
+    const { report } = result;
+    const words = verdict(report);
+    ui.headline.textContent = words.headline;
+    ui.detail.textContent = words.detail;
+    ui.figures.replaceChildren(
+      ...figures(report, expected).flatMap(([term, value]) => {
+        const dt = document.createElement('dt');
+        dt.textContent = term;
+        const dd = document.createElement('dd');
+        dd.textContent = value;
+        return [dt, dd];
+      }),
+    );
+    ui.verdict.classList.toggle('found', words.found);
+    ui.verdict.hidden = false;
+    task.say(`Checked ${name} in ${result.seconds.toFixed(1)} s.`);
+    makeReport = async () => {
+      const { version } = await core.send<'version'>({ op: 'version' });
+      const document = verificationReport({
+        suspect: await hashedFile(name, bytes),
+        original:
+          originalSet !== undefined && originalBytes !== undefined
+            ? await hashedFile(originalSet.main.name, originalBytes)
+            : undefined,
+        expectedMessage: expected === '' ? undefined : expected,
+        coreVersion: version,
+        verdict: words,
+        result: report,
+      });
+      download(
+        `${JSON.stringify(document, null, 2)}\n`,
+        reportName(name),
+        ui.reportLink,
+        'application/json',
+      );
+    };
+    void overlay(report);
+  }
+
+  ui.reportButton.addEventListener('click', () => {
+    void makeReport?.().catch((error: unknown) =>
+      task.showError(`The report could not be made: ${String(error)}`),
+    );
+  });
+}
