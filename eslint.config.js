@@ -14,6 +14,10 @@ export default tseslint.config(
     languageOptions: { globals: { ...globals.browser, ...globals.worker } },
   },
   {
+    files: ['public/sw.js'],
+    languageOptions: { globals: globals.serviceworker },
+  },
+  {
     files: ['scripts/**', 'tests/**', 'web/cli/**', '*.config.*'],
     languageOptions: { globals: globals.node },
   },
