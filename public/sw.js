@@ -32,7 +32,8 @@ self.addEventListener('fetch', (event) => {
         }
         return response;
       } catch (error) {
-        const cached = await caches.match(request, { ignoreSearch: true });
+        // ignoreVary: module scripts are requested with an Origin header, the precache was not.
+        const cached = await caches.match(request, { ignoreSearch: true, ignoreVary: true });
         if (cached !== undefined) return cached;
         throw error;
       }

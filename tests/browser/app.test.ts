@@ -1,10 +1,13 @@
-// The built app in real Chromium: mark the sample and check the downloaded copy with the Node
-// library, verify it in the page (blind, informed, wrong passphrase), show a readable error for a
-// broken file, and make no request to any other origin. Screenshots go to test-output/.
+// The built app in real Chromium: open with the sample, mark it and check the download with the
+// Node library; compare (side by side, swipe, heat-map) and a short robustness run render; verify
+// a marked and an unmarked suspect and download the report; drop a fixture mesh and mark it; bad
+// files are explained; the app reloads offline; no request goes to any other origin.
+// Screenshots of each main view go to test-output/.
 
+import { createHash } from 'node:crypto';
 import { existsSync, readFileSync } from 'node:fs';
-import { join } from 'node:path';
-import type { Page } from 'playwright-core';
+import { basename, join } from 'node:path';
+import type { Download, Page } from 'playwright-core';
 import { preview, type PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { extractFile } from '../../web/lib/index.js';
@@ -41,8 +44,65 @@ afterAll(async () => {
   await server?.close();
 });
 
-async function screenshot(name: string): Promise<void> {
-  await page.screenshot({ path: join(outputDir(), `${name}.png`), fullPage: true });
+async function screenshot(name: string, selector?: string): Promise<void> {
+  const path = join(outputDir(), `${name}.png`);
+  if (selector === undefined) await page.screenshot({ path, fullPage: true });
+  else await page.locator(selector).screenshot({ path });
+}
+
+/** Share of the canvas's pixels that are painted, and share that are clearly coloured (not grey). */
+function canvasInk(id: string): Promise<{ painted: number; coloured: number }> {
+  return page.evaluate((canvasId) => {
+    const canvas = document.getElementById(canvasId) as HTMLCanvasElement;
+    const copy = document.createElement('canvas');
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const g = copy.getContext('2d')!;
+    g.drawImage(canvas, 0, 0);
+    const data = g.getImageData(0, 0, copy.width, copy.height).data;
+    let painted = 0;
+    let coloured = 0;
+    for (let i = 0; i < data.length; i += 4) {
+      if (data[i + 3]! === 0) continue;
+      painted++;
+      const [r, gr, b] = [data[i]!, data[i + 1]!, data[i + 2]!];
+      if (Math.max(r, gr, b) - Math.min(r, gr, b) > 60) coloured++;
+    }
+    const total = data.length / 4 || 1;
+    return { painted: painted / total, coloured: coloured / total };
+  }, id);
+}
+
+/** Drops files on a drop zone the way a browser does: a drop event carrying a DataTransfer. */
+async function drop(selector: string, paths: string[]): Promise<void> {
+  const files = paths.map((path) => ({
+    name: basename(path),
+    data: readFileSync(path).toString('base64'),
+  }));
+  const transfer = await page.evaluateHandle((items) => {
+    const dt = new DataTransfer();
+    for (const item of items) {
+      const bytes = Uint8Array.from(atob(item.data), (c) => c.charCodeAt(0));
+      dt.items.add(new File([bytes], item.name));
+    }
+    return dt;
+  }, files);
+  await page.dispatchEvent(selector, 'drop', { dataTransfer: transfer });
+}
+
+/** Presses Mark and waits for the download, failing with the page's error if it shows one. */
+async function markAndDownload(): Promise<Download> {
+  const downloading = page.waitForEvent('download');
+  await page.click('#mark-button');
+  const failed = page
+    .locator('#mark-error')
+    .waitFor({ state: 'visible' })
+    .then(async () => {
+      throw new Error(`the page shows an error: ${await page.textContent('#mark-error')}`);
+    });
+  const download = await Promise.race([downloading, failed]);
+  failed.catch(() => undefined); // it may still settle after the download won the race
+  return download;
 }
 
 async function verify(suspect: string, key: string, original?: string): Promise<string> {
@@ -58,25 +118,18 @@ async function verify(suspect: string, key: string, original?: string): Promise<
 }
 
 describe('the app', () => {
-  it('opens with the sample model ready to mark', async () => {
+  it('opens with the sample model ready to mark, shown in the viewer', async () => {
     await expect.poll(() => page.textContent('#mark-file-name')).toContain('spot.obj');
     expect(await page.isEnabled('#mark-button')).toBe(true);
+    await expect.poll(async () => (await canvasInk('mark-canvas')).painted).toBeGreaterThan(0.03);
+    expect(await page.textContent('#strength-words')).toMatch(/0\.008 % of the bounding-box/);
     await screenshot('1-opened');
   });
 
   it('marks the sample and downloads spot.marked.obj, which the Node library reads back', async () => {
     await page.fill('#mark-message', MESSAGE);
     await page.fill('#mark-key', KEY);
-    const downloading = page.waitForEvent('download');
-    await page.click('#mark-button');
-    const failed = page
-      .locator('#mark-error')
-      .waitFor({ state: 'visible' })
-      .then(async () => {
-        throw new Error(`the page shows an error: ${await page.textContent('#mark-error')}`);
-      });
-    const download = await Promise.race([downloading, failed]);
-    failed.catch(() => undefined); // it may still settle after the download won the race
+    const download = await markAndDownload();
     expect(download.suggestedFilename()).toBe('spot.marked.obj');
     marked = join(outputDir(), 'spot.marked.obj');
     await download.saveAs(marked);
@@ -85,7 +138,7 @@ describe('the app', () => {
     expect(await page.textContent('#r-mrms')).toMatch(/%/);
     expect(await page.textContent('#r-hausdorff')).toMatch(/%/);
     expect(await page.textContent('#r-time')).toMatch(/\d s$/);
-    await screenshot('2-marked');
+    await screenshot('2-marked', '#mark');
 
     const report = await extractFile(new Uint8Array(readFileSync(marked)), 'spot.marked.obj', {
       key: KEY,
@@ -94,14 +147,80 @@ describe('the app', () => {
     expect(report).toMatchObject({ detected: true, message: MESSAGE, bitErrors: 0 });
   });
 
-  it('verifies the marked copy, blind and against the original', async () => {
+  it('compares original and marked side by side, by swipe and as a heat-map', async () => {
+    await page.locator('#compare-body').waitFor({ state: 'visible' });
+    await expect
+      .poll(async () => (await canvasInk('compare-canvas')).painted)
+      .toBeGreaterThan(0.03);
+    expect(await page.textContent('#compare-note')).toMatch(/Largest vertex displacement/);
+    await screenshot('3-compare-side', '#compare');
+    await page.check('input[name="compare-mode"][value="swipe"]');
+    await page.locator('#compare-swipe').fill('30');
+    await expect
+      .poll(async () => (await canvasInk('compare-canvas')).painted)
+      .toBeGreaterThan(0.03);
+    await screenshot('4-compare-swipe', '#compare');
+    await page.check('input[name="compare-mode"][value="heat"]');
+    await page.locator('#heat-legend').waitFor({ state: 'visible' });
+    expect(await page.textContent('#heat-legend')).toMatch(/% of the bounding-box diagonal/);
+    // The heat-map paints the mesh in the colour scale, not in the plain grey.
+    await expect
+      .poll(async () => (await canvasInk('compare-canvas')).coloured)
+      .toBeGreaterThan(0.02);
+    await screenshot('5-compare-heatmap', '#compare');
+  });
+
+  it('runs a short robustness report and plots bit errors against strength', async () => {
+    await page.locator('#robust-form').waitFor({ state: 'visible' });
+    await page.locator('#robust-attacks input[value="noise"]').waitFor();
+    for (const box of await page.locator('#robust-attacks input').all()) {
+      if ((await box.getAttribute('value')) !== 'noise') await box.uncheck();
+    }
+    await page.selectOption('#robust-levels', 'quick');
+    expect(await page.textContent('#robust-plan')).toMatch(/^2 steps/);
+    await page.click('#robust-run');
+    await expect
+      .poll(() => page.textContent('#robust-status'), { timeout: 60_000 })
+      .toMatch(/^Done: 2 attacks/);
+    expect(await page.isVisible('#robust-error')).toBe(false);
+    const plot = page.locator('#robust-plots figure svg');
+    expect(await plot.count()).toBe(1);
+    expect(await plot.locator('circle').count()).toBe(2);
+    expect(await plot.getAttribute('aria-label')).toMatch(/bit errors 0 at 0\.05/);
+    await screenshot('6-robustness', '#robustness');
+  });
+
+  it('verifies the marked copy, blind and against the original, and writes a report', async () => {
     expect(await verify(marked, KEY)).toContain(
       `Marked: this model carries the message “${MESSAGE}”`,
     );
-    await screenshot('3-verified');
+    expect(await page.textContent('#verdict-figures')).toContain(
+      'Chance that an unmarked model scores this well',
+    );
     const informed = await verify(marked, KEY, fixture('spot.obj'));
     expect(informed).toContain(MESSAGE);
     expect(informed).toContain('compared against the original');
+    await expect.poll(async () => (await canvasInk('verify-canvas')).painted).toBeGreaterThan(0.03);
+    expect(await page.textContent('#verify-view-note')).toMatch(/over the original/);
+    await screenshot('7-verified', '#verify');
+
+    const downloading = page.waitForEvent('download');
+    await page.click('#verify-report-button');
+    const download = await downloading;
+    expect(download.suggestedFilename()).toBe('spot.marked.verification.json');
+    const path = join(outputDir(), download.suggestedFilename());
+    await download.saveAs(path);
+    const report = JSON.parse(readFileSync(path, 'utf8'));
+    const sha = (file: string) => createHash('sha256').update(readFileSync(file)).digest('hex');
+    expect(report.files.suspect).toMatchObject({ name: 'spot.marked.obj', sha256: sha(marked) });
+    expect(report.files.original).toMatchObject({
+      name: 'spot.obj',
+      sha256: sha(fixture('spot.obj')),
+    });
+    expect(report.result).toMatchObject({ detected: true, message: MESSAGE, evidence: 'informed' });
+    expect(report.verdict.found).toBe(true);
+    expect(Date.parse(report.createdAt)).toBeGreaterThan(0);
+    expect(JSON.stringify(report)).not.toContain(KEY);
   });
 
   it('finds no mark under a wrong passphrase, with or without the original', async () => {
@@ -112,10 +231,32 @@ describe('the app', () => {
     const blind = await verify(marked, 'not the passphrase');
     expect(blind).toContain('No mark made with this passphrase was found');
     expect(blind).not.toContain('compared against the original');
-    await screenshot('4-wrong-key');
   });
 
-  it('explains a broken file in words, naming it', async () => {
+  it('finds no mark in an unmarked suspect', async () => {
+    await page.fill('#verify-message', MESSAGE);
+    const words = await verify(fixture('cow.obj'), KEY);
+    expect(words).toContain('No mark made with this passphrase was found');
+    expect(await page.textContent('#verdict-figures')).toMatch(/\d+ of 64 bits differ/);
+    await screenshot('8-unmarked', '#verify');
+  });
+
+  it('marks a dropped fixture mesh and downloads it with its own name', async () => {
+    await drop('#mark-drop', [fixture('cow.obj')]);
+    await expect.poll(() => page.textContent('#mark-file-name')).toContain('cow.obj');
+    await expect.poll(() => page.textContent('#mark-view-note')).toMatch(/Drag to turn/);
+    const download = await markAndDownload();
+    expect(download.suggestedFilename()).toBe('cow.marked.obj');
+    const path = join(outputDir(), 'cow.marked.obj');
+    await download.saveAs(path);
+    const report = await extractFile(new Uint8Array(readFileSync(path)), 'cow.marked.obj', {
+      key: KEY,
+      message: MESSAGE,
+    });
+    expect(report).toMatchObject({ detected: true, message: MESSAGE, bitErrors: 0 });
+  });
+
+  it('explains a broken file and a file that is no model, in words', async () => {
     await page.setInputFiles('#mark-file', {
       name: 'broken.obj',
       mimeType: 'text/plain',
@@ -125,7 +266,25 @@ describe('the app', () => {
     const error = page.locator('#mark-error');
     await error.waitFor({ state: 'visible' });
     expect(await error.textContent()).toMatch(/^broken\.obj: face 1 refers to vertex 99/);
-    await screenshot('5-broken-file');
+    await screenshot('9-broken-file', '#mark');
+    await page.setInputFiles('#mark-file', {
+      name: 'notes.txt',
+      mimeType: 'text/plain',
+      buffer: Buffer.from('hello'),
+    });
+    await expect.poll(() => error.textContent()).toMatch(/^notes\.txt: not a model file/);
+  });
+
+  it('reloads offline from its service worker cache', async () => {
+    await page.evaluate(() => navigator.serviceWorker.ready.then(() => undefined));
+    await browser.context.setOffline(true);
+    try {
+      await page.reload();
+      await expect.poll(() => page.textContent('#mark-file-name')).toContain('spot.obj');
+      expect(await page.isEnabled('#mark-button')).toBe(true);
+    } finally {
+      await browser.context.setOffline(false);
+    }
   });
 
   it('made no request to any other origin, and threw no page error', () => {

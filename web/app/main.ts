@@ -4,11 +4,14 @@
 import { setupCompare } from './compare.js';
 import { setupMark } from './mark.js';
 import { registerOffline } from './offline.js';
+import { setupRobustness } from './robustness.js';
 import { setupVerify } from './verify.js';
 
 const showCompare = setupCompare();
+const showRobustness = setupRobustness();
 const mark = setupMark((marked) => {
   void showCompare(marked);
+  showRobustness(marked);
 });
 setupVerify();
 void mark.loadSample();

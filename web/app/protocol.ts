@@ -3,6 +3,8 @@
 // postMessage as classes).
 
 import type {
+  AttackReport,
+  AttackSpec,
   EmbedOptions,
   EmbedReport,
   ErrorCode,
@@ -13,13 +15,38 @@ import type {
 export type WorkerRequest =
   | { id: number; op: 'embed'; bytes: Uint8Array; name: string; options: EmbedOptions }
   | { id: number; op: 'extract'; bytes: Uint8Array; name: string; options: ExtractOptions }
-  | { id: number; op: 'version' };
+  | { id: number; op: 'version' }
+  | { id: number; op: 'suite' }
+  | ({ id: number; op: 'attackRead' } & AttackRead);
+
+/**
+ * One step of the robustness report: attack the marked file, then read the mark back against
+ * the original (informed) and, when asked, from the attacked copy alone (blind).
+ */
+export interface AttackRead {
+  bytes: Uint8Array;
+  name: string;
+  attack: string;
+  level: number;
+  seed: number;
+  key: string;
+  message: string;
+  original: { bytes: Uint8Array; name: string };
+  blind: boolean;
+}
 
 /** What each operation returns; `seconds` is the core's time, measured inside the worker. */
 export interface Results {
   embed: { bytes: Uint8Array; report: EmbedReport; seconds: number };
   extract: { report: ExtractReport; seconds: number };
   version: { version: string };
+  suite: { suite: AttackSpec[] };
+  attackRead: {
+    attack: AttackReport;
+    informed: ExtractReport;
+    blind?: ExtractReport;
+    seconds: number;
+  };
 }
 
 export type WorkerReply =

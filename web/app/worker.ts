@@ -2,7 +2,15 @@
 // core once and answers requests in order; result buffers are transferred, not copied.
 // The page cancels by terminating the worker: the wasm cannot be interrupted from inside.
 
-import { coreVersion, embedFile, extractFile, ready, toMeshmarkError } from '../lib/index.js';
+import {
+  attackFile,
+  attackSuite,
+  coreVersion,
+  embedFile,
+  extractFile,
+  ready,
+  toMeshmarkError,
+} from '../lib/index.js';
 import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
 const loading = ready();
@@ -22,6 +30,19 @@ async function run(request: WorkerRequest): Promise<Results[keyof Results]> {
     }
     case 'version':
       return { version: await coreVersion() };
+    case 'suite':
+      return { suite: await attackSuite() };
+    case 'attackRead': {
+      const { bytes, name, attack, level, seed, key, message, original } = request;
+      const attacked = await attackFile(bytes, name, { attack, level, seed });
+      // Same name: the attacked file keeps the input's format (a new file where the attack
+      // changes the connectivity).
+      const informed = await extractFile(attacked.bytes, name, { key, message, original });
+      const blind = request.blind
+        ? await extractFile(attacked.bytes, name, { key, message })
+        : undefined;
+      return { attack: attacked.report, informed, blind, seconds: took() };
+    }
   }
 }
 

@@ -1,0 +1,193 @@
+// The Robustness section: attacks the marked copy in the worker, level by level (noise,
+// smoothing, quantization, simplification, cropping), reads the mark back after each, and plots
+// bit errors against attack strength as it goes. Cancellable; few levels by default on big meshes.
+
+import type { AttackSpec } from '../lib/index.js';
+import { CoreClient } from './core-client.js';
+import { byId } from './dom.js';
+import type { Marked } from './mark.js';
+import { plotSvg, type PlotSeries } from './plot.js';
+import { Task } from './task.js';
+
+/** The attacks the report offers, with the names people know them by. */
+export const ATTACKS: Record<string, string> = {
+  noise: 'Noise',
+  smooth: 'Smoothing',
+  quantize: 'Quantization',
+  simplify: 'Simplification',
+  crop: 'Cropping',
+};
+
+/** Meshes above this many vertices start with one level per attack (a read takes seconds). */
+export const BIG_MESH = 20_000;
+
+/** The levels run for `spec` under the chosen plan: all, two (mild and middle) or one (middle). */
+export function planLevels(levels: number[], plan: string): number[] {
+  if (plan === 'all' || levels.length <= 1) return levels;
+  const middle = levels[Math.ceil((levels.length - 1) / 2)] ?? levels[0]!;
+  if (plan === 'one') return [middle];
+  return [levels[0]!, middle];
+}
+
+interface Run {
+  spec: AttackSpec;
+  levels: number[];
+  series: PlotSeries[];
+  figure: HTMLElement;
+}
+
+/** Wires the Robustness section; returns the function that points it at a new mark. */
+export function setupRobustness(): (marked: Marked) => void {
+  const ui = {
+    empty: byId('robust-empty', HTMLElement),
+    form: byId('robust-form', HTMLFormElement),
+    attacks: byId('robust-attacks', HTMLFieldSetElement),
+    levels: byId('robust-levels', HTMLSelectElement),
+    blind: byId('robust-blind', HTMLInputElement),
+    run: byId('robust-run', HTMLButtonElement),
+    plan: byId('robust-plan', HTMLElement),
+    plots: byId('robust-plots', HTMLElement),
+  };
+  const core = new CoreClient();
+  const task = new Task(core, {
+    status: byId('robust-status', HTMLElement),
+    progress: byId('robust-progress', HTMLProgressElement),
+    elapsed: byId('robust-elapsed', HTMLElement),
+    cancel: byId('robust-cancel', HTMLButtonElement),
+    error: byId('robust-error', HTMLElement),
+  });
+  let suite: AttackSpec[] = [];
+  let target: Marked | undefined;
+
+  const chosen = (): AttackSpec[] => {
+    const on = new Set(
+      [...ui.attacks.querySelectorAll<HTMLInputElement>('input:checked')].map((i) => i.value),
+    );
+    return suite.filter((spec) => on.has(spec.name));
+  };
+  const steps = (): number =>
+    chosen().reduce((n, spec) => n + planLevels(spec.levels, ui.levels.value).length, 0);
+  const describePlan = (): void => {
+    if (target === undefined) return;
+    const n = steps();
+    const each = target.seconds * (ui.blind.checked ? 2.5 : 1.5);
+    ui.plan.textContent =
+      `${n} step${n === 1 ? '' : 's'}, each an attack on ${target.name} and a read of the mark ` +
+      `(about ${Math.max(1, Math.round(n * each))} s in all on this model).`;
+    ui.run.disabled = n === 0 || task.busy;
+  };
+  ui.form.addEventListener('change', describePlan);
+
+  async function loadSuite(): Promise<void> {
+    if (suite.length > 0) return;
+    const result = await task.run('The attack suite', 'Loading the attack suite…', () =>
+      core.send<'suite'>({ op: 'suite' }),
+    );
+    suite = (result?.suite ?? []).filter((spec) => spec.name in ATTACKS);
+    task.say('');
+    ui.attacks.replaceChildren(ui.attacks.querySelector('legend') ?? '');
+    for (const spec of suite) {
+      const label = document.createElement('label');
+      const box = document.createElement('input');
+      box.type = 'checkbox';
+      box.value = spec.name;
+      box.checked = true;
+      label.append(box, ` ${ATTACKS[spec.name] ?? spec.name}`);
+      ui.attacks.append(label);
+    }
+  }
+
+  function figureFor(spec: AttackSpec, levels: number[]): Run {
+    const figure = document.createElement('figure');
+    figure.className = 'plot';
+    const labels = levels.map((level) => String(level));
+    const series: PlotSeries[] = [
+      {
+        label: 'with the original',
+        className: 'informed',
+        points: labels.map((level) => ({ level })),
+      },
+    ];
+    if (ui.blind.checked) {
+      series.push({
+        label: 'blind',
+        className: 'blind',
+        points: labels.map((level) => ({ level })),
+      });
+    }
+    ui.plots.append(figure);
+    const run = { spec, levels, series, figure };
+    draw(run);
+    return run;
+  }
+
+  function draw(run: Run): void {
+    const caption = document.createElement('figcaption');
+    const lines = run.series.map((s) => s.label).join(' (blue) and ');
+    caption.textContent =
+      `${ATTACKS[run.spec.name] ?? run.spec.name}: bit errors of 64, read ${lines}` +
+      `${run.series.length > 1 ? ' (orange)' : ''}; a hollow marker means not detected.`;
+    run.figure.innerHTML = plotSvg(run.series, run.spec.unit);
+    run.figure.append(caption);
+  }
+
+  ui.form.addEventListener('submit', (event) => {
+    event.preventDefault();
+    if (target !== undefined && !task.busy) void runAll(target);
+  });
+
+  async function runAll(marked: Marked): Promise<void> {
+    ui.run.disabled = true;
+    ui.plots.replaceChildren();
+    const runs = chosen().map((spec) => figureFor(spec, planLevels(spec.levels, ui.levels.value)));
+    const total = runs.reduce((n, run) => n + run.levels.length, 0);
+    let done = 0;
+    const finished = await task.run(marked.name, 'Starting the attacks…', async () => {
+      for (const run of runs) {
+        for (const [i, level] of run.levels.entries()) {
+          const name = ATTACKS[run.spec.name] ?? run.spec.name;
+          task.say(`Step ${done + 1} of ${total}: ${name} at ${level} ${run.spec.unit}…`);
+          task.progress(done, total);
+          const result = await core.send<'attackRead'>(
+            {
+              op: 'attackRead',
+              bytes: marked.bytes.slice(),
+              name: marked.name,
+              attack: run.spec.name,
+              level,
+              seed: 1,
+              key: marked.key,
+              message: marked.message,
+              original: { bytes: marked.originalBytes.slice(), name: marked.original.main.name },
+              blind: ui.blind.checked,
+            },
+            [],
+          );
+          const reads = [result.informed, result.blind];
+          run.series.forEach((s, k) => {
+            const read = reads[k];
+            const point = s.points[i];
+            if (read === undefined || point === undefined) return;
+            point.bitErrors = read.bitErrors ?? 64;
+            point.detected = read.detected;
+          });
+          draw(run);
+          done++;
+          task.progress(done, total);
+        }
+      }
+      return true;
+    });
+    if (finished) task.say(`Done: ${total} attacks run and read back.`);
+    describePlan();
+  }
+
+  return (marked: Marked) => {
+    target = marked;
+    ui.empty.hidden = true;
+    ui.form.hidden = false;
+    ui.plots.replaceChildren();
+    ui.levels.value = marked.report.vertices > BIG_MESH ? 'one' : 'quick';
+    void loadSuite().then(describePlan);
+  };
+}
