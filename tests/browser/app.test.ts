@@ -12,6 +12,7 @@ import { preview, type PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { extractFile } from '../../web/lib/index.js';
 import { foreignRequests, launchChromium, type Browser } from '../helpers/browser.js';
+import { readObj, toOff, toPly, toStl } from '../helpers/convert.js';
 import { appDir, fixture, outputDir, root } from '../helpers/paths.js';
 
 const KEY = 'correct horse battery staple';
@@ -244,7 +245,7 @@ describe('the app', () => {
   it('marks a dropped fixture mesh and downloads it with its own name', async () => {
     await drop('#mark-drop', [fixture('cow.obj')]);
     await expect.poll(() => page.textContent('#mark-file-name')).toContain('cow.obj');
-    await expect.poll(() => page.textContent('#mark-view-note')).toMatch(/Drag to turn/);
+    await expect.poll(() => page.textContent('#mark-view-note')).toMatch(/^cow\.obj: drag/);
     const download = await markAndDownload();
     expect(download.suggestedFilename()).toBe('cow.marked.obj');
     const path = join(outputDir(), 'cow.marked.obj');
@@ -254,6 +255,66 @@ describe('the app', () => {
       message: MESSAGE,
     });
     expect(report).toMatchObject({ detected: true, message: MESSAGE, bitErrors: 0 });
+  });
+
+  it('shows PLY, STL, OFF, OBJ with its MTL, and GLB with its textures', async () => {
+    const cow = readObj(fixture('cow.obj'));
+    const cube =
+      'mtllib cube.mtl\nusemtl red\n' +
+      'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n' +
+      'f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n' +
+      'f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n';
+    const cases = [
+      { files: [{ name: 'cow.ply', bytes: toPly(cow) }], coloured: false },
+      { files: [{ name: 'cow.stl', bytes: toStl(cow) }], coloured: false },
+      { files: [{ name: 'cow.off', bytes: toOff(cow) }], coloured: false },
+      {
+        files: [
+          { name: 'cube.obj', bytes: new TextEncoder().encode(cube) },
+          { name: 'cube.mtl', bytes: new TextEncoder().encode('newmtl red\nKd 0.9 0.1 0.1\n') },
+        ],
+        coloured: true,
+      },
+      { files: [{ name: 'Duck.glb', bytes: readFileSync(fixture('Duck.glb')) }], coloured: true },
+    ];
+    for (const { files, coloured } of cases) {
+      const main = files[0]!.name;
+      await page.setInputFiles(
+        '#mark-file',
+        files.map(({ name, bytes }) => ({
+          name,
+          mimeType: 'application/octet-stream',
+          buffer: Buffer.from(bytes),
+        })),
+      );
+      await expect.poll(() => page.textContent('#mark-view-note')).toContain(`${main}: drag`);
+      // The frame is drawn on the next animation frame after the note changes.
+      await expect
+        .poll(async () => (await canvasInk('mark-canvas')).painted, { message: main })
+        .toBeGreaterThan(0.01);
+      if (coloured) {
+        await expect
+          .poll(async () => (await canvasInk('mark-canvas')).coloured, { message: main })
+          .toBeGreaterThan(0.01);
+      }
+    }
+    await screenshot('10-glb', '#mark');
+
+    // A PLY is marked and downloaded as PLY.
+    await page.setInputFiles('#mark-file', {
+      name: 'cow.ply',
+      mimeType: 'application/octet-stream',
+      buffer: Buffer.from(toPly(cow)),
+    });
+    const download = await markAndDownload();
+    expect(download.suggestedFilename()).toBe('cow.marked.ply');
+    const path = join(outputDir(), 'cow.marked.ply');
+    await download.saveAs(path);
+    const report = await extractFile(new Uint8Array(readFileSync(path)), 'cow.marked.ply', {
+      key: KEY,
+      message: MESSAGE,
+    });
+    expect(report).toMatchObject({ detected: true, bitErrors: 0 });
   });
 
   it('explains a broken file and a file that is no model, in words', async () => {

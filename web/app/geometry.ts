@@ -14,16 +14,13 @@ export function meshesOf(object: Object3D): Mesh<BufferGeometry>[] {
 
 /**
  * Gives `geometry` normals when it has none: an indexed mesh gets three's smooth normals; a
- * triangle soup (OBJ and STL come out that way) gets normals averaged over corners at the same
+ * triangle soup (three's OBJLoader makes one) gets normals averaged over corners at the same
  * position, so it does not look faceted, without changing the vertex order the heat-map relies on.
  */
 export function ensureNormals(geometry: BufferGeometry): void {
-  if (geometry.hasAttribute('normal') && geometry.index === null) {
-    // STL normals are per face: recompute them smooth. OBJ normals from the file are kept.
-    if (geometry.userData.faceNormals !== true) return;
-  }
+  if (geometry.hasAttribute('normal')) return;
   if (geometry.index !== null) {
-    if (!geometry.hasAttribute('normal')) geometry.computeVertexNormals();
+    geometry.computeVertexNormals();
     return;
   }
   const position = geometry.getAttribute('position');

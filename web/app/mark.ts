@@ -90,8 +90,8 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
       viewer?.show([model.object]);
       ui.note.textContent =
         model.missing.length > 0
-          ? `Not dropped, shown without: ${model.missing.join(', ')}`
-          : 'Drag to turn, scroll to zoom.';
+          ? `${set.main.name}: shown without ${model.missing.join(', ')} (not dropped)`
+          : `${set.main.name}: drag to turn, scroll to zoom.`;
     } catch (error) {
       if (chosen === set) {
         ui.note.textContent = `Cannot show ${set.main.name}: ${error instanceof Error ? error.message : String(error)}`;

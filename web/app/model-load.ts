@@ -1,6 +1,7 @@
 // Turns model files into three.js objects for display only (the core reads the files itself):
-// OBJ (+ MTL and textures), PLY, STL, OFF, and glTF/GLB with its buffers and textures, all from
-// bytes in memory. Resources are served to the loaders as blob: URLs, never fetched from anywhere.
+// plain OBJ, PLY, STL and OFF through the display worker; OBJ with its MTL and textures, and
+// glTF/GLB with its buffers and textures, here with three's loaders. Resources are served to the
+// loaders as blob: URLs of the dropped files, never fetched from anywhere.
 
 import {
   BufferGeometry,
@@ -16,11 +17,9 @@ import {
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { MTLLoader } from 'three/examples/jsm/loaders/MTLLoader.js';
 import { OBJLoader } from 'three/examples/jsm/loaders/OBJLoader.js';
-import { PLYLoader } from 'three/examples/jsm/loaders/PLYLoader.js';
-import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import { baseName, extensionOf, modelExtension } from './files.js';
 import { ensureNormals, finitePositions, meshesOf } from './geometry.js';
-import { parseOff } from './off.js';
+import { parseInWorker, parsesInWorker } from './display-client.js';
 
 /** A model ready to show, and what could not be loaded with it. */
 export interface LoadedModel {
@@ -112,6 +111,14 @@ async function build(
   resources: ReadonlyMap<string, Blob>,
   manager: LoadingManager,
 ): Promise<Object3D> {
+  const hasMaterials = [...resources.keys()].some((key) =>
+    ['mtl', ...IMAGE].includes(extensionOf(key)),
+  );
+  // Plain meshes are read off the main thread; an OBJ with an .mtl or texture needs three's
+  // OBJLoader (materials, UVs), which runs here.
+  if (parsesInWorker(name) && !(modelExtension(name) === 'obj' && hasMaterials)) {
+    return meshOf(await parseInWorker(name, bytes));
+  }
   switch (modelExtension(name)) {
     case 'glb':
     case 'gltf': {
@@ -122,15 +129,6 @@ async function build(
     }
     case 'obj':
       return buildObj(new TextDecoder().decode(bytes), resources, manager);
-    case 'ply':
-      return meshOf(new PLYLoader(manager).parse(arrayBuffer(bytes)));
-    case 'stl': {
-      const geometry = new STLLoader(manager).parse(arrayBuffer(bytes));
-      geometry.userData.faceNormals = true; // STL stores one normal per face: recompute smooth ones
-      return meshOf(geometry);
-    }
-    case 'off':
-      return meshOf(parseOff(new TextDecoder().decode(bytes)));
     default:
       throw new Error('not a model file the viewer knows');
   }

@@ -25,6 +25,11 @@ function paint(object: Object3D, color: number, opacity: number): void {
       transparent: opacity < 1,
       opacity,
       depthWrite: opacity === 1,
+      // The translucent original is pushed back in depth: where the suspect lies on it, the
+      // suspect wins cleanly instead of flickering with it; where it does not, the original shows.
+      polygonOffset: opacity < 1,
+      polygonOffsetFactor: 2,
+      polygonOffsetUnits: 2,
     });
   }
 }

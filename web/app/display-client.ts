@@ -1,0 +1,59 @@
+// The page's side of the display worker: one shared worker, started on first use, that turns a
+// plain mesh file into a three.js geometry without parsing on the main thread.
+
+import { BufferAttribute, BufferGeometry } from 'three';
+import type { DisplayReply, DisplayRequest } from './display-worker.js';
+import { modelExtension } from './files.js';
+
+/** Whether the display worker reads this file (the rest load with their materials on the page). */
+export function parsesInWorker(name: string): boolean {
+  const ext = modelExtension(name);
+  return ext === 'obj' || ext === 'off' || ext === 'ply' || ext === 'stl';
+}
+
+let worker: Worker | undefined;
+let nextId = 1;
+const pending = new Map<
+  number,
+  { resolve: (g: BufferGeometry) => void; reject: (e: Error) => void }
+>();
+
+function start(): Worker {
+  const w = new Worker(new URL('./display-worker.ts', import.meta.url), { type: 'module' });
+  w.addEventListener('message', (event: MessageEvent<DisplayReply>) => {
+    const reply = event.data;
+    const waiting = pending.get(reply.id);
+    if (waiting === undefined) return;
+    pending.delete(reply.id);
+    if (!reply.ok) {
+      waiting.reject(new Error(reply.message));
+      return;
+    }
+    const { position, index, normal, color } = reply.mesh;
+    const geometry = new BufferGeometry();
+    geometry.setAttribute('position', new BufferAttribute(position, 3));
+    if (index !== null) geometry.setIndex(new BufferAttribute(index, 1));
+    if (normal !== undefined) geometry.setAttribute('normal', new BufferAttribute(normal, 3));
+    if (color !== undefined) geometry.setAttribute('color', new BufferAttribute(color, 3));
+    waiting.resolve(geometry);
+  });
+  w.addEventListener('error', (event) => {
+    for (const waiting of pending.values()) waiting.reject(new Error(event.message));
+    pending.clear();
+    w.terminate();
+    worker = undefined;
+  });
+  return w;
+}
+
+/** Reads an OBJ, OFF, PLY or STL file into a geometry in the display worker (bytes are copied). */
+export function parseInWorker(name: string, bytes: Uint8Array): Promise<BufferGeometry> {
+  worker ??= start();
+  const w = worker;
+  const id = nextId++;
+  const copy = bytes.slice();
+  return new Promise((resolve, reject) => {
+    pending.set(id, { resolve, reject });
+    w.postMessage({ id, name, bytes: copy } satisfies DisplayRequest, [copy.buffer]);
+  });
+}
