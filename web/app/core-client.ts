@@ -2,7 +2,12 @@
 // buffers transferred, resolves each request from its reply (errors as MeshmarkError), and
 // cancels by terminating the worker (the wasm cannot be interrupted); the next request starts a new one.
 
-import { MeshmarkError, type EmbedOptions, type ExtractOptions } from '../lib/index.js';
+import {
+  MeshmarkError,
+  type EmbedOptions,
+  type ExtractOptions,
+  type MeshFile,
+} from '../lib/index.js';
 import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
 type Pending = { resolve: (value: never) => void; reject: (error: Error) => void };
@@ -72,9 +77,19 @@ export class CoreClient {
     });
   }
 
-  /** Marks a file; `bytes` is transferred to the worker (unusable here afterwards). */
-  embed(bytes: Uint8Array, name: string, options: EmbedOptions): Promise<Results['embed']> {
-    return this.send<'embed'>({ op: 'embed', bytes, name, options }, [bytes.buffer as ArrayBuffer]);
+  /**
+   * Marks a file; `bytes` is transferred to the worker (unusable here afterwards). `siblings` are
+   * the files it refers to (a .gltf's buffers), copied.
+   */
+  embed(
+    bytes: Uint8Array,
+    name: string,
+    options: EmbedOptions,
+    siblings: MeshFile[] = [],
+  ): Promise<Results['embed']> {
+    return this.send<'embed'>({ op: 'embed', bytes, name, options, siblings }, [
+      bytes.buffer as ArrayBuffer,
+    ]);
   }
 
   /** Looks for a mark; `bytes` and the original's bytes are transferred to the worker. */

@@ -64,6 +64,13 @@ export function modelSet(files: readonly File[]): ModelSet {
   return { main, resources };
 }
 
+/** The dropped files a model's core reading needs besides itself: a .gltf's .bin buffers. */
+export async function siblingsOf(set: ModelSet): Promise<NamedBytes[]> {
+  if (extensionOf(set.main.name) !== 'gltf') return [];
+  const buffers = [...set.resources].filter(([name]) => extensionOf(name) === 'bin');
+  return Promise.all(buffers.map(async ([name, file]) => ({ name, bytes: await readBytes(file) })));
+}
+
 /** Reads a file into memory. */
 export async function readBytes(file: File): Promise<Uint8Array> {
   return new Uint8Array(await file.arrayBuffer());

@@ -7,7 +7,7 @@ import { percent, seconds } from '../common/numbers.js';
 import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
-import { modelSet, readBytes, type ModelSet } from './files.js';
+import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
 import { localBox } from './geometry.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { DEFAULT_STRENGTH_INDEX, STRENGTHS, strengthWords } from './strength.js';
@@ -108,6 +108,7 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
     ui.report.hidden = true;
     ui.download.hidden = true;
     task.showError();
+    task.say('');
     void preview(set);
   }
 
@@ -131,9 +132,15 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
     const key = ui.key.value;
     const message = ui.message.value;
     const originalBytes = await readBytes(set.main);
+    const siblings = await siblingsOf(set);
     const result = await task.run(set.main.name, `Marking ${set.main.name}…`, () =>
       // A copy goes to the worker (transferred); the original bytes stay for Compare/Robustness.
-      task.core.embed(originalBytes.slice(), set.main.name, { key, message, strength: strength() }),
+      task.core.embed(
+        originalBytes.slice(),
+        set.main.name,
+        { key, message, strength: strength() },
+        siblings,
+      ),
     );
     ui.button.disabled = false;
     if (result === undefined) return;

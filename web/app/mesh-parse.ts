@@ -93,8 +93,50 @@ function fromGeometry(geometry: BufferGeometry): MeshArrays {
   };
 }
 
-/** Reads an OBJ, OFF, PLY or STL file into arrays; throws an Error in words when it cannot. */
+/** Area-weighted smooth vertex normals of an indexed mesh (here, so the page need not). */
+export function vertexNormals(position: Float32Array, index: Uint32Array): Float32Array {
+  const normal = new Float32Array(position.length);
+  for (let t = 0; t + 2 < index.length; t += 3) {
+    const a = index[t]! * 3;
+    const b = index[t + 1]! * 3;
+    const c = index[t + 2]! * 3;
+    const ux = position[b]! - position[a]!;
+    const uy = position[b + 1]! - position[a + 1]!;
+    const uz = position[b + 2]! - position[a + 2]!;
+    const vx = position[c]! - position[a]!;
+    const vy = position[c + 1]! - position[a + 1]!;
+    const vz = position[c + 2]! - position[a + 2]!;
+    const nx = uy * vz - uz * vy;
+    const ny = uz * vx - ux * vz;
+    const nz = ux * vy - uy * vx;
+    for (const v of [a, b, c]) {
+      normal[v] = normal[v]! + nx;
+      normal[v + 1] = normal[v + 1]! + ny;
+      normal[v + 2] = normal[v + 2]! + nz;
+    }
+  }
+  for (let v = 0; v < normal.length; v += 3) {
+    const length = Math.hypot(normal[v]!, normal[v + 1]!, normal[v + 2]!) || 1;
+    normal[v] = normal[v]! / length;
+    normal[v + 1] = normal[v + 1]! / length;
+    normal[v + 2] = normal[v + 2]! / length;
+  }
+  return normal;
+}
+
+/**
+ * Reads an OBJ, OFF, PLY or STL file into arrays with normals; throws an Error in words when it
+ * cannot.
+ */
 export function parseMesh(name: string, bytes: Uint8Array): MeshArrays {
+  const mesh = readArrays(name, bytes);
+  if (mesh.normal === undefined && mesh.index !== null) {
+    mesh.normal = vertexNormals(mesh.position, mesh.index);
+  }
+  return mesh;
+}
+
+function readArrays(name: string, bytes: Uint8Array): MeshArrays {
   const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
   switch (modelExtension(name)) {
     case 'obj':

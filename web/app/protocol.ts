@@ -10,10 +10,19 @@ import type {
   ErrorCode,
   ExtractOptions,
   ExtractReport,
+  MeshFile,
 } from '../lib/index.js';
 
 export type WorkerRequest =
-  | { id: number; op: 'embed'; bytes: Uint8Array; name: string; options: EmbedOptions }
+  | {
+      id: number;
+      op: 'embed';
+      bytes: Uint8Array;
+      name: string;
+      options: EmbedOptions;
+      /** Files the model refers to (a .gltf's .bin buffers), dropped with it. */
+      siblings: MeshFile[];
+    }
   | { id: number; op: 'extract'; bytes: Uint8Array; name: string; options: ExtractOptions }
   | { id: number; op: 'version' }
   | { id: number; op: 'suite' }

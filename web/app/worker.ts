@@ -21,6 +21,9 @@ async function run(request: WorkerRequest): Promise<Results[keyof Results]> {
   const took = (): number => (performance.now() - started) / 1000;
   switch (request.op) {
     case 'embed': {
+      // request.siblings (a .gltf's external .bin buffers) travel this far; the library's
+      // embedFile reads one file, so they reach the core when it takes a file set (the core's
+      // embed_files on the formats branch). A .glb or a .gltf with embedded buffers needs none.
       const { bytes, report } = await embedFile(request.bytes, request.name, request.options);
       return { bytes, report, seconds: took() };
     }
