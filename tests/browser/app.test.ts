@@ -191,6 +191,25 @@ describe('the app', () => {
     await screenshot('6-robustness', '#robustness');
   });
 
+  it('cancels a robustness run, and runs again afterwards in a fresh worker', async () => {
+    for (const box of await page.locator('#robust-attacks input').all()) await box.check();
+    await page.selectOption('#robust-levels', 'all');
+    await page.click('#robust-run');
+    await expect.poll(() => page.textContent('#robust-status')).toMatch(/^Step 1 of \d+/);
+    await page.click('#robust-cancel');
+    await expect.poll(() => page.textContent('#robust-status')).toBe('Cancelled.');
+    expect(await page.isVisible('#robust-progress')).toBe(false);
+    for (const box of await page.locator('#robust-attacks input').all()) {
+      if ((await box.getAttribute('value')) !== 'smooth') await box.uncheck();
+    }
+    await page.selectOption('#robust-levels', 'one');
+    await page.click('#robust-run');
+    await expect
+      .poll(() => page.textContent('#robust-status'), { timeout: 60_000 })
+      .toBe('Done: 1 attack run and read back.');
+    expect(await page.locator('#robust-plots svg circle').count()).toBe(1);
+  });
+
   it('verifies the marked copy, blind and against the original, and writes a report', async () => {
     expect(await verify(marked, KEY)).toContain(
       `Marked: this model carries the message “${MESSAGE}”`,
@@ -222,6 +241,17 @@ describe('the app', () => {
     expect(report.verdict.found).toBe(true);
     expect(Date.parse(report.createdAt)).toBeGreaterThan(0);
     expect(JSON.stringify(report)).not.toContain(KEY);
+
+    const htmlDownloading = page.waitForEvent('download');
+    await page.click('#verify-report-html');
+    const html = await htmlDownloading;
+    expect(html.suggestedFilename()).toBe('spot.marked.verification.html');
+    const htmlPath = join(outputDir(), html.suggestedFilename());
+    await html.saveAs(htmlPath);
+    const text = readFileSync(htmlPath, 'utf8');
+    expect(text).toContain(sha(marked));
+    expect(text).toContain('Marked: this model carries');
+    expect(text).not.toMatch(/<script|src=|href=/);
   });
 
   it('finds no mark under a wrong passphrase, with or without the original', async () => {
@@ -346,6 +376,16 @@ describe('the app', () => {
     } finally {
       await browser.context.setOffline(false);
     }
+  });
+
+  it('fits a narrow screen', async () => {
+    await page.setViewportSize({ width: 420, height: 900 });
+    const overflow = await page.evaluate(
+      () => document.documentElement.scrollWidth - document.documentElement.clientWidth,
+    );
+    expect(overflow).toBeLessThanOrEqual(0);
+    await screenshot('11-narrow');
+    await page.setViewportSize({ width: 1200, height: 900 });
   });
 
   it('made no request to any other origin, and threw no page error', () => {

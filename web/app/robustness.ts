@@ -178,7 +178,7 @@ export function setupRobustness(): (marked: Marked) => void {
       }
       return true;
     });
-    if (finished) task.say(`Done: ${total} attacks run and read back.`);
+    if (finished) task.say(`Done: ${total} attack${total === 1 ? '' : 's'} run and read back.`);
     describePlan();
   }
 

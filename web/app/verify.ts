@@ -12,7 +12,7 @@ import { modelSet, readBytes, type ModelSet } from './files.js';
 import { meshesOf } from './geometry.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { Task } from './task.js';
-import { hashedFile, reportName, verificationReport } from './verify-report.js';
+import { hashedFile, reportHtml, reportName, verificationReport } from './verify-report.js';
 import { createViewer } from './viewer.js';
 import { chance, verdict } from './words.js';
 
@@ -97,6 +97,7 @@ export function setupVerify(): void {
     detail: byId('verdict-detail', HTMLParagraphElement),
     figures: byId('verdict-figures', HTMLElement),
     reportButton: byId('verify-report-button', HTMLButtonElement),
+    reportHtml: byId('verify-report-html', HTMLButtonElement),
     reportLink: byId('verify-report-link', HTMLAnchorElement),
     canvas: byId('verify-canvas', HTMLCanvasElement),
     frame: byId('verify-frame', HTMLButtonElement),
@@ -115,7 +116,7 @@ export function setupVerify(): void {
   let suspect: ModelSet | undefined;
   let original: ModelSet | undefined;
   let shown: LoadedModel[] = [];
-  let makeReport: (() => Promise<void>) | undefined;
+  let makeReport: ((format: 'json' | 'html') => Promise<void>) | undefined;
 
   const pick = (onSet: (set: ModelSet) => void) => (files: File[]) => {
     try {
@@ -234,9 +235,9 @@ export function setupVerify(): void {
     ui.verdict.classList.toggle('found', words.found);
     ui.verdict.hidden = false;
     task.say(`Checked ${name} in ${result.seconds.toFixed(1)} s.`);
-    makeReport = async () => {
+    makeReport = async (format) => {
       const { version } = await core.send<'version'>({ op: 'version' });
-      const document = verificationReport({
+      const record = verificationReport({
         suspect: await hashedFile(name, bytes),
         original:
           originalSet !== undefined && originalBytes !== undefined
@@ -247,19 +248,25 @@ export function setupVerify(): void {
         verdict: words,
         result: report,
       });
-      download(
-        `${JSON.stringify(document, null, 2)}\n`,
-        reportName(name),
-        ui.reportLink,
-        'application/json',
-      );
+      if (format === 'html') {
+        download(reportHtml(record), reportName(name, 'html'), ui.reportLink, 'text/html');
+      } else {
+        download(
+          `${JSON.stringify(record, null, 2)}\n`,
+          reportName(name),
+          ui.reportLink,
+          'application/json',
+        );
+      }
     };
     void overlay(report);
   }
 
-  ui.reportButton.addEventListener('click', () => {
-    void makeReport?.().catch((error: unknown) =>
+  const offer = (format: 'json' | 'html') => () => {
+    void makeReport?.(format).catch((error: unknown) =>
       task.showError(`The report could not be made: ${String(error)}`),
     );
-  });
+  };
+  ui.reportButton.addEventListener('click', offer('json'));
+  ui.reportHtml.addEventListener('click', offer('html'));
 }

@@ -49,6 +49,7 @@ export class Viewer {
     this.renderer.setScissorTest(true);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.listenToKeyEvents(canvas); // arrow keys pan when the canvas has focus
+    canvas.addEventListener('keydown', (event) => this.key(event));
     this.controls.addEventListener('change', () => this.render());
     // A three-quarter view from slightly above shows shape better than a flat front view.
     this.camera.position.set(1, 0.45, -0.8);
@@ -97,6 +98,18 @@ export class Viewer {
     this.controls.maxDistance = distance * 20;
     this.controls.update(); // fires 'change', which renders
     this.render();
+  }
+
+  /** + and - zoom, f frames (OrbitControls has keys for panning only). */
+  private key(event: KeyboardEvent): void {
+    const zoom = event.key === '+' || event.key === '=' ? 0.8 : event.key === '-' ? 1.25 : 0;
+    if (event.key === 'f') this.frame();
+    else if (zoom !== 0) {
+      const offset = this.camera.position.clone().sub(this.controls.target).multiplyScalar(zoom);
+      this.camera.position.copy(this.controls.target).add(offset);
+      this.controls.update();
+    } else return;
+    event.preventDefault();
   }
 
   /** Asks for a frame; several requests before the next animation frame draw once. */
