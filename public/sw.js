@@ -9,7 +9,13 @@ self.addEventListener('install', (event) => {
     (async () => {
       const list = await (await fetch('./precache.json', { cache: 'no-store' })).json();
       const cache = await caches.open(CACHE);
-      await cache.addAll(['./', ...list.map((file) => `./${file}`)]);
+      const urls = ['./', ...list.map((file) => `./${file}`)];
+      await cache.addAll(urls);
+      // Drop what earlier builds cached (their file names carry other hashes).
+      const keep = new Set(urls.map((url) => new URL(url, self.location.href).href));
+      for (const request of await cache.keys()) {
+        if (!keep.has(request.url)) await cache.delete(request);
+      }
       await self.skipWaiting();
     })(),
   );

@@ -91,6 +91,16 @@ async function drop(selector: string, paths: string[]): Promise<void> {
   await page.dispatchEvent(selector, 'drop', { dataTransfer: transfer });
 }
 
+/** Splits a .glb into a .gltf (JSON) that refers to an external `binName`, and that .bin. */
+function glbToGltf(glb: Buffer, binName: string): { gltf: Buffer; bin: Buffer } {
+  const jsonLength = glb.readUInt32LE(12);
+  const json = JSON.parse(glb.subarray(20, 20 + jsonLength).toString('utf8'));
+  const binStart = 20 + jsonLength;
+  const bin = glb.subarray(binStart + 8, binStart + 8 + glb.readUInt32LE(binStart));
+  json.buffers[0].uri = binName;
+  return { gltf: Buffer.from(JSON.stringify(json)), bin };
+}
+
 /** Presses Mark and waits for the download, failing with the page's error if it shows one. */
 async function markAndDownload(): Promise<Download> {
   const downloading = page.waitForEvent('download');
@@ -285,6 +295,16 @@ describe('the app', () => {
       message: MESSAGE,
     });
     expect(report).toMatchObject({ detected: true, message: MESSAGE, bitErrors: 0 });
+
+    // "Verify this copy" puts the marked copy and its original into Verify.
+    await page.click('#mark-to-verify');
+    expect(await page.textContent('#verify-file-name')).toBe('cow.marked.obj');
+    expect(await page.textContent('#original-file-name')).toBe('cow.obj');
+    await page.fill('#verify-key', KEY);
+    await page.click('#verify-button');
+    await page.locator('#verdict:not([hidden])').waitFor();
+    expect(await page.textContent('#verdict')).toContain('compared against the original');
+    expect(await page.textContent('#verdict-figures')).toContain('0 of 64 bits differ');
   });
 
   it('shows PLY, STL, OFF, OBJ with its MTL, and GLB with its textures', async () => {
@@ -329,6 +349,22 @@ describe('the app', () => {
       }
     }
     await screenshot('10-glb', '#mark');
+
+    // A .gltf with an external .bin: alone it cannot be shown, and the page says what is missing.
+    const { gltf, bin } = glbToGltf(readFileSync(fixture('BoxTextured.glb')), 'box.bin');
+    const asFile = (name: string, buffer: Buffer) => ({
+      name,
+      mimeType: 'application/octet-stream',
+      buffer,
+    });
+    await page.setInputFiles('#mark-file', [asFile('box.gltf', gltf)]);
+    await expect
+      .poll(() => page.textContent('#mark-view-note'))
+      .toBe('Cannot show box.gltf: it needs box.bin: drop it together with box.gltf');
+    await page.setInputFiles('#mark-file', [asFile('box.gltf', gltf), asFile('box.bin', bin)]);
+    await expect.poll(() => page.textContent('#mark-view-note')).toContain('box.gltf: drag');
+    await expect.poll(async () => (await canvasInk('mark-canvas')).painted).toBeGreaterThan(0.01);
+    expect(await page.textContent('#mark-file-name')).toContain('box.gltf + 1 more');
 
     // A PLY is marked and downloaded as PLY.
     await page.setInputFiles('#mark-file', {

@@ -29,10 +29,16 @@ export interface Marked {
   seconds: number;
 }
 
-const SAMPLE = { url: './samples/spot.obj', name: 'spot.obj' };
+/** The sample the page opens with: Spot and its texture (applied through the OBJ's UVs). */
+const SAMPLE = [
+  { url: './samples/spot.obj', name: 'spot.obj' },
+  { url: './samples/spot_texture.png', name: 'spot_texture.png' },
+];
 
 /** Wires the Mark section; `onMarked` gets every successful mark. */
-export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): Promise<void> } {
+export function setupMark(onMarked: (marked: Marked) => void): {
+  loadSample(): Promise<void>;
+} {
   const ui = {
     form: byId('mark-form', HTMLFormElement),
     drop: byId('mark-drop', HTMLLabelElement),
@@ -49,6 +55,7 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
     canvas: byId('mark-canvas', HTMLCanvasElement),
     frame: byId('mark-frame', HTMLButtonElement),
     note: byId('mark-view-note', HTMLElement),
+    toVerify: byId('mark-to-verify', HTMLButtonElement),
   };
   const task = new Task(new CoreClient(), {
     status: byId('mark-status', HTMLElement),
@@ -107,6 +114,7 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
     ui.button.disabled = false;
     ui.report.hidden = true;
     ui.download.hidden = true;
+    ui.toVerify.hidden = true;
     task.showError();
     task.say('');
     void preview(set);
@@ -129,6 +137,7 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
     ui.button.disabled = true;
     ui.report.hidden = true;
     ui.download.hidden = true; // a link to an earlier result would look like this one's
+    ui.toVerify.hidden = true;
     const key = ui.key.value;
     const message = ui.message.value;
     const originalBytes = await readBytes(set.main);
@@ -156,6 +165,7 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
     const name = markedName(set.main.name);
     task.say(`Marked ${set.main.name}; ${name} is downloading.`);
     download(bytes, name, ui.download);
+    ui.toVerify.hidden = false;
     onMarked({
       original: set,
       originalBytes,
@@ -171,10 +181,14 @@ export function setupMark(onMarked: (marked: Marked) => void): { loadSample(): P
   return {
     async loadSample() {
       try {
-        const response = await fetch(SAMPLE.url);
-        if (!response.ok) throw new Error(`HTTP ${response.status}`);
-        const file = new File([await response.blob()], SAMPLE.name);
-        if (chosen === undefined) choose(modelSet([file]), ', the sample model');
+        const files = await Promise.all(
+          SAMPLE.map(async ({ url, name }) => {
+            const response = await fetch(url);
+            if (!response.ok) throw new Error(`HTTP ${response.status}`);
+            return new File([await response.blob()], name);
+          }),
+        );
+        if (chosen === undefined) choose(modelSet(files), ', the sample model');
       } catch (error) {
         ui.fileName.textContent = 'No file chosen';
         task.showError(

@@ -69,7 +69,19 @@ export async function loadModel(
     }
     return blobUrl;
   });
-  const object = await build(name, bytes, resources, manager);
+  let object: Object3D;
+  try {
+    object = await build(name, bytes, resources, manager);
+  } catch (error) {
+    for (const url of urls.values()) URL.revokeObjectURL(url);
+    // A .gltf whose .bin was not dropped fails inside the loader; say what is missing instead.
+    if (missing.size > 0) {
+      throw new Error(`it needs ${[...missing].join(', ')}: drop it together with ${name}`, {
+        cause: error,
+      });
+    }
+    throw error;
+  }
   if (!finitePositions(object)) throw new Error('some positions are not numbers');
   let triangles = 0;
   for (const mesh of meshesOf(object)) {

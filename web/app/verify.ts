@@ -78,8 +78,14 @@ function figures(report: ExtractReport, expected: string): [string, string][] {
   return rows;
 }
 
+/** What the rest of the page can do with the Verify section. */
+export interface VerifySection {
+  /** Puts a suspect (and an original) into the slots, ready to press Verify. */
+  use(suspect: ModelSet, original?: ModelSet): void;
+}
+
 /** Wires the Verify section. */
-export function setupVerify(): void {
+export function setupVerify(): VerifySection {
   const ui = {
     form: byId('verify-form', HTMLFormElement),
     drop: byId('verify-drop', HTMLLabelElement),
@@ -118,6 +124,18 @@ export function setupVerify(): void {
   let shown: LoadedModel[] = [];
   let makeReport: ((format: 'json' | 'html') => Promise<void>) | undefined;
 
+  function setSuspect(set: ModelSet): void {
+    suspect = set;
+    ui.fileName.textContent = set.main.name;
+    ui.button.disabled = false;
+  }
+  function setOriginal(set: ModelSet | undefined): void {
+    original = set;
+    if (set === undefined) ui.original.value = ''; // so picking the same file again fires a change
+    ui.originalName.textContent = set?.main.name ?? 'No original';
+    ui.originalClear.hidden = set === undefined;
+  }
+
   const pick = (onSet: (set: ModelSet) => void) => (files: File[]) => {
     try {
       onSet(modelSet(files));
@@ -130,9 +148,7 @@ export function setupVerify(): void {
     ui.drop,
     ui.file,
     pick((set) => {
-      suspect = set;
-      ui.fileName.textContent = set.main.name;
-      ui.button.disabled = false;
+      setSuspect(set);
       void overlay();
     }),
   );
@@ -140,17 +156,12 @@ export function setupVerify(): void {
     ui.originalDrop,
     ui.original,
     pick((set) => {
-      original = set;
-      ui.originalName.textContent = set.main.name;
-      ui.originalClear.hidden = false;
+      setOriginal(set);
       void overlay();
     }),
   );
   ui.originalClear.addEventListener('click', () => {
-    original = undefined;
-    ui.original.value = ''; // so picking the same file again fires a change
-    ui.originalName.textContent = 'No original';
-    ui.originalClear.hidden = true;
+    setOriginal(undefined);
     void overlay();
   });
 
@@ -269,4 +280,15 @@ export function setupVerify(): void {
   };
   ui.reportButton.addEventListener('click', offer('json'));
   ui.reportHtml.addEventListener('click', offer('html'));
+
+  return {
+    use(suspectSet, originalSet) {
+      setSuspect(suspectSet);
+      setOriginal(originalSet);
+      ui.verdict.hidden = true;
+      task.showError();
+      void overlay();
+      ui.key.focus();
+    },
+  };
 }
