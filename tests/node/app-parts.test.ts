@@ -9,7 +9,7 @@ import { baseName, modelSet } from '../../web/app/files.js';
 import { rampColor, STOPS } from '../../web/app/heatmap.js';
 import { parseObjArrays, weld } from '../../web/app/mesh-parse.js';
 import { describePlot, plotSvg } from '../../web/app/plot.js';
-import { planLevels } from '../../web/app/robustness.js';
+import { planLevels, remaining } from '../../web/app/robustness.js';
 import { strengthWords } from '../../web/app/strength.js';
 import { reportName, sha256, verificationReport } from '../../web/app/verify-report.js';
 
@@ -78,6 +78,11 @@ describe('the robustness plan and plot', () => {
     expect(planLevels([0.05, 0.1, 0.3, 0.5], 'quick')).toEqual([0.05, 0.3]);
     expect(planLevels([11, 10, 9, 8, 7], 'one')).toEqual([9]);
     expect(planLevels([10, 30, 50], 'all')).toEqual([10, 30, 50]);
+  });
+  it('estimates the time left from the steps done', () => {
+    expect(remaining(0, 4, 0)).toBe('');
+    expect(remaining(1, 4, 10_000)).toBe(' (about 30 s left)');
+    expect(remaining(1, 13, 10_000)).toBe(' (about 2 min left)');
   });
   it('draws a marker per result, hollow where the mark was not detected', () => {
     const series = [

@@ -4,6 +4,7 @@
 
 import { byId } from './dom.js';
 import { displacement } from './displacement.js';
+import { meshesOf } from './geometry.js';
 import { drawLegend, heatObject } from './heatmap.js';
 import type { Marked } from './mark.js';
 import { loadModel, type LoadedModel } from './model-load.js';
@@ -62,6 +63,8 @@ export function setupCompare(): (marked: Marked) => Promise<void> {
   return async (marked: Marked) => {
     for (const model of models) model.dispose();
     models = [];
+    // The heat-map's geometries are copies of its own (materials too): free them as well.
+    if (heat !== undefined) for (const mesh of meshesOf(heat)) mesh.geometry.dispose();
     heat = undefined;
     ui.empty.hidden = true;
     ui.body.hidden = false;

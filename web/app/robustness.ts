@@ -3,11 +3,11 @@
 // bit errors against attack strength as it goes. Cancellable; few levels by default on big meshes.
 
 import type { AttackSpec } from '../lib/index.js';
-import { CoreClient } from './core-client.js';
+import { Cancelled, CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import type { Marked } from './mark.js';
 import { plotSvg, type PlotSeries } from './plot.js';
-import { Task } from './task.js';
+import { failure, Task } from './task.js';
 
 /** The attacks the report offers, with the names people know them by. */
 export const ATTACKS: Record<string, string> = {
@@ -27,6 +27,13 @@ export function planLevels(levels: number[], plan: string): number[] {
   const middle = levels[Math.ceil((levels.length - 1) / 2)] ?? levels[0]!;
   if (plan === 'one') return [middle];
   return [levels[0]!, middle];
+}
+
+/** " (about 40 s left)" once a step has been timed, else "". */
+export function remaining(done: number, total: number, elapsedMs: number): string {
+  if (done === 0 || done >= total) return '';
+  const left = Math.round(((elapsedMs / done) * (total - done)) / 1000);
+  return ` (about ${left < 60 ? `${left} s` : `${Math.round(left / 60)} min`} left)`;
 }
 
 interface Run {
@@ -142,14 +149,19 @@ export function setupRobustness(): (marked: Marked) => void {
     const runs = chosen().map((spec) => figureFor(spec, planLevels(spec.levels, ui.levels.value)));
     const total = runs.reduce((n, run) => n + run.levels.length, 0);
     let done = 0;
+    const failures: string[] = [];
+    const started = performance.now();
     const finished = await task.run(marked.name, 'Starting the attacks…', async () => {
       for (const run of runs) {
         for (const [i, level] of run.levels.entries()) {
           const name = ATTACKS[run.spec.name] ?? run.spec.name;
-          task.say(`Step ${done + 1} of ${total}: ${name} at ${level} ${run.spec.unit}…`);
+          task.say(
+            `Step ${done + 1} of ${total}: ${name} at ${level} ${run.spec.unit}…` +
+              remaining(done, total, performance.now() - started),
+          );
           task.progress(done, total);
-          const result = await core.send<'attackRead'>(
-            {
+          try {
+            const result = await core.send<'attackRead'>({
               op: 'attackRead',
               bytes: marked.bytes.slice(),
               name: marked.name,
@@ -160,25 +172,31 @@ export function setupRobustness(): (marked: Marked) => void {
               message: marked.message,
               original: { bytes: marked.originalBytes.slice(), name: marked.original.main.name },
               blind: ui.blind.checked,
-            },
-            [],
-          );
-          const reads = [result.informed, result.blind];
-          run.series.forEach((s, k) => {
-            const read = reads[k];
-            const point = s.points[i];
-            if (read === undefined || point === undefined) return;
-            point.bitErrors = read.bitErrors ?? 64;
-            point.detected = read.detected;
-          });
-          draw(run);
+            });
+            const reads = [result.informed, result.blind];
+            run.series.forEach((s, k) => {
+              const read = reads[k];
+              const point = s.points[i];
+              if (read === undefined || point === undefined) return;
+              point.bitErrors = read.bitErrors ?? 64;
+              point.detected = read.detected;
+            });
+            draw(run);
+          } catch (error) {
+            // One attack that fails (e.g. a crop that leaves too little) does not stop the rest.
+            if (error instanceof Cancelled) throw error;
+            failures.push(failure(`${name} at ${level}`, error));
+          }
           done++;
           task.progress(done, total);
         }
       }
       return true;
     });
-    if (finished) task.say(`Done: ${total} attack${total === 1 ? '' : 's'} run and read back.`);
+    if (finished) {
+      task.say(`Done: ${total} attack${total === 1 ? '' : 's'} run and read back.`);
+      if (failures.length > 0) task.showError(`Some steps failed: ${failures.join('; ')}`);
+    }
     describePlan();
   }
 
