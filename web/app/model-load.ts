@@ -54,6 +54,13 @@ export async function loadModel(
   const urls = new Map<string, string>();
   const missing = new Set<string>();
   const manager = new LoadingManager();
+  // Textures of an .mtl (or a lone image) load after the model is built; the model is handed
+  // out once they are in, or the first frame would show it untextured (black) until a redraw.
+  let started = false;
+  const loaded = new Promise<void>((resolve) => {
+    manager.onStart = () => (started = true);
+    manager.onLoad = () => resolve();
+  });
   manager.setURLModifier((url) => {
     if (url.startsWith('blob:') || url.startsWith('data:')) return url;
     const key = baseName(url);
@@ -82,6 +89,7 @@ export async function loadModel(
     }
     throw error;
   }
+  if (started) await Promise.race([loaded, new Promise((r) => setTimeout(r, 10_000))]);
   if (!finitePositions(object)) throw new Error('some positions are not numbers');
   let triangles = 0;
   for (const mesh of meshesOf(object)) {
@@ -162,6 +170,10 @@ async function buildObj(
     loader.setMaterials(materials);
   }
   const group = loader.parse(text);
+  if (!/^vn\s/m.test(text)) {
+    // Without vn lines OBJLoader writes flat face normals; drop them for smooth ones.
+    for (const mesh of meshesOf(group)) mesh.geometry.deleteAttribute('normal');
+  }
   if (mtl !== undefined) return group;
   // No .mtl: the plain material, and a single dropped image as its texture when the OBJ has UVs.
   const image = [...resources].find(([key]) => IMAGE.has(extensionOf(key)))?.[0];
