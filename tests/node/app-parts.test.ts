@@ -4,7 +4,7 @@
 
 import { describe, expect, it } from 'vitest';
 import type { ExtractReport } from '../../web/lib/index.js';
-import { displacementPercent } from '../../web/app/displacement.js';
+import { displacementPercent, percentile } from '../../web/app/displacement.js';
 import { baseName, modelSet } from '../../web/app/files.js';
 import { rampColor, STOPS } from '../../web/app/heatmap.js';
 import { parseObjArrays, weld } from '../../web/app/mesh-parse.js';
@@ -65,6 +65,8 @@ describe('displacement and the heat-map scale', () => {
   it('measures each vertex in % of the diagonal', () => {
     expect([...displacementPercent([0, 0, 0, 1, 1, 1], [0, 0, 0.5, 1, 1, 1], 10)]).toEqual([5, 0]);
     expect(() => displacementPercent([0, 0, 0], [], 1)).toThrow(/different vertex counts/);
+    expect(percentile([new Float32Array([4, 1]), new Float32Array([3, 2])], 0.5)).toBe(3);
+    expect(percentile([], 0.99)).toBe(0);
   });
   it('runs from the first colour stop to the last', () => {
     expect(`#${rampColor(0).getHexString()}`).toBe(STOPS[0]);

@@ -11,6 +11,8 @@ export interface Displacement {
   values: Float32Array[];
   /** Largest value. */
   max: number;
+  /** 99th percentile: the heat-map's top colour, so a few peaks do not leave the rest dark. */
+  p99: number;
   /** Root mean square over all vertices. */
   rms: number;
   /** The original's bounding-box diagonal, in model units. */
@@ -75,5 +77,31 @@ export function displacement(original: Object3D, marked: Object3D): Displacement
     count += d.length;
     return d;
   });
-  return { values, max, rms: count > 0 ? Math.sqrt(sumSq / count) : 0, diagonal: diag };
+  return {
+    values,
+    max,
+    p99: percentile(values, 0.99),
+    rms: count > 0 ? Math.sqrt(sumSq / count) : 0,
+    diagonal: diag,
+  };
+}
+
+/**
+ * The `q` quantile of all values pooled (0 for none).
+ *
+ * @example
+ * ```ts
+ * percentile([new Float32Array([1, 2, 3, 4])], 0.5); // 3
+ * ```
+ */
+export function percentile(values: Float32Array[], q: number): number {
+  const all = new Float32Array(values.reduce((n, v) => n + v.length, 0));
+  let at = 0;
+  for (const v of values) {
+    all.set(v, at);
+    at += v.length;
+  }
+  if (all.length === 0) return 0;
+  all.sort();
+  return all[Math.min(all.length - 1, Math.floor(q * all.length))] ?? 0;
 }

@@ -16,6 +16,7 @@ export interface ModelSet {
 
 /** Extensions of files that are a model by themselves, best first when several are dropped. */
 export const MODEL_EXTENSIONS = ['gltf', 'glb', 'obj', 'ply', 'off', 'stl'] as const;
+/** One of {@link MODEL_EXTENSIONS}. */
 export type ModelExtension = (typeof MODEL_EXTENSIONS)[number];
 
 /** What the file pickers accept: models plus the files they can refer to. */

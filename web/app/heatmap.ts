@@ -30,7 +30,8 @@ export function rampColor(t: number, out = new Color()): Color {
 export function heatObject(marked: Object3D, d: Displacement): Object3D {
   const copy = marked.clone(true);
   const color = new Color();
-  const scale = d.max > 0 ? 1 / d.max : 0;
+  const top = d.p99 > 0 ? d.p99 : d.max;
+  const scale = top > 0 ? 1 / top : 0;
   meshesOf(copy).forEach((mesh, i) => {
     const values = d.values[i];
     if (values === undefined) return;
@@ -54,8 +55,12 @@ export function heatObject(marked: Object3D, d: Displacement): Object3D {
   return copy;
 }
 
-/** Fills `legend` with the colour bar and its labels (0, half, max in % of the diagonal). */
+/**
+ * Fills `legend` with the colour bar and its labels (0, half and the top of the scale, the 99th
+ * percentile, in % of the diagonal).
+ */
 export function drawLegend(legend: HTMLElement, d: Displacement): void {
+  const top = d.p99 > 0 ? d.p99 : d.max;
   legend.replaceChildren();
   const bar = document.createElement('div');
   bar.className = 'legend-bar';
@@ -63,19 +68,19 @@ export function drawLegend(legend: HTMLElement, d: Displacement): void {
   bar.setAttribute('role', 'img');
   bar.setAttribute(
     'aria-label',
-    `Colour scale from 0 (dark blue) to ${percent(d.max)} of the diagonal (yellow)`,
+    `Colour scale from 0 (dark purple) to ${percent(top)} or more of the diagonal (yellow)`,
   );
   const labels = document.createElement('div');
   labels.className = 'legend-labels';
-  for (const value of [0, d.max / 2, d.max]) {
+  for (const text of ['0 %', percent(top / 2), `≥ ${percent(top)}`]) {
     const label = document.createElement('span');
-    label.textContent = value === 0 ? '0 %' : percent(value);
+    label.textContent = text;
     labels.append(label);
   }
   const caption = document.createElement('p');
   caption.className = 'legend-caption';
   caption.textContent =
-    `Vertex displacement in % of the bounding-box diagonal: largest ${percent(d.max)}, ` +
-    `RMS ${percent(d.rms)}.`;
+    `Vertex displacement in % of the bounding-box diagonal: RMS ${percent(d.rms)}, ` +
+    `largest ${percent(d.max)}; yellow marks the top 1 % of vertices.`;
   legend.append(bar, labels, caption);
 }

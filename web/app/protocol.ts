@@ -13,6 +13,7 @@ import type {
   MeshFile,
 } from '../lib/index.js';
 
+/** A request to a core worker; `id` pairs it with its reply. */
 export type WorkerRequest =
   | {
       id: number;
@@ -58,6 +59,7 @@ export interface Results {
   };
 }
 
+/** A core worker's answer to the request with the same `id`. */
 export type WorkerReply =
   | { id: number; ok: true; result: Results[keyof Results] }
   | { id: number; ok: false; code: ErrorCode; message: string };
