@@ -25,6 +25,16 @@ export function fileSlot(
 }
 
 /**
+ * Stops a file dropped beside the drop zones from replacing the page (the browser's default is
+ * to open it, which would lose the work on the page).
+ */
+export function guardPageDrops(): void {
+  for (const type of ['dragover', 'drop'] as const) {
+    window.addEventListener(type, (event) => event.preventDefault());
+  }
+}
+
+/**
  * Offers `data` as a download named `name` through `link`, which stays visible to save it again.
  * `click` false only prepares the link.
  */

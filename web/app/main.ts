@@ -3,6 +3,7 @@
 
 import { setupCompare } from './compare.js';
 import { byId } from './dom.js';
+import { guardPageDrops } from './drop.js';
 import { setupMark, type Marked } from './mark.js';
 import { registerOffline } from './offline.js';
 import { setupRobustness } from './robustness.js';
@@ -24,5 +25,6 @@ byId('mark-to-verify', HTMLButtonElement).addEventListener('click', () => {
   verify.use({ main: suspect, resources: lastMarked.original.resources }, lastMarked.original);
   byId('verify', HTMLElement).scrollIntoView({ behavior: 'smooth' });
 });
+guardPageDrops();
 void mark.loadSample();
 registerOffline();
