@@ -11,7 +11,7 @@ import { parseObjArrays, weld } from '../../web/app/mesh-parse.js';
 import { describePlot, plotSvg } from '../../web/app/plot.js';
 import { planLevels, remaining } from '../../web/app/robustness.js';
 import { strengthWords } from '../../web/app/strength.js';
-import { reportName, sha256, verificationReport } from '../../web/app/verify-report.js';
+import { reportHtml, reportName, sha256, verificationReport } from '../../web/app/verify-report.js';
 
 const file = (name: string) => new File([new Uint8Array([1])], name);
 
@@ -128,5 +128,26 @@ describe('the verification report', () => {
       passphrase: 'given, not recorded',
     });
     expect(reportName('found.online.obj')).toBe('found.online.verification.json');
+    expect(reportName('a.obj', 'html')).toBe('a.verification.html');
+  });
+
+  it('writes an HTML page with every text escaped and nothing to load', () => {
+    const html = reportHtml(
+      verificationReport({
+        suspect: { name: '<img src=x>.obj', bytes: 3, sha256: 'ab12' },
+        coreVersion: '0.1.0',
+        verdict: { found: false, headline: '<script>alert(1)</script>', detail: 'd' },
+        result: {
+          detected: false,
+          evidence: 'blind',
+          scheme: 'robust',
+          pValue: 0.5,
+        } as ExtractReport,
+      }),
+    );
+    expect(html).toContain('&lt;script&gt;alert(1)&lt;/script&gt;');
+    expect(html).not.toMatch(/<script|<img|<link|<iframe/);
+    expect(html).toContain('&lt;img src=x&gt;.obj');
+    expect(html).toContain('ab12');
   });
 });

@@ -245,7 +245,8 @@ export function setupVerify(): VerifySection {
     );
     ui.verdict.classList.toggle('found', words.found);
     ui.verdict.hidden = false;
-    task.say(`Checked ${name} in ${result.seconds.toFixed(1)} s.`);
+    // The headline goes to the live status line too, so a screen reader announces the verdict.
+    task.say(`${words.headline} (${name}, checked in ${result.seconds.toFixed(1)} s)`);
     makeReport = async (format) => {
       const { version } = await core.send<'version'>({ op: 'version' });
       const record = verificationReport({
