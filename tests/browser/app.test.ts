@@ -198,6 +198,12 @@ describe('the app', () => {
     expect(await plot.count()).toBe(1);
     expect(await plot.locator('circle').count()).toBe(2);
     expect(await plot.getAttribute('aria-label')).toMatch(/bit errors 0 at 0\.05/);
+    const downloading = page.waitForEvent('download');
+    await page.click('#robust-download');
+    const results = JSON.parse(readFileSync(await (await downloading).path(), 'utf8'));
+    expect(results).toMatchObject({ model: 'spot.marked.obj', complete: true });
+    expect(results.steps.map((s: { level: number }) => s.level)).toEqual([0.05, 0.3]);
+    expect(results.steps[0].informed).toMatchObject({ detected: true, bitErrors: 0 });
     await screenshot('6-robustness', '#robustness');
   });
 

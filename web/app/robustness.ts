@@ -2,9 +2,10 @@
 // smoothing, quantization, simplification, cropping), reads the mark back after each, and plots
 // bit errors against attack strength as it goes. Cancellable; few levels by default on big meshes.
 
-import type { AttackSpec } from '../lib/index.js';
+import type { AttackSpec, ExtractReport } from '../lib/index.js';
 import { Cancelled, CoreClient } from './core-client.js';
 import { byId } from './dom.js';
+import { download } from './drop.js';
 import type { Marked } from './mark.js';
 import { plotSvg, type PlotSeries } from './plot.js';
 import { failure, Task } from './task.js';
@@ -36,6 +37,26 @@ export function remaining(done: number, total: number, elapsedMs: number): strin
   return ` (about ${left < 60 ? `${left} s` : `${Math.round(left / 60)} min`} left)`;
 }
 
+/** One attack and what reading the mark after it gave, as the downloadable results list it. */
+interface StepResult {
+  attack: string;
+  level: number;
+  unit: string;
+  attacked: { vertices: number; faces: number };
+  informed: Read;
+  blind?: Read;
+}
+
+interface Read {
+  detected: boolean;
+  bitErrors?: number;
+  pValue: number;
+}
+
+function readOf(report: ExtractReport): Read {
+  return { detected: report.detected, bitErrors: report.bitErrors, pValue: report.pValue };
+}
+
 interface Run {
   spec: AttackSpec;
   levels: number[];
@@ -54,6 +75,7 @@ export function setupRobustness(): (marked: Marked) => void {
     run: byId('robust-run', HTMLButtonElement),
     plan: byId('robust-plan', HTMLElement),
     plots: byId('robust-plots', HTMLElement),
+    download: byId('robust-download', HTMLAnchorElement),
   };
   const core = new CoreClient();
   const task = new Task(core, {
@@ -146,6 +168,8 @@ export function setupRobustness(): (marked: Marked) => void {
   async function runAll(marked: Marked): Promise<void> {
     ui.run.disabled = true;
     ui.plots.replaceChildren();
+    ui.download.hidden = true;
+    const results: StepResult[] = [];
     const runs = chosen().map((spec) => figureFor(spec, planLevels(spec.levels, ui.levels.value)));
     const total = runs.reduce((n, run) => n + run.levels.length, 0);
     let done = 0;
@@ -173,6 +197,14 @@ export function setupRobustness(): (marked: Marked) => void {
               original: { bytes: marked.originalBytes.slice(), name: marked.original.main.name },
               blind: ui.blind.checked,
             });
+            results.push({
+              attack: run.spec.name,
+              level,
+              unit: run.spec.unit,
+              attacked: { vertices: result.attack.vertices, faces: result.attack.faces },
+              informed: readOf(result.informed),
+              ...(result.blind !== undefined ? { blind: readOf(result.blind) } : {}),
+            });
             const reads = [result.informed, result.blind];
             run.series.forEach((s, k) => {
               const read = reads[k];
@@ -193,6 +225,27 @@ export function setupRobustness(): (marked: Marked) => void {
       }
       return true;
     });
+    if (results.length > 0) {
+      const record = {
+        tool: 'meshmark browser app',
+        createdAt: new Date().toISOString(),
+        model: marked.name,
+        vertices: marked.report.vertices,
+        strength: marked.report.strength,
+        scheme: marked.report.scheme,
+        seed: 1,
+        complete: finished === true,
+        steps: results,
+      };
+      const stem = marked.name.replace(/\.marked\.[^.]+$|\.[^.]+$/, '');
+      download(
+        `${JSON.stringify(record, null, 2)}\n`,
+        `${stem}.robustness.json`,
+        ui.download,
+        'application/json',
+        false,
+      );
+    }
     if (finished) {
       task.say(`Done: ${total} attack${total === 1 ? '' : 's'} run and read back.`);
       if (failures.length > 0) task.showError(`Some steps failed: ${failures.join('; ')}`);
@@ -205,6 +258,7 @@ export function setupRobustness(): (marked: Marked) => void {
     ui.empty.hidden = true;
     ui.form.hidden = false;
     ui.plots.replaceChildren();
+    ui.download.hidden = true;
     ui.levels.value = marked.report.vertices > BIG_MESH ? 'one' : 'quick';
     void loadSuite().then(describePlan);
   };
