@@ -55,11 +55,17 @@ function figures(report: ExtractReport, expected: string): [string, string][] {
         ? 'against the original (informed)'
         : 'from the suspect alone (blind)',
     ],
-    ['Message read', report.message ?? `payload ${report.payload}`],
+    [
+      'Message read',
+      report.detected
+        ? (report.message ?? `payload ${report.payload}`)
+        : `none: the bits read (${report.payload}) are noise`,
+    ],
     [
       'Bit errors',
       report.bitErrors !== undefined
-        ? `${report.bitErrors} of 64 bits differ from “${expected}”`
+        ? `${report.bitErrors} of 64 bits differ from “${expected}”` +
+          (report.detected ? '' : ' (a model without the mark gets about 32)')
         : 'enter the expected owner text to count them',
     ],
     [
