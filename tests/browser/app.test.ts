@@ -167,6 +167,14 @@ describe('the app', () => {
     await screenshot('3-compare-side', '#compare');
     await page.check('input[name="compare-mode"][value="swipe"]');
     await page.locator('#compare-swipe').fill('30');
+    // The line itself can be dragged.
+    const line = (await page.locator('#compare-line').boundingBox())!;
+    const canvas = (await page.locator('#compare-canvas').boundingBox())!;
+    await page.mouse.move(line.x + line.width / 2, line.y + line.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(canvas.x + canvas.width * 0.6, line.y + line.height / 2, { steps: 4 });
+    await page.mouse.up();
+    expect(Number(await page.inputValue('#compare-swipe'))).toBeCloseTo(60, -1);
     await expect
       .poll(async () => (await canvasInk('compare-canvas')).painted)
       .toBeGreaterThan(0.03);
@@ -207,7 +215,7 @@ describe('the app', () => {
     await screenshot('6-robustness', '#robustness');
   });
 
-  it('cancels a robustness run, and runs again afterwards in a fresh worker', async () => {
+  it('cancels a robustness run, and runs again (also blind) in a fresh worker', async () => {
     for (const box of await page.locator('#robust-attacks input').all()) await box.check();
     await page.selectOption('#robust-levels', 'all');
     await page.click('#robust-run');
@@ -219,11 +227,15 @@ describe('the app', () => {
       if ((await box.getAttribute('value')) !== 'smooth') await box.uncheck();
     }
     await page.selectOption('#robust-levels', 'one');
+    await page.check('#robust-blind');
     await page.click('#robust-run');
     await expect
       .poll(() => page.textContent('#robust-status'), { timeout: 60_000 })
       .toBe('Done: 1 attack run and read back.');
-    expect(await page.locator('#robust-plots svg circle').count()).toBe(1);
+    // One level, read two ways: with the original and blind.
+    expect(await page.locator('#robust-plots svg circle').count()).toBe(2);
+    expect(await page.locator('#robust-plots svg circle.blind').count()).toBe(1);
+    await page.uncheck('#robust-blind');
   });
 
   it('verifies the marked copy, blind and against the original, and writes a report', async () => {

@@ -59,12 +59,29 @@ export function setupCompare(): (marked: Marked) => Promise<void> {
   }
   for (const input of modes) input.addEventListener('change', apply);
   ui.swipe.addEventListener('input', apply);
+  // The swipe line can be dragged too (the slider stays the keyboard way to move it).
+  ui.line.addEventListener('pointerdown', (event) => {
+    ui.line.setPointerCapture(event.pointerId);
+    event.preventDefault();
+  });
+  ui.line.addEventListener('pointermove', (event) => {
+    if (!ui.line.hasPointerCapture(event.pointerId)) return;
+    const box = ui.canvas.getBoundingClientRect();
+    const at = Math.min(1, Math.max(0, (event.clientX - box.left) / box.width));
+    ui.swipe.value = String(Math.round(at * 100));
+    apply();
+  });
 
   return async (marked: Marked) => {
     for (const model of models) model.dispose();
     models = [];
-    // The heat-map's geometries are copies of its own (materials too): free them as well.
-    if (heat !== undefined) for (const mesh of meshesOf(heat)) mesh.geometry.dispose();
+    // The heat-map has its own geometry copies and materials: free them as well.
+    if (heat !== undefined) {
+      for (const mesh of meshesOf(heat)) {
+        mesh.geometry.dispose();
+        for (const material of [mesh.material].flat()) material.dispose();
+      }
+    }
     heat = undefined;
     ui.empty.hidden = true;
     ui.body.hidden = false;
