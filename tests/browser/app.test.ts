@@ -5,12 +5,12 @@
 // Screenshots of each main view go to test-output/.
 
 import { createHash } from 'node:crypto';
-import { existsSync, readFileSync } from 'node:fs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
 import type { Download, Page } from 'playwright-core';
 import { preview, type PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { extractFile } from '../../web/lib/index.js';
+import { attackFile, extractFile } from '../../web/lib/index.js';
 import { foreignRequests, launchChromium, type Browser } from '../helpers/browser.js';
 import { readObj, toOff, toPly, toStl } from '../helpers/convert.js';
 import { appDir, fixture, outputDir, root } from '../helpers/paths.js';
@@ -282,6 +282,25 @@ describe('the app', () => {
     expect(text).not.toMatch(/<script|src=|href=/);
   });
 
+  it('finds the mark in a re-posed copy and lays it over the original', async () => {
+    const posed = await attackFile(new Uint8Array(readFileSync(marked)), 'spot.marked.obj', {
+      attack: 'similarity',
+      level: 0,
+      seed: 3,
+    });
+    const path = join(outputDir(), 'spot.posed.obj');
+    writeFileSync(path, posed.bytes);
+    expect(await verify(path, KEY, fixture('spot.obj'))).toContain(MESSAGE);
+    // The page's own fit brings the moved copy back onto the original.
+    await expect.poll(() => page.textContent('#verify-view-note')).toMatch(/approximate fit/);
+    const note = (await page.textContent('#verify-view-note')) ?? '';
+    expect(Number(/residual ([\d.e+-]+) %/.exec(note)?.[1])).toBeLessThan(1);
+    await screenshot('8-posed-overlay', '#verify');
+    await page.uncheck('#verify-align');
+    expect(await page.textContent('#verify-view-note')).toMatch(/as they are in their files/);
+    await page.check('#verify-align');
+  });
+
   it('finds no mark under a wrong passphrase, with or without the original', async () => {
     const informed = await verify(marked, 'not the passphrase');
     expect(informed).toContain('No mark made with this passphrase was found');
@@ -297,7 +316,7 @@ describe('the app', () => {
     const words = await verify(fixture('cow.obj'), KEY);
     expect(words).toContain('No mark made with this passphrase was found');
     expect(await page.textContent('#verdict-figures')).toMatch(/\d+ of 64 bits differ/);
-    await screenshot('8-unmarked', '#verify');
+    await screenshot('9-unmarked', '#verify');
   });
 
   it('marks a dropped fixture mesh and downloads it with its own name', async () => {
@@ -411,7 +430,7 @@ describe('the app', () => {
     const error = page.locator('#mark-error');
     await error.waitFor({ state: 'visible' });
     expect(await error.textContent()).toMatch(/^broken\.obj: face 1 refers to vertex 99/);
-    await screenshot('9-broken-file', '#mark');
+    await screenshot('12-broken-file', '#mark');
     await page.setInputFiles('#mark-file', {
       name: 'notes.txt',
       mimeType: 'text/plain',
@@ -438,7 +457,7 @@ describe('the app', () => {
       () => document.documentElement.scrollWidth - document.documentElement.clientWidth,
     );
     expect(overflow).toBeLessThanOrEqual(0);
-    await screenshot('11-narrow');
+    await screenshot('13-narrow');
     await page.setViewportSize({ width: 1200, height: 900 });
   });
 

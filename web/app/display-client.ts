@@ -1,7 +1,9 @@
 // The page's side of the display worker: one shared worker, started on first use, that turns a
-// plain mesh file into a three.js geometry without parsing on the main thread.
+// plain mesh file into a three.js geometry and fits the overlay's registration, so neither runs on
+// the main thread.
 
 import { BufferAttribute, BufferGeometry } from 'three';
+import type { Alignment } from './align.js';
 import type { DisplayReply, DisplayRequest } from './display-worker.js';
 import { modelExtension } from './files.js';
 
@@ -11,12 +13,11 @@ export function parsesInWorker(name: string): boolean {
   return ext === 'obj' || ext === 'off' || ext === 'ply' || ext === 'stl';
 }
 
+type Success = Extract<DisplayReply, { ok: true }>;
+
 let worker: Worker | undefined;
 let nextId = 1;
-const pending = new Map<
-  number,
-  { resolve: (g: BufferGeometry) => void; reject: (e: Error) => void }
->();
+const pending = new Map<number, { resolve: (r: Success) => void; reject: (e: Error) => void }>();
 
 function start(): Worker {
   const w = new Worker(new URL('./display-worker.ts', import.meta.url), { type: 'module' });
@@ -25,17 +26,8 @@ function start(): Worker {
     const waiting = pending.get(reply.id);
     if (waiting === undefined) return;
     pending.delete(reply.id);
-    if (!reply.ok) {
-      waiting.reject(new Error(reply.message));
-      return;
-    }
-    const { position, index, normal, color } = reply.mesh;
-    const geometry = new BufferGeometry();
-    geometry.setAttribute('position', new BufferAttribute(position, 3));
-    if (index !== null) geometry.setIndex(new BufferAttribute(index, 1));
-    if (normal !== undefined) geometry.setAttribute('normal', new BufferAttribute(normal, 3));
-    if (color !== undefined) geometry.setAttribute('color', new BufferAttribute(color, 3));
-    waiting.resolve(geometry);
+    if (reply.ok) waiting.resolve(reply);
+    else waiting.reject(new Error(reply.message));
   });
   w.addEventListener('error', (event) => {
     for (const waiting of pending.values()) waiting.reject(new Error(event.message));
@@ -46,14 +38,42 @@ function start(): Worker {
   return w;
 }
 
-/** Reads an OBJ, OFF, PLY or STL file into a geometry in the display worker (bytes are copied). */
-export function parseInWorker(name: string, bytes: Uint8Array): Promise<BufferGeometry> {
+type Body = DisplayRequest extends infer R
+  ? R extends { id: number }
+    ? Omit<R, 'id'>
+    : never
+  : never;
+
+function ask(request: Body, transfer: ArrayBuffer[]): Promise<Success> {
   worker ??= start();
   const w = worker;
   const id = nextId++;
-  const copy = bytes.slice();
   return new Promise((resolve, reject) => {
     pending.set(id, { resolve, reject });
-    w.postMessage({ id, name, bytes: copy } satisfies DisplayRequest, [copy.buffer]);
+    w.postMessage({ ...request, id } as DisplayRequest, transfer);
   });
+}
+
+/** Reads an OBJ, OFF, PLY or STL file into a geometry in the display worker (bytes are copied). */
+export async function parseInWorker(name: string, bytes: Uint8Array): Promise<BufferGeometry> {
+  const copy = bytes.slice();
+  const reply = await ask({ op: 'parse', name, bytes: copy }, [copy.buffer]);
+  if (!('mesh' in reply)) throw new Error('the display worker answered out of turn');
+  const { position, index, normal, color } = reply.mesh;
+  const geometry = new BufferGeometry();
+  geometry.setAttribute('position', new BufferAttribute(position, 3));
+  if (index !== null) geometry.setIndex(new BufferAttribute(index, 1));
+  if (normal !== undefined) geometry.setAttribute('normal', new BufferAttribute(normal, 3));
+  if (color !== undefined) geometry.setAttribute('color', new BufferAttribute(color, 3));
+  return geometry;
+}
+
+/** Fits the suspect's point sample onto the original's in the display worker. */
+export async function alignInWorker(
+  suspect: Float32Array,
+  original: Float32Array,
+): Promise<Alignment> {
+  const reply = await ask({ op: 'align', suspect, original }, []);
+  if (!('alignment' in reply)) throw new Error('the display worker answered out of turn');
+  return reply.alignment;
 }

@@ -2,14 +2,16 @@
 // plain words with its figures, the suspect drawn over the original, and the downloadable
 // verification report.
 
-import { Matrix4, MeshStandardMaterial, type Object3D } from 'three';
+import { Box3, Group, Matrix4, MeshStandardMaterial, type Object3D } from 'three';
+import type { Similarity } from './align.js';
+import { alignInWorker } from './display-client.js';
 import type { ExtractReport } from '../lib/index.js';
 import { percent, probability } from '../common/numbers.js';
 import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, type ModelSet } from './files.js';
-import { meshesOf } from './geometry.js';
+import { meshesOf, worldSamples } from './geometry.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { Task } from './task.js';
 import { hashedFile, reportHtml, reportName, verificationReport } from './verify-report.js';
@@ -44,6 +46,29 @@ function transformOf(report: ExtractReport): Matrix4 | undefined {
     return undefined;
   }
   return new Matrix4().set(...(t as Parameters<Matrix4['set']>));
+}
+
+/** `x -> s R x + t` as a three.js matrix. */
+function similarityMatrix({ s, r, t }: Similarity): Matrix4 {
+  const m = r.map((x) => x * s);
+  return new Matrix4().set(
+    m[0]!,
+    m[1]!,
+    m[2]!,
+    t[0],
+    m[3]!,
+    m[4]!,
+    m[5]!,
+    t[1],
+    m[6]!,
+    m[7]!,
+    m[8]!,
+    t[2],
+    0,
+    0,
+    0,
+    1,
+  );
 }
 
 /** The figures under the verdict, as term/definition pairs. */
@@ -114,6 +139,8 @@ export function setupVerify(): VerifySection {
     canvas: byId('verify-canvas', HTMLCanvasElement),
     frame: byId('verify-frame', HTMLButtonElement),
     note: byId('verify-view-note', HTMLElement),
+    align: byId('verify-align', HTMLInputElement),
+    alignLabel: byId('verify-align-label', HTMLLabelElement),
   };
   const core = new CoreClient();
   const task = new Task(core, {
@@ -171,19 +198,30 @@ export function setupVerify(): VerifySection {
     void overlay();
   });
 
-  /** Draws the suspect over the original, moved by the registration when one is known. */
+  /**
+   * Draws the suspect over the original: moved by the core's registration when it reports one,
+   * else (while "align" is ticked) by the page's own approximate fit.
+   */
+  let generation = 0;
   async function overlay(report?: ExtractReport): Promise<void> {
+    const mine = ++generation; // a newer call (another file dropped) wins over this one
     for (const model of shown) model.dispose();
     shown = [];
     viewer?.show([]);
+    ui.alignLabel.hidden = true;
     if (suspect === undefined) return;
     const sets = original !== undefined ? [suspect, original] : [suspect];
     try {
-      const [s, o] = await Promise.all(
+      const models = await Promise.all(
         sets.map(async (set) => loadModel(set.main.name, await readBytes(set.main), set.resources)),
       );
+      if (mine !== generation) {
+        for (const model of models) model.dispose();
+        return;
+      }
+      const [s, o] = models;
       if (s === undefined) return;
-      shown = o !== undefined ? [s, o] : [s];
+      shown = models;
       paint(s.object, 0xf07b3f, 1);
       if (o === undefined) {
         viewer?.show([s.object]);
@@ -191,21 +229,44 @@ export function setupVerify(): VerifySection {
         return;
       }
       paint(o.object, 0x7f9cc7, 0.35);
-      const transform = report !== undefined ? transformOf(report) : undefined;
-      if (transform !== undefined) {
-        s.object.applyMatrix4(transform);
-        ui.note.textContent = 'Suspect (orange) registered onto the original (translucent blue).';
-      } else {
-        ui.note.textContent =
-          'Suspect (orange) over the original (translucent blue), drawn as they are in their ' +
-          'files: the core does not report its registration transform, so a moved or scaled ' +
-          'copy shows offset here even when the check registered it.';
+      // The suspect hangs under a holder whose matrix is the registration, so it can be undone.
+      const holder = new Group();
+      holder.matrixAutoUpdate = false;
+      holder.add(s.object);
+      const fromCore = report !== undefined ? transformOf(report) : undefined;
+      let fitted = fromCore;
+      let words = 'registered by the check';
+      if (fitted === undefined) {
+        ui.note.textContent = 'Aligning the suspect onto the original…';
+        const fit = await alignInWorker(worldSamples(s.object, 600), worldSamples(o.object, 6000));
+        if (mine !== generation) return;
+        fitted = similarityMatrix(fit.transform);
+        const box = new Box3().setFromObject(o.object);
+        const residual = (fit.rms / Math.max(1e-12, box.max.distanceTo(box.min))) * 100;
+        words =
+          `aligned by this page's approximate fit (residual ${percent(residual)} of the ` +
+          'diagonal), since the core does not report the transform its own check found';
       }
-      viewer?.show([o.object, s.object]);
+      const aligned = fitted;
+      placeSuspect = () => {
+        holder.matrix.copy(ui.align.checked ? aligned : new Matrix4());
+        holder.matrixWorldNeedsUpdate = true;
+        viewer?.render();
+        ui.note.textContent = ui.align.checked
+          ? `Suspect (orange) over the original (translucent blue), ${words}.`
+          : 'Suspect (orange) over the original (translucent blue), as they are in their files.';
+      };
+      ui.alignLabel.hidden = false;
+      placeSuspect();
+      viewer?.show([o.object, holder]);
     } catch (error) {
-      ui.note.textContent = `Cannot show the models: ${error instanceof Error ? error.message : String(error)}`;
+      if (mine === generation) {
+        ui.note.textContent = `Cannot show the models: ${error instanceof Error ? error.message : String(error)}`;
+      }
     }
   }
+  let placeSuspect: (() => void) | undefined;
+  ui.align.addEventListener('change', () => placeSuspect?.());
 
   ui.form.addEventListener('submit', (event) => {
     event.preventDefault();
@@ -277,7 +338,8 @@ export function setupVerify(): VerifySection {
         );
       }
     };
-    void overlay(report);
+    // The overlay already shows these files; only a registration from the core would change it.
+    if (transformOf(report) !== undefined) void overlay(report);
   }
 
   const offer = (format: 'json' | 'html') => () => {

@@ -6,6 +6,7 @@ import {
   Box3,
   DirectionalLight,
   HemisphereLight,
+  Mesh,
   Object3D,
   PerspectiveCamera,
   Scene,
@@ -79,7 +80,15 @@ export class Viewer {
   /** Points the camera at everything shown, from the current direction, so it all fits. */
   frame(): void {
     const box = new Box3();
-    for (const object of this.content.flat()) box.expandByObject(object);
+    // Vertex by vertex where affordable: a rotated object's bounding box, turned, overstates its
+    // size (the registered suspect would look small).
+    let vertices = 0;
+    for (const object of this.content.flat()) {
+      object.traverse((node) => {
+        if (node instanceof Mesh) vertices += node.geometry.getAttribute('position').count;
+      });
+    }
+    for (const object of this.content.flat()) box.expandByObject(object, vertices < 200_000);
     if (box.isEmpty()) {
       this.render();
       return;
