@@ -11,6 +11,7 @@ import { parseObjArrays, weld } from '../../web/app/mesh-parse.js';
 import { describePlot, plotSvg } from '../../web/app/plot.js';
 import { planLevels, remaining } from '../../web/app/robustness.js';
 import { strengthWords } from '../../web/app/strength.js';
+import { figures } from '../../web/app/words.js';
 import { reportHtml, reportName, sha256, verificationReport } from '../../web/app/verify-report.js';
 
 const file = (name: string) => new File([new Uint8Array([1])], name);
@@ -105,6 +106,40 @@ describe('the robustness plan and plot', () => {
     expect(describePlot(series, 'iterations')).toBe(
       'with the original: bit errors 0 at 5 iterations, 20 at 30 iterations (not detected)',
     );
+  });
+});
+
+describe('the verdict figures', () => {
+  const base = {
+    payload: 'd4e1061579482ed2',
+    message: null,
+    pValue: 0.6,
+    evidence: 'blind',
+    scheme: 'robust',
+    carriers: 240,
+    erasedBits: 0,
+  } as const;
+  it('call an unmarked read noise and say what chance gives', () => {
+    const rows = new Map(figures({ ...base, detected: false, bitErrors: 33 }, 'buyer42'));
+    expect(rows.get('Message read')).toBe('none: the bits read (d4e1061579482ed2) are noise');
+    expect(rows.get('Bit errors')).toBe(
+      '33 of 64 bits differ from “buyer42” (a model without the mark gets about 32)',
+    );
+    expect(rows.get('Chance that an unmarked model scores this well')).toBe('60 % (p = 0.60)');
+  });
+  it('add the registration figures of an informed read', () => {
+    const report = {
+      ...base,
+      evidence: 'informed',
+      detected: true,
+      message: 'hi',
+    } as ExtractReport;
+    const rows = new Map(
+      figures({ ...report, registrationRmsPercent: 0.0063, overlap: 1 } as ExtractReport, ''),
+    );
+    expect(rows.get('Registration error')).toBe('0.0063 % of the diagonal');
+    expect(rows.get('Overlap with the original')).toBe('100 %');
+    expect(rows.get('Bit errors')).toBe('enter the expected owner text to count them');
   });
 });
 

@@ -3,6 +3,9 @@
 // Principal axes give starting poses (each proper sign choice, at the spreads' scale ratio and at
 // 1, plus "as is"); rigid ICP on ~1,000 sample points refines each; the closest fit wins.
 
+type Vec4 = [number, number, number, number];
+type Vec9 = [number, number, number, number, number, number, number, number, number];
+
 /** A similarity transform x -> s R x + t (R row-major 3x3). */
 export interface Similarity {
   s: number;
@@ -147,53 +150,23 @@ export function fitSimilarity(a: Float32Array, b: Float32Array, fixedScale?: num
     normA += da[0]! ** 2 + da[1]! ** 2 + da[2]! ** 2;
     for (let x = 0; x < 3; x++) for (let y = 0; y < 3; y++) m[x * 3 + y]! += da[x]! * db[y]!;
   }
-  const [sxx, sxy, sxz, syx, syy, syz, szx, szy, szz] = m as [
-    number,
-    number,
-    number,
-    number,
-    number,
-    number,
-    number,
-    number,
-    number,
-  ];
+  const [sxx, sxy, sxz, syx, syy, syz, szx, szy, szz] = m as Vec9;
+  // Horn's symmetric 4x4 matrix; its top eigenvector is the rotation as a quaternion.
+  // prettier-ignore
   const n4 = [
-    sxx + syy + szz,
-    syz - szy,
-    szx - sxz,
-    sxy - syx,
-    syz - szy,
-    sxx - syy - szz,
-    sxy + syx,
-    szx + sxz,
-    szx - sxz,
-    sxy + syx,
-    -sxx + syy - szz,
-    syz + szy,
-    sxy - syx,
-    szx + sxz,
-    syz + szy,
-    -sxx - syy + szz,
+    sxx + syy + szz, syz - szy, szx - sxz, sxy - syx,
+    syz - szy, sxx - syy - szz, sxy + syx, szx + sxz,
+    szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy,
+    sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz,
   ];
   const { values, vectors } = symmetricEigen(n4, 4);
   const best = values.indexOf(Math.max(...values));
-  const [w, x, y, z] = [0, 1, 2, 3].map((row) => vectors[row * 4 + best]!) as [
-    number,
-    number,
-    number,
-    number,
-  ];
+  const [w, x, y, z] = [0, 1, 2, 3].map((row) => vectors[row * 4 + best]!) as Vec4;
+  // prettier-ignore
   const r = [
-    w * w + x * x - y * y - z * z,
-    2 * (x * y - w * z),
-    2 * (x * z + w * y),
-    2 * (x * y + w * z),
-    w * w - x * x + y * y - z * z,
-    2 * (y * z - w * x),
-    2 * (x * z - w * y),
-    2 * (y * z + w * x),
-    w * w - x * x - y * y + z * z,
+    w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),
+    2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
+    2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z,
   ];
   let dot = 0;
   for (let i = 0; i < a.length; i += 3) {

@@ -1,7 +1,9 @@
-// Plain words for what the core reports: the verdict of a verification, how unlikely a false
-// alarm is, file sizes, and the name of a marked file. Pure functions, so the wording is tested in Node.
+// Plain words for what the core reports: the verdict of a verification and its figures, how
+// unlikely a false alarm is, file sizes, and the name of a marked file. Pure functions, so the
+// wording is tested in Node.
 
 import type { ExtractReport } from '../lib/index.js';
+import { percent, probability } from '../common/numbers.js';
 
 /** "spot.obj" -> "spot.marked.obj"; a name without an extension just gets ".marked". */
 export function markedName(name: string): string {
@@ -56,4 +58,42 @@ export function verdict(report: ExtractReport): Verdict {
         ? 'A different passphrase, or a heavily edited copy, can also give this answer; with the original at hand, add it and try again.'
         : 'A different passphrase can also give this answer.'),
   };
+}
+
+/** The figures under the verdict, as term/definition pairs. */
+export function figures(report: ExtractReport, expected: string): [string, string][] {
+  const rows: [string, string][] = [
+    [
+      'Read',
+      report.evidence === 'informed'
+        ? 'against the original (informed)'
+        : 'from the suspect alone (blind)',
+    ],
+    [
+      'Message read',
+      report.detected
+        ? (report.message ?? `payload ${report.payload}`)
+        : `none: the bits read (${report.payload}) are noise`,
+    ],
+    [
+      'Bit errors',
+      report.bitErrors !== undefined
+        ? `${report.bitErrors} of 64 bits differ from “${expected}”` +
+          (report.detected ? '' : ' (a model without the mark gets about 32)')
+        : 'enter the expected owner text to count them',
+    ],
+    [
+      'Chance that an unmarked model scores this well',
+      `${chance(report.pValue)} (p = ${probability(report.pValue)})`,
+    ],
+    ['Carriers that voted', `${report.carriers} (bits with no vote: ${report.erasedBits})`],
+  ];
+  const extra = report as { registrationRmsPercent?: number; overlap?: number };
+  if (extra.registrationRmsPercent !== undefined) {
+    rows.push(['Registration error', `${percent(extra.registrationRmsPercent)} of the diagonal`]);
+  }
+  if (extra.overlap !== undefined) {
+    rows.push(['Overlap with the original', `${Math.round(extra.overlap * 100)} %`]);
+  }
+  return rows;
 }
