@@ -92,7 +92,12 @@ export function setupCompare(): (marked: Marked) => Promise<void> {
         marked.originalBytes,
         marked.original.resources,
       );
-      const copy = await loadModel(marked.name, marked.bytes, marked.original.resources);
+      // The marked copy with the files dropped alongside the original, its rewritten ones first.
+      const resources = new Map<string, Blob>(marked.original.resources);
+      for (const file of marked.extras) {
+        resources.set(file.name, new Blob([file.bytes as Uint8Array<ArrayBuffer>]));
+      }
+      const copy = await loadModel(marked.name, marked.bytes, resources);
       models = [original, copy];
       try {
         const d = displacement(original.object, copy.object);

@@ -92,10 +92,28 @@ export class CoreClient {
     ]);
   }
 
-  /** Looks for a mark; `bytes` and the original's bytes are transferred to the worker. */
-  extract(bytes: Uint8Array, name: string, options: ExtractOptions): Promise<Results['extract']> {
+  /**
+   * Looks for a mark; `bytes` and the original's bytes are transferred to the worker. `siblings`
+   * are the files the suspect and the original refer to (a .gltf's buffers), copied.
+   */
+  extract(
+    bytes: Uint8Array,
+    name: string,
+    options: ExtractOptions,
+    siblings: { suspect: MeshFile[]; original: MeshFile[] } = { suspect: [], original: [] },
+  ): Promise<Results['extract']> {
     const transfer = [bytes.buffer as ArrayBuffer];
     if (options.original !== undefined) transfer.push(options.original.bytes.buffer as ArrayBuffer);
-    return this.send<'extract'>({ op: 'extract', bytes, name, options }, transfer);
+    return this.send<'extract'>(
+      {
+        op: 'extract',
+        bytes,
+        name,
+        options,
+        siblings: siblings.suspect,
+        originalSiblings: siblings.original,
+      },
+      transfer,
+    );
   }
 }

@@ -22,7 +22,11 @@ const mark = setupMark((marked) => {
 byId('mark-to-verify', HTMLButtonElement).addEventListener('click', () => {
   if (lastMarked === undefined) return;
   const suspect = new File([lastMarked.bytes as Uint8Array<ArrayBuffer>], lastMarked.name);
-  verify.use({ main: suspect, resources: lastMarked.original.resources }, lastMarked.original);
+  const resources = new Map(lastMarked.original.resources);
+  for (const file of lastMarked.extras) {
+    resources.set(file.name, new File([file.bytes as Uint8Array<ArrayBuffer>], file.name));
+  }
+  verify.use({ main: suspect, resources }, lastMarked.original);
   byId('verify', HTMLElement).scrollIntoView({ behavior: 'smooth' });
 });
 guardPageDrops();

@@ -2,7 +2,7 @@
 // passphrase and strength, mark it in the worker, download `<stem>.marked.<ext>`, and hand the
 // result on to Compare and Robustness.
 
-import type { EmbedReport } from '../lib/index.js';
+import type { EmbedReport, MeshFile } from '../lib/index.js';
 import { percent, seconds } from '../common/numbers.js';
 import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
@@ -23,6 +23,8 @@ export interface Marked {
   /** The marked file and its name. */
   bytes: Uint8Array;
   name: string;
+  /** Other files the mark rewrote (a .gltf's buffers), which the marked file refers to. */
+  extras: MeshFile[];
   key: string;
   message: string;
   report: EmbedReport;
@@ -56,6 +58,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     frame: byId('mark-frame', HTMLButtonElement),
     note: byId('mark-view-note', HTMLElement),
     toVerify: byId('mark-to-verify', HTMLButtonElement),
+    extraDownloads: byId('mark-extra-downloads', HTMLElement),
   };
   const task = new Task(new CoreClient(), {
     status: byId('mark-status', HTMLElement),
@@ -153,7 +156,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     );
     ui.button.disabled = false;
     if (result === undefined) return;
-    const { bytes, report, seconds: took } = result;
+    const { bytes, extra, report, seconds: took } = result;
     byId('r-capacity', HTMLElement).textContent =
       `${report.capacity} carriers in ${report.patches} patches (${report.vertices.toLocaleString('en')} vertices)`;
     byId('r-mrms', HTMLElement).textContent =
@@ -165,12 +168,21 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     const name = markedName(set.main.name);
     task.say(`Marked ${set.main.name}; ${name} is downloading.`);
     download(bytes, name, ui.download);
+    // A .gltf's rewritten buffers download too: the marked .gltf refers to them by these names.
+    ui.extraDownloads.replaceChildren();
+    for (const file of extra) {
+      const link = document.createElement('a');
+      link.className = 'download';
+      ui.extraDownloads.append(link);
+      download(file.bytes, file.name, link);
+    }
     ui.toVerify.hidden = false;
     onMarked({
       original: set,
       originalBytes,
       bytes,
       name,
+      extras: extra,
       key,
       message,
       report,

@@ -24,7 +24,16 @@ export type WorkerRequest =
       /** Files the model refers to (a .gltf's .bin buffers), dropped with it. */
       siblings: MeshFile[];
     }
-  | { id: number; op: 'extract'; bytes: Uint8Array; name: string; options: ExtractOptions }
+  | {
+      id: number;
+      op: 'extract';
+      bytes: Uint8Array;
+      name: string;
+      options: ExtractOptions;
+      /** Files the suspect and the original refer to (a .gltf's .bin buffers). */
+      siblings: MeshFile[];
+      originalSiblings: MeshFile[];
+    }
   | { id: number; op: 'version' }
   | { id: number; op: 'suite' }
   | ({ id: number; op: 'attackRead' } & AttackRead);
@@ -47,7 +56,8 @@ export interface AttackRead {
 
 /** What each operation returns; `seconds` is the core's time, measured inside the worker. */
 export interface Results {
-  embed: { bytes: Uint8Array; report: EmbedReport; seconds: number };
+  /** `extra`: files written besides the main one (a .gltf's rewritten buffers). */
+  embed: { bytes: Uint8Array; extra: MeshFile[]; report: EmbedReport; seconds: number };
   extract: { report: ExtractReport; seconds: number };
   version: { version: string };
   suite: { suite: AttackSpec[] };

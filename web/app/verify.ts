@@ -5,7 +5,7 @@ import type { ExtractReport } from '../lib/index.js';
 import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
-import { modelSet, readBytes, type ModelSet } from './files.js';
+import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
 import { setupOverlay, transformOf } from './overlay.js';
 import { Task } from './task.js';
 import { hashedFile, reportHtml, reportName, verificationReport } from './verify-report.js';
@@ -116,15 +116,24 @@ export function setupVerify(): VerifySection {
     const expected = ui.message.value;
     const bytes = await readBytes(file.main);
     const originalBytes = originalSet !== undefined ? await readBytes(originalSet.main) : undefined;
+    const siblings = {
+      suspect: await siblingsOf(file),
+      original: originalSet !== undefined ? await siblingsOf(originalSet) : [],
+    };
     const result = await task.run(label, `Looking for a mark in ${name}…`, () =>
-      core.extract(bytes.slice(), name, {
-        key,
-        message: expected === '' ? undefined : expected,
-        original:
-          originalSet === undefined || originalBytes === undefined
-            ? undefined
-            : { bytes: originalBytes.slice(), name: originalSet.main.name },
-      }),
+      core.extract(
+        bytes.slice(),
+        name,
+        {
+          key,
+          message: expected === '' ? undefined : expected,
+          original:
+            originalSet === undefined || originalBytes === undefined
+              ? undefined
+              : { bytes: originalBytes.slice(), name: originalSet.main.name },
+        },
+        siblings,
+      ),
     );
     ui.button.disabled = false;
     if (result === undefined) return;

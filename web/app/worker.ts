@@ -10,6 +10,9 @@ import {
   extractFile,
   ready,
   toMeshmarkError,
+  type EmbedOptions,
+  type ExtractOptions,
+  type MeshFile,
 } from '../lib/index.js';
 import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
@@ -21,14 +24,28 @@ async function run(request: WorkerRequest): Promise<Results[keyof Results]> {
   const took = (): number => (performance.now() - started) / 1000;
   switch (request.op) {
     case 'embed': {
-      // request.siblings (a .gltf's external .bin buffers) travel this far; the library's
-      // embedFile reads one file, so they reach the core when it takes a file set (the core's
-      // embed_files on the formats branch). A .glb or a .gltf with embedded buffers needs none.
-      const { bytes, report } = await embedFile(request.bytes, request.name, request.options);
-      return { bytes, report, seconds: took() };
+      // A .gltf's external buffers go in as options.siblings, and every file written comes back
+      // in result.files (main first): the library's glTF support (the formats branch). A library
+      // without it ignores the field and returns the main file only, which is all it can mark.
+      const options: EmbedOptions & { siblings?: MeshFile[] } =
+        request.siblings.length > 0
+          ? { ...request.options, siblings: request.siblings }
+          : request.options;
+      const result = await embedFile(request.bytes, request.name, options);
+      const extra = (result as { files?: MeshFile[] }).files?.slice(1) ?? [];
+      return { bytes: result.bytes, extra, report: result.report, seconds: took() };
     }
     case 'extract': {
-      const report = await extractFile(request.bytes, request.name, request.options);
+      const { siblings, originalSiblings } = request;
+      const original = request.options.original;
+      const options: ExtractOptions & { siblings?: MeshFile[] } = {
+        ...request.options,
+        ...(siblings.length > 0 ? { siblings } : {}),
+        ...(original !== undefined && originalSiblings.length > 0
+          ? { original: { ...original, siblings: originalSiblings } as MeshFile }
+          : {}),
+      };
+      const report = await extractFile(request.bytes, request.name, options);
       return { report, seconds: took() };
     }
     case 'version':
@@ -60,7 +77,11 @@ async function answer(request: WorkerRequest): Promise<WorkerReply> {
 
 self.addEventListener('message', (event: MessageEvent<WorkerRequest>) => {
   void answer(event.data).then((reply) => {
-    const transfer = reply.ok && 'bytes' in reply.result ? [reply.result.bytes.buffer] : [];
+    const transfer: Transferable[] = [];
+    if (reply.ok && 'bytes' in reply.result) {
+      transfer.push(reply.result.bytes.buffer as ArrayBuffer);
+      for (const file of reply.result.extra) transfer.push(file.bytes.buffer as ArrayBuffer);
+    }
     self.postMessage(reply, { transfer });
   });
 });
