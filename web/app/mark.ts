@@ -51,6 +51,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     strength: byId('mark-strength', HTMLInputElement),
     strengthWords: byId('strength-words', HTMLElement),
     strengthHint: byId('strength-hint', HTMLElement),
+    strengthValue: byId('strength-value', HTMLOutputElement),
     button: byId('mark-button', HTMLButtonElement),
     report: byId('mark-report', HTMLElement),
     download: byId('mark-download', HTMLAnchorElement),
@@ -79,6 +80,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     ui.strengthWords.textContent = words.distortion;
     ui.strengthHint.textContent = words.robustness;
     ui.strength.setAttribute('aria-valuetext', `${strength()} % of the diagonal`);
+    ui.strengthValue.textContent = `${strength()} %`;
   };
   ui.strength.max = String(STRENGTHS.length - 1);
   ui.strength.value = String(DEFAULT_STRENGTH_INDEX);
