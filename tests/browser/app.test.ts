@@ -202,6 +202,7 @@ describe('the app', () => {
       .poll(() => page.textContent('#robust-status'), { timeout: 60_000 })
       .toMatch(/^Done: 2 attacks/);
     expect(await page.isVisible('#robust-error')).toBe(false);
+    expect(await page.textContent('#robust-plots figcaption')).toMatch(/with the original: found/);
     const plot = page.locator('#robust-plots figure svg');
     expect(await plot.count()).toBe(1);
     expect(await plot.locator('circle').count()).toBe(2);

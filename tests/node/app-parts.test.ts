@@ -8,7 +8,7 @@ import { displacementPercent, percentile } from '../../web/app/displacement.js';
 import { baseName, modelSet } from '../../web/app/files.js';
 import { rampColor, STOPS } from '../../web/app/heatmap.js';
 import { parseObjArrays, weld } from '../../web/app/mesh-parse.js';
-import { describePlot, plotSvg } from '../../web/app/plot.js';
+import { describePlot, plotSvg, survival } from '../../web/app/plot.js';
 import { planLevels, remaining } from '../../web/app/robustness.js';
 import { strengthWords } from '../../web/app/strength.js';
 import { figures } from '../../web/app/words.js';
@@ -103,6 +103,13 @@ describe('the robustness plan and plot', () => {
     expect(svg.match(/<circle/g)).toHaveLength(2);
     expect(svg).toContain('fill-opacity="0"');
     expect(svg).toContain('<polyline');
+    expect(survival(series[0]!)).toBe('found up to 5, lost at 30');
+    expect(survival({ ...series[0]!, points: [{ level: '5', detected: false }] })).toBe(
+      'lost already at 5',
+    );
+    expect(survival({ ...series[0]!, points: [{ level: '5', detected: true }] })).toBe(
+      'found at every level run (up to 5)',
+    );
     expect(describePlot(series, 'iterations')).toBe(
       'with the original: bit errors 0 at 5 iterations, 20 at 30 iterations (not detected)',
     );

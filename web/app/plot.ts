@@ -45,6 +45,25 @@ export function describePlot(series: PlotSeries[], unit: string): string {
 }
 
 /**
+ * What a series says about survival, in words: "found up to 10, lost at 30" (levels in the
+ * order run, mild to strong), or "" before any result.
+ *
+ * @example
+ * ```ts
+ * survival({ label: 'blind', className: 'blind', points: [{ level: '5', detected: true }] }); // "found up to 5"
+ * ```
+ */
+export function survival(series: PlotSeries): string {
+  const done = series.points.filter((p) => p.detected !== undefined);
+  if (done.length === 0) return '';
+  const lost = done.find((p) => p.detected === false);
+  const found = done.filter((p) => p.detected === true).at(-1);
+  if (lost === undefined) return `found at every level run (up to ${found?.level})`;
+  if (found === undefined) return `lost already at ${lost.level}`;
+  return `found up to ${found.level}, lost at ${lost.level}`;
+}
+
+/**
  * An SVG document (as text) plotting bit errors (0 to 64) against the levels.
  *
  * @example

@@ -7,7 +7,7 @@ import { Cancelled, CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download } from './drop.js';
 import type { Marked } from './mark.js';
-import { plotSvg, type PlotSeries } from './plot.js';
+import { plotSvg, survival, type PlotSeries } from './plot.js';
 import { failure, Task } from './task.js';
 
 /** The attacks the report offers, with the names people know them by. */
@@ -153,9 +153,15 @@ export function setupRobustness(): (marked: Marked) => void {
   function draw(run: Run): void {
     const caption = document.createElement('figcaption');
     const lines = run.series.map((s) => s.label).join(' (blue) and ');
+    const verdicts = run.series
+      .map((s) => [s.label, survival(s)] as const)
+      .filter(([, words]) => words !== '')
+      .map(([label, words]) => `${label}: ${words}`);
+    const unit = run.spec.unit ? ` (${run.spec.unit})` : '';
     caption.textContent =
       `${ATTACKS[run.spec.name] ?? run.spec.name}: bit errors of 64, read ${lines}` +
-      `${run.series.length > 1 ? ' (orange)' : ''}; a hollow marker means not detected.`;
+      `${run.series.length > 1 ? ' (orange)' : ''}; a hollow marker means not detected.` +
+      (verdicts.length > 0 ? ` ${verdicts.join('; ')}${unit}.` : '');
     run.figure.innerHTML = plotSvg(run.series, run.spec.unit);
     run.figure.append(caption);
   }
