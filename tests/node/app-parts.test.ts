@@ -9,7 +9,7 @@ import { baseName, modelSet } from '../../web/app/files.js';
 import { rampColor, STOPS } from '../../web/app/heatmap.js';
 import { parseObjArrays, weld } from '../../web/app/mesh-parse.js';
 import { describePlot, plotSvg, survival } from '../../web/app/plot.js';
-import { planLevels, remaining } from '../../web/app/robustness.js';
+import { defaultPlan, planLevels, remaining } from '../../web/app/robustness.js';
 import { strengthWords } from '../../web/app/strength.js';
 import { figures } from '../../web/app/words.js';
 import { reportHtml, reportName, sha256, verificationReport } from '../../web/app/verify-report.js';
@@ -81,6 +81,11 @@ describe('the robustness plan and plot', () => {
     expect(planLevels([0.05, 0.1, 0.3, 0.5], 'quick')).toEqual([0.05, 0.3]);
     expect(planLevels([11, 10, 9, 8, 7], 'one')).toEqual([9]);
     expect(planLevels([10, 30, 50], 'all')).toEqual([10, 30, 50]);
+  });
+  it('starts with one level per attack when two would take over a minute', () => {
+    expect(defaultPlan(1, 5)).toBe('quick');
+    expect(defaultPlan(6, 5)).toBe('quick');
+    expect(defaultPlan(10, 5)).toBe('one');
   });
   it('estimates the time left from the steps done', () => {
     expect(remaining(0, 4, 0)).toBe('');

@@ -1,6 +1,7 @@
 // The Robustness section: attacks the marked copy in the worker, level by level (noise,
 // smoothing, quantization, simplification, cropping), reads the mark back after each, and plots
-// bit errors against attack strength as it goes. Cancellable; few levels by default on big meshes.
+// bit errors against attack strength as it goes. Cancellable; one level per attack by default where
+// two would take more than a minute (big meshes).
 
 import type { AttackSpec, ExtractReport } from '../lib/index.js';
 import { Cancelled, CoreClient } from './core-client.js';
@@ -19,8 +20,21 @@ export const ATTACKS: Record<string, string> = {
   crop: 'Cropping',
 };
 
-/** Meshes above this many vertices start with one level per attack (a read takes seconds). */
-export const BIG_MESH = 20_000;
+/**
+ * Seconds one step (attack + read) takes, estimated from the mark's time: an informed read costs
+ * about what the embed did (measured on the bunny), a blind one about 60 % more.
+ */
+export function stepSeconds(embedSeconds: number, blind: boolean): number {
+  return embedSeconds * (blind ? 1.6 : 1);
+}
+
+/**
+ * The plan a run starts with: two levels per attack when that takes about a minute or less,
+ * else one (a big mesh: a read takes many seconds there).
+ */
+export function defaultPlan(embedSeconds: number, attacks: number): 'quick' | 'one' {
+  return attacks * 2 * stepSeconds(embedSeconds, false) <= 60 ? 'quick' : 'one';
+}
 
 /** The levels run for `spec` under the chosen plan: all, two (mild and middle) or one (middle). */
 export function planLevels(levels: number[], plan: string): number[] {
@@ -99,7 +113,7 @@ export function setupRobustness(): (marked: Marked) => void {
   const describePlan = (): void => {
     if (target === undefined) return;
     const n = steps();
-    const each = target.seconds * (ui.blind.checked ? 2.5 : 1.5);
+    const each = stepSeconds(target.seconds, ui.blind.checked);
     ui.plan.textContent =
       `${n} step${n === 1 ? '' : 's'}, each an attack on ${target.name} and a read of the mark ` +
       `(about ${Math.max(1, Math.round(n * each))} s in all on this model).`;
@@ -265,7 +279,7 @@ export function setupRobustness(): (marked: Marked) => void {
     ui.form.hidden = false;
     ui.plots.replaceChildren();
     ui.download.hidden = true;
-    ui.levels.value = marked.report.vertices > BIG_MESH ? 'one' : 'quick';
+    ui.levels.value = defaultPlan(marked.seconds, Object.keys(ATTACKS).length);
     void loadSuite().then(describePlan);
   };
 }
