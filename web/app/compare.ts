@@ -103,9 +103,14 @@ export function setupCompare(): (marked: Marked) => Promise<void> {
         const d = displacement(original.object, copy.object);
         heat = heatObject(copy.object, d);
         drawLegend(ui.legend, d);
+        // About 0.1 % of the diagonal is a pixel or less for a model that fills the view.
+        const seen =
+          d.max < 0.1
+            ? 'under a pixel in this view, far below what the eye can see'
+            : 'swipe across a smooth, shiny part to judge whether it shows';
         ui.note.textContent =
-          `Largest vertex displacement ${percent(d.max)} of the diagonal: ` +
-          'far below what the eye can see. The heat-map shows where the mark sits.';
+          `Largest vertex displacement ${percent(d.max)} of the diagonal: ${seen}. ` +
+          'The heat-map shows where the mark sits.';
       } catch (error) {
         ui.note.textContent = `No heat-map: ${error instanceof Error ? error.message : String(error)}.`;
       }
