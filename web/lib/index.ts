@@ -4,7 +4,9 @@
 export { attackFile, attackSuite } from './attack.js';
 export type { AttackOptions, AttackReport, AttackResult, AttackSpec } from './attack.js';
 export { embedFile } from './embed.js';
-export type { EmbedOptions, EmbedReport, EmbedResult } from './embed.js';
+export type { EmbedOptions, EmbedReport, EmbedResult, QuantizationCheck } from './embed.js';
+export { compressionOf, decompressGltf } from './decompress.js';
+export type { Decompressed } from './decompress.js';
 export { extractFile } from './extract.js';
 export type { ExtractOptions, ExtractReport, MeshFile } from './extract.js';
 export { MeshmarkError, toMeshmarkError } from './errors.js';
