@@ -421,6 +421,51 @@ describe('the app', () => {
     expect(report).toMatchObject({ detected: true, bitErrors: 0 });
   });
 
+  it('marks a GLB and a .gltf with its .bin, downloading every file written', async () => {
+    const asFile = (name: string, buffer: Buffer) => ({
+      name,
+      mimeType: 'application/octet-stream',
+      buffer,
+    });
+    await page.setInputFiles('#mark-file', fixture('Duck.glb'));
+    await expect.poll(() => page.textContent('#mark-view-note')).toContain('Duck.glb: drag');
+    const glb = await markAndDownload();
+    expect(glb.suggestedFilename()).toBe('Duck.marked.glb');
+    const glbPath = join(outputDir(), 'Duck.marked.glb');
+    await glb.saveAs(glbPath);
+    expect(
+      await extractFile(new Uint8Array(readFileSync(glbPath)), 'Duck.marked.glb', {
+        key: KEY,
+        message: MESSAGE,
+      }),
+    ).toMatchObject({ detected: true, bitErrors: 0 });
+    await page.locator('#compare-body').waitFor({ state: 'visible' });
+    await expect.poll(() => page.textContent('#compare-note')).toMatch(/Largest vertex/);
+
+    const { gltf, bin } = glbToGltf(readFileSync(fixture('Duck.glb')), 'duck.bin');
+    await page.setInputFiles('#mark-file', [asFile('duck.gltf', gltf), asFile('duck.bin', bin)]);
+    await expect.poll(() => page.textContent('#mark-view-note')).toContain('duck.gltf: drag');
+    const downloads: Download[] = [];
+    page.on('download', (d) => downloads.push(d));
+    await markAndDownload();
+    await expect
+      .poll(() => downloads.map((d) => d.suggestedFilename()).sort())
+      .toEqual(['duck.marked.bin', 'duck.marked.gltf']);
+    const saved = new Map<string, Uint8Array>();
+    for (const d of downloads) {
+      const path = join(outputDir(), d.suggestedFilename());
+      await d.saveAs(path);
+      saved.set(d.suggestedFilename(), new Uint8Array(readFileSync(path)));
+    }
+    const report = await extractFile(saved.get('duck.marked.gltf')!, 'duck.marked.gltf', {
+      key: KEY,
+      message: MESSAGE,
+      siblings: [{ name: 'duck.marked.bin', bytes: saved.get('duck.marked.bin')! }],
+    });
+    expect(report).toMatchObject({ detected: true, bitErrors: 0 });
+    await screenshot('11-gltf-marked', '#mark');
+  });
+
   it('explains a broken file and a file that is no model, in words', async () => {
     await page.setInputFiles('#mark-file', {
       name: 'broken.obj',

@@ -60,6 +60,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     note: byId('mark-view-note', HTMLElement),
     toVerify: byId('mark-to-verify', HTMLButtonElement),
     extraDownloads: byId('mark-extra-downloads', HTMLElement),
+    warnings: byId('mark-warnings', HTMLElement),
   };
   const task = new Task(new CoreClient(), {
     status: byId('mark-status', HTMLElement),
@@ -141,6 +142,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
   async function mark(set: ModelSet): Promise<void> {
     ui.button.disabled = true;
     ui.report.hidden = true;
+    ui.warnings.hidden = true;
     ui.download.hidden = true; // a link to an earlier result would look like this one's
     ui.toVerify.hidden = true;
     const key = ui.key.value;
@@ -167,6 +169,10 @@ export function setupMark(onMarked: (marked: Marked) => void): {
       `${percent(report.hausdorffPercent)} of the diagonal`;
     byId('r-time', HTMLElement).textContent = seconds(took);
     ui.report.hidden = false;
+    // What the core says the user should know (a decoded compression, a weakening quantization).
+    const warnings = report.warnings ?? [];
+    ui.warnings.textContent = warnings.join(' ');
+    ui.warnings.hidden = warnings.length === 0;
     const name = markedName(set.main.name);
     task.say(`Marked ${set.main.name}; ${name} is downloading.`);
     download(bytes, name, ui.download);

@@ -10,9 +10,6 @@ import {
   extractFile,
   ready,
   toMeshmarkError,
-  type EmbedOptions,
-  type ExtractOptions,
-  type MeshFile,
 } from '../lib/index.js';
 import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
@@ -24,28 +21,30 @@ async function run(request: WorkerRequest): Promise<Results[keyof Results]> {
   const took = (): number => (performance.now() - started) / 1000;
   switch (request.op) {
     case 'embed': {
-      // A .gltf's external buffers go in as options.siblings, and every file written comes back
-      // in result.files (main first): the library's glTF support (the formats branch). A library
-      // without it ignores the field and returns the main file only, which is all it can mark.
-      const options: EmbedOptions & { siblings?: MeshFile[] } =
-        request.siblings.length > 0
-          ? { ...request.options, siblings: request.siblings }
-          : request.options;
-      const result = await embedFile(request.bytes, request.name, options);
-      const extra = (result as { files?: MeshFile[] }).files?.slice(1) ?? [];
-      return { bytes: result.bytes, extra, report: result.report, seconds: took() };
+      // A .gltf's external buffers go in as siblings; every file written comes back in `files`,
+      // the main one first, then the rewritten buffers under the names the main file now uses.
+      const { bytes, name, options, siblings } = request;
+      const result = await embedFile(bytes, name, {
+        ...options,
+        ...(siblings.length > 0 ? { siblings } : {}),
+      });
+      return {
+        bytes: result.bytes,
+        extra: result.files.slice(1),
+        report: result.report,
+        seconds: took(),
+      };
     }
     case 'extract': {
       const { siblings, originalSiblings } = request;
       const original = request.options.original;
-      const options: ExtractOptions & { siblings?: MeshFile[] } = {
+      const report = await extractFile(request.bytes, request.name, {
         ...request.options,
         ...(siblings.length > 0 ? { siblings } : {}),
         ...(original !== undefined && originalSiblings.length > 0
-          ? { original: { ...original, siblings: originalSiblings } as MeshFile }
+          ? { original: { ...original, siblings: originalSiblings } }
           : {}),
-      };
-      const report = await extractFile(request.bytes, request.name, options);
+      });
       return { report, seconds: took() };
     }
     case 'version':

@@ -5,7 +5,7 @@ import { basename } from 'node:path';
 import { attackFile, ready } from '../lib/index.js';
 import { seconds } from '../common/numbers.js';
 import { blame } from './failure.js';
-import { readInput, writeOutput } from './files.js';
+import { readInput, writeOutputs } from './files.js';
 import type { AttackArgs } from './usage.js';
 
 /** Runs `meshmark attack`; `print` receives each line for stdout. */
@@ -23,7 +23,7 @@ export async function runAttack(args: AttackArgs, print: (line: string) => void)
     }),
   );
   const elapsed = (performance.now() - started) / 1000;
-  await writeOutput(args.output, bytes);
+  await writeOutputs([{ path: args.output, bytes }]);
   if (args.json) {
     print(JSON.stringify({ ...report, seconds: elapsed, input: args.input, output: args.output }));
     return;
