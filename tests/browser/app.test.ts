@@ -441,6 +441,19 @@ describe('the app', () => {
     ).toMatchObject({ detected: true, bitErrors: 0 });
     await page.locator('#compare-body').waitFor({ state: 'visible' });
     await expect.poll(() => page.textContent('#compare-note')).toMatch(/Largest vertex/);
+    // The robustness report attacks a GLB too (simplification writes a new GLB).
+    await page.locator('#robust-attacks input[value="simplify"]').waitFor();
+    for (const box of await page.locator('#robust-attacks input').all()) {
+      if ((await box.getAttribute('value')) === 'simplify') await box.check();
+      else await box.uncheck();
+    }
+    await page.selectOption('#robust-levels', 'one');
+    await page.click('#robust-run');
+    await expect
+      .poll(() => page.textContent('#robust-status'), { timeout: 60_000 })
+      .toBe('Done: 1 attack run and read back.');
+    expect(await page.isVisible('#robust-error')).toBe(false);
+    expect(await page.locator('#robust-plots svg circle').count()).toBe(1);
 
     const { gltf, bin } = glbToGltf(readFileSync(fixture('Duck.glb')), 'duck.bin');
     await page.setInputFiles('#mark-file', [asFile('duck.gltf', gltf), asFile('duck.bin', bin)]);
