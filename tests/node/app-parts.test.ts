@@ -24,6 +24,10 @@ describe('strengthWords', () => {
     );
     expect(words.robustness).toMatch(/^The default/);
     expect(strengthWords(0.002).robustness).toMatch(/^Gentle/);
+    expect(strengthWords(0.008, 1, 2930).robustness).toMatch(
+      /only 2,930 vertices.*raise the strength/,
+    );
+    expect(strengthWords(0.008, 1, 35947).robustness).not.toMatch(/only/);
     expect(strengthWords(0.05).robustness).toMatch(/^Strongest/);
   });
 });

@@ -102,3 +102,18 @@ export function worldSamples(object: Object3D, n: number): Float32Array {
   }
   return new Float32Array(out);
 }
+
+/**
+ * Vertices of every mesh under `object`, as stored (seam copies counted).
+ *
+ * @example
+ * ```ts
+ * vertexCount(model.object); // 3225 for the sample Spot
+ * ```
+ */
+export function vertexCount(object: Object3D): number {
+  return meshesOf(object).reduce(
+    (sum, mesh) => sum + (mesh.geometry.getAttribute('position')?.count ?? 0),
+    0,
+  );
+}

@@ -8,7 +8,7 @@ import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
-import { localBox } from './geometry.js';
+import { localBox, vertexCount } from './geometry.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { DEFAULT_STRENGTH_INDEX, STRENGTHS, strengthWords } from './strength.js';
 import { Task } from './task.js';
@@ -74,10 +74,11 @@ export function setupMark(onMarked: (marked: Marked) => void): {
   let chosen: ModelSet | undefined;
   let shown: LoadedModel | undefined;
   let diagonal: number | undefined;
+  let vertices: number | undefined;
 
   const strength = (): number => STRENGTHS[ui.strength.valueAsNumber] ?? 0.008;
   const describeStrength = (): void => {
-    const words = strengthWords(strength(), diagonal);
+    const words = strengthWords(strength(), diagonal, vertices);
     ui.strengthWords.textContent = words.distortion;
     ui.strengthHint.textContent = words.robustness;
     ui.strength.setAttribute('aria-valuetext', `${strength()} % of the diagonal`);
@@ -92,6 +93,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     shown?.dispose();
     shown = undefined;
     diagonal = undefined;
+    vertices = undefined;
     viewer?.show([]);
     ui.note.textContent = `Loading ${set.main.name}…`;
     try {
@@ -100,6 +102,8 @@ export function setupMark(onMarked: (marked: Marked) => void): {
       shown = model;
       const box = localBox(model.object);
       diagonal = box.max.clone().sub(box.min).length();
+      vertices = vertexCount(model.object);
+      describeStrength();
       viewer?.show([model.object]);
       ui.note.textContent =
         model.missing.length > 0

@@ -18,15 +18,23 @@ function units(x: number): string {
   return x >= 0.01 ? x.toPrecision(2) : x.toExponential(1);
 }
 
+/** Below this many vertices a model has noticeably less margin at a given strength. */
+const SMALL_MODEL = 20_000;
+
 /**
- * Describes `strength` (in % of the diagonal); `diagonal` (model units) adds the absolute size.
+ * Describes `strength` (in % of the diagonal); `diagonal` (model units) adds the absolute size,
+ * `vertices` the caveat for small models (robustness grows with the square root of the count).
  *
  * @example
  * ```ts
  * strengthWords(0.008).distortion; // "Moves vertices by 0.008 % of the bounding-box diagonal (RMS)."
  * ```
  */
-export function strengthWords(strength: number, diagonal?: number): StrengthWords {
+export function strengthWords(
+  strength: number,
+  diagonal?: number,
+  vertices?: number,
+): StrengthWords {
   const absolute =
     diagonal !== undefined && diagonal > 0
       ? `, about ${units((diagonal * strength) / 100)} model units on this model`
@@ -46,6 +54,11 @@ export function strengthWords(strength: number, diagonal?: number): StrengthWord
   } else {
     robustness =
       'Strongest: the most robust; the displacement may start to show on smooth, shiny surfaces.';
+  }
+  if (vertices !== undefined && vertices < SMALL_MODEL) {
+    robustness +=
+      ` This model has only ${vertices.toLocaleString('en')} vertices, so the margin is smaller:` +
+      ' read alone the mark survives only light edits; raise the strength for more.';
   }
   return { distortion, robustness: `${robustness} The robustness report (4) measures it.` };
 }
