@@ -161,6 +161,48 @@ describe.each([
   });
 });
 
+describe.each([
+  { how: 'meshopt', extension: 'EXT_meshopt_compression', exact: true },
+  { how: 'draco', extension: 'KHR_draco_mesh_compression', exact: false },
+] as const)('re-compression with $how', ({ how, extension, exact }) => {
+  it('compresses the marked file, reads it back and reports how the mark fared', async () => {
+    const input = readFileSync(fixture('Duck.glb'));
+    const { bytes, report } = await embedFile(input, 'Duck.glb', {
+      key,
+      message: 'squeeze',
+      recompress: how,
+    });
+    expect(JSON.stringify(glbChunks(bytes).json)).toContain(extension);
+    const note = report.warnings.join(' ');
+    expect(note).toMatch(/re-compressed with/);
+    // The note must tell the truth about what the compressed file holds.
+    const found = await extractFile(bytes, 'Duck.glb', {
+      key,
+      message: 'squeeze',
+      original: { bytes: input, name: 'Duck.glb' },
+    });
+    expect(found.detected).toBe(true);
+    if (exact) expect(found.bitErrors).toBe(0);
+    expect(note.includes('reads back exactly')).toBe(
+      found.bitErrors === 0 && note.includes('0 bit errors read alone'),
+    );
+    const path = join(dir, `recompressed-${how}.glb`);
+    writeFileSync(path, bytes);
+    const before = await validationIssues(input, fixture('Duck.glb'));
+    expect((await validationIssues(bytes, path)).filter((i) => !before.includes(i))).toEqual([]);
+  });
+
+  it('is refused for a non-glTF output', async () => {
+    await expect(
+      embedFile(readFileSync(fixture('spot.obj')), 'spot.obj', {
+        key,
+        message: 'x',
+        recompress: how,
+      }),
+    ).rejects.toThrow(/re-compression needs a glTF output/);
+  });
+});
+
 describe.each(['quantized', 'sparse'] as const)('%s POSITION (built from the Duck)', (variant) => {
   it('is marked in place, stays valid and reads back', async () => {
     const input = join(dir, `duck-${variant}.glb`);

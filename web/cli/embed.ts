@@ -38,6 +38,7 @@ export async function runEmbed(args: EmbedArgs, print: (line: string) => void): 
       key: args.key,
       message: args.message,
       strength: args.strength,
+      recompress: args.recompress,
       scheme: args.scheme,
       siblings,
       outputName: basename(args.output),

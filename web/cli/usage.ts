@@ -24,6 +24,9 @@ Hides MSG in the geometry of INPUT under the passphrase SECRET and writes OUTPUT
   --key SECRET      passphrase; the same one is needed to find the mark
   --message MSG     up to 8 bytes of text, or hex: followed by 16 hex digits
   --strength S      scheme strength (default: the scheme's own)
+  --recompress M    re-compress a glTF output: meshopt (lossless on positions) or
+                    draco (16-bit positions, weakens the mark); the report says
+                    how the mark fared
   --scheme NAME     marking scheme (default: the core's default scheme)
   --json            print the report as one JSON line (capacity, mrmsPercent,
                     hausdorffPercent, seconds, ...)
@@ -75,6 +78,7 @@ export interface EmbedArgs {
   key: string;
   message: string;
   strength?: number;
+  recompress?: 'meshopt' | 'draco';
   scheme?: string;
   json: boolean;
 }
@@ -160,6 +164,11 @@ function positionals(command: string, got: string[], names: string[]): string[] 
   return got;
 }
 
+function parseRecompress(text: string | undefined): 'meshopt' | 'draco' | undefined {
+  if (text === undefined || text === 'meshopt' || text === 'draco') return text;
+  throw new UsageError(`--recompress must be meshopt or draco, got '${text}'`, 'embed');
+}
+
 function parseStrength(text: string | undefined): number | undefined {
   if (text === undefined) return undefined;
   const value = Number(text);
@@ -180,6 +189,7 @@ export function parseCommandLine(argv: string[]): Invocation {
   if (command === 'embed') {
     const { values, positionals: pos } = parseCommand('embed', rest, {
       strength: { type: 'string' },
+      recompress: { type: 'string' },
     });
     if (values.help) return { kind: 'help', text: EMBED_HELP };
     const [input, output] = positionals('embed', pos, ['INPUT', 'OUTPUT']) as [string, string];
@@ -191,6 +201,7 @@ export function parseCommandLine(argv: string[]): Invocation {
         key: required('embed', 'key', values.key),
         message: required('embed', 'message', values.message),
         strength: parseStrength(values.strength),
+        recompress: parseRecompress(values.recompress),
         scheme: values.scheme,
         json: values.json,
       },

@@ -67,20 +67,8 @@ export async function decompressGltf(
   name: string,
   siblings: readonly MeshFile[],
 ): Promise<Decompressed> {
-  const [{ WebIO, Format }, { ALL_EXTENSIONS }, draco, { MeshoptDecoder }] = await Promise.all([
-    import('@gltf-transform/core'),
-    import('@gltf-transform/extensions'),
-    import('draco3dgltf'),
-    import('meshoptimizer'),
-  ]);
-  await MeshoptDecoder.ready;
-  const io = new WebIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
-    'draco3d.decoder': await draco.default.createDecoderModule(),
-    'meshopt.decoder': MeshoptDecoder,
-  });
-  const binary =
-    name.toLowerCase().endsWith('.glb') ||
-    new TextDecoder().decode(bytes.subarray(0, 4)) === 'glTF';
+  const io = await gltfIO(false);
+  const binary = isBinary(bytes, name);
   const doc = binary
     ? await io.readBinary(bytes)
     : await io.readJSON({
@@ -94,7 +82,48 @@ export async function decompressGltf(
       ext.dispose(); // without it the writer would compress again
     }
   }
-  if (binary) return { bytes: await io.writeBinary(doc), extensions };
+  return { bytes: await writeSameKind(io, doc, binary), extensions };
+}
+
+/** Whether the file is a GLB (by name or magic) rather than a `.gltf` text. */
+export function isBinary(bytes: Uint8Array, name: string): boolean {
+  return (
+    name.toLowerCase().endsWith('.glb') || new TextDecoder().decode(bytes.subarray(0, 4)) === 'glTF'
+  );
+}
+
+/** glTF-Transform's reader/writer with every extension and the decoders (and, when asked, encoders). */
+export async function gltfIO(encoders: boolean): Promise<import('@gltf-transform/core').WebIO> {
+  const [{ WebIO }, { ALL_EXTENSIONS }, draco, { MeshoptDecoder, MeshoptEncoder }] =
+    await Promise.all([
+      import('@gltf-transform/core'),
+      import('@gltf-transform/extensions'),
+      import('draco3dgltf'),
+      import('meshoptimizer'),
+    ]);
+  await MeshoptDecoder.ready;
+  const io = new WebIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
+    'draco3d.decoder': await draco.default.createDecoderModule(),
+    'meshopt.decoder': MeshoptDecoder,
+  });
+  if (encoders) {
+    await MeshoptEncoder.ready;
+    io.registerDependencies({
+      'draco3d.encoder': await draco.default.createEncoderModule(),
+      'meshopt.encoder': MeshoptEncoder,
+    });
+  }
+  return io;
+}
+
+/** Writes `doc` as a GLB, or as a `.gltf` with its buffers embedded as data URIs. */
+export async function writeSameKind(
+  io: import('@gltf-transform/core').WebIO,
+  doc: import('@gltf-transform/core').Document,
+  binary: boolean,
+): Promise<Uint8Array> {
+  if (binary) return io.writeBinary(doc);
+  const { Format } = await import('@gltf-transform/core');
   const { json, resources } = await io.writeJSON(doc, { format: Format.GLTF });
   for (const buffer of json.buffers ?? []) {
     const data = buffer.uri === undefined ? undefined : resources[buffer.uri];
@@ -102,5 +131,5 @@ export async function decompressGltf(
       buffer.uri = `data:application/octet-stream;base64,${toBase64(data)}`;
     }
   }
-  return { bytes: new TextEncoder().encode(JSON.stringify(json)), extensions };
+  return new TextEncoder().encode(JSON.stringify(json));
 }

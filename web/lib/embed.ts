@@ -1,8 +1,10 @@
 // Marking a mesh file: the typed wrapper over the core's embedFile, which owns the wasm object's
 // free() so callers only ever see plain bytes and a report.
 
-import { guard } from './errors.js';
+import { guard, MeshmarkError } from './errors.js';
 import { compressionOf, decompressGltf } from './decompress.js';
+import { extractFile } from './extract.js';
+import { compressGltf, type Recompression } from './recompress.js';
 import type { MeshFile } from './extract.js';
 import { packFiles } from './siblings.js';
 import {
@@ -32,6 +34,12 @@ export interface EmbedOptions {
    * `<input stem>.marked.<ext>`.
    */
   outputName?: string;
+  /**
+   * Re-compress a glTF output (`.glb`, or a `.gltf` with its buffers inside): `'meshopt'`
+   * (lossless on positions) or `'draco'` (quantizes positions to 16 bits). The marked file is
+   * read back after compression and the report's `warnings` say whether the mark weakened.
+   */
+  recompress?: Recompression;
 }
 
 /** For quantized glTF positions: the mark as read back from the written file. */
@@ -148,8 +156,36 @@ export async function embedFile(
     for (let i = 0; i < out.extraCount; i++) {
       files.push({ name: out.extraName(i), bytes: guard(() => out.takeExtra(i)) });
     }
+    if (options.recompress !== undefined) {
+      if (files.length !== 1 || !/\.(glb|gltf)$/i.test(main.name)) {
+        throw new MeshmarkError(
+          'INVALID_ARGUMENT',
+          're-compression needs a glTF output held in one file (a .glb, or a .gltf with its buffers inside)',
+        );
+      }
+      main.bytes = await compressGltf(main.bytes, main.name, options.recompress);
+      report.warnings.push(
+        await recompressionCheck(main, options, { bytes, name, siblings: options.siblings }),
+      );
+    }
     return { bytes: main.bytes, files, report };
   } finally {
     out.free();
   }
+}
+
+/** Reads the mark back from the re-compressed output and says how it fared. */
+async function recompressionCheck(
+  output: MeshFile,
+  options: EmbedOptions,
+  original: MeshFile,
+): Promise<string> {
+  const read = { key: options.key, message: options.message, scheme: options.scheme };
+  const blind = await extractFile(output.bytes, output.name, read);
+  const informed = await extractFile(output.bytes, output.name, { ...read, original });
+  const how = options.recompress === 'draco' ? 'Draco (16-bit positions)' : 'meshopt';
+  const errors = `${blind.bitErrors ?? 64} bit errors read alone, ${informed.bitErrors ?? 64} against the original`;
+  return blind.bitErrors === 0 && informed.bitErrors === 0
+    ? `re-compressed with ${how}; the mark reads back exactly (${errors})`
+    : `re-compressed with ${how}, which weakened the mark: ${errors}${informed.detected ? '' : ', not detected'}; keep the uncompressed file for the strongest mark`;
 }

@@ -4,6 +4,8 @@
 export { attackFile, attackSuite } from './attack.js';
 export type { AttackOptions, AttackReport, AttackResult, AttackSpec } from './attack.js';
 export { embedFile } from './embed.js';
+export { compressGltf } from './recompress.js';
+export type { Recompression } from './recompress.js';
 export type { EmbedOptions, EmbedReport, EmbedResult, QuantizationCheck } from './embed.js';
 export { compressionOf, decompressGltf } from './decompress.js';
 export type { Decompressed } from './decompress.js';
