@@ -77,6 +77,8 @@ describe('options the core refuses', () => {
     ['a strength out of range', ['--message', 'hi', '--strength', '7'], /strength/],
     ['an unknown scheme', ['--message', 'hi', '--scheme', 'nope'], /unknown scheme 'nope'/],
     ['a message too long', ['--message', 'far too long a message'], /message/],
+    ['an unknown re-compression', ['--message', 'hi', '--recompress', 'zip'], /--recompress/],
+    ['re-compressing an OBJ', ['--message', 'hi', '--recompress', 'meshopt'], /needs a glTF/],
   ])('%s exits 1 with one line about the option, not the file', async (_what, options, message) => {
     const output = join(dir, 'refused.obj');
     const run = await meshmark('embed', fixture('spot.obj'), output, '--key', 'k', ...options);
