@@ -108,8 +108,7 @@ fn main() {
                             }
                         };
                         // Blind reading needs the connectivity the mark was made on.
-                        let keeps_connectivity =
-                            matches!(spec.name, "reorder" | "similarity" | "noise" | "smooth" | "quantize");
+                        let keeps_connectivity = spec.name == "reorder" || attack::moves_vertices_only(spec.name);
                         for informed in [false, true] {
                             if !informed && !keeps_connectivity {
                                 continue;

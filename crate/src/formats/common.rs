@@ -194,6 +194,23 @@ pub(crate) fn push_vertex_edits(
     edits[first..].sort_unstable_by_key(|e| e.span.start);
 }
 
+/// A text file with the coordinates that changed rewritten as shortest round-trip decimals, every
+/// other byte kept; `spans[v]` locates vertex `v`'s three coordinate tokens (OBJ, OFF).
+pub(crate) fn rewrite_float_coords(
+    bytes: &[u8],
+    spans: &[[Span; 3]],
+    original: &[[f64; 3]],
+    positions: &[[f64; 3]],
+) -> Vec<u8> {
+    let mut edits: Vec<Edit> = Vec::new();
+    for ((s, o), p) in spans.iter().zip(original).zip(positions) {
+        if o != p {
+            push_vertex_edits(&mut edits, s, o, p, [NumText::Float; 3]);
+        }
+    }
+    apply_edits(bytes, &edits)
+}
+
 /// A tokenizer over text bytes that counts lines. Tokens are runs of non-whitespace bytes.
 pub(crate) struct Lexer<'a> {
     pub bytes: &'a [u8],

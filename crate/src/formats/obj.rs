@@ -3,8 +3,7 @@
 //! vertex colours, `w`, line continuations, CRLF) is kept verbatim on write.
 
 use super::common::{
-    apply_edits, bom_len, cr_as_lf, fan, is_blank, line_err, parse_f64, parse_i64, plain_err, push_vertex_edits, show,
-    Edit, NumText, Span,
+    bom_len, cr_as_lf, fan, is_blank, line_err, parse_f64, parse_i64, plain_err, rewrite_float_coords, show, Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -206,13 +205,7 @@ impl ObjDoc {
     /// The file with every changed coordinate rewritten (shortest text that reads back as the
     /// exact `f64`); every other byte, unchanged coordinates included, stays as it was.
     pub fn write(&self, original: &[[f64; 3]], positions: &[[f64; 3]]) -> Vec<u8> {
-        let mut edits: Vec<Edit> = Vec::new();
-        for ((s, o), p) in self.coord_spans.iter().zip(original).zip(positions) {
-            if o != p {
-                push_vertex_edits(&mut edits, s, o, p, [NumText::Float; 3]);
-            }
-        }
-        apply_edits(&self.bytes, &edits)
+        rewrite_float_coords(&self.bytes, &self.coord_spans, original, positions)
     }
 }
 

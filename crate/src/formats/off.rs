@@ -3,8 +3,8 @@
 //! (fan-triangulated, face colours kept). A write rewrites only changed coordinate tokens.
 
 use super::common::{
-    apply_edits, bom_len, check_count, cr_as_lf, fan, line_err, parse_f64, parse_i64, plain_err, push_vertex_edits,
-    show, Edit, Lexer, NumText, Span,
+    bom_len, check_count, cr_as_lf, fan, line_err, parse_f64, parse_i64, plain_err, rewrite_float_coords, show, Lexer,
+    Span,
 };
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
@@ -154,13 +154,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
 impl OffDoc {
     /// The file with changed coordinate tokens rewritten; every other byte kept.
     pub fn write(&self, original: &[[f64; 3]], positions: &[[f64; 3]]) -> Vec<u8> {
-        let mut edits: Vec<Edit> = Vec::new();
-        for ((s, o), p) in self.coord_spans.iter().zip(original).zip(positions) {
-            if o != p {
-                push_vertex_edits(&mut edits, s, o, p, [NumText::Float; 3]);
-            }
-        }
-        apply_edits(&self.bytes, &edits)
+        rewrite_float_coords(&self.bytes, &self.coord_spans, original, positions)
     }
 }
 

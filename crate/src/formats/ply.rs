@@ -85,22 +85,10 @@ impl Scalar {
     /// Reads an integer value (count or index) at the start of `b`.
     #[inline]
     fn read_int(self, b: &[u8], big: bool) -> i64 {
-        macro_rules! rd {
-            ($t:ty, $n:expr) => {{
-                let a: [u8; $n] = b[..$n].try_into().unwrap();
-                (if big { <$t>::from_be_bytes(a) } else { <$t>::from_le_bytes(a) }) as i64
-            }};
-        }
-        match self {
-            Scalar::I8 => b[0] as i8 as i64,
-            Scalar::U8 => b[0] as i64,
-            Scalar::I16 => rd!(i16, 2),
-            Scalar::U16 => rd!(u16, 2),
-            Scalar::I32 => rd!(i32, 4),
-            Scalar::U32 => rd!(u32, 4),
-            // Float counts and indices are refused when the header is read.
-            Scalar::F32 | Scalar::F64 => unreachable!("float count or index"),
-        }
+        // Float counts and indices are refused when the header is read.
+        assert!(self.is_int(), "float count or index");
+        // Every integer type here (at most 32 bits) is exact as an f64.
+        self.read(b, big) as i64
     }
 
     /// Writes `v` in this type into `out` (rounding and saturating for integer types).
