@@ -52,3 +52,15 @@ export async function meshmarkOk(...args: string[]): Promise<CliRun> {
   }
   return run;
 }
+
+/** `meshmark embed INPUT OUTPUT --key KEY --message MESSAGE --json`, its report parsed. */
+export async function embedJson(
+  input: string,
+  output: string,
+  key: string,
+  message: string,
+): Promise<Record<string, unknown>> {
+  return lastJson(
+    await meshmarkOk('embed', input, output, '--key', key, '--message', message, '--json'),
+  );
+}

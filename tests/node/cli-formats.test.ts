@@ -6,7 +6,7 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { lastJson, meshmarkOk } from '../helpers/cli.js';
+import { lastJson, meshmarkOk, embedJson } from '../helpers/cli.js';
 import { plyHeaderLength, readObj, toOff, toPly, toStl } from '../helpers/convert.js';
 import { fixture } from '../helpers/paths.js';
 
@@ -29,18 +29,7 @@ describe.each([
     const payload = randomBytes(8).toString('hex');
     const key = `key for ${ext}`;
 
-    const embedded = lastJson(
-      await meshmarkOk(
-        'embed',
-        input,
-        output,
-        '--key',
-        key,
-        '--message',
-        `hex:${payload}`,
-        '--json',
-      ),
-    );
+    const embedded = await embedJson(input, output, key, `hex:${payload}`);
     expect(embedded).toMatchObject({ format, payload });
 
     const marked = readFileSync(output);

@@ -7,7 +7,7 @@ import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { lastJson, meshmarkOk } from '../helpers/cli.js';
+import { lastJson, meshmarkOk, embedJson } from '../helpers/cli.js';
 import { fixture } from '../helpers/paths.js';
 
 const dir = mkdtempSync(join(tmpdir(), 'meshmark-cli-'));
@@ -28,18 +28,7 @@ describe.each(['spot.obj', 'cow.obj', 'fandisk.obj'])('%s', (mesh) => {
   let embedded: Record<string, unknown>;
 
   beforeAll(async () => {
-    embedded = lastJson(
-      await meshmarkOk(
-        'embed',
-        input,
-        output,
-        '--key',
-        key,
-        '--message',
-        `hex:${payload}`,
-        '--json',
-      ),
-    );
+    embedded = await embedJson(input, output, key, `hex:${payload}`);
   });
 
   it('embed --json reports capacity, distortion, time and paths', () => {

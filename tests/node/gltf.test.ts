@@ -7,7 +7,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
 import { embedFile, extractFile } from '../../dist/lib/index.js';
-import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
+import { lastJson, meshmark, meshmarkOk, embedJson } from '../helpers/cli.js';
 import {
   compressed,
   glbChunks,
@@ -27,9 +27,7 @@ describe.each(['Duck.glb', 'CesiumMilkTruck.glb'])('%s', (name) => {
   const output = join(dir, `marked-${name}`);
 
   it('is marked with only positions changed, stays valid and reads back', async () => {
-    const embedded = lastJson(
-      await meshmarkOk('embed', input, output, '--key', key, '--message', 'glb-ok', '--json'),
-    );
+    const embedded = await embedJson(input, output, key, 'glb-ok');
     expect(embedded).toMatchObject({ format: 'GLB', warnings: [] });
     const before = readFileSync(input);
     const after = readFileSync(output);
@@ -84,9 +82,7 @@ describe('.gltf with an external .bin', () => {
 
   it('writes out.gltf plus out.bin, leaves the inputs alone, validates and reads back', async () => {
     const output = join(folder, 'out.gltf');
-    const embedded = lastJson(
-      await meshmarkOk('embed', input, output, '--key', key, '--message', 'ext-bin', '--json'),
-    );
+    const embedded = await embedJson(input, output, key, 'ext-bin');
     expect(embedded.outputs).toEqual([output, join(folder, 'out.bin')]);
     expect(readFileSync(input)).toEqual(Buffer.from(gltf));
     expect(readFileSync(join(folder, 'duck data.bin'))).toEqual(Buffer.from(bin));
