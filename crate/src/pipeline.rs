@@ -5,7 +5,7 @@ use crate::error::{MeshmarkError, Result};
 use crate::formats;
 use crate::key::Key;
 use crate::mesh::{RawMesh, WeldedMesh};
-use crate::model::{Model, DEFAULT_PATCH_SIZE};
+use crate::model::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
 use crate::payload::{self, PAYLOAD_BITS};
 use crate::{blind, classic, correspond, metrics, resample, robust};
 use serde::Serialize;
@@ -176,15 +176,19 @@ fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
     }
 }
 
+/// The default name of a marked copy of `name`: `<stem>.marked.<ext>`, without folders.
+pub fn marked_name(name: &str) -> String {
+    let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    match base.rsplit_once('.') {
+        Some((s, e)) => format!("{s}.marked.{e}"),
+        None => format!("{base}.marked"),
+    }
+}
+
 /// Embeds a mark in a file; returns the new file's bytes (same format) and a report. A `.gltf`
 /// with external buffers needs [`embed_files`].
 pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<u8>, EmbedReport)> {
-    let stem = name.rsplit(['/', '\\']).next().unwrap_or(name);
-    let out_name = match stem.rsplit_once('.') {
-        Some((s, e)) => format!("{s}.marked.{e}"),
-        None => format!("{stem}.marked"),
-    };
-    let (mut files, report) = embed_files(name, bytes, &[], &out_name, opts)?;
+    let (mut files, report) = embed_files(name, bytes, &[], &marked_name(name), opts)?;
     if files.len() > 1 {
         return Err(MeshmarkError::InvalidArgument(
             "this glTF keeps its buffers in separate files; the output is several files (embed_files)".into(),
@@ -204,9 +208,23 @@ pub fn embed_files(
     opts: &EmbedOptions,
 ) -> Result<(Vec<formats::OutputFile>, EmbedReport)> {
     let doc = formats::read_set(name, bytes, siblings)?;
-    let (positions, mut report) = embed_mesh(doc.mesh(), opts)?;
+    let (positions, report) = embed_mesh(doc.mesh(), opts)?;
+    write_marked(&doc, siblings, &positions, report, output_name, opts)
+}
+
+/// Writes a marked document's files and completes the report: the format, sparse-accessor
+/// vertices that could not move, and for quantized glTF positions what reading the written
+/// file back finds.
+fn write_marked(
+    doc: &formats::Document,
+    siblings: &[(String, Vec<u8>)],
+    positions: &[[f64; 3]],
+    mut report: EmbedReport,
+    output_name: &str,
+    opts: &EmbedOptions,
+) -> Result<(Vec<formats::OutputFile>, EmbedReport)> {
     report.format = doc.kind().name().to_string();
-    let files = doc.write_files(&positions, output_name)?;
+    let files = doc.write_files(positions, output_name)?;
     let fixed = doc.gltf().map_or(0, |g| g.fixed_vertices());
     if fixed > 0 {
         report.warnings.push(format!(
@@ -252,32 +270,44 @@ pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, 
     let scheme = scheme_name(&opts.scheme)?;
     let payload = payload::parse_message(&opts.message)?;
     let welded = WeldedMesh::weld(raw)?;
-    let key = Key::from_passphrase(&opts.key);
     let model = model_for(scheme, welded)?;
+    embed_model(&model, scheme, &raw.positions, payload, opts)
+}
+
+/// Marks an already built `model` (of the mesh whose raw positions are `raw_positions`) with
+/// `payload`; the part of an embed that depends on key and message.
+fn embed_model(
+    model: &Model,
+    scheme: &str,
+    raw_positions: &[[f64; 3]],
+    payload: u64,
+    opts: &EmbedOptions,
+) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
+    let key = Key::from_passphrase(&opts.key);
     let (strength, positions, capacity) = match scheme {
         "classic" => {
             let strength = match opts.strength {
                 Some(s) => s,
-                None => classic::default_strength(&model)?,
+                None => classic::default_strength(model)?,
             };
-            let m = classic::embed(&model, &key, payload, strength)?;
+            let m = classic::embed(model, &key, payload, strength)?;
             (strength, m.positions, m.capacity)
         }
         _ => {
             let strength = opts.strength.unwrap_or(robust::DEFAULT_STRENGTH);
-            let m = robust::embed(&model, &key, payload, strength)?;
+            let m = robust::embed(model, &key, payload, strength)?;
             (strength, m.positions, m.capacity)
         }
     };
     let mesh = &model.mesh;
     let d = metrics::distortion(&mesh.positions, &positions, &mesh.triangles, mesh.bbox_diagonal());
-    let out = mesh.unweld(&raw.positions, &positions);
+    let out = mesh.unweld(raw_positions, &positions);
     let report = EmbedReport {
         scheme: scheme.to_string(),
         strength,
         capacity,
         patches: model.bases.len(),
-        vertices: raw.positions.len(),
+        vertices: raw_positions.len(),
         welded_vertices: mesh.vertex_count(),
         faces: mesh.triangles.len(),
         payload: payload::payload_hex(payload),
@@ -289,6 +319,197 @@ pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, 
         quantization: None,
     };
     Ok((out, report))
+}
+
+/// Progress of a long operation: `(phase, done, total)`, e.g. `("spectra", 12, 70)`.
+pub type Progress<'a> = &'a mut dyn FnMut(&str, usize, usize);
+
+/// A mesh prepared once for many operations: read, welded and partitioned, with its patch bases
+/// computed here ([`Prepared::model`]) or installed from workers ([`Prepared::plan`]). A shop
+/// marks one copy per buyer from it ([`Prepared::embed_files`]): only the key- and
+/// message-dependent part runs per copy. As an original it reads any number of suspects
+/// ([`Prepared::extract_against`]); as a suspect it is read blind ([`Prepared::extract_blind`]).
+pub struct Prepared {
+    scheme: &'static str,
+    name: String,
+    doc: Option<formats::Document>,
+    raw: Option<RawMesh>,
+    siblings: Vec<(String, Vec<u8>)>,
+    plan: Option<ModelPlan>,
+    model: Option<Model>,
+}
+
+impl Prepared {
+    /// Reads a file (with a `.gltf`'s `siblings`) and partitions it for `scheme` (`None`: default).
+    pub fn from_file(
+        name: &str,
+        bytes: &[u8],
+        siblings: &[(String, Vec<u8>)],
+        scheme: Option<&str>,
+    ) -> Result<Prepared> {
+        let doc = formats::read_set(name, bytes, siblings)?;
+        let mut p = Prepared::build(doc.mesh(), scheme)?;
+        p.doc = Some(doc);
+        p.name = name.to_string();
+        p.siblings = siblings.to_vec();
+        Ok(p)
+    }
+
+    /// Partitions a mesh given as arrays for `scheme` (`None`: default).
+    pub fn from_mesh(raw: RawMesh, scheme: Option<&str>) -> Result<Prepared> {
+        raw.validate()?;
+        let mut p = Prepared::build(&raw, scheme)?;
+        p.raw = Some(raw);
+        Ok(p)
+    }
+
+    fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
+        let scheme = match scheme_name(&scheme.map(str::to_string))? {
+            "classic" => "classic",
+            _ => "robust",
+        };
+        let welded = WeldedMesh::weld(raw)?;
+        check_size(scheme, welded.vertex_count(), size_limits())?;
+        let harmonics: crate::model::Harmonics = match scheme {
+            "classic" => None,
+            _ => Some(robust::harmonics_needed),
+        };
+        let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics);
+        Ok(Prepared {
+            scheme,
+            name: String::new(),
+            doc: None,
+            raw: None,
+            siblings: Vec::new(),
+            plan: Some(plan),
+            model: None,
+        })
+    }
+
+    /// The file's name (empty for arrays).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The scheme this mesh was prepared for.
+    pub fn scheme(&self) -> &'static str {
+        self.scheme
+    }
+
+    /// The mesh as read (file order).
+    pub fn raw(&self) -> &RawMesh {
+        match (&self.doc, &self.raw) {
+            (Some(d), _) => d.mesh(),
+            (None, Some(r)) => r,
+            (None, None) => unreachable!("a prepared mesh has a document or arrays"),
+        }
+    }
+
+    /// The welded mesh.
+    pub fn welded(&self) -> &WeldedMesh {
+        match (&self.model, &self.plan) {
+            (Some(m), _) => &m.mesh,
+            (None, Some(p)) => p.mesh(),
+            (None, None) => unreachable!("a prepared mesh has a plan or a model"),
+        }
+    }
+
+    /// The plan whose patch jobs workers may solve, until the model is finished.
+    pub fn plan(&mut self) -> Option<&mut ModelPlan> {
+        self.plan.as_mut()
+    }
+
+    /// Number of patches.
+    pub fn patch_count(&self) -> usize {
+        match (&self.model, &self.plan) {
+            (Some(m), _) => m.bases.len(),
+            (_, Some(p)) => p.patch_count(),
+            _ => 0,
+        }
+    }
+
+    /// The finished model, computing the bases still missing (reported as phase "spectra").
+    pub fn model(&mut self, progress: Progress) -> Result<&Model> {
+        if let Some(plan) = self.plan.take() {
+            self.model = Some(plan.finish(&mut |d, t| progress("spectra", d, t))?);
+        }
+        Ok(self.model.as_ref().expect("the plan became the model"))
+    }
+
+    fn check_scheme(&self, scheme: &Option<String>) -> Result<()> {
+        match scheme.as_deref() {
+            Some(s) if scheme_name(scheme)? != self.scheme => Err(MeshmarkError::InvalidArgument(format!(
+                "this mesh was prepared for the {} scheme, not {s}",
+                self.scheme
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// Marks a copy: new positions for every raw vertex and the report (its `format` empty).
+    pub fn embed_positions(&mut self, opts: &EmbedOptions, progress: Progress) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
+        self.check_scheme(&opts.scheme)?;
+        let payload = payload::parse_message(&opts.message)?;
+        let scheme = self.scheme;
+        self.model(progress)?;
+        progress("mark", 0, 1);
+        let model = self.model.as_ref().expect("finished above");
+        let out = embed_model(model, scheme, self.raw().positions.as_slice(), payload, opts)?;
+        progress("mark", 1, 1);
+        Ok(out)
+    }
+
+    /// Marks a copy of the prepared file and writes it in its own format (see [`embed_files`]).
+    pub fn embed_files(
+        &mut self,
+        opts: &EmbedOptions,
+        output_name: &str,
+        progress: Progress,
+    ) -> Result<(Vec<formats::OutputFile>, EmbedReport)> {
+        if self.doc.is_none() {
+            return Err(MeshmarkError::InvalidArgument(
+                "this mesh was prepared from arrays, not a file; use embed_positions".into(),
+            ));
+        }
+        let (positions, report) = self.embed_positions(opts, progress)?;
+        progress("write", 0, 1);
+        let doc = self.doc.as_ref().expect("checked above");
+        let out = write_marked(doc, &self.siblings, &positions, report, output_name, opts)?;
+        progress("write", 1, 1);
+        Ok(out)
+    }
+
+    /// Reads this mesh as a suspect, blind.
+    pub fn extract_blind(&mut self, opts: &ExtractOptions, progress: Progress) -> Result<ExtractReport> {
+        self.check_scheme(&opts.scheme)?;
+        let scheme = self.scheme;
+        self.model(progress)?;
+        // Lent to the reader and taken back, not cloned: a model holds every patch's basis.
+        let model = self.model.take().expect("finished above");
+        let prepared = PreparedSuspect { scheme, evidence: SuspectEvidence::Blind(Box::new(model)) };
+        let report = read_prepared(&prepared, None, opts);
+        if let SuspectEvidence::Blind(model) = prepared.evidence {
+            self.model = Some(*model);
+        }
+        report
+    }
+
+    /// Reads `suspect` against this mesh as the original (informed).
+    pub fn extract_against(
+        &mut self,
+        suspect: &RawMesh,
+        opts: &ExtractOptions,
+        progress: Progress,
+    ) -> Result<ExtractReport> {
+        self.check_scheme(&opts.scheme)?;
+        let scheme = self.scheme;
+        self.model(progress)?;
+        progress("registration", 0, 1);
+        let model = self.model.as_ref().expect("finished above");
+        let prepared = prepare_suspect(suspect, Some(model), Some(scheme))?;
+        progress("registration", 1, 1);
+        read_prepared(&prepared, Some(model), opts)
+    }
 }
 
 /// What a scheme's reader found, before it becomes a report.

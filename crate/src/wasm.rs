@@ -2,6 +2,7 @@
 //! bytes, reports as JSON text; every error becomes a JS exception "[CODE] message", never a trap.
 
 use crate::error::MeshmarkError;
+use crate::mesh::RawMesh;
 use crate::pipeline::{self, EmbedOptions, ExtractOptions};
 use wasm_bindgen::prelude::*;
 
@@ -91,8 +92,8 @@ impl EmbedOutput {
 
 /// Embeds a mark into a mesh file. `strength` NaN or undefined and `scheme` empty pick defaults.
 /// Optional trailing arguments: the files a `.gltf` refers to (`sibling_names` a JSON array,
-/// `sibling_bytes` their contents concatenated, `sibling_lengths` each length) and the main
-/// output's name, which names rewritten buffers (`<stem>.bin`).
+/// `sibling_bytes` their contents concatenated, `sibling_lengths` each length), the main
+/// output's name, which names rewritten buffers (`<stem>.bin`), and a progress callback.
 #[wasm_bindgen(js_name = embedFile)]
 #[allow(clippy::too_many_arguments)]
 pub fn embed_file(
@@ -106,31 +107,16 @@ pub fn embed_file(
     sibling_bytes: Option<Vec<u8>>,
     sibling_lengths: Option<Vec<u32>>,
     output_name: Option<String>,
+    progress: Option<ProgressCallback>,
 ) -> Result<EmbedOutput, JsError> {
-    let opts = EmbedOptions {
-        key: key.to_string(),
-        message: message.to_string(),
-        strength: strength.filter(|s| !s.is_nan()),
-        scheme: scheme.filter(|s| !s.is_empty()),
-    };
-    let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
-    let main_name = output_name.filter(|n| !n.is_empty()).unwrap_or_else(|| {
-        let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
-        match base.rsplit_once('.') {
-            Some((s, e)) => format!("{s}.marked.{e}"),
-            None => format!("{base}.marked"),
-        }
-    });
-    let (files, report) = pipeline::embed_files(name, bytes, &siblings, &main_name, &opts).map_err(js_err)?;
-    let report = serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))?;
-    let mut files = files.into_iter();
-    let main = files.next().expect("the main file is always written");
-    Ok(EmbedOutput { bytes: main.bytes, report, extra: files.map(|f| (f.name, f.bytes)).collect(), main_name })
+    let mut prepared = PreparedModel::from_file(bytes, name, scheme, sibling_names, sibling_bytes, sibling_lengths)?;
+    let output_name = output_name.filter(|n| !n.is_empty()).unwrap_or_else(|| pipeline::marked_name(name));
+    prepared.embed_file(key, message, strength, Some(output_name), progress)
 }
 
 /// Extracts a mark from a suspect file, optionally against the original; returns JSON.
 /// Optional trailing arguments: the suspect's and then the original's sibling files, packed as
-/// for [`embed_file`].
+/// for [`embed_file`], and a progress callback.
 #[wasm_bindgen(js_name = extractFile)]
 #[allow(clippy::too_many_arguments)]
 pub fn extract_file(
@@ -147,23 +133,323 @@ pub fn extract_file(
     original_sibling_names: Option<String>,
     original_sibling_bytes: Option<Vec<u8>>,
     original_sibling_lengths: Option<Vec<u32>>,
+    progress: Option<ProgressCallback>,
 ) -> Result<String, JsError> {
-    let original = match (original_bytes, original_name) {
-        (Some(b), Some(n)) => Some((n, b)),
-        (Some(b), None) => Some((name.to_string(), b)),
-        _ => None,
+    match original_bytes {
+        Some(obytes) => {
+            let oname = original_name.unwrap_or_else(|| name.to_string());
+            let mut original = PreparedModel::from_file(
+                &obytes,
+                &oname,
+                scheme,
+                original_sibling_names,
+                original_sibling_bytes,
+                original_sibling_lengths,
+            )?;
+            original.extract_file(bytes, name, key, message, sibling_names, sibling_bytes, sibling_lengths, progress)
+        }
+        None => PreparedModel::from_file(bytes, name, scheme, sibling_names, sibling_bytes, sibling_lengths)?
+            .extract_blind(key, message, progress),
+    }
+}
+
+#[wasm_bindgen]
+extern "C" {
+    /// A JS function called as `(phase, done, total)` while a long operation runs, e.g.
+    /// `("spectra", 12, 70)`; what it returns or throws is ignored.
+    #[wasm_bindgen(typescript_type = "(phase: string, done: number, total: number) => void")]
+    pub type ProgressCallback;
+
+    #[wasm_bindgen(method, catch, js_name = call)]
+    fn call3(this: &ProgressCallback, ctx: &JsValue, phase: &str, done: u32, total: u32) -> Result<JsValue, JsValue>;
+}
+
+/// Calls `callback` (when there is one) as a [`pipeline::Progress`].
+fn reporter(callback: &Option<ProgressCallback>) -> impl FnMut(&str, usize, usize) + '_ {
+    move |phase, done, total| {
+        if let Some(f) = callback {
+            // A throwing callback must not unwind through the core; its error is dropped.
+            let _ = f.call3(&JsValue::NULL, phase, done as u32, total as u32);
+        }
+    }
+}
+
+fn json<T: serde::Serialize>(value: &T) -> Result<String, JsError> {
+    serde_json::to_string(value).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// A mesh given as flat arrays: `positions` (x, y, z per vertex) and `indices` (three per triangle).
+fn raw_mesh(positions: &[f64], indices: &[u32]) -> Result<RawMesh, MeshmarkError> {
+    if !positions.len().is_multiple_of(3) || !indices.len().is_multiple_of(3) {
+        return Err(MeshmarkError::InvalidArgument(format!(
+            "positions ({}) and indices ({}) must both hold a multiple of 3 numbers",
+            positions.len(),
+            indices.len()
+        )));
+    }
+    let raw = RawMesh {
+        positions: positions.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        triangles: indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
     };
-    let opts = ExtractOptions {
+    raw.validate()?;
+    Ok(raw)
+}
+
+fn flat(positions: &[[f64; 3]]) -> Vec<f64> {
+    positions.iter().flatten().copied().collect()
+}
+
+fn extract_options(key: &str, message: Option<String>, scheme: &str) -> ExtractOptions {
+    ExtractOptions {
         key: key.to_string(),
-        original,
+        original: None,
         message: message.filter(|m| !m.is_empty()),
-        scheme: scheme.filter(|s| !s.is_empty()),
-    };
-    let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
-    let original_siblings =
-        unpack_siblings(original_sibling_names, original_sibling_bytes, original_sibling_lengths).map_err(js_err)?;
-    let report = pipeline::extract_files(name, bytes, &siblings, &original_siblings, &opts).map_err(js_err)?;
-    serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))
+        scheme: Some(scheme.to_string()),
+    }
+}
+
+fn embed_options(key: &str, message: &str, strength: Option<f64>, scheme: &str) -> EmbedOptions {
+    EmbedOptions {
+        key: key.to_string(),
+        message: message.to_string(),
+        strength: strength.filter(|s| !s.is_nan()),
+        scheme: Some(scheme.to_string()),
+    }
+}
+
+/// Result of marking a mesh given as arrays: its new positions and the report.
+#[wasm_bindgen]
+pub struct MeshOutput {
+    positions: Vec<f64>,
+    report: String,
+}
+
+#[wasm_bindgen]
+impl MeshOutput {
+    /// The marked positions, x, y, z per input vertex (moved out; a second call returns an
+    /// empty array).
+    #[wasm_bindgen(js_name = takePositions)]
+    pub fn take_positions(&mut self) -> Vec<f64> {
+        std::mem::take(&mut self.positions)
+    }
+
+    /// The embed report as JSON (see `pipeline::EmbedReport`; `format` is empty).
+    #[wasm_bindgen(getter)]
+    pub fn report(&self) -> String {
+        self.report.clone()
+    }
+}
+
+/// Marks a mesh given as arrays (`positions` x, y, z per vertex; `indices` three per triangle):
+/// returns new positions for the same vertices, in the same order, and the report.
+#[wasm_bindgen(js_name = embedMesh)]
+pub fn embed_mesh(
+    positions: &[f64],
+    indices: &[u32],
+    key: &str,
+    message: &str,
+    strength: Option<f64>,
+    scheme: Option<String>,
+    progress: Option<ProgressCallback>,
+) -> Result<MeshOutput, JsError> {
+    PreparedModel::from_mesh(positions, indices, scheme)?.embed_positions(key, message, strength, progress)
+}
+
+/// Reads a mark from a mesh given as arrays, blind or (with `original_positions` and
+/// `original_indices`) against the original; returns JSON as `extractFile` does.
+#[wasm_bindgen(js_name = extractMesh)]
+#[allow(clippy::too_many_arguments)]
+pub fn extract_mesh(
+    positions: &[f64],
+    indices: &[u32],
+    key: &str,
+    original_positions: Option<Vec<f64>>,
+    original_indices: Option<Vec<u32>>,
+    message: Option<String>,
+    scheme: Option<String>,
+    progress: Option<ProgressCallback>,
+) -> Result<String, JsError> {
+    match (original_positions, original_indices) {
+        (Some(op), Some(oi)) => {
+            PreparedModel::from_mesh(&op, &oi, scheme)?.extract_mesh(positions, indices, key, message, progress)
+        }
+        (None, None) => PreparedModel::from_mesh(positions, indices, scheme)?.extract_blind(key, message, progress),
+        _ => {
+            Err(js_err(MeshmarkError::InvalidArgument("the original needs both its positions and its indices".into())))
+        }
+    }
+}
+
+/// Solves one patch job (from `PreparedModel.patchJob`) and returns the flat basis for
+/// `PreparedModel.installBasis`: what a worker runs, with its own instance of this module, to
+/// share the spectral work. The result is the same bits as the main thread's own computation.
+#[wasm_bindgen(js_name = solvePatchJob)]
+pub fn solve_patch_job(job: &[u32]) -> Result<Vec<f64>, JsError> {
+    crate::spectral::PatchJob::decode(job).and_then(|j| j.solve()).map_err(js_err)
+}
+
+/// A mesh read and partitioned once, for many operations: marking one copy per recipient (the
+/// spectral work is done once), reading many suspects against it as the original, or reading it
+/// blind. Its patch bases can be computed by workers: give each `patchJob(i)` to
+/// `solvePatchJob` in any instance and hand the result to `installBasis(i, ...)`; whatever is
+/// not installed is computed here when first needed (or by `computeBases`).
+#[wasm_bindgen]
+pub struct PreparedModel {
+    inner: pipeline::Prepared,
+}
+
+#[wasm_bindgen]
+impl PreparedModel {
+    /// Reads and partitions a mesh file (siblings packed as for `embedFile`); `scheme` empty or
+    /// undefined picks the default.
+    #[wasm_bindgen(js_name = fromFile)]
+    pub fn from_file(
+        bytes: &[u8],
+        name: &str,
+        scheme: Option<String>,
+        sibling_names: Option<String>,
+        sibling_bytes: Option<Vec<u8>>,
+        sibling_lengths: Option<Vec<u32>>,
+    ) -> Result<PreparedModel, JsError> {
+        let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
+        let scheme = scheme.filter(|s| !s.is_empty());
+        let inner = pipeline::Prepared::from_file(name, bytes, &siblings, scheme.as_deref()).map_err(js_err)?;
+        Ok(PreparedModel { inner })
+    }
+
+    /// Partitions a mesh given as arrays (`positions` x, y, z per vertex; `indices` three per
+    /// triangle).
+    #[wasm_bindgen(js_name = fromMesh)]
+    pub fn from_mesh(positions: &[f64], indices: &[u32], scheme: Option<String>) -> Result<PreparedModel, JsError> {
+        let raw = raw_mesh(positions, indices).map_err(js_err)?;
+        let scheme = scheme.filter(|s| !s.is_empty());
+        let inner = pipeline::Prepared::from_mesh(raw, scheme.as_deref()).map_err(js_err)?;
+        Ok(PreparedModel { inner })
+    }
+
+    /// The scheme it was prepared for.
+    #[wasm_bindgen(getter)]
+    pub fn scheme(&self) -> String {
+        self.inner.scheme().to_string()
+    }
+
+    /// Number of patches.
+    #[wasm_bindgen(getter, js_name = patchCount)]
+    pub fn patch_count(&self) -> usize {
+        self.inner.patch_count()
+    }
+
+    /// Vertices after welding.
+    #[wasm_bindgen(getter, js_name = weldedVertices)]
+    pub fn welded_vertices(&self) -> usize {
+        self.inner.welded().vertex_count()
+    }
+
+    /// Patch `i`'s job for `solvePatchJob`; empty once the bases are all computed.
+    #[wasm_bindgen(js_name = patchJob)]
+    pub fn patch_job(&mut self, i: usize) -> Result<Vec<u32>, JsError> {
+        match self.inner.plan() {
+            Some(plan) => plan.job(i).map(|j| j.encode()).map_err(js_err),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// Installs patch `i`'s basis as `solvePatchJob` returned it for `patchJob(i)`; checked.
+    #[wasm_bindgen(js_name = installBasis)]
+    pub fn install_basis(&mut self, i: usize, basis: &[f64]) -> Result<(), JsError> {
+        match self.inner.plan() {
+            Some(plan) => plan.install(i, basis).map_err(js_err),
+            None => Ok(()),
+        }
+    }
+
+    /// Computes every basis not installed yet, reporting `("spectra", done, total)`.
+    #[wasm_bindgen(js_name = computeBases)]
+    pub fn compute_bases(&mut self, progress: Option<ProgressCallback>) -> Result<(), JsError> {
+        self.inner.model(&mut reporter(&progress)).map(|_| ()).map_err(js_err)
+    }
+
+    /// Marks one copy of the prepared file with `message` under `key` and writes it in the
+    /// file's format (`outputName` as for `embedFile`).
+    #[wasm_bindgen(js_name = embedFile)]
+    pub fn embed_file(
+        &mut self,
+        key: &str,
+        message: &str,
+        strength: Option<f64>,
+        output_name: Option<String>,
+        progress: Option<ProgressCallback>,
+    ) -> Result<EmbedOutput, JsError> {
+        let opts = embed_options(key, message, strength, self.inner.scheme());
+        let main_name =
+            output_name.filter(|n| !n.is_empty()).unwrap_or_else(|| pipeline::marked_name(self.inner.name()));
+        let (files, report) = self.inner.embed_files(&opts, &main_name, &mut reporter(&progress)).map_err(js_err)?;
+        let report = json(&report)?;
+        let mut files = files.into_iter();
+        let main = files.next().expect("the main file is always written");
+        Ok(EmbedOutput { bytes: main.bytes, report, extra: files.map(|f| (f.name, f.bytes)).collect(), main_name })
+    }
+
+    /// Marks one copy and returns its positions (x, y, z per input vertex, input order).
+    #[wasm_bindgen(js_name = embedPositions)]
+    pub fn embed_positions(
+        &mut self,
+        key: &str,
+        message: &str,
+        strength: Option<f64>,
+        progress: Option<ProgressCallback>,
+    ) -> Result<MeshOutput, JsError> {
+        let opts = embed_options(key, message, strength, self.inner.scheme());
+        let (positions, report) = self.inner.embed_positions(&opts, &mut reporter(&progress)).map_err(js_err)?;
+        Ok(MeshOutput { positions: flat(&positions), report: json(&report)? })
+    }
+
+    /// Reads this mesh as a suspect, blind; JSON as `extractFile` returns.
+    #[wasm_bindgen(js_name = extractBlind)]
+    pub fn extract_blind(
+        &mut self,
+        key: &str,
+        message: Option<String>,
+        progress: Option<ProgressCallback>,
+    ) -> Result<String, JsError> {
+        let opts = extract_options(key, message, self.inner.scheme());
+        json(&self.inner.extract_blind(&opts, &mut reporter(&progress)).map_err(js_err)?)
+    }
+
+    /// Reads a suspect file against this mesh as the original; JSON as `extractFile` returns.
+    #[wasm_bindgen(js_name = extractFile)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn extract_file(
+        &mut self,
+        bytes: &[u8],
+        name: &str,
+        key: &str,
+        message: Option<String>,
+        sibling_names: Option<String>,
+        sibling_bytes: Option<Vec<u8>>,
+        sibling_lengths: Option<Vec<u32>>,
+        progress: Option<ProgressCallback>,
+    ) -> Result<String, JsError> {
+        let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
+        let suspect = crate::formats::read_set(name, bytes, &siblings).map_err(js_err)?;
+        let opts = extract_options(key, message, self.inner.scheme());
+        json(&self.inner.extract_against(suspect.mesh(), &opts, &mut reporter(&progress)).map_err(js_err)?)
+    }
+
+    /// Reads a suspect given as arrays against this mesh as the original.
+    #[wasm_bindgen(js_name = extractMesh)]
+    pub fn extract_mesh(
+        &mut self,
+        positions: &[f64],
+        indices: &[u32],
+        key: &str,
+        message: Option<String>,
+        progress: Option<ProgressCallback>,
+    ) -> Result<String, JsError> {
+        let suspect = raw_mesh(positions, indices).map_err(js_err)?;
+        let opts = extract_options(key, message, self.inner.scheme());
+        json(&self.inner.extract_against(&suspect, &opts, &mut reporter(&progress)).map_err(js_err)?)
+    }
 }
 
 /// The core's version.
