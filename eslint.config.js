@@ -10,7 +10,7 @@ export default tseslint.config(
   js.configs.recommended,
   ...tseslint.configs.recommended,
   {
-    files: ['web/app/**/*.ts'],
+    files: ['web/app/**/*.ts', 'examples/viewer/**/*.ts', 'tests/fixtures/consumer/**/*.ts'],
     languageOptions: { globals: { ...globals.browser, ...globals.worker } },
   },
   {
@@ -18,7 +18,7 @@ export default tseslint.config(
     languageOptions: { globals: globals.serviceworker },
   },
   {
-    files: ['scripts/**', 'tests/**', 'web/cli/**', '*.config.*'],
+    files: ['scripts/**', 'tests/**', 'web/cli/**', 'examples/*.mjs', '*.config.*'],
     languageOptions: { globals: globals.node },
   },
   {

@@ -17,6 +17,7 @@ const checks = [
   ['prettier', bin('prettier'), ['--check', '.']],
   ['tsc (app)', bin('tsc'), ['-p', 'web/app/tsconfig.json']],
   ['tsc (tests)', bin('tsc'), ['-p', 'tests/tsconfig.json']],
+  ['tsc (examples)', bin('tsc'), ['-p', 'examples/tsconfig.json']],
   ['vitest', bin('vitest'), ['run']],
 ];
 
