@@ -1,6 +1,7 @@
 // `npm run bench`: times embed and extract in Node wasm on the benchmark meshes (median of N
 // runs, each mesh in its own process so peak memory is per mesh), and, when the core has a
-// native bench binary (crate/src/bin/bench.rs), the native timings beside them.
+// native bench binary (crate/src/bin/bench.rs), the native timings beside them; then the npm
+// package's size and the wasm's, raw and gzipped.
 //
 //   npm run bench [-- --runs N] [-- FILE...]
 //   npm run bench -- --profile [FILE...]   time of each phase, Node wasm and native
@@ -10,6 +11,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { basename, join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { parseArgs } from 'node:util';
+import { gzipSync } from 'node:zlib';
 import { build } from './build.mjs';
 import { setup } from './setup.mjs';
 import { capture, crateDir, root } from './tools.mjs';
@@ -140,6 +142,28 @@ function nativeTimings(files, runs, profile = false) {
   return { note: 'native: cargo run --release --bin bench', rows };
 }
 
+/** What a consumer downloads: the packed npm package, and the wasm raw and gzipped (as served). */
+function sizeLines() {
+  const kB = (bytes) => `${(bytes / 1000).toFixed(1)} kB`;
+  const lines = [];
+  const out = capture('npm', ['pack', '--dry-run', '--json']);
+  try {
+    const [pack] = JSON.parse(out ?? '');
+    lines.push(
+      `package: ${pack.filename} ${kB(pack.size)} packed, ${kB(pack.unpackedSize)} unpacked, ` +
+        `${pack.files.length} files (npm pack --dry-run)`,
+    );
+  } catch {
+    lines.push('package: npm pack --dry-run --json failed');
+  }
+  const wasm = readFileSync(join(root, 'dist', 'wasm', 'meshmark_bg.wasm'));
+  lines.push(
+    `wasm: ${kB(wasm.length)} raw, ${kB(gzipSync(wasm, { level: 9 }).length)} gzipped ` +
+      `(dist/wasm/meshmark_bg.wasm, zlib level 9)`,
+  );
+  return lines;
+}
+
 /** The table: a header and a cell function of (Node wasm result, native result) per column. */
 const COLUMNS = [
   ['mesh', (r) => r.file],
@@ -231,6 +255,7 @@ async function main() {
       rows,
     ),
   );
+  console.log(`\n${sizeLines().join('\n')}`);
   const failed = results.filter((r) => r.error !== undefined || r.detected === false);
   for (const r of failed) console.log(`${r.file}: ${r.error ?? 'mark not read back'}`);
   process.exitCode = failed.length === 0 ? 0 : 1;
