@@ -15,6 +15,7 @@ import {
   requireString,
 } from './check.js';
 import { loadCore } from './loader.js';
+import { coreProgress, type OnProgress } from './progress.js';
 
 /** What to embed and how. */
 export interface EmbedOptions {
@@ -40,6 +41,11 @@ export interface EmbedOptions {
    * read back after compression and the report's `warnings` say whether the mark weakened.
    */
   recompress?: Recompression;
+  /**
+   * Called as the core works: `{ phase, done, total }` with phases `"spectra"` (patch bases,
+   * most of the time), `"mark"` and `"write"`.
+   */
+  onProgress?: OnProgress;
 }
 
 /** For quantized glTF positions: the mark as read back from the written file. */
@@ -131,6 +137,7 @@ export async function embedFile(
   const strength = optionalNumber('strength', options.strength);
   const scheme = optionalString('scheme', options.scheme);
   const outputName = optionalString('outputName', options.outputName);
+  const progress = coreProgress(options.onProgress);
   const warnings: string[] = [];
   let input = bytes;
   let siblings = options.siblings;
@@ -146,7 +153,7 @@ export async function embedFile(
   const packed = packFiles('siblings', siblings);
   const core = await loadCore();
   const out = guard(() =>
-    core.embedFile(input, name, key, message, strength, scheme, ...packed, outputName),
+    core.embedFile(input, name, key, message, strength, scheme, ...packed, outputName, progress),
   );
   try {
     const report = parseReport<EmbedReport>(guard(() => out.report));

@@ -6,6 +6,7 @@ import { compressionOf, decompressGltf } from './decompress.js';
 import { packFiles } from './siblings.js';
 import { optionalString, parseReport, requireBytes, requireString } from './check.js';
 import { loadCore } from './loader.js';
+import { coreProgress, type OnProgress } from './progress.js';
 
 /** A mesh file in memory: its bytes and its name (the extension tells the format). */
 export interface MeshFile {
@@ -27,6 +28,12 @@ export interface ExtractOptions {
   scheme?: string;
   /** Files the suspect refers to: a `.gltf`'s external `.bin` buffers. */
   siblings?: MeshFile[];
+  /**
+   * Called as the core works: `{ phase, done, total }` with phases `"spectra"` (patch bases of
+   * the mesh read, most of the time), `"registration"` (informed: aligning the suspect) and
+   * `"mark"`.
+   */
+  onProgress?: OnProgress;
 }
 
 /** What an extraction found (field names as in the CLI's JSON). */
@@ -81,6 +88,7 @@ export async function extractFile(
   const message = optionalString('message', options.message);
   const scheme = optionalString('scheme', options.scheme);
   const original = options.original;
+  const progress = coreProgress(options.onProgress);
   if (original !== undefined) {
     requireBytes('original.bytes', original.bytes);
     requireString('original.name', original.name);
@@ -108,6 +116,7 @@ export async function extractFile(
       scheme,
       ...packFiles('siblings', s.siblings),
       ...packFiles('original.siblings', o?.siblings),
+      progress,
     ),
   );
   return parseReport<ExtractReport>(json);

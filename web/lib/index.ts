@@ -1,5 +1,6 @@
-// meshmark's npm API: mark a mesh file and find the mark again, entirely in this process (the
-// wasm core runs locally; no mesh is sent anywhere). Re-exports the typed wrappers.
+// meshmark's npm API: mark a mesh and find the mark again, entirely in this process (the wasm
+// core runs locally; no mesh is sent anywhere), at three levels: files, typed arrays and three.js
+// geometry, plus a prepared mesh for many copies. Re-exports the typed wrappers.
 
 export { attackFile, attackSuite } from './attack.js';
 export type { AttackOptions, AttackReport, AttackResult, AttackSpec } from './attack.js';
@@ -16,3 +17,23 @@ export type { CoreErrorCode, ErrorCode } from './errors.js';
 export { ready, wasmMemoryBytes } from './loader.js';
 export type { WasmSource } from './loader.js';
 export { coreVersion } from './version.js';
+export { embedPositions, extractPositions } from './arrays.js';
+export type {
+  EmbedPositionsOptions,
+  EmbedPositionsResult,
+  ExtractPositionsOptions,
+  IndexArray,
+  PositionArray,
+} from './arrays.js';
+export { embedGeometry, extractGeometry, verifyScene } from './three.js';
+export type {
+  EmbedGeometryOptions,
+  EmbedGeometryResult,
+  EmbedSceneResult,
+  ExtractGeometryOptions,
+  GeometrySource,
+  NormalsMode,
+} from './three.js';
+export { PreparedMesh, prepareFile, prepareMesh } from './prepared.js';
+export type { PrepareOptions, PreparedEmbedOptions, PreparedExtractOptions } from './prepared.js';
+export type { OnProgress, Progress } from './progress.js';

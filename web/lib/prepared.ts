@@ -1,0 +1,311 @@
+// A mesh read and partitioned once, for many operations: one marked copy per recipient with the
+// spectral work done once, or many suspects read against it as the original. The typed class
+// over the core's PreparedModel; it owns the wasm object until dispose().
+
+import { guard, MeshmarkError } from './errors.js';
+import { coreMesh, type IndexArray, type PositionArray } from './arrays.js';
+import {
+  optionalNumber,
+  optionalString,
+  parseReport,
+  requireBytes,
+  requireString,
+} from './check.js';
+import { compressionOf, decompressGltf } from './decompress.js';
+import type { EmbedReport, EmbedResult } from './embed.js';
+import type { ExtractReport, MeshFile } from './extract.js';
+import { loadCore } from './loader.js';
+import type { PreparedModel } from '../wasm/meshmark.js';
+import { coreProgress, type OnProgress } from './progress.js';
+import { packFiles } from './siblings.js';
+
+/** How to prepare a file. */
+export interface PrepareOptions {
+  /** Scheme name; omitted, the default scheme. Every operation on the model uses it. */
+  scheme?: string;
+  /** Files the input refers to: a `.gltf`'s external `.bin` buffers, named as its URIs say. */
+  siblings?: MeshFile[];
+}
+
+/** One marked copy: what {@link embedFile} takes, less what preparing fixed. */
+export interface PreparedEmbedOptions {
+  key: string;
+  message: string;
+  strength?: number;
+  /** Name of the main output file (default `<input stem>.marked.<ext>`). */
+  outputName?: string;
+  onProgress?: OnProgress;
+}
+
+/** One reading against the prepared model, or of it. */
+export interface PreparedExtractOptions {
+  key: string;
+  /** The message expected; the report then counts `bitErrors`. */
+  message?: string;
+  /** Files the suspect refers to: a `.gltf`'s external `.bin` buffers. */
+  siblings?: MeshFile[];
+  onProgress?: OnProgress;
+}
+
+type CoreModel = PreparedModel;
+
+/**
+ * A mesh file read, welded and partitioned once (see {@link prepareFile}). The first operation
+ * computes the patch bases (most of an embed's time); later ones reuse them. Call `dispose()`
+ * when done: the model holds the mesh and its bases in wasm memory.
+ */
+export class PreparedMesh {
+  #model: CoreModel | undefined;
+  readonly #warnings: string[];
+
+  /** @internal Use {@link prepareFile} or {@link prepareMesh}. */
+  constructor(model: CoreModel, warnings: string[]) {
+    this.#model = model;
+    this.#warnings = warnings;
+  }
+
+  #live(): CoreModel {
+    if (this.#model === undefined) {
+      throw new MeshmarkError('INVALID_ARGUMENT', 'this prepared mesh was disposed');
+    }
+    return this.#model;
+  }
+
+  /** The scheme every operation uses. */
+  get scheme(): string {
+    return this.#live().scheme;
+  }
+
+  /** Patches the mesh was split into. */
+  get patches(): number {
+    return this.#live().patchCount;
+  }
+
+  /** Vertices after welding coincident positions. */
+  get weldedVertices(): number {
+    return this.#live().weldedVertices;
+  }
+
+  /**
+   * Computes the patch bases now (else the first operation does), reporting `"spectra"`
+   * progress: lets an app pay the wait up front, with a progress bar.
+   *
+   * @example
+   * ```ts
+   * prepared.computeBases((p) => bar.update(p.done / p.total));
+   * ```
+   */
+  computeBases(onProgress?: OnProgress): void {
+    const progress = coreProgress(onProgress);
+    const model = this.#live();
+    guard(() => model.computeBases(progress));
+  }
+
+  /**
+   * Marks one copy of the prepared file, as {@link embedFile} would (same bytes for the same
+   * key, message and strength), in the file's format.
+   *
+   * @example
+   * ```ts
+   * const { bytes, report } = prepared.embedFile({ key, message: 'buyer42' });
+   * ```
+   */
+  embedFile(options: PreparedEmbedOptions): EmbedResult {
+    const key = requireString('key', options.key);
+    const message = requireString('message', options.message);
+    const strength = optionalNumber('strength', options.strength);
+    const outputName = optionalString('outputName', options.outputName);
+    const progress = coreProgress(options.onProgress);
+    const model = this.#live();
+    const out = guard(() => model.embedFile(key, message, strength, outputName, progress));
+    try {
+      const report = parseReport<EmbedReport>(guard(() => out.report));
+      report.warnings = [...this.#warnings, ...report.warnings];
+      const files: MeshFile[] = [{ name: out.mainName, bytes: guard(() => out.takeBytes()) }];
+      for (let i = 0; i < out.extraCount; i++) {
+        files.push({ name: out.extraName(i), bytes: guard(() => out.takeExtra(i)) });
+      }
+      return { bytes: files[0]?.bytes ?? new Uint8Array(), files, report };
+    } finally {
+      out.free();
+    }
+  }
+
+  /**
+   * Marks one copy and returns its positions only (x, y, z per input vertex, input order), as
+   * doubles: for a caller that writes the file itself.
+   *
+   * @example
+   * ```ts
+   * const { positions } = prepared.embedPositions({ key, message: 'buyer42' });
+   * ```
+   */
+  embedPositions(options: Omit<PreparedEmbedOptions, 'outputName'>): {
+    positions: Float64Array;
+    report: EmbedReport;
+  } {
+    const key = requireString('key', options.key);
+    const message = requireString('message', options.message);
+    const strength = optionalNumber('strength', options.strength);
+    const progress = coreProgress(options.onProgress);
+    const model = this.#live();
+    const out = guard(() => model.embedPositions(key, message, strength, progress));
+    try {
+      const report = parseReport<EmbedReport>(guard(() => out.report));
+      return { positions: guard(() => out.takePositions()), report };
+    } finally {
+      out.free();
+    }
+  }
+
+  /**
+   * Reads a suspect file against the prepared mesh as the original (informed extraction). A
+   * Draco- or meshopt-compressed glTF suspect is decoded first.
+   *
+   * @example
+   * ```ts
+   * const report = await prepared.extractFile(found, 'found.glb', { key });
+   * ```
+   */
+  async extractFile(
+    bytes: Uint8Array,
+    name: string,
+    options: PreparedExtractOptions,
+  ): Promise<ExtractReport> {
+    requireBytes('bytes', bytes);
+    requireString('name', name);
+    const key = requireString('key', options.key);
+    const message = optionalString('message', options.message);
+    const progress = coreProgress(options.onProgress);
+    let input = bytes;
+    let siblings = options.siblings;
+    if (compressionOf(bytes, name).length > 0) {
+      input = (await decompressGltf(bytes, name, siblings ?? [])).bytes;
+      siblings = undefined;
+    }
+    const packed = packFiles('siblings', siblings);
+    const model = this.#live();
+    return parseReport<ExtractReport>(
+      guard(() => model.extractFile(input, name, key, message, ...packed, progress)),
+    );
+  }
+
+  /**
+   * Reads a suspect given as arrays against the prepared mesh as the original.
+   *
+   * @example
+   * ```ts
+   * const report = prepared.extractPositions(positions, indices, { key });
+   * ```
+   */
+  extractPositions(
+    positions: PositionArray,
+    indices: IndexArray,
+    options: Omit<PreparedExtractOptions, 'siblings'>,
+  ): ExtractReport {
+    const mesh = coreMesh('positions', positions, indices);
+    const key = requireString('key', options.key);
+    const message = optionalString('message', options.message);
+    const progress = coreProgress(options.onProgress);
+    const model = this.#live();
+    return parseReport<ExtractReport>(
+      guard(() => model.extractMesh(mesh.positions, mesh.indices, key, message, progress)),
+    );
+  }
+
+  /**
+   * Reads the prepared mesh itself as a suspect, blind (no original).
+   *
+   * @example
+   * ```ts
+   * const report = (await prepareFile(found, 'found.obj')).extractBlind({ key });
+   * ```
+   */
+  extractBlind(options: Omit<PreparedExtractOptions, 'siblings'>): ExtractReport {
+    const key = requireString('key', options.key);
+    const message = optionalString('message', options.message);
+    const progress = coreProgress(options.onProgress);
+    const model = this.#live();
+    return parseReport<ExtractReport>(guard(() => model.extractBlind(key, message, progress)));
+  }
+
+  /** Frees the wasm memory; any later call throws `INVALID_ARGUMENT`. Safe to call twice. */
+  dispose(): void {
+    this.#model?.free();
+    this.#model = undefined;
+  }
+}
+
+/**
+ * Reads and partitions a mesh file once, for marking many copies (one per recipient: each
+ * after the first skips the spectral work, which is most of an embed) or reading many suspects
+ * against it. Draco- or meshopt-compressed glTF is decoded first, and each copy is written
+ * uncompressed, as {@link embedFile} does.
+ *
+ * @example
+ * ```ts
+ * import { readFile, writeFile } from 'node:fs/promises';
+ * import { prepareFile } from 'meshmark';
+ *
+ * const prepared = await prepareFile(await readFile('duck.glb'), 'duck.glb');
+ * try {
+ *   for (const buyer of ['alice', 'bob', 'carol']) {
+ *     const { bytes } = prepared.embedFile({ key: 'secret', message: buyer });
+ *     await writeFile(`duck.${buyer}.glb`, bytes);
+ *   }
+ * } finally {
+ *   prepared.dispose();
+ * }
+ * ```
+ */
+export async function prepareFile(
+  bytes: Uint8Array,
+  name: string,
+  options: PrepareOptions = {},
+): Promise<PreparedMesh> {
+  requireBytes('bytes', bytes);
+  requireString('name', name);
+  const scheme = optionalString('scheme', options.scheme);
+  let input = bytes;
+  let siblings = options.siblings;
+  const warnings: string[] = [];
+  const compressed = compressionOf(bytes, name);
+  if (compressed.length > 0) {
+    input = (await decompressGltf(bytes, name, siblings ?? [])).bytes;
+    siblings = undefined;
+    warnings.push(
+      `the input was compressed (${compressed.join(', ')}); it was decoded and the marked file ` +
+        'is written uncompressed (re-compressing would move the positions again and weaken the mark)',
+    );
+  }
+  const packed = packFiles('siblings', siblings);
+  const core = await loadCore();
+  return new PreparedMesh(
+    guard(() => core.PreparedModel.fromFile(input, name, scheme, ...packed)),
+    warnings,
+  );
+}
+
+/**
+ * Partitions a mesh given as typed arrays once (see {@link prepareFile}); `embedFile` then has
+ * no file to write, use `embedPositions`.
+ *
+ * @example
+ * ```ts
+ * const prepared = await prepareMesh(positions, indices);
+ * const { positions: marked } = prepared.embedPositions({ key: 'secret', message: 'buyer42' });
+ * ```
+ */
+export async function prepareMesh(
+  positions: PositionArray,
+  indices: IndexArray,
+  options: Omit<PrepareOptions, 'siblings'> = {},
+): Promise<PreparedMesh> {
+  const mesh = coreMesh('positions', positions, indices);
+  const scheme = optionalString('scheme', options.scheme);
+  const core = await loadCore();
+  return new PreparedMesh(
+    guard(() => core.PreparedModel.fromMesh(mesh.positions, mesh.indices, scheme)),
+    [],
+  );
+}
