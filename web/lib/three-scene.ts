@@ -230,14 +230,16 @@ export function writeScene(
     const inverse = world === null ? null : inverseLinear(world);
     for (let i = 0; i < position.count; i++) {
       const o = (first + i) * 3;
-      const local = [position.getX(i), position.getY(i), position.getZ(i)];
       const d = [0, 1, 2].map((k) => (marked[o + k] ?? 0) - (read.positions[o + k] ?? 0));
+      // An unmoved vertex keeps its stored bits (no round trip through the matrix).
+      if (d[0] === 0 && d[1] === 0 && d[2] === 0) continue;
+      const local = [position.getX(i), position.getY(i), position.getZ(i)];
       for (let c = 0; c < 3; c++) {
         const value =
           inverse === null
             ? (marked[o + c] ?? 0)
             : (local[c] ?? 0) + (inverse[c] ?? []).reduce((s, v, k) => s + v * (d[k] ?? 0), 0);
-        if (d[0] !== 0 || d[1] !== 0 || d[2] !== 0) writeCoordinate(position, i, c, value);
+        writeCoordinate(position, i, c, value);
       }
     }
     if ('isInterleavedBufferAttribute' in position) position.data.needsUpdate = true;
