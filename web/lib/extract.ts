@@ -58,8 +58,11 @@ export interface ExtractReport {
   carriers: number;
   /** Bits with no surviving carrier: payload bits (classic, robust blind) or coded bits of the 210-bit codeword (robust informed). */
   erasedBits: number;
-  /** `log10` of `pValue`, which stays meaningful where `pValue` itself underflows to 0. */
-  log10PValue: number;
+  /**
+   * `log10` of `pValue`, which stays meaningful where `pValue` itself underflows to 0. The core
+   * always sends it; optional so that reports written by hand (tests, fixtures) still type-check.
+   */
+  log10PValue?: number;
   /** Informed: RMS distance of the registered suspect to the original, % of the diagonal. */
   registrationRmsPercent?: number;
   /** Informed: share of the suspect that overlaps the original after registration. */

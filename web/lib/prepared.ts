@@ -229,7 +229,14 @@ export class PreparedMesh {
     return parseReport<ExtractReport>(guard(() => model.extractBlind(key, message, progress)));
   }
 
-  /** Frees the wasm memory; any later call throws `INVALID_ARGUMENT`. Safe to call twice. */
+  /**
+   * Frees the wasm memory; any later call throws `INVALID_ARGUMENT`. Safe to call twice.
+   *
+   * @example
+   * ```ts
+   * try { prepared.embedFile({ key, message }); } finally { prepared.dispose(); }
+   * ```
+   */
   dispose(): void {
     this.#model?.free();
     this.#model = undefined;

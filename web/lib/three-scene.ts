@@ -44,7 +44,14 @@ function isMesh(value: Object3D): value is Mesh {
   return (value as { isMesh?: unknown }).isMesh === true && isGeometry((value as Mesh).geometry);
 }
 
-/** The 3×3 inverse of a column-major 4×4 matrix's linear part (row-major result), or null. */
+/**
+ * The 3×3 inverse of a column-major 4×4 matrix's linear part (row-major result), or null.
+ *
+ * @example
+ * ```ts
+ * inverseLinear(mesh.matrixWorld.elements); // null for a zero-scale mesh
+ * ```
+ */
 export function inverseLinear(m: readonly number[]): number[][] | null {
   const a = (r: number, c: number): number => m[c * 4 + r] ?? 0;
   const cof = (r: number, c: number): number => {
@@ -167,7 +174,14 @@ const INTEGER_RANGE = new Map<unknown, [number, number]>([
   [Uint32Array, [0, 4294967295]],
 ]);
 
-/** Bits per stored coordinate when positions are stored as integers, else null. */
+/**
+ * Bits per stored coordinate when positions are stored as integers, else null.
+ *
+ * @example
+ * ```ts
+ * integerBits(quantizedGeometry); // 16 for Int16 positions
+ * ```
+ */
 export function integerBits(geometry: BufferGeometry): number | null {
   const position = positionOf(geometry);
   if (
@@ -257,6 +271,11 @@ export function writeScene(
 /**
  * A clone of `root` (Object3D.clone: materials shared, hierarchy copied) whose meshes show the
  * marked geometries.
+ *
+ * @example
+ * ```ts
+ * scene.add(cloneWith(gltf.scene, writeScene(read, marked, 'keep')));
+ * ```
  */
 export function cloneWith(root: Object3D, marked: Map<BufferGeometry, BufferGeometry>): Object3D {
   const clone = root.clone(true);
