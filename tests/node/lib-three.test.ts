@@ -1,6 +1,7 @@
 // The three.js level on real loads: the Duck GLB through GLTFLoader and Spot through OBJLoader,
 // marked with embedGeometry (only positions change), read with extractGeometry, and checked
-// against the file level both ways (same positions, same payload, same bit errors).
+// against the file level both ways (same positions, same payload, same bit errors), also on the
+// many-mesh CesiumMilkTruck.
 
 import { readFileSync } from 'node:fs';
 import {
@@ -137,6 +138,18 @@ describe('the Duck through GLTFLoader', async () => {
       expect(verdict(viaFile)).toEqual(verdict(viaThree));
     }
   });
+});
+
+it('reads the CesiumMilkTruck (several meshes, a wheel geometry shown twice) as the GLB reader does', async () => {
+  const bytes = new Uint8Array(readFileSync(fixture('CesiumMilkTruck.glb')));
+  const loaded = await loadGlb(bytes);
+  const viaThree = await embedGeometry(loaded, { key, message: 'truck' });
+  const viaFile = await embedFile(bytes, 'truck.glb', { key, message: 'truck' });
+  expect(meshesOf(loaded).length).toBeGreaterThan(viaThree.geometries.size);
+  expect({ ...viaThree.report, format: 'GLB' }).toEqual(viaFile.report);
+  expect(worldPositions(viaThree.object as Group)).toEqual(
+    worldPositions(await loadGlb(viaFile.bytes)),
+  );
 });
 
 describe('Spot through OBJLoader (non-indexed, normals and UVs per corner)', async () => {
