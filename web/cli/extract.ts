@@ -1,23 +1,62 @@
-// `meshmark extract`: read SUSPECT (and --original), look for the mark in the wasm core, print a
-// verdict in plain words or (with --json) one JSON line with the report and the time taken.
+// `meshmark extract`: read SUSPECT (and --original), look for the mark in the wasm core, name the
+// recipient whose copy it is (--recipients), write a verification report (--report), then print
+// a verdict in plain words or (with --json) one JSON line with the report and the time taken.
 
-import { basename } from 'node:path';
-import { extractFile, ready, type ExtractReport } from '../lib/index.js';
+import { basename, dirname, join } from 'node:path';
+import {
+  coreVersion,
+  extractFile,
+  ready,
+  type ExtractReport,
+  type MeshFile,
+} from '../lib/index.js';
+import { matchRecipient, type Recipient } from '../lib/recipients.js';
 import { blame } from './failure.js';
-import { readInput, readSiblings } from './files.js';
+import { readInput, readRecipients, readSiblings, samePath, writeOutputs } from './files.js';
 import { probability, seconds } from '../common/numbers.js';
-import type { ExtractArgs } from './usage.js';
+import { hashedFile, reportHtml, verificationReport, type CheckResult } from './report.js';
+import { UsageError, type ExtractArgs } from './usage.js';
 
-function verdict(report: ExtractReport): string {
+function verdictLine(report: ExtractReport): string {
   const how = `p-value ${probability(report.pValue)}, ${report.evidence}`;
   return report.detected ? `mark found (${how})` : `no mark found for this key (${how})`;
 }
 
+/** The lines about which recipient's copy this is. */
+function recipientLines(result: CheckResult, list: string): string[] {
+  const n = result.recipientCount ?? 0;
+  const bits = (errors: number | null | undefined): string => `${errors} of 64 bits differ`;
+  const chance =
+    `chance that an unrelated payload comes this close to one of the ${n}: ` +
+    probability(result.recipientPValue ?? 1);
+  const next =
+    result.runnerUp === null || result.runnerUp === undefined
+      ? []
+      : [`  next closest: ${result.runnerUp} (${bits(result.runnerUpBitErrors)})`];
+  if (result.recipient !== null && result.recipient !== undefined) {
+    return [
+      `  recipient: ${result.recipient} (${bits(result.recipientBitErrors)}; ${chance})`,
+      ...next,
+    ];
+  }
+  return [
+    `  recipient: none of the ${n} in ${list} conclusively` +
+      ` (closest ${result.closestRecipient}, ${bits(result.recipientBitErrors)}; ${chance})`,
+    ...next,
+  ];
+}
+
 /** Runs `meshmark extract`; `print` receives each line for stdout. */
 export async function runExtract(args: ExtractArgs, print: (line: string) => void): Promise<void> {
+  const report = args.report;
+  for (const input of [args.suspect, args.original, args.recipients]) {
+    if (report !== undefined && input !== undefined && samePath(input, report)) {
+      throw new UsageError(`${report}: the report would overwrite the input`, 'extract');
+    }
+  }
   const suspect = await readInput(args.suspect);
   const siblings = await readSiblings(args.suspect, suspect);
-  let original;
+  let original: MeshFile | undefined;
   if (args.original !== undefined) {
     const bytes = await readInput(args.original);
     original = {
@@ -26,6 +65,9 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       siblings: await readSiblings(args.original, bytes),
     };
   }
+  // Read before the (long) extraction, so a bad list fails at once.
+  let list: { recipients: Recipient[]; bytes: Uint8Array } | undefined;
+  if (args.recipients !== undefined) list = await readRecipients(args.recipients);
   // The core does not say which of the two files a parse error is in, so both are named.
   const label =
     args.original === undefined
@@ -33,7 +75,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       : `${args.suspect} (against original ${args.original})`;
   await ready(); // outside the timed part
   const started = performance.now();
-  const report = await blame(
+  const found = await blame(
     label,
     extractFile(suspect, basename(args.suspect), {
       key: args.key,
@@ -43,25 +85,61 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       siblings,
     }),
   );
+  const result: CheckResult =
+    list === undefined
+      ? found
+      : { ...found, ...matchRecipient(found.payload, found.detected, list.recipients) };
   const elapsed = (performance.now() - started) / 1000;
+
+  if (report !== undefined) {
+    const buffers = [
+      ...siblings.map((s) => hashedFile(join(dirname(args.suspect), s.name), s.bytes)),
+      ...(original?.siblings ?? []).map((s) =>
+        hashedFile(join(dirname(args.original ?? ''), s.name), s.bytes),
+      ),
+    ];
+    const record = verificationReport({
+      files: {
+        suspect: hashedFile(args.suspect, suspect),
+        ...(original && args.original
+          ? { original: hashedFile(args.original, original.bytes) }
+          : {}),
+        ...(buffers.length > 0 ? { buffers } : {}),
+        ...(list && args.recipients ? { recipients: hashedFile(args.recipients, list.bytes) } : {}),
+      },
+      expectedMessage: args.message,
+      coreVersion: await coreVersion(),
+      result,
+    });
+    const text = report.toLowerCase().endsWith('.html')
+      ? reportHtml(record)
+      : `${JSON.stringify(record, null, 2)}\n`;
+    await writeOutputs([{ path: report, bytes: new TextEncoder().encode(text) }]);
+  }
 
   if (args.json) {
     print(
       JSON.stringify({
-        ...report,
+        ...result,
         seconds: elapsed,
         suspect: args.suspect,
         original: args.original, // dropped by JSON.stringify when undefined
+        recipientsFile: args.recipients,
+        reportFile: report,
       }),
     );
     return;
   }
-  print(`${args.suspect}: ${verdict(report)} in ${seconds(elapsed)}`);
-  if (report.detected) {
-    const text = report.message === null ? '' : `message ${JSON.stringify(report.message)}, `;
-    print(`  ${text}payload ${report.payload}`);
+  print(`${args.suspect}: ${verdictLine(found)} in ${seconds(elapsed)}`);
+  if (found.detected) {
+    const text = found.message === null ? '' : `message ${JSON.stringify(found.message)}, `;
+    print(`  ${text}payload ${found.payload}`);
   }
-  if (report.bitErrors !== undefined) {
-    print(`  ${report.bitErrors} of 64 bits differ from --message`);
+  if (found.bitErrors !== undefined) {
+    print(`  ${found.bitErrors} of 64 bits differ from --message`);
   }
+  if (args.recipients !== undefined) {
+    for (const line of recipientLines(result, args.recipients)) print(line);
+  }
+  if (report !== undefined) print(`  report written to ${report}`);
 }

@@ -4,6 +4,7 @@
 
 import { coreVersion } from '../lib/index.js';
 import { runAttack } from './attack.js';
+import { runBatch } from './batch.js';
 import { runEmbed } from './embed.js';
 import { runExtract } from './extract.js';
 import { CliError } from './failure.js';
@@ -22,6 +23,8 @@ async function run(argv: string[]): Promise<void> {
       return print(`meshmark core ${await coreVersion()}`);
     case 'embed':
       return runEmbed(call.args, print);
+    case 'batch':
+      return runBatch(call.args, print);
     case 'extract':
       return runExtract(call.args, print);
     case 'attack':

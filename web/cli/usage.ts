@@ -1,5 +1,6 @@
 // The command line's grammar: help texts and option parsing (node:util parseArgs) for the
-// `embed` and `extract` commands. Anything the user typed wrong becomes a UsageError.
+// `embed` (one copy, or one per recipient), `extract` and `attack` commands. Anything the user
+// typed wrong becomes a UsageError.
 
 import { parseArgs } from 'node:util';
 import { CliError } from './failure.js';
@@ -8,7 +9,9 @@ export const MAIN_HELP = `meshmark: invisible watermarks for 3D meshes, made and
 
 Usage:
   meshmark embed INPUT OUTPUT --key SECRET --message MSG [--strength S] [--scheme NAME] [--json]
-  meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG] [--scheme NAME] [--json]
+  meshmark embed INPUT --key SECRET --recipients CSV --out-dir DIR [--strength S] [--json]
+  meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG | --recipients CSV]
+                   [--report FILE] [--scheme NAME] [--json]
   meshmark attack NAME LEVEL INPUT OUTPUT [--seed N] [--json]
   meshmark --help | --version
 
@@ -18,19 +21,32 @@ OUTPUT as <OUTPUT stem>.bin.
 Run 'meshmark embed --help', 'meshmark extract --help' or 'meshmark attack --help' for details.`;
 
 export const EMBED_HELP = `Usage: meshmark embed INPUT OUTPUT --key SECRET --message MSG [options]
+       meshmark embed INPUT --key SECRET --recipients CSV --out-dir DIR [options]
 
 Hides MSG in the geometry of INPUT under the passphrase SECRET and writes OUTPUT (same format).
+With --recipients, writes one marked copy per recipient into DIR instead, reading INPUT and
+doing its spectral work once: DIR/<INPUT stem>.<id>.<ext> (ids made safe as file names:
+letters, digits, . _ - kept, anything else _), plus DIR/recipients.json, the manifest (id,
+file, payload, SHA-256 of each file, distortion). All copies are written or none is.
 
   --key SECRET      passphrase; the same one is needed to find the mark
   --message MSG     up to 8 bytes of text, or hex: followed by 16 hex digits
+  --recipients CSV  a CSV file with a header row naming an 'id' column and optionally a
+                    'message' column (quotes, CRLF and a BOM are fine). Each copy's
+                    payload: its message if given, else the id if it is a valid
+                    message, else hex: and the first 8 bytes of SHA-256 of the id
+  --out-dir DIR     where the copies go (created if missing); needs --recipients
   --strength S      scheme strength (default: the scheme's own)
   --recompress M    re-compress a glTF output: meshopt (lossless on positions) or
                     draco (16-bit positions, weakens the mark); the report says
                     how the mark fared
   --scheme NAME     marking scheme (default: the core's default scheme)
   --json            print the report as one JSON line (capacity, mrmsPercent,
-                    hausdorffPercent, seconds, ...)
-  -h, --help        show this help`;
+                    hausdorffPercent, seconds, ...; with --recipients: copies,
+                    manifest, seconds, ...)
+  -h, --help        show this help
+
+On a terminal, long runs show a progress bar on stderr.`;
 
 export const EXTRACT_HELP = `Usage: meshmark extract SUSPECT --key SECRET [options]
 
@@ -40,9 +56,17 @@ Looks for a mark made with SECRET in SUSPECT and says whether it is there.
   --original FILE   the unmarked original: informed extraction, which survives
                     remeshing, simplification, cropping and a change of pose
   --message MSG     the message expected; the report counts bitErrors
+  --recipients CSV  the recipients list the copies were made from (see 'meshmark embed
+                    --help'): names whose copy SUSPECT is, with the bits that differ
+                    and a p-value over all recipients; conclusive when the mark is
+                    detected and that p-value is below 1e-6
+  --report FILE     also write a verification report: SHA-256 of each file, the
+                    parameters (never the passphrase), the result, the verdict and a
+                    timestamp; JSON, or an HTML page if FILE ends in .html
   --scheme NAME     marking scheme (default: the core's default scheme)
   --json            print the report as one JSON line (payload, message,
-                    detected, pValue, bitErrors, ...)
+                    detected, pValue, bitErrors, recipient, recipientBitErrors,
+                    recipientPValue, ...)
   -h, --help        show this help`;
 
 export const ATTACK_HELP = `Usage: meshmark attack NAME LEVEL INPUT OUTPUT [options]
@@ -83,6 +107,16 @@ export interface EmbedArgs {
   json: boolean;
 }
 
+export interface BatchArgs {
+  input: string;
+  key: string;
+  recipients: string;
+  outDir: string;
+  strength?: number;
+  scheme?: string;
+  json: boolean;
+}
+
 export interface AttackArgs {
   attack: string;
   level: number;
@@ -97,6 +131,8 @@ export interface ExtractArgs {
   key: string;
   original?: string;
   message?: string;
+  recipients?: string;
+  report?: string;
   scheme?: string;
   json: boolean;
 }
@@ -106,6 +142,7 @@ export type Invocation =
   | { kind: 'help'; text: string }
   | { kind: 'version' }
   | { kind: 'embed'; args: EmbedArgs }
+  | { kind: 'batch'; args: BatchArgs }
   | { kind: 'extract'; args: ExtractArgs }
   | { kind: 'attack'; args: AttackArgs };
 
@@ -186,12 +223,48 @@ export function parseCommandLine(argv: string[]): Invocation {
     return { kind: 'help', text: MAIN_HELP };
   }
   if (command === '--version' || command === '-V') return { kind: 'version' };
-  if (command === 'embed') {
-    const { values, positionals: pos } = parseCommand('embed', rest, {
-      strength: { type: 'string' },
-      recompress: { type: 'string' },
+  if (command === 'embed') return parseEmbed(rest);
+  if (command === 'extract') {
+    const { values, positionals: pos } = parseCommand('extract', rest, {
+      original: { type: 'string' },
+      recipients: { type: 'string' },
+      report: { type: 'string' },
     });
-    if (values.help) return { kind: 'help', text: EMBED_HELP };
+    if (values.help) return { kind: 'help', text: EXTRACT_HELP };
+    const [suspect] = positionals('extract', pos, ['SUSPECT']) as [string];
+    if (values.recipients !== undefined && values.message !== undefined) {
+      throw new UsageError('--recipients and --message exclude each other', 'extract');
+    }
+    return {
+      kind: 'extract',
+      args: {
+        suspect,
+        key: required('extract', 'key', values.key),
+        original: values.original,
+        message: values.message,
+        recipients: nonEmpty('extract', 'recipients', values.recipients),
+        report: nonEmpty('extract', 'report', values.report),
+        scheme: values.scheme,
+        json: values.json,
+      },
+    };
+  }
+  if (command === 'attack') return parseAttack(rest);
+  throw new UsageError(`unknown command '${command}'`, undefined);
+}
+
+function parseEmbed(rest: string[]): Invocation {
+  const { values, positionals: pos } = parseCommand('embed', rest, {
+    strength: { type: 'string' },
+    recompress: { type: 'string' },
+    recipients: { type: 'string' },
+    'out-dir': { type: 'string' },
+  });
+  if (values.help) return { kind: 'help', text: EMBED_HELP };
+  const recipients = nonEmpty('embed', 'recipients', values.recipients);
+  const outDir = nonEmpty('embed', 'out-dir', values['out-dir']);
+  if (recipients === undefined) {
+    if (outDir !== undefined) throw new UsageError('--out-dir needs --recipients', 'embed');
     const [input, output] = positionals('embed', pos, ['INPUT', 'OUTPUT']) as [string, string];
     return {
       kind: 'embed',
@@ -207,26 +280,38 @@ export function parseCommandLine(argv: string[]): Invocation {
       },
     };
   }
-  if (command === 'extract') {
-    const { values, positionals: pos } = parseCommand('extract', rest, {
-      original: { type: 'string' },
-    });
-    if (values.help) return { kind: 'help', text: EXTRACT_HELP };
-    const [suspect] = positionals('extract', pos, ['SUSPECT']) as [string];
-    return {
-      kind: 'extract',
-      args: {
-        suspect,
-        key: required('extract', 'key', values.key),
-        original: values.original,
-        message: values.message,
-        scheme: values.scheme,
-        json: values.json,
-      },
-    };
+  // Batch mode: one copy per recipient, each with its own message, into --out-dir.
+  if (values.message !== undefined) {
+    throw new UsageError('--recipients gives each copy its message; drop --message', 'embed');
   }
-  if (command === 'attack') return parseAttack(rest);
-  throw new UsageError(`unknown command '${command}'`, undefined);
+  if (values.recompress !== undefined) {
+    throw new UsageError('--recompress is not available with --recipients', 'embed');
+  }
+  if (pos.length === 2) {
+    throw new UsageError(
+      `with --recipients, give --out-dir instead of OUTPUT '${pos[1]}'`,
+      'embed',
+    );
+  }
+  const [input] = positionals('embed', pos, ['INPUT']) as [string];
+  return {
+    kind: 'batch',
+    args: {
+      input,
+      key: required('embed', 'key', values.key),
+      recipients,
+      outDir: required('embed', 'out-dir', outDir),
+      strength: parseStrength(values.strength),
+      scheme: values.scheme,
+      json: values.json,
+    },
+  };
+}
+
+/** An optional string option that, when given, must not be empty. */
+function nonEmpty(command: string, name: string, value: string | undefined): string | undefined {
+  if (value === '') throw new UsageError(`--${name} needs a value`, command);
+  return value;
 }
 
 function parseAttack(rest: string[]): Invocation {
