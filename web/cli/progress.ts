@@ -89,7 +89,7 @@ export class ProgressBar {
     this.lastDraw = now;
     this.state.elapsed = (now - this.started) / 1000;
     // \r back to the start, the line, \x1b[K erases what a longer earlier line left.
-    this.terminal.write(`\r${progressLine(this.state, this.terminal.columns ?? 80)}\x1b[K`);
+    this.terminal.write(`\r${progressLine(this.state, this.terminal.columns || 80)}\x1b[K`);
     this.drawn = true;
   }
 
