@@ -301,6 +301,12 @@ describe('a bad recipients list', () => {
     const x = await meshmark('extract', input, '--key', key, '--recipients', csv, '--message', 'x');
     expect(x.stderr).toMatch(/--recipients and --message exclude each other/);
   });
+
+  it('the help texts describe batch mode, --recipients and --report', async () => {
+    expect((await meshmarkOk('--help')).stdout).toMatch(/--recipients CSV --out-dir DIR/);
+    expect((await meshmarkOk('embed', '--help')).stdout).toMatch(/first 8 bytes of SHA-256/);
+    expect((await meshmarkOk('extract', '--help')).stdout).toMatch(/--report FILE/);
+  });
 });
 
 describe('embed --recipients on glTF', () => {
