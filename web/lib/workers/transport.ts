@@ -1,0 +1,93 @@
+// Starting one worker and talking to it the same way in both environments: a module Web Worker in
+// browsers (written as `new Worker(new URL('./worker.js', import.meta.url), ...)` so bundlers
+// such as Vite find and bundle it) and a worker_threads Worker in Node.
+
+import type { Worker as NodeWorker } from 'node:worker_threads';
+import type { Reply, Request } from './protocol.js';
+
+/** One started worker, whichever kind. */
+export interface WorkerHandle {
+  post(request: Request, transfer: Transferable[]): void;
+  /** Node only: whether the worker should keep the process alive (it should while busy). */
+  keepAlive(busy: boolean): void;
+  terminate(): void;
+}
+
+/** Where to send what the worker says, and news of its failure (a crash, a load error). */
+export interface WorkerEvents {
+  message(reply: Reply): void;
+  failure(message: string): void;
+}
+
+interface NodeProcessLike {
+  versions?: { node?: string };
+  getBuiltinModule?(id: 'node:worker_threads'): { Worker: typeof NodeWorker };
+}
+
+/** worker_threads, reached without an import so that browser bundles never see `node:` modules. */
+function nodeWorkerThreads(): { Worker: typeof NodeWorker } | undefined {
+  const proc = (globalThis as { process?: NodeProcessLike }).process;
+  return proc?.versions?.node !== undefined
+    ? proc.getBuiltinModule?.('node:worker_threads')
+    : undefined;
+}
+
+/**
+ * Posts `request`, transferring `transfer`; a buffer that cannot be transferred (Node's pooled
+ * Buffers, for one) makes it fall back to copying.
+ */
+function postWith(send: (transfer: Transferable[]) => void, transfer: Transferable[]): void {
+  try {
+    send(transfer);
+  } catch (e) {
+    if (transfer.length === 0) throw e;
+    send([]);
+  }
+}
+
+/**
+ * Starts a worker running worker.js (or the script at `url`).
+ *
+ * @example
+ * ```ts
+ * const handle = spawnWorker(undefined, { message: console.log, failure: console.error });
+ * handle.post({ op: 'init', id: 1 }, []);
+ * ```
+ */
+export function spawnWorker(url: URL | undefined, events: WorkerEvents): WorkerHandle {
+  const threads = nodeWorkerThreads();
+  if (threads !== undefined) {
+    const worker = new threads.Worker(url ?? new URL('./worker.js', import.meta.url));
+    let ended = false;
+    worker.on('message', (reply: Reply) => events.message(reply));
+    worker.on('error', (error: Error) => events.failure(error.message));
+    worker.on('messageerror', (error: Error) => events.failure(error.message));
+    worker.on('exit', (code: number) => {
+      if (!ended) events.failure(`the worker exited with code ${code}`);
+    });
+    return {
+      post: (request, transfer) =>
+        postWith((t) => worker.postMessage(request, t as never), transfer),
+      keepAlive: (busy) => (busy ? worker.ref() : worker.unref()),
+      terminate: () => {
+        ended = true;
+        void worker.terminate();
+      },
+    };
+  }
+  const worker =
+    url !== undefined
+      ? new Worker(url, { type: 'module' })
+      : new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+  worker.addEventListener('message', (event: MessageEvent<Reply>) => events.message(event.data));
+  worker.addEventListener('error', (event) => {
+    event.preventDefault();
+    events.failure(event.message || 'the worker failed to start');
+  });
+  worker.addEventListener('messageerror', () => events.failure('a message could not be read'));
+  return {
+    post: (request, transfer) => postWith((t) => worker.postMessage(request, t), transfer),
+    keepAlive: () => undefined,
+    terminate: () => worker.terminate(),
+  };
+}
