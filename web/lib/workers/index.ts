@@ -100,6 +100,11 @@ export interface MeshmarkWorker {
     indices: Uint32Array,
     options: PositionsExtractOptions & WorkerCallOptions,
   ): Promise<ExtractReport>;
+  /**
+   * Starts every worker and loads its core now rather than on the first call (optional): lets
+   * an app pay the start-up while the user is still choosing a file.
+   */
+  ready(): Promise<void>;
   /** Stops every worker; calls still waiting, and later ones, reject with code `'ABORTED'`. */
   terminate(): void;
 }
@@ -331,6 +336,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
       return result.report;
     },
 
+    ready: () => pool.start(),
     terminate: () => pool.terminate(),
   };
 }

@@ -70,6 +70,12 @@ export class Pool {
     this.slots = Array.from({ length: setup.size }, () => undefined);
   }
 
+  /** Starts every worker not running yet and waits until each has loaded its core. */
+  async start(): Promise<void> {
+    if (this.ended) throw aborted('the worker pool was terminated');
+    await Promise.all(this.slots.map((_, i) => this.slot(i).loaded));
+  }
+
   /** Stops every worker; waiting and later calls reject with ABORTED. */
   terminate(): void {
     this.ended = true;
