@@ -148,6 +148,24 @@ describe('positions given as arrays', () => {
   });
 });
 
+describe('glTF compression through the pool', () => {
+  it('re-compresses the output and decodes a compressed input as the library does', async () => {
+    const p = pool({ workers: 2 });
+    const options = { key: KEY, message: MESSAGE, recompress: 'meshopt' as const };
+    const ref = await embedFile(read('Duck.glb'), 'Duck.glb', options);
+    const got = await p.embedFile(read('Duck.glb'), 'Duck.glb', options);
+    expect(got.report).toEqual(ref.report);
+    expect(Buffer.from(got.bytes).equals(Buffer.from(ref.bytes))).toBe(true);
+    // The re-compressed copy is now a compressed input: decoded first, with the same warning.
+    const plain = { key: KEY, message: 'again' };
+    const refAgain = await embedFile(ref.bytes.slice(), 'Duck.glb', plain);
+    const again = await p.embedFile(ref.bytes.slice(), 'Duck.glb', plain);
+    expect(again.report.warnings[0]).toMatch(/EXT_meshopt_compression/);
+    expect(again.report).toEqual(refAgain.report);
+    expect(Buffer.from(again.bytes).equals(Buffer.from(refAgain.bytes))).toBe(true);
+  });
+});
+
 describe('progress, abort, errors, transfer', () => {
   it('reports spectra per patch, then mark and write, on the calling thread', async () => {
     const p = pool({ workers: 2 });

@@ -32,6 +32,8 @@ function nodeWorkerThreads(): { Worker: typeof NodeWorker } | undefined {
     : undefined;
 }
 
+const NODE_SCRIPT = './worker.js';
+
 /**
  * Posts `request`, transferring `transfer`; a buffer that cannot be transferred (Node's pooled
  * Buffers, for one) makes it fall back to copying.
@@ -57,7 +59,9 @@ function postWith(send: (transfer: Transferable[]) => void, transfer: Transferab
 export function spawnWorker(url: URL | undefined, events: WorkerEvents): WorkerHandle {
   const threads = nodeWorkerThreads();
   if (threads !== undefined) {
-    const worker = new threads.Worker(url ?? new URL('./worker.js', import.meta.url));
+    // Not a literal `new URL('./worker.js', ...)`: bundlers would copy the script as a raw
+    // asset for this branch, which browsers never take.
+    const worker = new threads.Worker(url ?? new URL(NODE_SCRIPT, import.meta.url));
     let ended = false;
     worker.on('message', (reply: Reply) => events.message(reply));
     worker.on('error', (error: Error) => events.failure(error.message));
