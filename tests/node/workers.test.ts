@@ -279,6 +279,17 @@ describe('progress, abort, errors, transfer', () => {
     expect([read1.bitErrors, read2.bitErrors]).toEqual([0, 0]);
   });
 
+  it('loads the wasm given as bytes (compiled once, shared); a bad one fails as INTERNAL', async () => {
+    const wasm = readFileSync(join(root, 'dist', 'wasm', 'meshmark_bg.wasm'));
+    const p = pool({ workers: 2, wasm });
+    await p.ready();
+    expect((await p.extractFile(read('cow.obj'), 'cow.obj', { key: KEY })).evidence).toBe('blind');
+    const broken = pool({ workers: 2, wasm: new Uint8Array([0, 97, 115, 109, 9, 9]) });
+    const error = await failure(broken.extractFile(read('cow.obj'), 'cow.obj', { key: KEY }));
+    expect(error.code).toBe('INTERNAL');
+    expect(error.message).toMatch(/could not load the meshmark wasm module/);
+  });
+
   it('after terminate, calls reject with ABORTED', async () => {
     const p = pool({ workers: 2 });
     await p.ready();

@@ -2,11 +2,12 @@
 // Workers (browsers) or worker_threads (Node), so a viewer's main thread never blocks; with
 // several workers one operation's patch bases are solved in parallel, with the same bits.
 
-import { optionalNumber, optionalString, requireBytes, requireString } from '../check.js';
+import { optionalString, requireBytes, requireString } from '../check.js';
 import type { EmbedOptions, EmbedReport, EmbedResult } from '../embed.js';
 import { MeshmarkError } from '../errors.js';
-import type { ExtractOptions, ExtractReport, MeshFile } from '../extract.js';
+import type { ExtractOptions, ExtractReport } from '../extract.js';
 import type { WasmSource } from '../loader.js';
+import { collect, markArgs, readArgs, requireArray, siblingsOf, wasmFor } from './args.js';
 import { Pool, type ProgressCallback } from './pool.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
 
@@ -109,57 +110,6 @@ export interface MeshmarkWorker {
   terminate(): void;
 }
 
-/** Collects the buffers to transfer: only arrays that are the whole of their buffer. */
-function collect(
-  transfer: boolean | undefined,
-  views: (ArrayBufferView | undefined)[],
-): ArrayBuffer[] {
-  if (transfer === false) return [];
-  const out: ArrayBuffer[] = [];
-  for (const v of views) {
-    if (v === undefined || !(v.buffer instanceof ArrayBuffer)) continue;
-    if (v.byteOffset !== 0 || v.byteLength !== v.buffer.byteLength || out.includes(v.buffer))
-      continue;
-    out.push(v.buffer);
-  }
-  return out;
-}
-
-function requireArray<T extends Float64Array | Uint32Array>(
-  what: string,
-  value: unknown,
-  type: { new (n: number): T; name: string },
-): T {
-  if (!(value instanceof type)) {
-    throw new MeshmarkError('INVALID_ARGUMENT', `${what} must be a ${type.name}`);
-  }
-  return value;
-}
-
-/** Checks a list of sibling files' shape (the worker packs them). */
-function siblingsOf(what: string, files: MeshFile[] | undefined): MeshFile[] | undefined {
-  if (files === undefined) return undefined;
-  if (!Array.isArray(files)) {
-    throw new MeshmarkError('INVALID_ARGUMENT', `${what} must be an array of { bytes, name }`);
-  }
-  return files.map((f, i) => ({
-    bytes: requireBytes(`${what}[${i}].bytes`, f.bytes),
-    name: requireString(`${what}[${i}].name`, f.name),
-  }));
-}
-
-/** What the workers load: one compiled module for bytes or a Response, a URL as its text. */
-function wasmFor(source: WasmSource | undefined): Promise<string | WebAssembly.Module> | undefined {
-  if (source === undefined) return undefined;
-  if (source instanceof URL) return Promise.resolve(source.href);
-  if (typeof source === 'string') return Promise.resolve(source);
-  if (source instanceof WebAssembly.Module) return Promise.resolve(source);
-  if (typeof Response !== 'undefined' && source instanceof Response) {
-    return source.arrayBuffer().then((bytes) => WebAssembly.compile(bytes));
-  }
-  return WebAssembly.compile(source as BufferSource);
-}
-
 /**
  * Starts a pool of meshmark workers (lazily, on first call) for a main thread that must never
  * block. Calls run one at a time in the pool; with `workers > 1` each one's patch bases are
@@ -211,10 +161,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     async embedFile(bytes, name, opts) {
       requireBytes('bytes', bytes);
       requireString('name', name);
-      const key = requireString('key', opts.key);
-      const message = requireString('message', opts.message);
-      const strength = optionalNumber('strength', opts.strength);
-      const scheme = optionalString('scheme', opts.scheme);
+      const { key, message, strength, scheme } = markArgs(opts);
       const outputName = optionalString('outputName', opts.outputName);
       const siblings = siblingsOf('siblings', opts.siblings);
       const transfer = collect(opts.transfer, [bytes, ...(siblings ?? []).map((f) => f.bytes)]);
@@ -254,9 +201,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     async extractFile(bytes, name, opts) {
       requireBytes('bytes', bytes);
       requireString('name', name);
-      const key = requireString('key', opts.key);
-      const message = optionalString('message', opts.message);
-      const scheme = optionalString('scheme', opts.scheme);
+      const { key, message, scheme } = readArgs(opts);
       const siblings = siblingsOf('siblings', opts.siblings);
       const original = opts.original;
       let result: ActionResult;
@@ -293,10 +238,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     async embedPositions(positions, indices, opts) {
       requireArray('positions', positions, Float64Array);
       requireArray('indices', indices, Uint32Array);
-      const key = requireString('key', opts.key);
-      const message = requireString('message', opts.message);
-      const strength = optionalNumber('strength', opts.strength);
-      const scheme = optionalString('scheme', opts.scheme);
+      const { key, message, strength, scheme } = markArgs(opts);
       const result = await run(
         { kind: 'mesh', positions, indices },
         scheme,
@@ -313,9 +255,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     async extractPositions(positions, indices, opts) {
       requireArray('positions', positions, Float64Array);
       requireArray('indices', indices, Uint32Array);
-      const key = requireString('key', opts.key);
-      const message = optionalString('message', opts.message);
-      const scheme = optionalString('scheme', opts.scheme);
+      const { key, message, scheme } = readArgs(opts);
       const original = opts.original;
       let result: ActionResult;
       if (original === undefined) {

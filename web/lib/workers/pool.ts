@@ -40,8 +40,8 @@ interface Slot {
 export interface PoolSetup {
   size: number;
   workerUrl?: URL;
-  /** Undefined: each worker loads its default; otherwise a URL's text or a compiled module. */
-  wasm?: Promise<string | WebAssembly.Module>;
+  /** What each worker loads: undefined for its default, else a URL's text or a compiled module. */
+  wasm(): Promise<string | WebAssembly.Module | undefined>;
 }
 
 function aborted(why = 'the operation was aborted'): MeshmarkError {
@@ -184,8 +184,8 @@ export class Pool {
     const slot: Slot = { handle, pending, loaded: Promise.resolve() };
     this.slots[i] = slot;
     // A worker that cannot load its core is dropped, so the next call tries a fresh one.
-    const wasm = this.setup.wasm ?? Promise.resolve(undefined);
-    slot.loaded = wasm
+    slot.loaded = this.setup
+      .wasm()
       .then((w) => this.post(slot, { op: 'init', wasm: w }, []))
       .catch((e: unknown) => {
         this.stop(slot, e instanceof Error ? e : new Error(String(e)));
