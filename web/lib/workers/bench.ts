@@ -32,7 +32,7 @@ export interface WorkerBenchOptions extends Omit<MeshmarkWorkerOptions, 'workers
  * @example
  * ```ts
  * import { readFile } from 'node:fs/promises';
- * import { benchWorkers } from 'meshmark/dist/lib/workers/bench.js';
+ * import { benchWorkers } from '../dist/lib/workers/bench.js'; // from scripts/, after npm run build
  *
  * for (const row of await benchWorkers(await readFile('bunny.obj'), 'bunny.obj')) console.log(row);
  * ```

@@ -3,6 +3,7 @@
 // such as Vite find and bundle it) and a worker_threads Worker in Node.
 
 import type { Worker as NodeWorker } from 'node:worker_threads';
+import { postOrCopy } from './post.js';
 import type { Reply, Request } from './protocol.js';
 
 /** One started worker, whichever kind. */
@@ -35,19 +36,6 @@ function nodeWorkerThreads(): { Worker: typeof NodeWorker } | undefined {
 const NODE_SCRIPT = './worker.js';
 
 /**
- * Posts `request`, transferring `transfer`; a buffer that cannot be transferred (Node's pooled
- * Buffers, for one) makes it fall back to copying.
- */
-function postWith(send: (transfer: Transferable[]) => void, transfer: Transferable[]): void {
-  try {
-    send(transfer);
-  } catch (e) {
-    if (transfer.length === 0) throw e;
-    send([]);
-  }
-}
-
-/**
  * Starts a worker running worker.js (or the script at `url`).
  *
  * @example
@@ -71,7 +59,7 @@ export function spawnWorker(url: URL | undefined, events: WorkerEvents): WorkerH
     });
     return {
       post: (request, transfer) =>
-        postWith((t) => worker.postMessage(request, t as never), transfer),
+        postOrCopy((t) => worker.postMessage(request, t as never), transfer),
       keepAlive: (busy) => (busy ? worker.ref() : worker.unref()),
       terminate: () => {
         ended = true;
@@ -90,7 +78,7 @@ export function spawnWorker(url: URL | undefined, events: WorkerEvents): WorkerH
   });
   worker.addEventListener('messageerror', () => events.failure('a message could not be read'));
   return {
-    post: (request, transfer) => postWith((t) => worker.postMessage(request, t), transfer),
+    post: (request, transfer) => postOrCopy((t) => worker.postMessage(request, t), transfer),
     keepAlive: () => undefined,
     terminate: () => worker.terminate(),
   };

@@ -6,6 +6,7 @@ import type { MessagePort as NodePort } from 'node:worker_threads';
 import { toMeshmarkError } from '../errors.js';
 import { ready } from '../loader.js';
 import { run, solve, type Progress } from './operations.js';
+import { postOrCopy } from './post.js';
 import type { Reply, Request } from './protocol.js';
 
 interface Port {
@@ -30,16 +31,17 @@ function port(): Port {
     proc?.versions?.node !== undefined
       ? proc.getBuiltinModule?.('node:worker_threads').parentPort
       : undefined;
-  if (parent) {
-    return {
-      post: (reply, transfer = []) => parent.postMessage(reply, transfer as never),
-      listen: (handler) => parent.on('message', handler),
-    };
-  }
-  const scope = globalThis as unknown as WorkerScopeLike;
+  const send: (reply: Reply, transfer: Transferable[]) => void = parent
+    ? (reply, transfer) => parent.postMessage(reply, transfer as never)
+    : (reply, transfer) => (globalThis as unknown as WorkerScopeLike).postMessage(reply, transfer);
   return {
-    post: (reply, transfer = []) => scope.postMessage(reply, transfer),
-    listen: (handler) => scope.addEventListener('message', (event) => handler(event.data)),
+    post: (reply, transfer = []) => postOrCopy((t) => send(reply, t), transfer),
+    listen: parent
+      ? (handler) => parent.on('message', handler)
+      : (handler) =>
+          (globalThis as unknown as WorkerScopeLike).addEventListener('message', (event) =>
+            handler(event.data),
+          ),
   };
 }
 
