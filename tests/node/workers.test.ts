@@ -316,6 +316,7 @@ describe('timings (printed, not asserted)', () => {
     const rows = await benchWorkers(read('stanford-bunny.obj'), 'stanford-bunny.obj', {
       workerUrl,
       workers: [1, 2, 4],
+      repeat: 1,
     });
     console.table(rows);
     expect(rows.every((r) => r.identical)).toBe(true);

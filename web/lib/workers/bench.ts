@@ -9,9 +9,9 @@ export interface WorkerBenchRow {
   workers: number;
   /** Patches the mesh was split into (the jobs shared out). */
   patches: number;
-  /** Seconds for `embedFile` on a started pool. */
+  /** Seconds for `embedFile` on a started pool (the best of `repeat` runs). */
   embedSeconds: number;
-  /** Seconds for an informed `extractFile` of the marked copy against the original. */
+  /** Seconds for an informed `extractFile` of the marked copy against the original (best). */
   informedSeconds: number;
   /** Whether this size's marked file is byte-identical to the first size's. */
   identical: boolean;
@@ -23,6 +23,8 @@ export interface WorkerBenchOptions extends Omit<MeshmarkWorkerOptions, 'workers
   workers?: number[];
   key?: string;
   message?: string;
+  /** Runs of each operation per pool size; the fastest counts (others' load only slows). */
+  repeat?: number;
 }
 
 /**
@@ -42,24 +44,31 @@ export async function benchWorkers(
   name: string,
   options: WorkerBenchOptions = {},
 ): Promise<WorkerBenchRow[]> {
-  const { workers = [1, 2, 4], key = 'bench key', message = 'bench', ...setup } = options;
+  const { workers = [1, 2, 4], key = 'bench key', message = 'bench', repeat = 3 } = options;
+  const { wasm, workerUrl } = options;
   const rows: WorkerBenchRow[] = [];
   let first: Uint8Array | undefined;
   for (const size of workers) {
-    const pool = createMeshmarkWorker({ ...setup, workers: size });
+    const pool = createMeshmarkWorker({ wasm, workerUrl, workers: size });
     try {
       await pool.ready();
-      let started = performance.now();
-      const marked = await pool.embedFile(bytes, name, { key, message, transfer: false });
-      const embedSeconds = (performance.now() - started) / 1000;
-      started = performance.now();
-      await pool.extractFile(marked.bytes, name, {
-        key,
-        message,
-        original: { bytes, name },
-        transfer: false,
-      });
-      const informedSeconds = (performance.now() - started) / 1000;
+      let embedSeconds = Infinity;
+      let informedSeconds = Infinity;
+      let marked: { bytes: Uint8Array; report: EmbedReport } | undefined;
+      for (let run = 0; run < repeat; run++) {
+        let started = performance.now();
+        marked = await pool.embedFile(bytes, name, { key, message, transfer: false });
+        embedSeconds = Math.min(embedSeconds, (performance.now() - started) / 1000);
+        started = performance.now();
+        await pool.extractFile(marked.bytes, name, {
+          key,
+          message,
+          original: { bytes, name },
+          transfer: false,
+        });
+        informedSeconds = Math.min(informedSeconds, (performance.now() - started) / 1000);
+      }
+      if (marked === undefined) throw new RangeError('repeat must be at least 1');
       first ??= marked.bytes;
       const report: EmbedReport = marked.report;
       rows.push({
