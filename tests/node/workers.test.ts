@@ -8,7 +8,13 @@ import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { isMainThread } from 'node:worker_threads';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { embedFile, extractFile, MeshmarkError, type EmbedResult } from '../../web/lib/index.js';
+import {
+  embedFile,
+  extractFile,
+  MeshmarkError,
+  type EmbedResult,
+  type MeshFile,
+} from '../../web/lib/index.js';
 import { loadCore } from '../../web/lib/loader.js';
 import { benchWorkers } from '../../web/lib/workers/bench.js';
 import {
@@ -17,6 +23,7 @@ import {
   type MeshmarkWorkerOptions,
 } from '../../web/lib/workers/index.js';
 import { readObj } from '../helpers/convert.js';
+import { glbToGltf } from '../helpers/gltf.js';
 import { malformedFiles } from '../helpers/malformed.js';
 import { fixture, root } from '../helpers/paths.js';
 
@@ -163,6 +170,34 @@ describe('glTF compression through the pool', () => {
     expect(again.report.warnings[0]).toMatch(/EXT_meshopt_compression/);
     expect(again.report).toEqual(refAgain.report);
     expect(Buffer.from(again.bytes).equals(Buffer.from(refAgain.bytes))).toBe(true);
+  });
+});
+
+describe('a .gltf with an external buffer through the pool', () => {
+  /** Duck.glb as a .gltf and its Duck0.bin, fresh each time (the pool may detach them). */
+  const duck = (): { bytes: Uint8Array; name: string; siblings: MeshFile[] } => {
+    const { gltf, bin } = glbToGltf(read('Duck.glb'), 'Duck0.bin');
+    return { bytes: gltf, name: 'Duck.gltf', siblings: [{ name: 'Duck0.bin', bytes: bin }] };
+  };
+
+  it('embeds with its sibling and reads informed against an original with siblings', async () => {
+    const options = { key: KEY, message: MESSAGE };
+    const a = duck();
+    const ref = await embedFile(a.bytes, a.name, { ...options, siblings: a.siblings });
+    const p = pool({ workers: 2 });
+    const b = duck();
+    const got = await p.embedFile(b.bytes, b.name, { ...options, siblings: b.siblings });
+    expect(got.files.map((f) => f.name)).toEqual(ref.files.map((f) => f.name));
+    expect(got.files).toHaveLength(2);
+    got.files.forEach((f, i) =>
+      expect(Buffer.from(f.bytes).equals(Buffer.from(ref.files[i]!.bytes))).toBe(true),
+    );
+    const [main, ...buffers] = ref.files;
+    const suspect = { ...options, siblings: buffers, transfer: false };
+    const expected = await extractFile(main!.bytes, main!.name, { ...suspect, original: duck() });
+    const report = await p.extractFile(main!.bytes, main!.name, { ...suspect, original: duck() });
+    expect(report).toEqual(expected);
+    expect(report).toMatchObject({ detected: true, bitErrors: 0, evidence: 'informed' });
   });
 });
 
