@@ -11,7 +11,6 @@ import { collect, markArgs, readArgs, requireArray, siblingsOf, wasmFor } from '
 import { Pool, type ProgressCallback } from './pool.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
 
-export { ABORTED } from './pool.js';
 export type { ProgressCallback } from './pool.js';
 
 /** How to start the workers. */
