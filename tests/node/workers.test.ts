@@ -208,7 +208,7 @@ describe('progress, abort, errors, transfer', () => {
     const { report } = await p.embedFile(read('cow.obj'), 'cow.obj', {
       key: KEY,
       message: MESSAGE,
-      onProgress: (phase, done, total) => seen.push({ phase, done, total, main: isMainThread }),
+      onProgress: ({ phase, done, total }) => seen.push({ phase, done, total, main: isMainThread }),
     });
     expect(seen.every((s) => s.main)).toBe(true);
     const phases = [...new Set(seen.map((s) => s.phase))];
@@ -227,7 +227,7 @@ describe('progress, abort, errors, transfer', () => {
         key: KEY,
         message: MESSAGE,
         signal: abort.signal,
-        onProgress: (phase, done) => {
+        onProgress: ({ phase, done }) => {
           if (phase === 'spectra' && done >= 2) abort.abort();
         },
       });

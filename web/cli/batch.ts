@@ -4,7 +4,8 @@
 
 import { basename, dirname, join } from 'node:path';
 import { coreVersion, ready, type EmbedReport } from '../lib/index.js';
-import { copyFileName, prepareFile } from '../lib/batch.js';
+import { copyFileName } from '../lib/batch.js';
+import { prepareFile } from '../lib/prepared.js';
 import type { Recipient } from '../lib/recipients.js';
 import { blame, CliError } from './failure.js';
 import { readInput, readRecipients, readSiblings, samePath, StagedFiles } from './files.js';
@@ -83,25 +84,32 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
   try {
     const prepared = await blame(
       args.input,
-      prepareFile(input, basename(args.input), {
-        scheme: args.scheme,
-        siblings,
-        progress: bar?.phase,
-      }),
+      prepareFile(input, basename(args.input), { scheme: args.scheme, siblings }),
     );
+    try {
+      await blame(
+        args.input,
+        Promise.resolve().then(() => prepared.computeBases(bar?.phase)),
+      );
+    } catch (e) {
+      prepared.dispose();
+      throw e;
+    }
     prepareSeconds = (performance.now() - started) / 1000;
     try {
       for (const [i, r] of recipients.entries()) {
         bar?.copies(i, recipients.length);
         const { files, report } = await blame(
           `${args.input} (the copy for '${r.id}', ${args.recipients} line ${r.line})`,
-          prepared.embedCopy({
-            key: args.key,
-            message: r.message,
-            strength: args.strength,
-            outputName: names[i],
-            progress: bar?.phase,
-          }),
+          Promise.resolve().then(() =>
+            prepared.embedFile({
+              key: args.key,
+              message: r.message,
+              strength: args.strength,
+              outputName: names[i],
+              onProgress: bar?.phase,
+            }),
+          ),
         );
         first ??= report;
         for (const w of report.warnings) warnings.add(w);
@@ -126,7 +134,7 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
       }
       bar?.copies(recipients.length, recipients.length);
     } finally {
-      prepared.free();
+      prepared.dispose();
     }
     const manifest = {
       tool: 'meshmark command line',

@@ -1,6 +1,8 @@
 // The progress bar of long runs, on stderr and only when stderr is a terminal, so that scripts
 // (which pipe stderr) see exactly the lines they always did. Rendering is a pure function.
 
+import type { Progress } from '../lib/progress.js';
+
 /** What the bar shows: the core's current phase and, in batch mode, the copies done. */
 export interface ProgressState {
   /** The core's phase: "spectra", "mark", "write", "registration". */
@@ -71,8 +73,8 @@ export class ProgressBar {
     return process.stderr.isTTY ? new ProgressBar(process.stderr) : undefined;
   }
 
-  /** The core's progress callback. */
-  readonly phase = (phase: string, done: number, total: number): void => {
+  /** The library's `onProgress` callback. */
+  readonly phase = ({ phase, done, total }: Progress): void => {
     this.state = { ...this.state, phase, done, total };
     this.draw(false);
   };

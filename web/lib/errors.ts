@@ -18,10 +18,11 @@ export type CoreErrorCode =
   | 'NUMERICAL';
 
 /**
- * A core code, or `INTERNAL` for a failure that is a bug in meshmark rather than a problem with
- * the input (a trap in the wasm, an unparseable report).
+ * A core code, `INTERNAL` for a failure that is a bug in meshmark rather than a problem with
+ * the input (a trap in the wasm, an unparseable report), or `ABORTED` for a worker call whose
+ * AbortSignal fired (or whose pool was terminated).
  */
-export type ErrorCode = CoreErrorCode | 'INTERNAL';
+export type ErrorCode = CoreErrorCode | 'INTERNAL' | 'ABORTED';
 
 const CORE_CODES: ReadonlySet<string> = new Set<CoreErrorCode>([
   'UNKNOWN_FORMAT',

@@ -37,3 +37,22 @@ export type {
 export { PreparedMesh, prepareFile, prepareMesh } from './prepared.js';
 export type { PrepareOptions, PreparedEmbedOptions, PreparedExtractOptions } from './prepared.js';
 export type { OnProgress, Progress } from './progress.js';
+export { copyFileName, safeFileId } from './batch.js';
+export {
+  matchRecipient,
+  messagePayload,
+  parseRecipients,
+  recipientMessage,
+  RECIPIENT_P,
+} from './recipients.js';
+export type { Recipient, RecipientMatch } from './recipients.js';
+export { createMeshmarkWorker } from './workers/index.js';
+export type {
+  MeshArrays,
+  MeshmarkWorker,
+  MeshmarkWorkerOptions,
+  PositionsEmbedOptions,
+  PositionsEmbedResult,
+  PositionsExtractOptions,
+  WorkerCallOptions,
+} from './workers/index.js';

@@ -43,7 +43,7 @@ async function check(name: string, workers: number): Promise<WorkerCheck> {
     const phases = new Set<string>();
     const marked = await pool.embedFile(await fixture(name), name, {
       ...options,
-      onProgress: (phase) => phases.add(phase),
+      onProgress: ({ phase }) => phases.add(phase),
     });
     clearInterval(timer);
     const informed = await pool.extractFile(marked.bytes.slice(), name, {
@@ -57,7 +57,7 @@ async function check(name: string, workers: number): Promise<WorkerCheck> {
       .embedFile(await fixture(name), name, {
         ...options,
         signal: abort.signal,
-        onProgress: (phase, done) => {
+        onProgress: ({ phase, done }) => {
           if (phase === 'spectra' && done >= 1) abort.abort();
         },
       })

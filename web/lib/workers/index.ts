@@ -9,9 +9,17 @@ import type { ExtractOptions, ExtractReport } from '../extract.js';
 import type { WasmSource } from '../loader.js';
 import { collect, markArgs, readArgs, requireArray, siblingsOf, wasmFor } from './args.js';
 import { Pool, type ProgressCallback } from './pool.js';
+import type { OnProgress } from '../progress.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
 
-export type { ProgressCallback } from './pool.js';
+/** The caller's `onProgress` as the pool's positional callback. */
+function positional(onProgress: OnProgress | undefined): ProgressCallback | undefined {
+  if (onProgress === undefined) return undefined;
+  if (typeof onProgress !== 'function') {
+    throw new MeshmarkError('INVALID_ARGUMENT', 'onProgress must be a function');
+  }
+  return (phase, done, total) => onProgress({ phase, done, total });
+}
 
 /** How to start the workers. */
 export interface MeshmarkWorkerOptions {
@@ -29,8 +37,8 @@ export interface MeshmarkWorkerOptions {
 
 /** What every call on a worker also takes. */
 export interface WorkerCallOptions {
-  /** Called on the caller's thread as the work advances: `(phase, done, total)`. */
-  onProgress?: ProgressCallback;
+  /** Called on the caller's thread as the work advances, with `{ phase, done, total }`. */
+  onProgress?: OnProgress;
   /**
    * Aborting rejects the call with a MeshmarkError of code `'ABORTED'`; the workers running it
    * are terminated and replaced, so later calls work as before.
@@ -124,7 +132,7 @@ export interface MeshmarkWorker {
  * const { bytes, report } = await pool.embedFile(fileBytes, 'bunny.obj', {
  *   key: 'correct horse battery staple',
  *   message: 'buyer42',
- *   onProgress: (phase, done, total) => console.log(phase, done, total),
+ *   onProgress: ({ phase, done, total }) => console.log(phase, done, total),
  *   signal: abort.signal,
  * });
  * pool.terminate();
@@ -150,7 +158,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     (await pool.call(
       { op: 'run', source, scheme, action, share: false },
       transfer,
-      call.onProgress,
+      positional(call.onProgress),
       call.signal,
     )) as ActionResult;
 
@@ -179,7 +187,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
         return (await pool.call(
           { op: 'embedWhole', bytes, name, options: plain },
           transfer,
-          opts.onProgress,
+          positional(opts.onProgress),
           opts.signal,
         )) as EmbedResult;
       }

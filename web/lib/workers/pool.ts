@@ -8,8 +8,7 @@ import type { Reply, Request } from './protocol.js';
 import { spawnWorker, type WorkerHandle } from './transport.js';
 
 /** The code a call rejects with when its AbortSignal fired (or the pool was terminated). */
-// Until errors.ts lists it among ErrorCode, this is the one place that names it.
-export const ABORTED = 'ABORTED' as ErrorCode;
+export const ABORTED: ErrorCode = 'ABORTED';
 
 /** Progress as the core reports it: a phase ("spectra", "mark", "write", "registration"). */
 export type ProgressCallback = (phase: string, done: number, total: number) => void;

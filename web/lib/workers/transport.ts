@@ -2,7 +2,6 @@
 // browsers (written as `new Worker(new URL('./worker.js', import.meta.url), ...)` so bundlers
 // such as Vite find and bundle it) and a worker_threads Worker in Node.
 
-import type { Worker as NodeWorker } from 'node:worker_threads';
 import { postOrCopy } from './post.js';
 import type { Reply, Request } from './protocol.js';
 
@@ -20,13 +19,24 @@ export interface WorkerEvents {
   failure(message: string): void;
 }
 
+/** What this module uses of a worker_threads Worker (typed here: no @types/node in browsers). */
+interface NodeWorker {
+  on(event: 'message', listener: (reply: Reply) => void): void;
+  on(event: 'error' | 'messageerror', listener: (error: Error) => void): void;
+  on(event: 'exit', listener: (code: number) => void): void;
+  postMessage(message: unknown, transfer: readonly unknown[]): void;
+  ref(): void;
+  unref(): void;
+  terminate(): Promise<number>;
+}
+
 interface NodeProcessLike {
   versions?: { node?: string };
-  getBuiltinModule?(id: 'node:worker_threads'): { Worker: typeof NodeWorker };
+  getBuiltinModule?(id: 'node:worker_threads'): { Worker: new (url: URL) => NodeWorker };
 }
 
 /** worker_threads, reached without an import so that browser bundles never see `node:` modules. */
-function nodeWorkerThreads(): { Worker: typeof NodeWorker } | undefined {
+function nodeWorkerThreads(): { Worker: new (url: URL) => NodeWorker } | undefined {
   const proc = (globalThis as { process?: NodeProcessLike }).process;
   return proc?.versions?.node !== undefined
     ? proc.getBuiltinModule?.('node:worker_threads')

@@ -2,7 +2,6 @@
 // loads its own wasm instance, then answers the pool's requests. Requests are handled as they
 // arrive, so a run waiting for its shared bases still solves jobs sent to it meanwhile.
 
-import type { MessagePort as NodePort } from 'node:worker_threads';
 import { toMeshmarkError } from '../errors.js';
 import { ready } from '../loader.js';
 import { run, solve, type Progress } from './operations.js';
@@ -12,6 +11,12 @@ import type { Reply, Request } from './protocol.js';
 interface Port {
   post(reply: Reply, transfer?: Transferable[]): void;
   listen(handler: (request: Request) => void): void;
+}
+
+/** What this module uses of worker_threads' parentPort (typed here: no @types/node in browsers). */
+interface NodePort {
+  postMessage(message: unknown, transfer: readonly unknown[]): void;
+  on(event: 'message', listener: (request: Request) => void): void;
 }
 
 interface NodeProcessLike {
