@@ -94,18 +94,27 @@ impl WeldedMesh {
         // cell: ordered by exact coordinates, vertices on one axis-aligned plane would swap
         // places under the mark and the marked copy would get other patches.
         let cell = coarse_cell(&raw.positions, &order);
-        let key = |i: u32| {
-            let p = raw.positions[i as usize];
-            p.map(|c| (c / cell).floor())
-        };
-        order.sort_by(|&a, &b| {
-            cmp_pos(&key(a), &key(b))
-                .then_with(|| cmp_pos(&raw.positions[a as usize], &raw.positions[b as usize]))
-                .then(a.cmp(&b))
+        // Cell keys computed once per vertex, not once per comparison.
+        let mut keyed: Vec<([f64; 3], u32)> =
+            order.iter().map(|&i| (raw.positions[i as usize].map(|c| (c / cell).floor()), i)).collect();
+        keyed.sort_by(|(ka, a), (kb, b)| {
+            cmp_pos(ka, kb)
+                .then_with(|| cmp_pos(&raw.positions[*a as usize], &raw.positions[*b as usize]))
+                .then(a.cmp(b))
         });
+        order = keyed.into_iter().map(|(_, i)| i).collect();
         let mut raw_to_welded = vec![UNREFERENCED; n];
         let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
-        let near = RawNeighbours::new(raw);
+        // Raw vertices that share their position with another: only they need the two-edge
+        // test below, so only their rings are collected.
+        let mut shared = vec![false; n];
+        for w in order.windows(2) {
+            if cmp_pos(&raw.positions[w[0] as usize], &raw.positions[w[1] as usize]) == Ordering::Equal {
+                shared[w[0] as usize] = true;
+                shared[w[1] as usize] = true;
+            }
+        }
+        let near = RawNeighbours::new(raw, &shared);
         let mut start = 0;
         while start < order.len() {
             let p = raw.positions[order[start] as usize];
@@ -218,26 +227,10 @@ struct RawNeighbours {
 }
 
 impl RawNeighbours {
-    fn new(raw: &RawMesh) -> RawNeighbours {
-        let mut count: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();
-        let key = |p: &[f64; 3]| [(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits(), (p[2] + 0.0).to_bits()];
-        for t in &raw.triangles {
-            for &i in t {
-                *count.entry(key(&raw.positions[i as usize])).or_default() += 1;
-            }
-        }
+    /// Rings of the raw vertices marked in `shared`.
+    fn new(raw: &RawMesh, shared: &[bool]) -> RawNeighbours {
         let mut rows: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
-        let shared = |i: u32| count.get(&key(&raw.positions[i as usize])).is_some_and(|&c| c > 1);
-        // Every raw vertex at a shared position needs its ring, and so do the vertices of that
-        // ring (for the two-edge test); collect rings of all vertices of faces that touch one.
-        let mut wanted = vec![false; raw.positions.len()];
-        for t in &raw.triangles {
-            if t.iter().any(|&i| shared(i)) {
-                for &i in t {
-                    wanted[i as usize] = true;
-                }
-            }
-        }
+        let wanted = shared;
         for t in &raw.triangles {
             for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
                 if wanted[a as usize] {

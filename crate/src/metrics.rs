@@ -16,12 +16,19 @@ pub struct Distortion {
     pub hausdorff_percent: f64,
 }
 
-/// Measures the distortion of `marked` against `original` (same welded vertices and triangles).
+/// Measures the distortion of `marked` against `original` (same welded vertices and triangles,
+/// whose vertex adjacency is `adj`).
 ///
 /// The Hausdorff distance is exact for displacements smaller than the surrounding edges: each
 /// vertex's distance to the other surface is taken over the faces of its two-ring, where its
 /// nearest point lies when the mark moves vertices by a small fraction of an edge.
-pub fn distortion(original: &[[f64; 3]], marked: &[[f64; 3]], triangles: &[[u32; 3]], diagonal: f64) -> Distortion {
+pub fn distortion(
+    original: &[[f64; 3]],
+    marked: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    adj: &Adjacency,
+    diagonal: f64,
+) -> Distortion {
     let n = original.len().max(1);
     let mut sum = 0.0;
     let mut max: f64 = 0.0;
@@ -30,30 +37,35 @@ pub fn distortion(original: &[[f64; 3]], marked: &[[f64; 3]], triangles: &[[u32;
         sum += d;
         max = max.max(d);
     }
-    let adj = Adjacency::from_triangles(original.len(), triangles);
-    let faces = vertex_faces(original.len(), triangles);
-    let one_way = |from: &[[f64; 3]], to: &[[f64; 3]]| -> f64 {
-        let mut worst: f64 = 0.0;
-        let mut ring: Vec<u32> = Vec::new();
-        for (v, p) in from.iter().enumerate() {
-            ring.clear();
-            ring.extend(&faces[v]);
-            for &u in adj.row(v) {
-                ring.extend(&faces[u as usize]);
-            }
-            let mut best = f64::INFINITY;
-            for &f in &ring {
+    let faces = VertexFaces::new(original.len(), triangles);
+    // Both directions in one sweep over the two-ring faces of each vertex, each face once (a
+    // face is in the rings of three vertices and of their neighbours: the stamp skips repeats).
+    let mut stamp = vec![u32::MAX; triangles.len()];
+    let mut worst = [0.0f64; 2];
+    for v in 0..original.len() {
+        let mut best = [f64::INFINITY; 2];
+        let ring = std::iter::once(v as u32).chain(adj.row(v).iter().copied());
+        for u in ring {
+            for &f in faces.of(u as usize) {
+                if stamp[f as usize] == v as u32 {
+                    continue;
+                }
+                stamp[f as usize] = v as u32;
                 let t = triangles[f as usize];
-                let q = closest_point_on_triangle(*p, to[t[0] as usize], to[t[1] as usize], to[t[2] as usize]);
-                best = best.min(dist2(*p, q));
-            }
-            if best.is_finite() {
-                worst = worst.max(best);
+                let [a, b, c] = t.map(|i| i as usize);
+                let q = closest_point_on_triangle(marked[v], original[a], original[b], original[c]);
+                best[0] = best[0].min(dist2(marked[v], q));
+                let q = closest_point_on_triangle(original[v], marked[a], marked[b], marked[c]);
+                best[1] = best[1].min(dist2(original[v], q));
             }
         }
-        worst.sqrt()
-    };
-    let h = one_way(marked, original).max(one_way(original, marked));
+        for (w, b) in worst.iter_mut().zip(best) {
+            if b.is_finite() {
+                *w = w.max(b);
+            }
+        }
+    }
+    let h = worst[0].max(worst[1]).sqrt();
     let pct = |x: f64| {
         if diagonal > 0.0 {
             100.0 * x / diagonal
@@ -68,15 +80,39 @@ pub fn distortion(original: &[[f64; 3]], marked: &[[f64; 3]], triangles: &[[u32;
     }
 }
 
-/// Faces around each vertex.
-pub fn vertex_faces(n: usize, triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let mut out = vec![Vec::new(); n];
-    for (f, t) in triangles.iter().enumerate() {
-        for &v in t {
-            out[v as usize].push(f as u32);
+/// The faces around each vertex, in compressed rows.
+pub struct VertexFaces {
+    offsets: Vec<u32>,
+    faces: Vec<u32>,
+}
+
+impl VertexFaces {
+    /// Faces around each of `n` vertices.
+    pub fn new(n: usize, triangles: &[[u32; 3]]) -> VertexFaces {
+        let mut offsets = vec![0u32; n + 1];
+        for t in triangles {
+            for &v in t {
+                offsets[v as usize + 1] += 1;
+            }
         }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut at = offsets.clone();
+        let mut faces = vec![0u32; offsets[n] as usize];
+        for (f, t) in triangles.iter().enumerate() {
+            for &v in t {
+                faces[at[v as usize] as usize] = f as u32;
+                at[v as usize] += 1;
+            }
+        }
+        VertexFaces { offsets, faces }
     }
-    out
+
+    /// Faces around vertex `v`, ascending.
+    pub fn of(&self, v: usize) -> &[u32] {
+        &self.faces[self.offsets[v] as usize..self.offsets[v + 1] as usize]
+    }
 }
 
 #[cfg(test)]
@@ -89,7 +125,8 @@ mod tests {
         let tris = vec![[0, 1, 2], [1, 3, 2]];
         let mut moved = pos.clone();
         moved[0][2] = 0.01;
-        let d = distortion(&pos, &moved, &tris, 2f64.sqrt());
+        let adj = Adjacency::from_triangles(4, &tris);
+        let d = distortion(&pos, &moved, &tris, &adj, 2f64.sqrt());
         assert!((d.max_displacement_percent - 100.0 * 0.01 / 2f64.sqrt()).abs() < 1e-9);
         assert!((d.mrms_percent - 100.0 * (0.0001f64 / 4.0).sqrt() / 2f64.sqrt()).abs() < 1e-9);
         assert!(d.hausdorff_percent > 0.0 && d.hausdorff_percent <= d.max_displacement_percent + 1e-12);

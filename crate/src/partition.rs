@@ -98,6 +98,7 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
     let mut colour: Vec<u64> = (0..n).map(|v| mix(adj.row(v).len() as u64)).collect();
     let mut distinct = 0usize;
     let mut scratch: Vec<u64> = Vec::new();
+    let mut table: Vec<u64> = Vec::new();
     for _ in 0..REFINEMENT_ROUNDS {
         let next: Vec<u64> = (0..n)
             .map(|v| {
@@ -108,13 +109,11 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
             })
             .collect();
         colour = next;
-        let mut sorted = colour.clone();
-        sorted.sort_unstable();
-        sorted.dedup();
-        if sorted.len() == n || sorted.len() == distinct {
+        let classes = count_distinct(&colour, &mut table);
+        if classes == n || classes == distinct {
             break;
         }
-        distinct = sorted.len();
+        distinct = classes;
     }
     let mut order: Vec<u32> = (0..n as u32).collect();
     order.sort_by_key(|&v| (colour[v as usize], v));
@@ -123,6 +122,39 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
         rank[v as usize] = r as u32;
     }
     rank
+}
+
+/// Number of distinct values in `values`, by open addressing in `table` (scratch): one pass, where
+/// a sort per refinement round cost more than the round itself. The colours are hashes already,
+/// so their low bits index the table directly.
+fn count_distinct(values: &[u64], table: &mut Vec<u64>) -> usize {
+    const EMPTY: u64 = u64::MAX;
+    let size = (values.len() * 2).next_power_of_two().max(16);
+    table.clear();
+    table.resize(size, EMPTY);
+    let mask = size - 1;
+    let mut count = 0;
+    let mut has_empty_value = false;
+    for &v in values {
+        if v == EMPTY {
+            count += usize::from(!has_empty_value);
+            has_empty_value = true;
+            continue;
+        }
+        let mut i = (v as usize) & mask;
+        loop {
+            if table[i] == EMPTY {
+                table[i] = v;
+                count += 1;
+                break;
+            }
+            if table[i] == v {
+                break;
+            }
+            i = (i + 1) & mask;
+        }
+    }
+    count
 }
 
 /// Breadth-first hop distances from `sources` over `allowed` vertices (`dist` is scratch, set
@@ -166,20 +198,28 @@ fn farthest_point_seeds(adj: &Adjacency, comp: &[u32], k: usize, rank: &[u32], d
     }
     bfs(adj, &[first], dist, |_| true);
     let mut seeds = vec![first];
-    let mut best: Vec<u32> = comp.iter().map(|&v| dist[v as usize]).collect();
-    let index_of = |v: u32| comp.binary_search(&v).unwrap_or(0);
+    // `dist` now holds each vertex's hop distance to its nearest seed. The next seed is the
+    // farthest vertex (ties to the best rank): a max-heap whose entries go stale as distances
+    // shrink (they only shrink), skipped when popped. O(V log V) for all seeds, not O(k V).
+    let mut heap: BinaryHeap<(u32, Reverse<u32>, u32)> =
+        comp.iter().map(|&v| (dist[v as usize], Reverse(rank[v as usize]), v)).collect();
+    let mut q = VecDeque::new();
     while seeds.len() < k {
-        let s = *comp.iter().max_by_key(|&&v| (best[index_of(v)], Reverse(rank[v as usize]))).unwrap_or(&comp[0]);
+        let Some((d, _, s)) = heap.pop() else { break };
+        if d != dist[s as usize] || d == 0 {
+            continue;
+        }
         seeds.push(s);
         // Incremental update: only vertices that get nearer to the new seed are visited.
-        let mut q = VecDeque::from([(s, 0u32)]);
-        best[index_of(s)] = 0;
-        while let Some((v, d)) = q.pop_front() {
+        dist[s as usize] = 0;
+        q.push_back(s);
+        while let Some(v) = q.pop_front() {
+            let d = dist[v as usize] + 1;
             for &u in adj.row(v as usize) {
-                let iu = index_of(u);
-                if d + 1 < best[iu] {
-                    best[iu] = d + 1;
-                    q.push_back((u, d + 1));
+                if d < dist[u as usize] {
+                    dist[u as usize] = d;
+                    heap.push((d, Reverse(rank[u as usize]), u));
+                    q.push_back(u);
                 }
             }
         }
@@ -350,5 +390,14 @@ mod tests {
         for (v, &w) in a_to_b.iter().enumerate() {
             assert_eq!(pa.labels[v], pb.labels[w as usize], "vertex {v} changed patch");
         }
+    }
+
+    #[test]
+    fn distinct_values_are_counted() {
+        let mut table = Vec::new();
+        assert_eq!(count_distinct(&[], &mut table), 0);
+        assert_eq!(count_distinct(&[5, 5, u64::MAX, 7, u64::MAX, 5 + 32], &mut table), 4);
+        let many: Vec<u64> = (0..1000u64).map(|i| (i % 37) * 64).collect();
+        assert_eq!(count_distinct(&many, &mut table), 37);
     }
 }

@@ -300,7 +300,7 @@ fn embed_model(
         }
     };
     let mesh = &model.mesh;
-    let d = metrics::distortion(&mesh.positions, &positions, &mesh.triangles, mesh.bbox_diagonal());
+    let d = metrics::distortion(&mesh.positions, &positions, &mesh.triangles, &model.adjacency, mesh.bbox_diagonal());
     let out = mesh.unweld(raw_positions, &positions);
     let report = EmbedReport {
         scheme: scheme.to_string(),

@@ -68,7 +68,13 @@ pub fn profile(name: &str, bytes: &[u8], clock: &mut dyn FnMut() -> f64) -> Resu
     let marked = robust::embed(&original, &key, message, robust::DEFAULT_STRENGTH)?;
     t.lap("embed", "mark");
     let mesh = &original.mesh;
-    let _ = metrics::distortion(&mesh.positions, &marked.positions, &mesh.triangles, mesh.bbox_diagonal());
+    let _ = metrics::distortion(
+        &mesh.positions,
+        &marked.positions,
+        &mesh.triangles,
+        &original.adjacency,
+        mesh.bbox_diagonal(),
+    );
     t.lap("embed", "distortion");
     let out = mesh.unweld(&doc.mesh().positions, &marked.positions);
     let file = doc.write(&out)?;

@@ -10,6 +10,12 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// A short digest of the marked file, so runs of two builds can be checked for the same bytes.
+fn fnv1a(bytes: &[u8]) -> String {
+    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
+    format!("{h:016x}")
+}
+
 fn main() {
     let mut runs = 3usize;
     let mut scheme: Option<String> = None;
@@ -61,6 +67,7 @@ fn main() {
         let mut extract_s = Vec::new();
         let mut informed_s = Vec::new();
         let mut report = None;
+        let mut digest = String::new();
         let mut ok = true;
         for _ in 0..runs {
             let t = Instant::now();
@@ -72,6 +79,7 @@ fn main() {
                 }
             };
             embed_s.push(t.elapsed().as_secs_f64());
+            digest = fnv1a(&out);
             let xo = ExtractOptions {
                 key: "bench-key".into(),
                 original: None,
@@ -91,8 +99,8 @@ fn main() {
         }
         let r = report.expect("at least one run");
         println!(
-            "{{\"file\":\"{name}\",\"vertices\":{},\"patches\":{},\"capacity\":{},\"strength\":{},\"mrmsPercent\":{:.6},\"embedSeconds\":{:.4},\"extractSeconds\":{:.4},\"informedExtractSeconds\":{:.4},\"exact\":{ok}}}",
-            r.vertices, r.patches, r.capacity, r.strength, r.mrms_percent, median(embed_s), median(extract_s), median(informed_s)
+            "{{\"file\":\"{name}\",\"vertices\":{},\"patches\":{},\"capacity\":{},\"strength\":{},\"mrmsPercent\":{:.6},\"hausdorffPercent\":{:.6},\"markedDigest\":\"{digest}\",\"embedSeconds\":{:.4},\"extractSeconds\":{:.4},\"informedExtractSeconds\":{:.4},\"exact\":{ok}}}",
+            r.vertices, r.patches, r.capacity, r.strength, r.mrms_percent, r.hausdorff_percent, median(embed_s), median(extract_s), median(informed_s)
         );
     }
 }
