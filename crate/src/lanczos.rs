@@ -80,7 +80,9 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
         let steps = j + 1;
         let breakdown = b < 1e-12 * a.abs().max(f64::MIN_POSITIVE);
         if steps >= check_at || breakdown || steps == max_steps {
-            if steps >= wanted {
+            // The full eigendecomposition of T only once a cheap estimate says every wanted
+            // pair has converged (it then decides, with the exact residuals).
+            if steps >= wanted && (breakdown || steps == max_steps || converged_estimate(&alpha, &beta, b, wanted)) {
                 if let Some(found) = ritz(&alpha, &beta, b, wanted, steps) {
                     return Some(assemble(found, &q, &u0));
                 }
@@ -88,7 +90,7 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
             if breakdown {
                 return None;
             }
-            check_at = (steps + 8).min(max_steps);
+            check_at = (steps + 4).min(max_steps);
         }
         beta.push(b);
         q.push(v);
@@ -141,6 +143,154 @@ fn normalize(v: &mut [f64]) -> f64 {
         v.iter_mut().for_each(|x| *x /= len);
     }
     len
+}
+
+/// Whether the `wanted` largest Ritz pairs of T (`alpha`, `beta`, next β `b`) look converged:
+/// their values from [`tridiagonal_eigenvalues`] and the last entries of their vectors by inverse
+/// iteration on T, O(steps · wanted) instead of a full decomposition per check.
+fn converged_estimate(alpha: &[f64], beta: &[f64], b: f64, wanted: usize) -> bool {
+    let steps = alpha.len();
+    let Some(values) = tridiagonal_eigenvalues(alpha, &beta[..steps - 1]) else { return false };
+    let top = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    values.iter().rev().take(wanted).all(|&theta| {
+        let last = last_component(alpha, &beta[..steps - 1], theta, top);
+        (b * last).abs() <= TOLERANCE * top
+    })
+}
+
+/// Eigenvalues, ascending, of the symmetric tridiagonal matrix with diagonal `d` and
+/// off-diagonal `e` (implicit QL with Wilkinson shifts, no vectors); `None` if it does not
+/// converge.
+fn tridiagonal_eigenvalues(d: &[f64], e: &[f64]) -> Option<Vec<f64>> {
+    let n = d.len();
+    let mut d = d.to_vec();
+    let mut e: Vec<f64> = e.iter().copied().chain(std::iter::once(0.0)).collect();
+    for l in 0..n {
+        let mut iterations = 0;
+        loop {
+            let mut m = l;
+            while m + 1 < n {
+                let dd = d[m].abs() + d[m + 1].abs();
+                if e[m].abs() <= f64::EPSILON * dd {
+                    break;
+                }
+                m += 1;
+            }
+            if m == l {
+                break;
+            }
+            iterations += 1;
+            if iterations > 60 {
+                return None;
+            }
+            let mut g = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            let mut r = g.hypot(1.0);
+            g = d[m] - d[l] + e[l] / (g + r.copysign(g));
+            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
+            let mut i = m;
+            let mut underflow = false;
+            while i > l {
+                i -= 1;
+                let f = s * e[i];
+                let bb = c * e[i];
+                r = f.hypot(g);
+                e[i + 1] = r;
+                if r == 0.0 {
+                    d[i + 1] -= p;
+                    e[m] = 0.0;
+                    underflow = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                g = d[i + 1] - p;
+                r = (d[i] - g) * s + 2.0 * c * bb;
+                p = s * r;
+                d[i + 1] = g + p;
+                g = c * r - bb;
+            }
+            if underflow {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g;
+            e[m] = 0.0;
+        }
+    }
+    d.sort_by(f64::total_cmp);
+    Some(d)
+}
+
+/// |last entry| of the unit eigenvector of the tridiagonal (`d`, `e`) for eigenvalue `theta`,
+/// by two steps of inverse iteration (Gaussian elimination with partial pivoting on T − θI,
+/// θ nudged so the system is solvable).
+fn last_component(d: &[f64], e: &[f64], theta: f64, scale: f64) -> f64 {
+    let n = d.len();
+    let shift = theta + 1e-10 * scale.max(f64::MIN_POSITIVE);
+    // Factor T − σI = P L U with U having two superdiagonals.
+    let mut u0 = vec![0.0f64; n];
+    let mut u1 = vec![0.0f64; n];
+    let mut u2 = vec![0.0f64; n];
+    let mut l = vec![0.0f64; n];
+    let mut swap = vec![false; n];
+    let tiny = f64::EPSILON * scale.max(f64::MIN_POSITIVE);
+    let mut diag = d[0] - shift;
+    let mut sup = if n > 1 { e[0] } else { 0.0 };
+    for i in 0..n {
+        if i + 1 == n {
+            u0[i] = if diag.abs() < tiny { tiny } else { diag };
+            break;
+        }
+        let below = e[i];
+        let next_diag = d[i + 1] - shift;
+        let next_sup = if i + 2 < n { e[i + 1] } else { 0.0 };
+        if below.abs() > diag.abs() {
+            swap[i] = true;
+            u0[i] = below;
+            u1[i] = next_diag;
+            u2[i] = next_sup;
+            let m = diag / below;
+            l[i] = m;
+            diag = sup - m * next_diag;
+            sup = -m * next_sup;
+        } else {
+            let pivot = if diag.abs() < tiny { tiny } else { diag };
+            u0[i] = pivot;
+            u1[i] = sup;
+            u2[i] = 0.0;
+            let m = below / pivot;
+            l[i] = m;
+            diag = next_diag - m * sup;
+            sup = next_sup;
+        }
+    }
+    let mut x = vec![1.0f64; n];
+    for _ in 0..2 {
+        // Forward: apply the row swaps and multipliers to x.
+        for i in 0..n.saturating_sub(1) {
+            if swap[i] {
+                x.swap(i, i + 1);
+            }
+            x[i + 1] -= l[i] * x[i];
+        }
+        // Backward with U.
+        for i in (0..n).rev() {
+            let mut v = x[i];
+            if i + 1 < n {
+                v -= u1[i] * x[i + 1];
+            }
+            if i + 2 < n {
+                v -= u2[i] * x[i + 2];
+            }
+            x[i] = v / u0[i];
+        }
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return f64::INFINITY;
+        }
+        x.iter_mut().for_each(|v| *v /= norm);
+    }
+    x[n - 1].abs()
 }
 
 /// The `wanted` largest Ritz pairs of the tridiagonal T (`alpha`, `beta`, next β `b`) when all
@@ -253,5 +403,34 @@ mod tests {
         for k in 0..30 {
             assert!((low.eigenvalues[k] - dense.eigenvalues[k]).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn tridiagonal_estimates_match_the_full_decomposition() {
+        let n = 40;
+        let alpha: Vec<f64> = (0..n).map(|i| 2.0 + (i as f64 * 0.7).sin()).collect();
+        let beta: Vec<f64> = (0..n - 1).map(|i| 0.5 + 0.3 * (i as f64 * 1.3).cos()).collect();
+        let t = tridiagonal_matrix(&alpha, &beta);
+        let evd = t.self_adjoint_eigen(Side::Lower).unwrap();
+        let values = tridiagonal_eigenvalues(&alpha, &beta).unwrap();
+        let top = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for r in 0..n {
+            assert!((values[r] - evd.S()[r]).abs() < 1e-12, "eigenvalue {r}");
+            let last = last_component(&alpha, &beta, values[r], top);
+            assert!((last - evd.U()[(n - 1, r)].abs()).abs() < 1e-6, "last entry of vector {r}");
+        }
+    }
+
+    fn tridiagonal_matrix(alpha: &[f64], beta: &[f64]) -> Mat<f64> {
+        let n = alpha.len();
+        Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                alpha[i]
+            } else if i + 1 == j || j + 1 == i {
+                beta[i.min(j)]
+            } else {
+                0.0
+            }
+        })
     }
 }
