@@ -414,9 +414,9 @@ mod tests {
         let evd = t.self_adjoint_eigen(Side::Lower).unwrap();
         let values = tridiagonal_eigenvalues(&alpha, &beta).unwrap();
         let top = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        for r in 0..n {
-            assert!((values[r] - evd.S()[r]).abs() < 1e-12, "eigenvalue {r}");
-            let last = last_component(&alpha, &beta, values[r], top);
+        for (r, &value) in values.iter().enumerate() {
+            assert!((value - evd.S()[r]).abs() < 1e-12, "eigenvalue {r}");
+            let last = last_component(&alpha, &beta, value, top);
             assert!((last - evd.U()[(n - 1, r)].abs()).abs() < 1e-6, "last entry of vector {r}");
         }
     }
