@@ -5,6 +5,8 @@
 //
 //   npm run bench [-- --runs N] [-- FILE...]
 //   npm run bench -- --profile [FILE...]   time of each phase, Node wasm and native
+//   npm run bench -- --scale none          skip the scale section (bunny, 250k, 1M at 1 and 4
+//                                          workers, classic ratio, batch of 100 copies)
 
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
@@ -15,6 +17,7 @@ import { gzipSync } from 'node:zlib';
 import { build } from './build.mjs';
 import { setup } from './setup.mjs';
 import { capture, crateDir, root } from './tools.mjs';
+import { subdividedMesh } from './subdivide.mjs';
 
 const MESHES = ['stanford-bunny.obj', 'spot.obj', 'fandisk.obj', 'cow.obj'];
 const KEY = 'meshmark bench';
@@ -69,6 +72,61 @@ async function benchOne(file, runs) {
       wasmMiB: lib.wasmMemoryBytes() / 2 ** 20,
     }),
   );
+}
+
+/** Child mode --scale-one: embed and informed extract through a pool of `workers`. */
+async function scaleOne(file, workers, runs, scheme) {
+  const lib = await import(pathToFileURL(join(root, 'dist', 'lib', 'index.js')).href);
+  const bytes = new Uint8Array(readFileSync(file));
+  const name = basename(file);
+  const pool = lib.createMeshmarkWorker({ workers });
+  try {
+    await pool.ready();
+    const opts = { key: KEY, message: MESSAGE, scheme, transfer: false };
+    const embed = await timed(runs, () => pool.embedFile(bytes, name, opts));
+    const informed = await timed(runs, () =>
+      pool.extractFile(embed.last.bytes, name, { ...opts, original: { bytes, name } }),
+    );
+    console.log(
+      JSON.stringify({
+        file: name,
+        workers,
+        scheme: embed.last.report.scheme,
+        vertices: embed.last.report.weldedVertices,
+        embedSeconds: embed.seconds,
+        informedExtractSeconds: informed.seconds,
+        detected: informed.last.detected && informed.last.bitErrors === 0,
+        peakRssMiB: process.resourceUsage().maxRSS / 1024,
+      }),
+    );
+  } finally {
+    pool.terminate();
+  }
+}
+
+/** Child mode --batch-one: one embed, then `copies` copies from one prepared mesh. */
+async function batchOne(file, copies) {
+  const lib = await import(pathToFileURL(join(root, 'dist', 'lib', 'index.js')).href);
+  await lib.ready();
+  const bytes = new Uint8Array(readFileSync(file));
+  const name = basename(file);
+  let t = performance.now();
+  await lib.embedFile(bytes, name, { key: KEY, message: MESSAGE });
+  const one = (performance.now() - t) / 1000;
+  t = performance.now();
+  const prepared = await lib.prepareFile(bytes, name);
+  let exact = true;
+  try {
+    for (let i = 0; i < copies; i++) {
+      const message = `buyer${i}`;
+      const { report } = prepared.embedFile({ key: KEY, message });
+      exact &&= report.payload === lib.messagePayload(message);
+    }
+  } finally {
+    prepared.dispose();
+  }
+  const many = (performance.now() - t) / 1000;
+  console.log(JSON.stringify({ file: name, copies, oneSeconds: one, manySeconds: many, exact }));
 }
 
 /** Child mode with --profile: each phase of one embed, blind and informed read, in Node wasm. */
@@ -189,17 +247,126 @@ function table(header, rows) {
   return [line(header), line(widths.map((w) => '-'.repeat(w))), ...rows.map(line)].join('\n');
 }
 
+/** Runs `node bench.mjs ...args` in a fresh process and parses its last stdout line. */
+function child(args, label) {
+  console.error(`bench: ${label}…`);
+  const r = spawnSync(process.execPath, [process.argv[1], ...args], {
+    encoding: 'utf8',
+    stdio: ['ignore', 'pipe', 'pipe'],
+  });
+  try {
+    return JSON.parse(r.stdout.trim().split('\n').pop() ?? '');
+  } catch {
+    return { file: label, error: r.stderr.trim().split('\n').pop() || `exit ${r.status}` };
+  }
+}
+
+/** The meshes of the scale section: the bunny and Spot split into 81 and 361 triangles each. */
+const SCALE_MESHES = {
+  bunny: () => meshPath('stanford-bunny.obj'),
+  '250k': () => subdividedMesh(meshPath('spot.obj'), 9),
+  '1m': () => subdividedMesh(meshPath('spot.obj'), 19),
+};
+
+/**
+ * Issue 7's figures: embed and informed extract at 1 and 4 workers (each in its own process, so
+ * peak RSS is per configuration; median of `runs` on the bunny, one run on the big meshes), the
+ * growth exponent of time with vertex count, the classic dense path on the bunny, and the batch
+ * of 100 copies against one.
+ */
+function scaleSection(names, runs) {
+  const rows = [];
+  for (const name of names) {
+    const file = SCALE_MESHES[name]?.();
+    if (file === undefined) throw new Error(`--scale: unknown mesh ${name} (bunny, 250k, 1m)`);
+    for (const workers of [1, 4]) {
+      const r = name === 'bunny' ? runs : 1;
+      const args = ['--scale-one', file, '--workers', String(workers), '--runs', String(r)];
+      rows.push({ ...child(args, `${name} at ${workers} worker(s)`), runs: r });
+    }
+  }
+  const bunny = meshPath('stanford-bunny.obj');
+  const classic = names.includes('bunny')
+    ? child(['--scale-one', bunny, '--scheme', 'classic', '--runs', '1'], 'bunny, classic')
+    : undefined;
+  const batch = names.includes('bunny')
+    ? child(['--batch-one', bunny, '--copies', '100'], 'bunny, 100 copies')
+    : undefined;
+
+  console.log(
+    '\nScale (Node wasm; each configuration in its own process; peak RSS of that process)',
+  );
+  console.log(
+    table(
+      ['mesh', 'vertices', 'workers', 'runs', 'embed s', 'informed s', 'peak RSS MiB', 'read back'],
+      rows.map((r) => [
+        r.file,
+        r.vertices ?? '—',
+        r.workers ?? '—',
+        r.runs,
+        fmt(r.embedSeconds),
+        fmt(r.informedExtractSeconds),
+        fmt(r.peakRssMiB, 0),
+        r.error ?? (r.detected ? 'yes' : 'NO'),
+      ]),
+    ),
+  );
+  const single = rows.filter((r) => r.workers === 1 && r.vertices !== undefined);
+  const small = single[0];
+  for (const big of single.slice(1)) {
+    const v = big.vertices / small.vertices;
+    const exp = (key) => Math.log(big[key] / small[key]) / Math.log(v);
+    // What O(V log V) would give over the same range.
+    const vlogv = 1 + Math.log(Math.log(big.vertices) / Math.log(small.vertices)) / Math.log(v);
+    console.log(
+      `growth ${small.file} -> ${big.file} (x${v.toFixed(1)} vertices, 1 worker): time ~ V^e with ` +
+        `e = ${exp('embedSeconds').toFixed(2)} (embed), ${exp('informedExtractSeconds').toFixed(2)} ` +
+        `(informed); O(V log V) would be e = ${vlogv.toFixed(2)}`,
+    );
+  }
+  if (classic !== undefined && small !== undefined) {
+    console.log(
+      `classic (dense bases) on the bunny, 1 worker: embed ${fmt(classic.embedSeconds)} s, ` +
+        `informed ${fmt(classic.informedExtractSeconds)} s; robust is ` +
+        `${fmt(classic.embedSeconds / small.embedSeconds, 1)}x faster to embed, ` +
+        `${fmt(classic.informedExtractSeconds / small.informedExtractSeconds, 1)}x to read`,
+    );
+  }
+  if (batch !== undefined) {
+    console.log(
+      batch.error ??
+        `batch: ${batch.copies} copies of the bunny from one prepared mesh ` +
+          `${fmt(batch.manySeconds)} s, one embedFile ${fmt(batch.oneSeconds)} s: ` +
+          `${fmt(batch.manySeconds / batch.oneSeconds, 1)}x the time of one copy` +
+          (batch.exact ? '' : ' (PAYLOAD MISMATCH)'),
+    );
+  }
+  return [...rows, classic, batch].filter((r) => r !== undefined);
+}
+
 async function main() {
   const { values, positionals } = parseArgs({
     options: {
       runs: { type: 'string', default: '3' },
       one: { type: 'string' },
       profile: { type: 'boolean', default: false },
+      scale: { type: 'string', default: 'bunny,250k,1m' },
+      'scale-one': { type: 'string' },
+      'batch-one': { type: 'string' },
+      workers: { type: 'string', default: '1' },
+      scheme: { type: 'string' },
+      copies: { type: 'string', default: '100' },
     },
     allowPositionals: true,
   });
   const runs = Number(values.runs);
   if (!Number.isInteger(runs) || runs < 1) throw new Error(`--runs must be a positive integer`);
+  if (values['scale-one'] !== undefined) {
+    return scaleOne(values['scale-one'], Number(values.workers), runs, values.scheme);
+  }
+  if (values['batch-one'] !== undefined) {
+    return batchOne(values['batch-one'], Number(values.copies));
+  }
   if (values.one !== undefined) {
     const work = values.profile ? profileOne(values.one) : benchOne(values.one, runs);
     return work.catch((e) => {
@@ -255,8 +422,12 @@ async function main() {
       rows,
     ),
   );
+  const scale = positionals.length > 0 ? [] : values.scale.split(',').filter((x) => x !== 'none');
+  const scaled = scale.length > 0 ? scaleSection(scale, runs) : [];
   console.log(`\n${sizeLines().join('\n')}`);
-  const failed = results.filter((r) => r.error !== undefined || r.detected === false);
+  const failed = [...results, ...scaled].filter(
+    (r) => r.error !== undefined || r.detected === false,
+  );
   for (const r of failed) console.log(`${r.file}: ${r.error ?? 'mark not read back'}`);
   process.exitCode = failed.length === 0 ? 0 : 1;
 }
