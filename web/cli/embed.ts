@@ -7,6 +7,7 @@ import { blame } from './failure.js';
 import { readInput, readSiblings, samePath, writeOutputs } from './files.js';
 import { percent, seconds } from '../common/numbers.js';
 import { UsageError, type EmbedArgs } from './usage.js';
+import { ProgressBar } from './progress.js';
 
 const MESH_EXTENSIONS = new Set(['.obj', '.ply', '.off', '.stl', '.glb', '.gltf']);
 
@@ -32,6 +33,7 @@ export async function runEmbed(args: EmbedArgs, print: (line: string) => void): 
   const siblings = await readSiblings(args.input, input);
   await ready(); // load the wasm outside the timed part; a failure here is a bug (exit 2)
   const started = performance.now();
+  const bar = ProgressBar.forStderr();
   const { files, report } = await blame(
     args.input,
     embedFile(input, basename(args.input), {
@@ -42,8 +44,9 @@ export async function runEmbed(args: EmbedArgs, print: (line: string) => void): 
       scheme: args.scheme,
       siblings,
       outputName: basename(args.output),
+      onProgress: bar?.phase,
     }),
-  );
+  ).finally(() => bar?.clear());
   const elapsed = (performance.now() - started) / 1000;
   // Rewritten buffers of a .gltf go beside the output, under the names its URIs now give.
   const outputs = files.map((f, i) => ({

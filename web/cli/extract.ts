@@ -16,6 +16,7 @@ import { readInput, readRecipients, readSiblings, samePath, writeOutputs } from 
 import { probability, seconds } from '../common/numbers.js';
 import { hashedFile, reportHtml, verificationReport, type CheckResult } from './report.js';
 import { UsageError, type ExtractArgs } from './usage.js';
+import { ProgressBar } from './progress.js';
 
 function verdictLine(report: ExtractReport): string {
   const how = `p-value ${probability(report.pValue)}, ${report.evidence}`;
@@ -75,6 +76,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       : `${args.suspect} (against original ${args.original})`;
   await ready(); // outside the timed part
   const started = performance.now();
+  const bar = ProgressBar.forStderr();
   const found = await blame(
     label,
     extractFile(suspect, basename(args.suspect), {
@@ -83,8 +85,9 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       message: args.message,
       scheme: args.scheme,
       siblings,
+      onProgress: bar?.phase,
     }),
-  );
+  ).finally(() => bar?.clear());
   const result: CheckResult =
     list === undefined
       ? found
