@@ -503,11 +503,13 @@ impl Prepared {
     ) -> Result<ExtractReport> {
         self.check_scheme(&opts.scheme)?;
         let scheme = self.scheme;
-        self.model(progress)?;
+        // Registration and resampling need only the welded original, so they run before its
+        // bases are computed: their scratch memory is freed first and reused by the bases,
+        // which keeps the peak down on big meshes.
         progress("registration", 0, 1);
-        let model = self.model.as_ref().expect("finished above");
-        let prepared = prepare_suspect(suspect, Some(model), Some(scheme))?;
+        let prepared = prepare_suspect_against(suspect, Some(self.welded()), scheme)?;
         progress("registration", 1, 1);
+        let model = self.model(progress)?;
         read_prepared(&prepared, Some(model), opts)
     }
 }
@@ -592,16 +594,25 @@ pub fn prepare_suspect(suspect: &RawMesh, original: Option<&Model>, scheme: Opti
         "classic" => "classic",
         _ => "robust",
     };
+    prepare_suspect_against(suspect, original.map(|m| &m.mesh), scheme)
+}
+
+/// [`prepare_suspect`] against the original's welded mesh alone (its bases are not needed).
+fn prepare_suspect_against(
+    suspect: &RawMesh,
+    original: Option<&WeldedMesh>,
+    scheme: &'static str,
+) -> Result<PreparedSuspect> {
     let suspect = WeldedMesh::weld(suspect)?;
     let evidence = match (scheme, original) {
-        ("classic", Some(model)) => {
-            SuspectEvidence::Corresponded(correspond::nearest_vertices(&model.mesh.positions, &suspect.positions))
+        ("classic", Some(mesh)) => {
+            SuspectEvidence::Corresponded(correspond::nearest_vertices(&mesh.positions, &suspect.positions))
         }
-        (_, Some(model)) => {
+        (_, Some(mesh)) => {
             check_size(scheme, suspect.vertex_count(), size_limits())?;
-            let suspect_raw = RawMesh { positions: suspect.positions.clone(), triangles: suspect.triangles.clone() };
+            let suspect_raw = RawMesh { positions: suspect.positions, triangles: suspect.triangles };
             let (reg, resampled) =
-                resample::register_and_resample(&model.mesh, &suspect_raw, &resample::ResampleOptions::default())?;
+                resample::register_and_resample(mesh, &suspect_raw, &resample::ResampleOptions::default())?;
             SuspectEvidence::Resampled {
                 positions: resampled.positions,
                 found: resampled.found,
