@@ -2,18 +2,12 @@
 // free() so callers only ever see plain bytes and a report.
 
 import { guard, MeshmarkError } from './errors.js';
-import { compressionOf, decompressGltf } from './decompress.js';
+import { plainInput, takeOutputs } from './outputs.js';
 import { extractFile } from './extract.js';
 import { compressGltf, type Recompression } from './recompress.js';
 import type { MeshFile } from './extract.js';
 import { packFiles } from './siblings.js';
-import {
-  parseReport,
-  optionalNumber,
-  optionalString,
-  requireBytes,
-  requireString,
-} from './check.js';
+import { optionalNumber, optionalString, requireBytes, requireString } from './check.js';
 import { loadCore } from './loader.js';
 import { coreProgress, type OnProgress } from './progress.js';
 
@@ -138,47 +132,40 @@ export async function embedFile(
   const scheme = optionalString('scheme', options.scheme);
   const outputName = optionalString('outputName', options.outputName);
   const progress = coreProgress(options.onProgress);
-  const warnings: string[] = [];
-  let input = bytes;
-  let siblings = options.siblings;
-  const compressed = compressionOf(bytes, name);
-  if (compressed.length > 0) {
-    input = (await decompressGltf(bytes, name, siblings ?? [])).bytes;
-    siblings = undefined;
-    warnings.push(
-      `the input was compressed (${compressed.join(', ')}); it was decoded and the marked file ` +
-        'is written uncompressed (re-compressing would move the positions again and weaken the mark)',
-    );
-  }
-  const packed = packFiles('siblings', siblings);
+  const plain = await plainInput({ bytes, name, siblings: options.siblings });
+  const packed = packFiles('siblings', plain.file.siblings);
   const core = await loadCore();
-  const out = guard(() =>
-    core.embedFile(input, name, key, message, strength, scheme, ...packed, outputName, progress),
+  const { files, report } = takeOutputs(
+    guard(() =>
+      core.embedFile(
+        plain.file.bytes,
+        name,
+        key,
+        message,
+        strength,
+        scheme,
+        ...packed,
+        outputName,
+        progress,
+      ),
+    ),
+    plain.warnings,
   );
-  try {
-    const report = parseReport<EmbedReport>(guard(() => out.report));
-    report.warnings = [...warnings, ...report.warnings];
-    const main = { bytes: guard(() => out.takeBytes()), name: out.mainName };
-    const files: MeshFile[] = [main];
-    for (let i = 0; i < out.extraCount; i++) {
-      files.push({ name: out.extraName(i), bytes: guard(() => out.takeExtra(i)) });
-    }
-    if (options.recompress !== undefined) {
-      if (files.length !== 1 || !/\.(glb|gltf)$/i.test(main.name)) {
-        throw new MeshmarkError(
-          'INVALID_ARGUMENT',
-          're-compression needs a glTF output held in one file (a .glb, or a .gltf with its buffers inside)',
-        );
-      }
-      main.bytes = await compressGltf(main.bytes, main.name, options.recompress);
-      report.warnings.push(
-        await recompressionCheck(main, options, { bytes, name, siblings: options.siblings }),
+  const main = files[0];
+  if (main === undefined) throw new MeshmarkError('INTERNAL', 'the core returned no file');
+  if (options.recompress !== undefined) {
+    if (files.length !== 1 || !/\.(glb|gltf)$/i.test(main.name)) {
+      throw new MeshmarkError(
+        'INVALID_ARGUMENT',
+        're-compression needs a glTF output held in one file (a .glb, or a .gltf with its buffers inside)',
       );
     }
-    return { bytes: main.bytes, files, report };
-  } finally {
-    out.free();
+    main.bytes = await compressGltf(main.bytes, main.name, options.recompress);
+    report.warnings.push(
+      await recompressionCheck(main, options, { bytes, name, siblings: options.siblings }),
+    );
   }
+  return { bytes: main.bytes, files, report };
 }
 
 /** Reads the mark back from the re-compressed output and says how it fared. */

@@ -2,7 +2,7 @@
 // informed (against the original), with the verdict as a typed report.
 
 import { guard } from './errors.js';
-import { compressionOf, decompressGltf } from './decompress.js';
+import { plainInput } from './outputs.js';
 import { packFiles } from './siblings.js';
 import { optionalString, parseReport, requireBytes, requireString } from './check.js';
 import { loadCore } from './loader.js';
@@ -107,15 +107,8 @@ export async function extractFile(
   const core = await loadCore();
   // Compressed glTF is decoded first (the core reads raw accessors only), suspect and
   // original alike, the way embedding decoded it.
-  const plain = async (file: MeshFile): Promise<MeshFile> =>
-    compressionOf(file.bytes, file.name).length === 0
-      ? file
-      : {
-          bytes: (await decompressGltf(file.bytes, file.name, file.siblings ?? [])).bytes,
-          name: file.name,
-        };
-  const s = await plain({ bytes, name, siblings: options.siblings });
-  const o = original === undefined ? undefined : await plain(original);
+  const s = (await plainInput({ bytes, name, siblings: options.siblings })).file;
+  const o = original === undefined ? undefined : (await plainInput(original)).file;
   const json = guard(() =>
     core.extractFile(
       s.bytes,

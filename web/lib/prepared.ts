@@ -11,7 +11,7 @@ import {
   requireBytes,
   requireString,
 } from './check.js';
-import { compressionOf, decompressGltf } from './decompress.js';
+import { plainInput, takeOutputs } from './outputs.js';
 import type { EmbedReport, EmbedResult } from './embed.js';
 import type { ExtractReport, MeshFile } from './extract.js';
 import { loadCore } from './loader.js';
@@ -118,17 +118,8 @@ export class PreparedMesh {
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
     const out = guard(() => model.embedFile(key, message, strength, outputName, progress));
-    try {
-      const report = parseReport<EmbedReport>(guard(() => out.report));
-      report.warnings = [...this.#warnings, ...report.warnings];
-      const files: MeshFile[] = [{ name: out.mainName, bytes: guard(() => out.takeBytes()) }];
-      for (let i = 0; i < out.extraCount; i++) {
-        files.push({ name: out.extraName(i), bytes: guard(() => out.takeExtra(i)) });
-      }
-      return { bytes: files[0]?.bytes ?? new Uint8Array(), files, report };
-    } finally {
-      out.free();
-    }
+    const { files, report } = takeOutputs(out, this.#warnings);
+    return { bytes: files[0]?.bytes ?? new Uint8Array(), files, report };
   }
 
   /**
@@ -177,16 +168,11 @@ export class PreparedMesh {
     const key = requireString('key', options.key);
     const message = optionalString('message', options.message);
     const progress = coreProgress(options.onProgress);
-    let input = bytes;
-    let siblings = options.siblings;
-    if (compressionOf(bytes, name).length > 0) {
-      input = (await decompressGltf(bytes, name, siblings ?? [])).bytes;
-      siblings = undefined;
-    }
-    const packed = packFiles('siblings', siblings);
+    const { file } = await plainInput({ bytes, name, siblings: options.siblings });
+    const packed = packFiles('siblings', file.siblings);
     const model = this.#live();
     return parseReport<ExtractReport>(
-      guard(() => model.extractFile(input, name, key, message, ...packed, progress)),
+      guard(() => model.extractFile(file.bytes, name, key, message, ...packed, progress)),
     );
   }
 
@@ -273,22 +259,11 @@ export async function prepareFile(
   requireBytes('bytes', bytes);
   requireString('name', name);
   const scheme = optionalString('scheme', options.scheme);
-  let input = bytes;
-  let siblings = options.siblings;
-  const warnings: string[] = [];
-  const compressed = compressionOf(bytes, name);
-  if (compressed.length > 0) {
-    input = (await decompressGltf(bytes, name, siblings ?? [])).bytes;
-    siblings = undefined;
-    warnings.push(
-      `the input was compressed (${compressed.join(', ')}); it was decoded and the marked file ` +
-        'is written uncompressed (re-compressing would move the positions again and weaken the mark)',
-    );
-  }
-  const packed = packFiles('siblings', siblings);
+  const { file, warnings } = await plainInput({ bytes, name, siblings: options.siblings });
+  const packed = packFiles('siblings', file.siblings);
   const core = await loadCore();
   return new PreparedMesh(
-    guard(() => core.PreparedModel.fromFile(input, name, scheme, ...packed)),
+    guard(() => core.PreparedModel.fromFile(file.bytes, name, scheme, ...packed)),
     warnings,
   );
 }

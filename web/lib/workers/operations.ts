@@ -3,10 +3,10 @@
 // Runs inside the worker; the caller's side only ever sees plain buffers and reports.
 
 import type { PreparedModel } from '../../wasm/meshmark.js';
-import { compressionOf, decompressGltf } from '../decompress.js';
+import { plainInput, takeOutputs } from '../outputs.js';
 import type { EmbedReport } from '../embed.js';
 import { guard } from '../errors.js';
-import type { ExtractReport, MeshFile } from '../extract.js';
+import type { ExtractReport } from '../extract.js';
 import { parseReport } from '../check.js';
 import { loadCore } from '../loader.js';
 import { packFiles } from '../siblings.js';
@@ -17,22 +17,6 @@ export type Progress = (phase: string, done: number, total: number) => void;
 
 /** How a shared run hands its jobs out and gets the solved bases back. */
 export type ShareJobs = (jobs: Uint32Array[]) => Promise<{ patch: number; basis: Float64Array }[]>;
-
-/** Compressed glTF decoded the way the library's embedFile and extractFile decode it. */
-async function plain(file: MeshFile): Promise<MeshFile & { decoded: string[] }> {
-  const decoded = compressionOf(file.bytes, file.name);
-  if (decoded.length === 0) return { ...file, decoded };
-  const bytes = (await decompressGltf(file.bytes, file.name, file.siblings ?? [])).bytes;
-  return { bytes, name: file.name, decoded };
-}
-
-/** The warning embedFile gives for a compressed input (same words as the library's). */
-function decodedWarning(extensions: string[]): string {
-  return (
-    `the input was compressed (${extensions.join(', ')}); it was decoded and the marked file ` +
-    'is written uncompressed (re-compressing would move the positions again and weaken the mark)'
-  );
-}
 
 /**
  * Prepares `source`, shares its patch jobs when `share` is given (installing the bases that come
@@ -49,8 +33,9 @@ export async function run(
   let warnings: string[] = [];
   let model: PreparedModel;
   if (source.kind === 'file') {
-    const file = await plain(source);
-    if (file.decoded.length > 0) warnings = [decodedWarning(file.decoded)];
+    const plain = await plainInput(source);
+    const file = plain.file;
+    warnings = plain.warnings;
     model = guard(() =>
       core.PreparedModel.fromFile(
         file.bytes,
@@ -86,17 +71,7 @@ async function act(
     case 'embedFile': {
       const { key, message, strength, outputName } = action;
       const out = guard(() => model.embedFile(key, message, strength, outputName, progress));
-      try {
-        const report = parseReport<EmbedReport>(guard(() => out.report));
-        report.warnings = [...warnings, ...report.warnings];
-        const files: MeshFile[] = [{ name: out.mainName, bytes: guard(() => out.takeBytes()) }];
-        for (let i = 0; i < out.extraCount; i++) {
-          files.push({ name: out.extraName(i), bytes: guard(() => out.takeExtra(i)) });
-        }
-        return { kind: 'embedFile', files, report };
-      } finally {
-        out.free();
-      }
+      return { kind: 'embedFile', ...takeOutputs(out, warnings) };
     }
     case 'embedPositions': {
       const { key, message, strength } = action;
@@ -113,7 +88,7 @@ async function act(
       return { kind: 'extract', report: parseReport<ExtractReport>(json) };
     }
     case 'extractFile': {
-      const s = await plain({
+      const { file: s } = await plainInput({
         bytes: action.suspect,
         name: action.name,
         siblings: action.siblings,
