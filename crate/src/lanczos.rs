@@ -341,19 +341,13 @@ fn assemble(found: Vec<(f64, Vec<f64>)>, q: &[Vec<f64>], u0: &[f64]) -> (Vec<f64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{RawMesh, WeldedMesh};
+    use crate::mesh::{fixture, RawMesh, WeldedMesh};
     use crate::partition::partition;
     use crate::spectral::{local_graph, PatchBasis};
 
-    fn cow() -> WeldedMesh {
-        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
-        let doc = crate::formats::read("cow.obj", &std::fs::read(path).unwrap()).unwrap();
-        WeldedMesh::weld(doc.mesh()).unwrap()
-    }
-
     #[test]
     fn matches_the_dense_decomposition_on_real_patches() {
-        let m = cow();
+        let m = fixture("cow.obj");
         let adj = m.adjacency();
         for patch in partition(&adj, 500).patches.iter().take(3) {
             let nbrs = local_graph(patch, &adj);

@@ -257,6 +257,14 @@ impl RawNeighbours {
     }
 }
 
+/// A welded mesh from `tests/fixtures/meshes`, for the unit tests of every module.
+#[cfg(test)]
+pub(crate) fn fixture(name: &str) -> WeldedMesh {
+    let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
+    let doc = crate::formats::read(name, &std::fs::read(path).unwrap()).unwrap();
+    WeldedMesh::weld(doc.mesh()).unwrap()
+}
+
 /// Rotates a triangle so its smallest index comes first, keeping orientation.
 fn canonical_rotation(t: [u32; 3]) -> [u32; 3] {
     if t[0] <= t[1] && t[0] <= t[2] {

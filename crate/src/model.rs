@@ -118,18 +118,6 @@ impl ModelPlan {
 }
 
 impl Model {
-    /// Partitions the mesh into patches of about `patch_size` vertices and computes every
-    /// patch's full basis.
-    pub fn new(mesh: WeldedMesh, patch_size: usize) -> Result<Model> {
-        ModelPlan::new(mesh, patch_size, None).finish(&mut |_, _| {})
-    }
-
-    /// Like [`Model::new`] but keeps only the lowest harmonics of each patch: `harmonics(n,
-    /// patches)` says how many for a patch of `n` vertices in a mesh of `patches` patches.
-    pub fn new_low(mesh: WeldedMesh, patch_size: usize, harmonics: fn(usize, usize) -> usize) -> Result<Model> {
-        ModelPlan::new(mesh, patch_size, Some(harmonics)).finish(&mut |_, _| {})
-    }
-
     /// Coordinates of patch `p`'s vertices taken from `positions` (welded order).
     pub fn patch_coords(&self, p: usize, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
         self.bases[p].vertices.iter().map(|&v| positions[v as usize]).collect()
@@ -139,18 +127,13 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn cow() -> WeldedMesh {
-        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
-        let doc = crate::formats::read("cow.obj", &std::fs::read(path).unwrap()).unwrap();
-        WeldedMesh::weld(doc.mesh()).unwrap()
-    }
+    use crate::mesh::fixture;
 
     #[test]
     fn bases_solved_out_of_order_elsewhere_give_the_same_model() {
         let h = Some(crate::robust::harmonics_needed as fn(usize, usize) -> usize);
-        let direct = ModelPlan::new(cow(), DEFAULT_PATCH_SIZE, h).finish(&mut |_, _| {}).unwrap();
-        let mut plan = ModelPlan::new(cow(), DEFAULT_PATCH_SIZE, h);
+        let direct = ModelPlan::new(fixture("cow.obj"), DEFAULT_PATCH_SIZE, h).finish(&mut |_, _| {}).unwrap();
+        let mut plan = ModelPlan::new(fixture("cow.obj"), DEFAULT_PATCH_SIZE, h);
         let n = plan.patch_count();
         assert!(n > 2);
         // Odd patches "in a worker", from their packed jobs, last first; the rest here.
@@ -171,7 +154,7 @@ mod tests {
 
     #[test]
     fn a_wrong_patch_or_result_is_refused() {
-        let mut plan = ModelPlan::new(cow(), DEFAULT_PATCH_SIZE, None);
+        let mut plan = ModelPlan::new(fixture("cow.obj"), DEFAULT_PATCH_SIZE, None);
         assert!(plan.job(plan.patch_count()).is_err());
         assert!(plan.install(0, &[1.0, 2.0]).is_err());
     }

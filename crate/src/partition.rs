@@ -302,7 +302,7 @@ fn centre(adj: &Adjacency, patch: &[u32], seed: u32, rank: &[u32], labels: &[u32
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{RawMesh, WeldedMesh};
+    use crate::mesh::{fixture, RawMesh, WeldedMesh};
 
     /// A `w × h` grid of squares split into triangles, with a little relief.
     fn grid(w: usize, h: usize) -> RawMesh {
@@ -322,12 +322,6 @@ mod tests {
             }
         }
         RawMesh { positions, triangles }
-    }
-
-    fn fixture(name: &str) -> WeldedMesh {
-        let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
-        let bytes = std::fs::read(path).unwrap();
-        WeldedMesh::weld(crate::formats::read(name, &bytes).unwrap().mesh()).unwrap()
     }
 
     fn assert_connected(adj: &Adjacency, patch: &[u32]) {

@@ -137,11 +137,19 @@ pub fn load(name: &str, bytes: &[u8]) -> Result<(formats::Document, WeldedMesh)>
 }
 
 /// Checks the scheme name and returns it.
-fn scheme_name(scheme: &Option<String>) -> Result<&str> {
-    let name = scheme.as_deref().unwrap_or(DEFAULT_SCHEME);
-    match name {
-        "classic" | "robust" => Ok(name),
+fn scheme_name(scheme: Option<&str>) -> Result<&'static str> {
+    match scheme.unwrap_or(DEFAULT_SCHEME) {
+        "classic" => Ok("classic"),
+        "robust" => Ok("robust"),
         other => Err(MeshmarkError::InvalidArgument(format!("unknown scheme '{other}'; available: robust, classic"))),
+    }
+}
+
+/// The harmonics a scheme keeps per patch: every one for `classic`, the low band for `robust`.
+fn harmonics_for(scheme: &str) -> crate::model::Harmonics {
+    match scheme {
+        "classic" => None,
+        _ => Some(robust::harmonics_needed),
     }
 }
 
@@ -170,10 +178,7 @@ fn size_limits() -> &'static [(&'static str, usize)] {
 /// The model a scheme needs: every harmonic for `classic`, the low band for `robust`.
 fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
     check_size(scheme, mesh.vertex_count(), size_limits())?;
-    match scheme {
-        "classic" => Model::new(mesh, DEFAULT_PATCH_SIZE),
-        _ => Model::new_low(mesh, DEFAULT_PATCH_SIZE, robust::harmonics_needed),
-    }
+    ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, harmonics_for(scheme)).finish(&mut |_, _| {})
 }
 
 /// The default name of a marked copy of `name`: `<stem>.marked.<ext>`, without folders.
@@ -267,7 +272,7 @@ fn write_marked(
 /// Embeds a mark in a mesh; returns new positions for every raw vertex (unreferenced ones
 /// unchanged) and a report (its `format` left empty).
 pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
-    let scheme = scheme_name(&opts.scheme)?;
+    let scheme = scheme_name(opts.scheme.as_deref())?;
     let payload = payload::parse_message(&opts.message)?;
     let welded = WeldedMesh::weld(raw)?;
     let model = model_for(scheme, welded)?;
@@ -364,17 +369,10 @@ impl Prepared {
     }
 
     fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
-        let scheme = match scheme_name(&scheme.map(str::to_string))? {
-            "classic" => "classic",
-            _ => "robust",
-        };
+        let scheme = scheme_name(scheme)?;
         let welded = WeldedMesh::weld(raw)?;
         check_size(scheme, welded.vertex_count(), size_limits())?;
-        let harmonics: crate::model::Harmonics = match scheme {
-            "classic" => None,
-            _ => Some(robust::harmonics_needed),
-        };
-        let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics);
+        let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics_for(scheme));
         Ok(Prepared {
             scheme,
             name: String::new(),
@@ -438,7 +436,7 @@ impl Prepared {
 
     fn check_scheme(&self, scheme: &Option<String>) -> Result<()> {
         match scheme.as_deref() {
-            Some(s) if scheme_name(scheme)? != self.scheme => Err(MeshmarkError::InvalidArgument(format!(
+            Some(s) if scheme_name(Some(s))? != self.scheme => Err(MeshmarkError::InvalidArgument(format!(
                 "this mesh was prepared for the {} scheme, not {s}",
                 self.scheme
             ))),
@@ -549,7 +547,7 @@ pub fn extract_files(
 /// Reads a mark from a suspect mesh, optionally against the original mesh (`opts.original` is
 /// not read here: the caller passes the mesh).
 pub fn extract_mesh(suspect: &RawMesh, original: Option<&RawMesh>, opts: &ExtractOptions) -> Result<ExtractReport> {
-    let scheme = scheme_name(&opts.scheme)?;
+    let scheme = scheme_name(opts.scheme.as_deref())?;
     let original = match original {
         Some(raw) => Some(prepare_original(raw, Some(scheme))?),
         None => None,
@@ -560,8 +558,7 @@ pub fn extract_mesh(suspect: &RawMesh, original: Option<&RawMesh>, opts: &Extrac
 /// The original prepared once for many informed extractions with `scheme` (batch verification,
 /// benchmarks): its welded mesh, patches and bases.
 pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
-    let scheme = scheme.map(str::to_string);
-    model_for(scheme_name(&scheme)?, WeldedMesh::weld(raw)?)
+    model_for(scheme_name(scheme)?, WeldedMesh::weld(raw)?)
 }
 
 /// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
@@ -590,11 +587,7 @@ enum SuspectEvidence {
 
 /// Does the key-independent part of an extraction (see [`PreparedSuspect`]).
 pub fn prepare_suspect(suspect: &RawMesh, original: Option<&Model>, scheme: Option<&str>) -> Result<PreparedSuspect> {
-    let scheme = match scheme_name(&scheme.map(str::to_string))? {
-        "classic" => "classic",
-        _ => "robust",
-    };
-    prepare_suspect_against(suspect, original.map(|m| &m.mesh), scheme)
+    prepare_suspect_against(suspect, original.map(|m| &m.mesh), scheme_name(scheme)?)
 }
 
 /// [`prepare_suspect`] against the original's welded mesh alone (its bases are not needed).

@@ -6,10 +6,9 @@
 use crate::error::Result;
 use crate::key::Key;
 use crate::mesh::{RawMesh, WeldedMesh};
-use crate::model::{Model, DEFAULT_PATCH_SIZE};
+use crate::model::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
 use crate::register::{Reference, RegisterOptions};
-use crate::spectral::PatchBasis;
-use crate::{blind, formats, metrics, partition, payload, resample, robust};
+use crate::{blind, formats, metrics, payload, resample, robust};
 use serde::Serialize;
 
 /// One timed phase.
@@ -39,17 +38,11 @@ impl Timer<'_> {
 
 /// The model of `mesh` built in timed steps: partition (with adjacency), then spectra.
 fn timed_model(mesh: WeldedMesh, timer: &mut Timer, operation: &'static str) -> Result<Model> {
-    let adjacency = mesh.adjacency();
-    let partition = partition::partition(&adjacency, DEFAULT_PATCH_SIZE);
+    let plan = ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, Some(robust::harmonics_needed));
     timer.lap(operation, "partition");
-    let count = partition.patches.len();
-    let bases = partition
-        .patches
-        .iter()
-        .map(|p| PatchBasis::compute_low(p, &adjacency, robust::harmonics_needed(p.len(), count)))
-        .collect::<Result<Vec<_>>>()?;
+    let model = plan.finish(&mut |_, _| {})?;
     timer.lap(operation, "spectra");
-    Ok(Model { mesh, adjacency, partition, bases })
+    Ok(model)
 }
 
 /// Profiles embed, blind read and informed read (the marked copy against `bytes`) of the file

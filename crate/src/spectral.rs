@@ -304,15 +304,8 @@ fn canonical_signs(w: &mut Mat<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{RawMesh, WeldedMesh};
+    use crate::mesh::{fixture, RawMesh};
     use crate::partition::partition;
-
-    fn load(name: &str) -> WeldedMesh {
-        let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
-        let bytes = std::fs::read(path).unwrap();
-        let doc = crate::formats::read(name, &bytes).unwrap();
-        WeldedMesh::weld(doc.mesh()).unwrap()
-    }
 
     fn check_patch(basis: &PatchBasis, adj: &Adjacency) {
         let n = basis.len();
@@ -346,7 +339,7 @@ mod tests {
     #[test]
     fn basis_is_exact_on_real_patches() {
         for name in ["cow.obj", "fandisk.obj"] {
-            let m = load(name);
+            let m = fixture(name);
             let adj = m.adjacency();
             let p = partition(&adj, 500);
             for patch in p.patches.iter().take(2) {
@@ -365,7 +358,7 @@ mod tests {
 
     #[test]
     fn basis_is_deterministic() {
-        let m = load("cow.obj");
+        let m = fixture("cow.obj");
         let adj = m.adjacency();
         let p = partition(&adj, 300);
         let a = PatchBasis::compute(&p.patches[0], &adj).unwrap();
@@ -376,7 +369,7 @@ mod tests {
 
     #[test]
     fn a_job_solved_elsewhere_gives_the_same_basis() {
-        let m = load("cow.obj");
+        let m = fixture("cow.obj");
         let adj = m.adjacency();
         let p = partition(&adj, 500);
         for (patch, count) in [(&p.patches[0], Some(41)), (&p.patches[1], None)] {

@@ -499,8 +499,7 @@ pub fn attack_file(
     let (bytes, report) =
         crate::attack::file::attack_file(name, bytes, attack, level, seed as u64, out_name.as_deref())
             .map_err(js_err)?;
-    let report = serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))?;
-    Ok(AttackOutput { bytes, report })
+    Ok(AttackOutput { bytes, report: json(&report)? })
 }
 
 /// The attack suite as JSON: `[{ "name", "levels", "unit" }]` in benchmark order.
@@ -526,5 +525,5 @@ extern "C" {
 pub fn profile_file(bytes: &[u8], name: &str) -> Result<String, JsError> {
     let mut clock = || performance_now() / 1000.0;
     let phases = crate::profile::profile(name, bytes, &mut clock).map_err(js_err)?;
-    serde_json::to_string(&phases).map_err(|e| JsError::new(&e.to_string()))
+    json(&phases)
 }
