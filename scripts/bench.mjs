@@ -248,8 +248,8 @@ function table(header, rows) {
 }
 
 /** Runs `node bench.mjs ...args` in a fresh process and parses its last stdout line. */
-function child(args, label) {
-  console.error(`bench: ${label}…`);
+function child(args, label, what = label) {
+  console.error(`bench: ${what}…`);
   const r = spawnSync(process.execPath, [process.argv[1], ...args], {
     encoding: 'utf8',
     stdio: ['ignore', 'pipe', 'pipe'],
@@ -384,31 +384,8 @@ async function main() {
   );
   const results = [];
   for (const file of files) {
-    console.error(`bench: ${basename(file)} (${runs} runs each)…`);
-    const child = spawnSync(
-      process.execPath,
-      [
-        process.argv[1],
-        '--one',
-        file,
-        '--runs',
-        String(runs),
-        ...(values.profile ? ['--profile'] : []),
-      ],
-      {
-        encoding: 'utf8',
-        stdio: ['ignore', 'pipe', 'pipe'],
-      },
-    );
-    const last = child.stdout.trim().split('\n').pop() ?? '';
-    try {
-      results.push(JSON.parse(last));
-    } catch {
-      results.push({
-        file: basename(file),
-        error: child.stderr.trim().split('\n').pop() || `exit ${child.status}`,
-      });
-    }
+    const args = ['--one', file, '--runs', String(runs), ...(values.profile ? ['--profile'] : [])];
+    results.push(child(args, basename(file), `${basename(file)} (${runs} runs each)`));
   }
   const native = nativeTimings(files, runs, values.profile);
   if (values.profile) return printProfiles(results, native);

@@ -8,18 +8,9 @@ import { MeshmarkError } from '../errors.js';
 import type { ExtractOptions, ExtractReport } from '../extract.js';
 import type { WasmSource } from '../loader.js';
 import { collect, markArgs, readArgs, requireArray, siblingsOf, wasmFor } from './args.js';
-import { Pool, type ProgressCallback } from './pool.js';
-import type { OnProgress } from '../progress.js';
+import { Pool } from './pool.js';
+import { coreProgress, type OnProgress } from '../progress.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
-
-/** The caller's `onProgress` as the pool's positional callback. */
-function positional(onProgress: OnProgress | undefined): ProgressCallback | undefined {
-  if (onProgress === undefined) return undefined;
-  if (typeof onProgress !== 'function') {
-    throw new MeshmarkError('INVALID_ARGUMENT', 'onProgress must be a function');
-  }
-  return (phase, done, total) => onProgress({ phase, done, total });
-}
 
 /** How to start the workers. */
 export interface MeshmarkWorkerOptions {
@@ -158,7 +149,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     (await pool.call(
       { op: 'run', source, scheme, action, share: false },
       transfer,
-      positional(call.onProgress),
+      coreProgress(call.onProgress),
       call.signal,
     )) as ActionResult;
 
@@ -187,7 +178,7 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
         return (await pool.call(
           { op: 'embedWhole', bytes, name, options: plain },
           transfer,
-          positional(opts.onProgress),
+          coreProgress(opts.onProgress),
           opts.signal,
         )) as EmbedResult;
       }
