@@ -10,6 +10,7 @@ pub mod error;
 pub mod formats;
 pub mod key;
 pub mod lanczos;
+pub mod lanes;
 pub mod mesh;
 pub mod metrics;
 pub mod model;
@@ -22,6 +23,7 @@ pub mod resample;
 pub mod robust;
 pub mod spatial;
 pub mod spectral;
+pub mod tridiagonal;
 pub mod wasm;
 
 pub use error::{MeshmarkError, Result};
