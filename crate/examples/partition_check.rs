@@ -1,0 +1,121 @@
+//! Prints a digest of the partition (labels and patches) of each mesh given, and of a few
+//! generated ones (regular grids, disjoint copies), with the median time of `partition` and of
+//! `structural_rank`: run an old and a new build back to back to check that a change to
+//! partition.rs keeps its output identical and to compare their speed.
+//!
+//! `partition_check [--runs N] [--targets 500,37] FILE...`
+use meshmark::mesh::{RawMesh, WeldedMesh};
+use meshmark::partition::{partition, structural_rank};
+use std::time::Instant;
+
+fn fnv(h: u64, x: u32) -> u64 {
+    x.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// A `w × h` grid of squares split into triangles, offset by `dx`.
+fn grid(w: usize, h: usize, dx: f64) -> RawMesh {
+    let mut positions = Vec::new();
+    for j in 0..=h {
+        for i in 0..=w {
+            positions.push([i as f64 + dx, j as f64, 0.0]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (w + 1) + i) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    RawMesh { positions, triangles }
+}
+
+/// `copies` disjoint translated copies of `m` in one mesh.
+fn copies(m: &RawMesh, copies: usize, shift: f64) -> RawMesh {
+    let mut out = RawMesh { positions: Vec::new(), triangles: Vec::new() };
+    for c in 0..copies {
+        let base = out.positions.len() as u32;
+        out.positions.extend(m.positions.iter().map(|p| [p[0] + shift * c as f64, p[1], p[2]]));
+        out.triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+    out
+}
+
+fn main() {
+    let mut runs = 1usize;
+    let mut targets = vec![500usize];
+    let mut meshes: Vec<(String, RawMesh)> = Vec::new();
+    let mut args = std::env::args();
+    args.next(); // the program itself
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--runs" => runs = args.next().and_then(|r| r.parse().ok()).unwrap_or(1),
+            "--targets" => {
+                targets = args.next().unwrap().split(',').map(|t| t.parse().unwrap()).collect();
+            }
+            "--generated" => {
+                meshes.push(("grid60x40".into(), grid(60, 40, 0.0)));
+                meshes.push(("grid301x300".into(), grid(301, 300, 0.0)));
+                meshes.push(("grid2x200x100".into(), copies(&grid(200, 100, 0.0), 2, 1000.0)));
+                let mut mixed = grid(80, 30, 0.0);
+                let small = copies(&grid(7, 5, 0.0), 3, 100.0);
+                let base = mixed.positions.len() as u32;
+                mixed.positions.extend(small.positions.iter().map(|p| [p[0], p[1] + 500.0, p[2]]));
+                mixed.triangles.extend(small.triangles.iter().map(|t| t.map(|i| i + base)));
+                meshes.push(("grid-mixed".into(), mixed));
+            }
+            path => {
+                let bytes = std::fs::read(path).unwrap();
+                let name = std::path::Path::new(path).file_name().unwrap().to_string_lossy().to_string();
+                let raw = meshmark::formats::read(&name, &bytes).unwrap().mesh().clone();
+                if name.starts_with("cow") {
+                    meshes.push((format!("{name}x3"), copies(&raw, 3, 1000.0)));
+                }
+                meshes.push((name, raw));
+            }
+        }
+    }
+    for (name, raw) in &meshes {
+        let welded = WeldedMesh::weld(raw).unwrap();
+        let adj = welded.adjacency();
+        let mut rank_secs = Vec::new();
+        for _ in 0..runs {
+            let t = Instant::now();
+            std::hint::black_box(structural_rank(&adj));
+            rank_secs.push(t.elapsed().as_secs_f64());
+        }
+        for &target in &targets {
+            let mut secs = Vec::new();
+            let mut p = None;
+            for _ in 0..runs {
+                let t = Instant::now();
+                p = Some(partition(&adj, target));
+                secs.push(t.elapsed().as_secs_f64());
+            }
+            let p = p.unwrap();
+            let mut h = 0xcbf2_9ce4_8422_2325u64;
+            for &l in &p.labels {
+                h = fnv(h, l);
+            }
+            for patch in &p.patches {
+                h = fnv(h, u32::MAX);
+                for &v in patch {
+                    h = fnv(h, v);
+                }
+            }
+            println!(
+                "{name} V {} target {target} patches {} digest {h:016x} partition {:.4}s rank {:.4}s",
+                adj.len(),
+                p.patches.len(),
+                median(secs),
+                median(rank_secs.clone())
+            );
+        }
+    }
+}
