@@ -3,10 +3,14 @@
 //! vertex graph, and seeds, growth and ties use hop distances and those ranks. So a renumbered
 //! copy, or one whose positions were moved (marked, noisy, smoothed, quantized, rotated), gets
 //! exactly the same patches.
+//!
+//! Hop distances are small integers and ranks are a permutation, so every priority queue here is
+//! a list per distance level whose members are taken in rank order: the same order a heap keyed
+//! by (distance, rank) would give, at a fraction of its cost.
 
 use crate::mesh::Adjacency;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::VecDeque;
 
 /// Patches of a mesh.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,24 +30,28 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     let n = adj.len();
     let target = target.max(1);
     let rank = structural_rank(adj);
+    // The vertex of each rank: queues hold ranks, so sorting them is sorting plain integers.
+    let mut by_rank = vec![0u32; n];
+    for (v, &r) in rank.iter().enumerate() {
+        by_rank[r as usize] = v as u32;
+    }
     let mut comps = crate::partition::components(adj);
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.
     comps.sort_by_key(|c| (Reverse(c.len()), c.iter().map(|&v| rank[v as usize]).min()));
     let mut labels = vec![u32::MAX; n];
-    let mut dist = vec![u32::MAX; n];
+    let mut scratch = Scratch::new(n);
     let mut next_label = 0u32;
     for comp in &comps {
         let k = ((comp.len() as f64 / target as f64).round() as usize).clamp(1, comp.len());
-        let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &mut dist);
-        let mut local = grow(adj, comp, &seeds, &rank, &mut labels, &mut dist, next_label);
+        let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &by_rank, &mut scratch);
+        grow(adj, comp, &seeds, &rank, &by_rank, &mut labels, next_label, &mut scratch);
         for _ in 0..LLOYD_ROUNDS {
-            let moved: Vec<u32> =
-                local.iter().zip(&seeds).map(|(p, &s)| centre(adj, p, s, &rank, &labels, &mut dist)).collect();
+            let moved = centres(adj, comp, &seeds, &rank, &labels, next_label, &mut scratch);
             if moved == seeds {
                 break;
             }
             seeds = moved;
-            local = grow(adj, comp, &seeds, &rank, &mut labels, &mut dist, next_label);
+            grow(adj, comp, &seeds, &rank, &by_rank, &mut labels, next_label, &mut scratch);
         }
         next_label += seeds.len() as u32;
     }
@@ -52,6 +60,25 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
         patches[l as usize].push(v as u32);
     }
     Partition { labels, patches }
+}
+
+/// Buffers shared by the steps of one partition, so the Lloyd rounds allocate nothing per patch.
+struct Scratch {
+    /// Hop distances (per vertex).
+    dist: Vec<u32>,
+    /// Per vertex, the last patch that queued it while growing (`u32::MAX`: none).
+    queued: Vec<u32>,
+    /// Breadth-first queue.
+    queue: VecDeque<u32>,
+    /// Each growing patch's frontier: the ranks at its current hop level, best last, and those at
+    /// the next level, unordered.
+    frontiers: Vec<(Vec<u32>, Vec<u32>)>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Scratch {
+        Scratch { dist: vec![u32::MAX; n], queued: vec![u32::MAX; n], queue: VecDeque::new(), frontiers: Vec::new() }
+    }
 }
 
 /// Connected components, each sorted, in order of their smallest vertex.
@@ -157,146 +184,209 @@ fn count_distinct(values: &[u64], table: &mut Vec<u64>) -> usize {
     count
 }
 
-/// Breadth-first hop distances from `sources` over `allowed` vertices (`dist` is scratch, set
-/// to `u32::MAX` on entry for those vertices). Returns the vertices reached, in visit order.
-fn bfs(adj: &Adjacency, sources: &[u32], dist: &mut [u32], allowed: impl Fn(u32) -> bool) -> Vec<u32> {
-    let mut q: VecDeque<u32> = VecDeque::new();
-    let mut seen = Vec::new();
-    for &s in sources {
-        if dist[s as usize] != 0 {
-            dist[s as usize] = 0;
-            q.push_back(s);
-            seen.push(s);
-        }
-    }
+/// Breadth-first hop distances from `source` over its component (`dist` is scratch, set to
+/// `u32::MAX` on entry for those vertices).
+fn bfs(adj: &Adjacency, source: u32, dist: &mut [u32], q: &mut VecDeque<u32>) {
+    q.clear();
+    dist[source as usize] = 0;
+    q.push_back(source);
     while let Some(v) = q.pop_front() {
         let d = dist[v as usize] + 1;
         for &u in adj.row(v as usize) {
-            if dist[u as usize] == u32::MAX && allowed(u) {
+            if dist[u as usize] == u32::MAX {
                 dist[u as usize] = d;
                 q.push_back(u);
-                seen.push(u);
             }
         }
     }
-    seen
 }
 
 /// `k` seeds by farthest-point sampling in hop distance, ties to the best rank; the first seed
 /// is the vertex farthest from the component's best-ranked vertex.
-fn farthest_point_seeds(adj: &Adjacency, comp: &[u32], k: usize, rank: &[u32], dist: &mut [u32]) -> Vec<u32> {
+fn farthest_point_seeds(
+    adj: &Adjacency,
+    comp: &[u32],
+    k: usize,
+    rank: &[u32],
+    by_rank: &[u32],
+    scratch: &mut Scratch,
+) -> Vec<u32> {
+    let Scratch { dist, queue: q, .. } = scratch;
     let farthest =
         |dist: &[u32]| *comp.iter().max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize]))).unwrap_or(&comp[0]);
     let start = *comp.iter().min_by_key(|&&v| rank[v as usize]).unwrap_or(&comp[0]);
     for &v in comp {
         dist[v as usize] = u32::MAX;
     }
-    bfs(adj, &[start], dist, |_| true);
+    bfs(adj, start, dist, q);
     let first = farthest(dist);
     for &v in comp {
         dist[v as usize] = u32::MAX;
     }
-    bfs(adj, &[first], dist, |_| true);
+    bfs(adj, first, dist, q);
     let mut seeds = vec![first];
     // `dist` now holds each vertex's hop distance to its nearest seed. The next seed is the
-    // farthest vertex (ties to the best rank): a max-heap whose entries go stale as distances
-    // shrink (they only shrink), skipped when popped. O(V log V) for all seeds, not O(k V).
-    let mut heap: BinaryHeap<(u32, Reverse<u32>, u32)> =
-        comp.iter().map(|&v| (dist[v as usize], Reverse(rank[v as usize]), v)).collect();
-    let mut q = VecDeque::new();
-    while seeds.len() < k {
-        let Some((d, _, s)) = heap.pop() else { break };
-        if d != dist[s as usize] || d == 0 {
-            continue;
-        }
-        seeds.push(s);
-        // Incremental update: only vertices that get nearer to the new seed are visited.
-        dist[s as usize] = 0;
-        q.push_back(s);
-        while let Some(v) = q.pop_front() {
-            let d = dist[v as usize] + 1;
-            for &u in adj.row(v as usize) {
-                if d < dist[u as usize] {
-                    dist[u as usize] = d;
-                    heap.push((d, Reverse(rank[u as usize]), u));
-                    q.push_back(u);
+    // farthest vertex (ties to the best rank). Distances only shrink, and a new seed only brings
+    // vertices nearer than the farthest level, so once a level is the farthest it gains no
+    // members: take its current members in rank order, skipping those a seed taken meanwhile
+    // brought nearer. A vertex is listed again at each distance it drops to; stale entries are
+    // skipped the same way.
+    let top = comp.iter().map(|&v| dist[v as usize]).max().unwrap_or(0) as usize;
+    let mut levels: Vec<Vec<u32>> = vec![Vec::new(); top + 1];
+    for &v in comp {
+        levels[dist[v as usize] as usize].push(rank[v as usize]);
+    }
+    let mut level = top;
+    while seeds.len() < k && level > 0 {
+        let mut members = std::mem::take(&mut levels[level]);
+        members.sort_unstable();
+        for &r in &members {
+            let s = by_rank[r as usize];
+            if dist[s as usize] as usize != level {
+                continue;
+            }
+            seeds.push(s);
+            if seeds.len() == k {
+                break;
+            }
+            // Incremental update: only vertices that get nearer to the new seed are visited.
+            dist[s as usize] = 0;
+            q.clear();
+            q.push_back(s);
+            while let Some(v) = q.pop_front() {
+                let d = dist[v as usize] + 1;
+                for &u in adj.row(v as usize) {
+                    if d < dist[u as usize] {
+                        dist[u as usize] = d;
+                        levels[d as usize].push(rank[u as usize]);
+                        q.push_back(u);
+                    }
                 }
             }
         }
+        level -= 1;
     }
     seeds
 }
 
-/// Balanced region growing from `seeds`: the smallest patch claims next, taking its frontier
-/// vertex nearest its seed in hops (ties to the best rank). Every patch is connected because it
-/// only claims neighbours of its own vertices. Returns each patch's vertices.
+/// Balanced region growing from `seeds`, labelling them `base + i`: the smallest patch claims
+/// next, taking its frontier vertex nearest its seed in hops (ties to the best rank). Every
+/// patch is connected because it only claims neighbours of its own vertices.
+#[allow(clippy::too_many_arguments)]
 fn grow(
     adj: &Adjacency,
     comp: &[u32],
     seeds: &[u32],
     rank: &[u32],
+    by_rank: &[u32],
     labels: &mut [u32],
-    hops: &mut [u32],
     base: u32,
-) -> Vec<Vec<u32>> {
+    scratch: &mut Scratch,
+) {
+    let Scratch { queued, frontiers, .. } = scratch;
     for &v in comp {
         labels[v as usize] = u32::MAX;
+        queued[v as usize] = u32::MAX;
     }
     let k = seeds.len();
-    let mut patches: Vec<Vec<u32>> = vec![Vec::new(); k];
-    let mut heaps: Vec<BinaryHeap<Reverse<(u32, u32, u32)>>> = vec![BinaryHeap::new(); k];
-    let mut growing: BinaryHeap<Reverse<(usize, u32)>> = BinaryHeap::new();
+    if frontiers.len() < k {
+        frontiers.resize_with(k, Default::default);
+    }
     for (i, &s) in seeds.iter().enumerate() {
         labels[s as usize] = base + i as u32;
-        hops[s as usize] = 0;
-        patches[i].push(s);
     }
     for (i, &s) in seeds.iter().enumerate() {
+        let (now, later) = &mut frontiers[i];
+        now.clear();
+        later.clear();
         for &u in adj.row(s as usize) {
-            if labels[u as usize] == u32::MAX {
-                heaps[i].push(Reverse((1, rank[u as usize], u)));
+            if labels[u as usize] == u32::MAX && queued[u as usize] != i as u32 {
+                queued[u as usize] = i as u32;
+                later.push(rank[u as usize]);
             }
         }
-        growing.push(Reverse((1, i as u32)));
     }
-    while let Some(Reverse((_, i))) = growing.pop() {
-        let i = i as usize;
-        while let Some(Reverse((d, _, u))) = heaps[i].pop() {
-            if labels[u as usize] != u32::MAX {
-                continue;
-            }
-            labels[u as usize] = base + i as u32;
-            hops[u as usize] = d;
-            patches[i].push(u);
-            for &w in adj.row(u as usize) {
-                if labels[w as usize] == u32::MAX {
-                    heaps[i].push(Reverse((d + 1, rank[w as usize], w)));
+    // Patches all start with one vertex and grow by one per turn, so "the smallest patch, ties to
+    // the lowest index" is a round robin over the patches that still have a frontier.
+    let mut active: Vec<u32> = (0..k as u32).collect();
+    while !active.is_empty() {
+        active.retain(|&i| {
+            let (now, later) = &mut frontiers[i as usize];
+            // A patch claims in nondecreasing hops, so a vertex's first entry in its frontier is
+            // its nearest; once that entry is taken the vertex is labelled, and any later entry
+            // would be skipped. So a vertex is queued once per patch (`queued` remembers the
+            // last patch only, and a repeated entry is harmless).
+            loop {
+                let Some(r) = now.pop() else {
+                    if later.is_empty() {
+                        return false;
+                    }
+                    std::mem::swap(now, later);
+                    now.sort_unstable_by(|a, b| b.cmp(a));
+                    continue;
+                };
+                let u = by_rank[r as usize];
+                if labels[u as usize] != u32::MAX {
+                    continue;
                 }
+                labels[u as usize] = base + i;
+                for &w in adj.row(u as usize) {
+                    if labels[w as usize] == u32::MAX && queued[w as usize] != i {
+                        queued[w as usize] = i;
+                        later.push(rank[w as usize]);
+                    }
+                }
+                return true;
             }
-            growing.push(Reverse((patches[i].len(), i as u32)));
-            break;
-        }
+        });
     }
-    for p in &mut patches {
-        p.sort_unstable();
-    }
-    patches
 }
 
-/// Lloyd step in hops: a patch's new seed is its vertex farthest from the patch's border
-/// (ties to the best rank), or the old seed when the patch has no border.
-fn centre(adj: &Adjacency, patch: &[u32], seed: u32, rank: &[u32], labels: &[u32], dist: &mut [u32]) -> u32 {
-    let own = labels[seed as usize];
-    let border: Vec<u32> =
-        patch.iter().copied().filter(|&v| adj.row(v as usize).iter().any(|&u| labels[u as usize] != own)).collect();
-    if border.is_empty() {
-        return seed;
+/// Lloyd step in hops for every patch of a component (labelled `base + i`): a patch's new seed
+/// is its vertex farthest from the patch's border (ties to the best rank), or the old seed when
+/// the patch has no border. One breadth-first search from all borders that never crosses a
+/// label gives each patch its own distances.
+fn centres(
+    adj: &Adjacency,
+    comp: &[u32],
+    seeds: &[u32],
+    rank: &[u32],
+    labels: &[u32],
+    base: u32,
+    scratch: &mut Scratch,
+) -> Vec<u32> {
+    let Scratch { dist, queue: q, .. } = scratch;
+    q.clear();
+    for &v in comp {
+        let own = labels[v as usize];
+        if adj.row(v as usize).iter().any(|&u| labels[u as usize] != own) {
+            dist[v as usize] = 0;
+            q.push_back(v);
+        } else {
+            dist[v as usize] = u32::MAX;
+        }
     }
-    for &v in patch {
-        dist[v as usize] = u32::MAX;
+    while let Some(v) = q.pop_front() {
+        let (own, d) = (labels[v as usize], dist[v as usize] + 1);
+        for &u in adj.row(v as usize) {
+            if dist[u as usize] == u32::MAX && labels[u as usize] == own {
+                dist[u as usize] = d;
+                q.push_back(u);
+            }
+        }
     }
-    let reached = bfs(adj, &border, dist, |u| labels[u as usize] == own);
-    *reached.iter().max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize]))).unwrap_or(&seed)
+    let mut best: Vec<Option<(u32, Reverse<u32>, u32)>> = vec![None; seeds.len()];
+    for &v in comp {
+        let d = dist[v as usize];
+        if d != u32::MAX {
+            let key = (d, Reverse(rank[v as usize]), v);
+            let b = &mut best[(labels[v as usize] - base) as usize];
+            if b.is_none_or(|b| key > b) {
+                *b = Some(key);
+            }
+        }
+    }
+    best.iter().zip(seeds).map(|(b, &s)| b.map_or(s, |b| b.2)).collect()
 }
 
 #[cfg(test)]
