@@ -30,28 +30,23 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     let n = adj.len();
     let target = target.max(1);
     let rank = structural_rank(adj);
-    // The vertex of each rank: queues hold ranks, so sorting them is sorting plain integers.
-    let mut by_rank = vec![0u32; n];
-    for (v, &r) in rank.iter().enumerate() {
-        by_rank[r as usize] = v as u32;
-    }
     let mut comps = crate::partition::components(adj);
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.
     comps.sort_by_key(|c| (Reverse(c.len()), c.iter().map(|&v| rank[v as usize]).min()));
     let mut labels = vec![u32::MAX; n];
-    let mut scratch = Scratch::new(n);
+    let mut scratch = Scratch::new(&rank);
     let mut next_label = 0u32;
     for comp in &comps {
         let k = ((comp.len() as f64 / target as f64).round() as usize).clamp(1, comp.len());
-        let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &by_rank, &mut scratch);
-        grow(adj, comp, &seeds, &rank, &by_rank, &mut labels, next_label, &mut scratch);
+        let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &mut scratch);
+        grow(adj, comp, &seeds, &mut labels, next_label, &mut scratch);
         for _ in 0..LLOYD_ROUNDS {
             let moved = centres(adj, comp, &seeds, &rank, &labels, next_label, &mut scratch);
             if moved == seeds {
                 break;
             }
             seeds = moved;
-            grow(adj, comp, &seeds, &rank, &by_rank, &mut labels, next_label, &mut scratch);
+            grow(adj, comp, &seeds, &mut labels, next_label, &mut scratch);
         }
         next_label += seeds.len() as u32;
     }
@@ -66,19 +61,41 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
 struct Scratch {
     /// Hop distances (per vertex).
     dist: Vec<u32>,
-    /// Per vertex, the last patch that queued it while growing (`u32::MAX`: none).
-    queued: Vec<u32>,
+    /// Per vertex, what growing looks up about it, side by side in memory: growth visits the
+    /// vertices of many patches in turn, so it is bound by cache misses.
+    cells: Vec<Cell>,
     /// Breadth-first queue.
     queue: VecDeque<u32>,
-    /// Each growing patch's frontier: the ranks at its current hop level, best last, and those at
-    /// the next level, unordered.
-    frontiers: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Each growing patch's frontier as `rank << 32 | vertex`: those at its current hop level,
+    /// best last, and those at the next level, unordered.
+    frontiers: Vec<(Vec<u64>, Vec<u64>)>,
+}
+
+/// A vertex while growing.
+#[derive(Clone, Copy)]
+struct Cell {
+    /// Its patch label, or `u32::MAX`.
+    label: u32,
+    /// The last patch that queued it (`u32::MAX`: none).
+    queued: u32,
+    /// Its structural rank.
+    rank: u32,
 }
 
 impl Scratch {
-    fn new(n: usize) -> Scratch {
-        Scratch { dist: vec![u32::MAX; n], queued: vec![u32::MAX; n], queue: VecDeque::new(), frontiers: Vec::new() }
+    fn new(rank: &[u32]) -> Scratch {
+        Scratch {
+            dist: vec![u32::MAX; rank.len()],
+            cells: rank.iter().map(|&rank| Cell { label: u32::MAX, queued: u32::MAX, rank }).collect(),
+            queue: VecDeque::new(),
+            frontiers: Vec::new(),
+        }
     }
+}
+
+/// A queue entry ordered by rank that carries its vertex.
+fn entry(rank: u32, v: u32) -> u64 {
+    u64::from(rank) << 32 | u64::from(v)
 }
 
 /// Connected components, each sorted, in order of their smallest vertex.
@@ -123,32 +140,73 @@ fn mix(mut z: u64) -> u64 {
 pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
     let n = adj.len();
     let mut colour: Vec<u64> = (0..n).map(|v| mix(adj.row(v).len() as u64)).collect();
+    let mut next: Vec<u64> = Vec::with_capacity(n);
     let mut distinct = 0usize;
     let mut scratch: Vec<u64> = Vec::new();
     let mut table: Vec<u64> = Vec::new();
     for _ in 0..REFINEMENT_ROUNDS {
-        let next: Vec<u64> = (0..n)
-            .map(|v| {
+        next.clear();
+        next.extend((0..n).map(|v| {
+            let row = adj.row(v);
+            let start = mix(colour[v] ^ 0xA5A5_A5A5);
+            if row.len() <= 8 {
+                // Padding sorts last and is not hashed.
+                let mut c = [u64::MAX; 8];
+                for (x, &u) in c.iter_mut().zip(row) {
+                    *x = colour[u as usize];
+                }
+                sort8(&mut c);
+                c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
+            } else {
                 scratch.clear();
-                scratch.extend(adj.row(v).iter().map(|&u| colour[u as usize]));
+                scratch.extend(row.iter().map(|&u| colour[u as usize]));
                 scratch.sort_unstable();
-                scratch.iter().fold(mix(colour[v] ^ 0xA5A5_A5A5), |acc, &c| mix(acc ^ c))
-            })
-            .collect();
-        colour = next;
+                scratch.iter().fold(start, |acc, &x| mix(acc ^ x))
+            }
+        }));
+        std::mem::swap(&mut colour, &mut next);
         let classes = count_distinct(&colour, &mut table);
         if classes == n || classes == distinct {
             break;
         }
         distinct = classes;
     }
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_by_key(|&v| (colour[v as usize], v));
+    // (colour, vertex) pairs are distinct, so an unstable sort gives the one order.
+    let mut order: Vec<(u64, u32)> = colour.iter().zip(0..n as u32).map(|(&c, v)| (c, v)).collect();
+    order.sort_unstable();
     let mut rank = vec![0u32; n];
-    for (r, &v) in order.iter().enumerate() {
+    for (r, &(_, v)) in order.iter().enumerate() {
         rank[v as usize] = r as u32;
     }
     rank
+}
+
+/// Sorts eight values with a fixed network of 19 compare-exchanges: no data-dependent branches,
+/// where sorting a vertex's few neighbour colours was mostly mispredicted branches.
+fn sort8(c: &mut [u64; 8]) {
+    // Written out (not a loop over a table) so that the eight values stay in registers.
+    let [mut a, mut b, mut c2, mut d, mut e, mut f, mut g, mut h] = *c;
+    let cx = |x: &mut u64, y: &mut u64| (*x, *y) = ((*x).min(*y), (*x).max(*y));
+    cx(&mut a, &mut c2);
+    cx(&mut b, &mut d);
+    cx(&mut e, &mut g);
+    cx(&mut f, &mut h);
+    cx(&mut a, &mut e);
+    cx(&mut b, &mut f);
+    cx(&mut c2, &mut g);
+    cx(&mut d, &mut h);
+    cx(&mut a, &mut b);
+    cx(&mut c2, &mut d);
+    cx(&mut e, &mut f);
+    cx(&mut g, &mut h);
+    cx(&mut c2, &mut e);
+    cx(&mut d, &mut f);
+    cx(&mut b, &mut e);
+    cx(&mut d, &mut g);
+    cx(&mut b, &mut c2);
+    cx(&mut d, &mut e);
+    cx(&mut f, &mut g);
+    *c = [a, b, c2, d, e, f, g, h];
 }
 
 /// Number of distinct values in `values`, by open addressing in `table` (scratch): one pass, where
@@ -156,7 +214,7 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
 /// so their low bits index the table directly.
 fn count_distinct(values: &[u64], table: &mut Vec<u64>) -> usize {
     const EMPTY: u64 = u64::MAX;
-    let size = (values.len() * 2).next_power_of_two().max(16);
+    let size = (values.len() + values.len() / 2).next_power_of_two().max(16);
     table.clear();
     table.resize(size, EMPTY);
     let mask = size - 1;
@@ -208,7 +266,6 @@ fn farthest_point_seeds(
     comp: &[u32],
     k: usize,
     rank: &[u32],
-    by_rank: &[u32],
     scratch: &mut Scratch,
 ) -> Vec<u32> {
     let Scratch { dist, queue: q, .. } = scratch;
@@ -232,16 +289,16 @@ fn farthest_point_seeds(
     // brought nearer. A vertex is listed again at each distance it drops to; stale entries are
     // skipped the same way.
     let top = comp.iter().map(|&v| dist[v as usize]).max().unwrap_or(0) as usize;
-    let mut levels: Vec<Vec<u32>> = vec![Vec::new(); top + 1];
+    let mut levels: Vec<Vec<u64>> = vec![Vec::new(); top + 1];
     for &v in comp {
-        levels[dist[v as usize] as usize].push(rank[v as usize]);
+        levels[dist[v as usize] as usize].push(entry(rank[v as usize], v));
     }
     let mut level = top;
     while seeds.len() < k && level > 0 {
         let mut members = std::mem::take(&mut levels[level]);
         members.sort_unstable();
-        for &r in &members {
-            let s = by_rank[r as usize];
+        for &e in &members {
+            let s = e as u32;
             if dist[s as usize] as usize != level {
                 continue;
             }
@@ -258,7 +315,7 @@ fn farthest_point_seeds(
                 for &u in adj.row(v as usize) {
                     if d < dist[u as usize] {
                         dist[u as usize] = d;
-                        levels[d as usize].push(rank[u as usize]);
+                        levels[d as usize].push(entry(rank[u as usize], u));
                         q.push_back(u);
                     }
                 }
@@ -272,37 +329,28 @@ fn farthest_point_seeds(
 /// Balanced region growing from `seeds`, labelling them `base + i`: the smallest patch claims
 /// next, taking its frontier vertex nearest its seed in hops (ties to the best rank). Every
 /// patch is connected because it only claims neighbours of its own vertices.
-#[allow(clippy::too_many_arguments)]
-fn grow(
-    adj: &Adjacency,
-    comp: &[u32],
-    seeds: &[u32],
-    rank: &[u32],
-    by_rank: &[u32],
-    labels: &mut [u32],
-    base: u32,
-    scratch: &mut Scratch,
-) {
-    let Scratch { queued, frontiers, .. } = scratch;
+fn grow(adj: &Adjacency, comp: &[u32], seeds: &[u32], labels: &mut [u32], base: u32, scratch: &mut Scratch) {
+    let Scratch { cells, frontiers, .. } = scratch;
     for &v in comp {
-        labels[v as usize] = u32::MAX;
-        queued[v as usize] = u32::MAX;
+        cells[v as usize].label = u32::MAX;
+        cells[v as usize].queued = u32::MAX;
     }
     let k = seeds.len();
     if frontiers.len() < k {
         frontiers.resize_with(k, Default::default);
     }
     for (i, &s) in seeds.iter().enumerate() {
-        labels[s as usize] = base + i as u32;
+        cells[s as usize].label = base + i as u32;
     }
     for (i, &s) in seeds.iter().enumerate() {
         let (now, later) = &mut frontiers[i];
         now.clear();
         later.clear();
         for &u in adj.row(s as usize) {
-            if labels[u as usize] == u32::MAX && queued[u as usize] != i as u32 {
-                queued[u as usize] = i as u32;
-                later.push(rank[u as usize]);
+            let c = &mut cells[u as usize];
+            if c.label == u32::MAX && c.queued != i as u32 {
+                c.queued = i as u32;
+                later.push(entry(c.rank, u));
             }
         }
     }
@@ -317,7 +365,7 @@ fn grow(
             // would be skipped. So a vertex is queued once per patch (`queued` remembers the
             // last patch only, and a repeated entry is harmless).
             loop {
-                let Some(r) = now.pop() else {
+                let Some(e) = now.pop() else {
                     if later.is_empty() {
                         return false;
                     }
@@ -325,20 +373,24 @@ fn grow(
                     now.sort_unstable_by(|a, b| b.cmp(a));
                     continue;
                 };
-                let u = by_rank[r as usize];
-                if labels[u as usize] != u32::MAX {
+                let u = e as u32;
+                if cells[u as usize].label != u32::MAX {
                     continue;
                 }
-                labels[u as usize] = base + i;
+                cells[u as usize].label = base + i;
                 for &w in adj.row(u as usize) {
-                    if labels[w as usize] == u32::MAX && queued[w as usize] != i {
-                        queued[w as usize] = i;
-                        later.push(rank[w as usize]);
+                    let c = &mut cells[w as usize];
+                    if c.label == u32::MAX && c.queued != i {
+                        c.queued = i;
+                        later.push(entry(c.rank, w));
                     }
                 }
                 return true;
             }
         });
+    }
+    for &v in comp {
+        labels[v as usize] = cells[v as usize].label;
     }
 }
 
@@ -473,6 +525,18 @@ mod tests {
         }
         for (v, &w) in a_to_b.iter().enumerate() {
             assert_eq!(pa.labels[v], pb.labels[w as usize], "vertex {v} changed patch");
+        }
+    }
+
+    #[test]
+    fn the_network_sorts_every_zero_one_input() {
+        // A comparator network sorts every input when it sorts every input of zeros and ones.
+        for bits in 0u32..256 {
+            let mut c: [u64; 8] = std::array::from_fn(|i| u64::from(bits >> i & 1));
+            let mut sorted = c;
+            sorted.sort_unstable();
+            sort8(&mut c);
+            assert_eq!(c, sorted, "input {bits:08b}");
         }
     }
 
