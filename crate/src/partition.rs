@@ -261,13 +261,7 @@ fn bfs(adj: &Adjacency, source: u32, dist: &mut [u32], q: &mut VecDeque<u32>) {
 
 /// `k` seeds by farthest-point sampling in hop distance, ties to the best rank; the first seed
 /// is the vertex farthest from the component's best-ranked vertex.
-fn farthest_point_seeds(
-    adj: &Adjacency,
-    comp: &[u32],
-    k: usize,
-    rank: &[u32],
-    scratch: &mut Scratch,
-) -> Vec<u32> {
+fn farthest_point_seeds(adj: &Adjacency, comp: &[u32], k: usize, rank: &[u32], scratch: &mut Scratch) -> Vec<u32> {
     let Scratch { dist, queue: q, .. } = scratch;
     let farthest =
         |dist: &[u32]| *comp.iter().max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize]))).unwrap_or(&comp[0]);
