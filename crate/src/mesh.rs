@@ -150,9 +150,23 @@ impl WeldedMesh {
         }
         triangles.sort_unstable();
         triangles.dedup();
-        // A face listed twice with opposite orientations is one face for the computation.
-        let mut seen = std::collections::HashSet::with_capacity(triangles.len());
-        triangles.retain(|t| seen.insert(sorted3(*t)));
+        // A face listed twice with opposite orientations is one face for the computation: the
+        // first in sorted order stays. Found by sorting vertex sets (no hashing, which is slow
+        // in wasm).
+        let mut sets: Vec<([u32; 3], u32)> =
+            triangles.iter().enumerate().map(|(i, t)| (sorted3(*t), i as u32)).collect();
+        sets.sort_unstable();
+        let mut repeated = vec![false; triangles.len()];
+        for pair in sets.windows(2) {
+            if pair[0].0 == pair[1].0 {
+                repeated[pair[1].1 as usize] = true;
+            }
+        }
+        let mut index = 0;
+        triangles.retain(|_| {
+            index += 1;
+            !repeated[index - 1]
+        });
         let has_area = |t: &[u32; 3]| {
             let [a, b, c] = t.map(|i| positions[i as usize]);
             norm(cross(sub(b, a), sub(c, a))) > 0.0
