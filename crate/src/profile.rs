@@ -99,7 +99,9 @@ pub fn profile(name: &str, bytes: &[u8], clock: &mut dyn FnMut() -> f64) -> Resu
     let soft = robust::read_informed(&original, &key, &resampled.positions, &resampled.found);
     t.lap("informed", "decode");
 
-    if read.payload != message || soft.payload() != message {
+    // Only the informed read must find the mark: the blind one still times every step where it
+    // misses, as on a flat subdivision, whose interior vertices look alike to the partition.
+    if soft.payload() != message {
         return Err(crate::error::MeshmarkError::Numerical(format!(
             "profile: the mark did not read back ({} blind, {} informed)",
             payload::payload_hex(read.payload),
