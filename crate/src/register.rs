@@ -427,6 +427,9 @@ pub struct Reference {
     face_normals: Vec<[f64; 3]>,
     /// kd-tree over area-uniform surface samples, for cheap ranking of starting poses.
     samples: KdTree,
+    /// The triangle each surface sample lies on (by sample index): a close starting bound for
+    /// exact closest-point queries near that sample.
+    sample_triangles: Vec<u32>,
     moments: Moments,
     /// Moments of the parts on one side of planes (what a crop leaves).
     parts: Vec<Moments>,
@@ -671,8 +674,9 @@ fn directions() -> Vec<[f64; 3]> {
 }
 
 /// `count` points spread uniformly by area over the surface (stratified along the cumulative
-/// area, barycentric coordinates from the R2 low-discrepancy sequence): deterministic.
-fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) -> Vec<[f64; 3]> {
+/// area, barycentric coordinates from the R2 low-discrepancy sequence): deterministic. Each
+/// comes with the index of the triangle it lies on.
+fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) -> (Vec<[f64; 3]>, Vec<u32>) {
     let mut cum = Vec::with_capacity(triangles.len());
     let mut total = 0.0;
     for t in triangles {
@@ -681,7 +685,7 @@ fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) ->
         cum.push(total);
     }
     if !positive(total) {
-        return triangles.iter().map(|t| points[t[0] as usize]).collect();
+        return triangles.iter().enumerate().map(|(f, t)| (points[t[0] as usize], f as u32)).unzip();
     }
     const A1: f64 = 0.754_877_666_246_692_7;
     const A2: f64 = 0.569_840_290_998_053_2;
@@ -697,9 +701,9 @@ fn surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: usize) ->
                 r2 = 1.0 - r2;
             }
             let (ab, ac) = (sub(b, a), sub(c, a));
-            [a[0] + r1 * ab[0] + r2 * ac[0], a[1] + r1 * ab[1] + r2 * ac[1], a[2] + r1 * ab[2] + r2 * ac[2]]
+            ([a[0] + r1 * ab[0] + r2 * ac[0], a[1] + r1 * ab[1] + r2 * ac[1], a[2] + r1 * ab[2] + r2 * ac[2]], f as u32)
         })
-        .collect()
+        .unzip()
 }
 
 impl Reference {
@@ -749,9 +753,9 @@ impl Reference {
             })
             .collect();
         let whole = surface_moments(&norm, triangles);
-        let samples = surface_samples(&norm, triangles, SURFACE_SAMPLES);
+        let (samples, sample_triangles) = surface_samples(&norm, triangles, SURFACE_SAMPLES);
         // Parts a plane crop could leave: for each direction, the samples below a quantile.
-        let part_samples = surface_samples(&norm, triangles, PART_SAMPLES);
+        let (part_samples, _) = surface_samples(&norm, triangles, PART_SAMPLES);
         let dirs = directions();
         let mut parts = Vec::with_capacity(dirs.len() * PART_SHARES.len());
         let mut keyed: Vec<(f64, u32)> = Vec::with_capacity(part_samples.len());
@@ -774,6 +778,7 @@ impl Reference {
             bvh: TriangleBvh::new(&norm, triangles),
             face_normals,
             samples,
+            sample_triangles,
             moments: whole,
             parts,
             symmetries: Vec::new(),
@@ -1033,9 +1038,12 @@ impl Reference {
         let mut d2 = vec![0.0; pts.len()];
         let mut sorted = Vec::with_capacity(pts.len());
         let mut inl = Vec::with_capacity(pts.len());
+        // Each point's nearest sample at the previous pose: the next query starts from it.
+        let mut near = vec![usize::MAX; pts.len()];
         for it in 0..=iters {
             for (i, &p) in pts.iter().enumerate() {
-                let (j, dd) = self.samples.nearest(sim.apply(p)).expect("samples");
+                let (j, dd) = self.samples.nearest_hinted(sim.apply(p), near[i]).expect("samples");
+                near[i] = j;
                 targets[i] = self.samples.point(j);
                 d2[i] = dd;
             }
@@ -1056,7 +1064,8 @@ impl Reference {
         // Rank by exact distances to the surface: the samples' spacing puts a floor under the
         // residuals that hides small distinguishing parts (a spout, a handle).
         for (i, &p) in pts.iter().enumerate() {
-            d2[i] = self.surface_d2(sim.apply(p)).map_or(FAR * FAR, |h| h.distance2);
+            let hint = self.sample_triangles[near[i]];
+            d2[i] = self.surface_d2_hinted(sim.apply(p), hint).map_or(FAR * FAR, |h| h.distance2);
         }
         let (xi, rms, _, score) = trim(&d2, opts.min_overlap, RANK_POWER, &mut sorted);
         Fit { sim, score: score / sim.scale, rms, overlap: xi }
@@ -1065,6 +1074,17 @@ impl Reference {
     /// Closest point of the original within [`FAR`], or `None` (an outlier whatever it is).
     fn surface_d2(&self, x: [f64; 3]) -> Option<crate::spatial::SurfacePoint> {
         self.bvh.closest_point_within(x, FAR * FAR)
+    }
+
+    /// [`Reference::surface_d2`] starting from the triangle `hint` (`u32::MAX`: none), the
+    /// answer for the same point at the previous pose: ICP moves points little between steps,
+    /// so the old triangle bounds the search tightly. The answer is the same as without it.
+    fn surface_d2_hinted(&self, x: [f64; 3], hint: u32) -> Option<crate::spatial::SurfacePoint> {
+        if hint == u32::MAX {
+            self.surface_d2(x)
+        } else {
+            self.bvh.closest_point_hinted(x, FAR * FAR, hint)
+        }
     }
 
     /// Trimmed point-to-plane ICP with scale (Gauss–Newton on rotation, translation and scale,
@@ -1079,6 +1099,7 @@ impl Reference {
         let mut ys = vec![[0.0; 3]; n];
         let mut ns = vec![[0.0; 3]; n];
         let mut d2 = vec![0.0; n];
+        let mut hints = vec![u32::MAX; n];
         let mut sorted = Vec::with_capacity(n);
         let mut inl: Vec<usize> = Vec::with_capacity(n);
         let mut fit = Fit { sim, score: f64::INFINITY, rms: f64::INFINITY, overlap: 0.0 };
@@ -1087,8 +1108,14 @@ impl Reference {
             for i in 0..n {
                 let x = sim.apply(pts[i]);
                 xs[i] = x;
-                match self.surface_d2(x) {
+                if hints[i] == u32::MAX {
+                    // No answer yet: the triangle of the nearest surface sample bounds the first
+                    // search far more tightly than FAR (a kd-tree query costs much less).
+                    hints[i] = self.samples.nearest(x).map_or(u32::MAX, |(j, _)| self.sample_triangles[j]);
+                }
+                match self.surface_d2_hinted(x, hints[i]) {
                     Some(h) => {
+                        hints[i] = h.triangle;
                         ys[i] = h.point;
                         ns[i] = self.face_normals[h.triangle as usize];
                         d2[i] = h.distance2;

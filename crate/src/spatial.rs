@@ -21,8 +21,10 @@ const STACK: usize = 128;
 /// missed by both neighbouring triangles because of rounding.
 const LINE_EPS: f64 = 1e-9;
 
-/// Squared distance from `p` to the box `[lo, hi]` (0 inside).
-fn box_dist2(lo: &[f64; 3], hi: &[f64; 3], p: [f64; 3]) -> f64 {
+/// Squared distance from `p` to the box `[lo, hi]` (0 inside), in `f64`.
+#[inline]
+fn box_dist2(lo: &[f32; 3], hi: &[f32; 3], p: [f64; 3]) -> f64 {
+    let (lo, hi) = (lo.map(f64::from), hi.map(f64::from));
     let mut d = 0.0;
     for k in 0..3 {
         let e = if p[k] < lo[k] {
@@ -35,6 +37,13 @@ fn box_dist2(lo: &[f64; 3], hi: &[f64; 3], p: [f64; 3]) -> f64 {
         d += e * e;
     }
     d
+}
+
+/// Squared distance between two points: the one formula of the kd-tree, so a hint's bound is
+/// exactly the distance its leaf would compute.
+#[inline]
+fn dist2(p: [f64; 3], q: [f64; 3]) -> f64 {
+    (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
 }
 
 /// Index of the largest extent (the lowest index on ties).
@@ -163,11 +172,26 @@ impl KdTree {
         self.nearest_within(q, f64::INFINITY)
     }
 
+    /// Like [`KdTree::nearest`], starting from the point with input index `hint` (e.g. the
+    /// answer for a nearby query): its distance bounds the search from the start, and the
+    /// answer is the same as without the hint.
+    pub fn nearest_hinted(&self, q: [f64; 3], hint: usize) -> Option<(usize, f64)> {
+        match self.rank.get(hint) {
+            // Seeded as the best so far (not only as a bound, which a cell's rounded lower
+            // bound could exceed), so it is kept unless a point beats it.
+            Some(&r) => self.nearest_from(q, dist2(self.points[r as usize], q), hint as u32),
+            None => self.nearest(q),
+        }
+    }
+
     /// Like [`KdTree::nearest`], but only points with squared distance `<= max_d2` count.
     pub fn nearest_within(&self, q: [f64; 3], max_d2: f64) -> Option<(usize, f64)> {
-        let mut best_d2 = max_d2;
-        let mut best_id = u32::MAX;
-        self.visit(q, |d2, id| {
+        self.nearest_from(q, max_d2, u32::MAX)
+    }
+
+    /// The best of `(best_d2, best_id)` and the points that beat it (`u32::MAX`: none yet).
+    fn nearest_from(&self, q: [f64; 3], mut best_d2: f64, mut best_id: u32) -> Option<(usize, f64)> {
+        self.visit(q, best_d2, |d2, id| {
             if better(d2, id, best_d2, best_id) {
                 best_d2 = d2;
                 best_id = id;
@@ -183,7 +207,7 @@ impl KdTree {
         if k == 0 {
             return Vec::new();
         }
-        self.visit(q, |d2, id| {
+        self.visit(q, f64::INFINITY, |d2, id| {
             if best.len() < k || better(d2, id, best[k - 1].0, best[k - 1].1) {
                 // Insertion into a short sorted list: k is small in every use.
                 let pos = best.iter().position(|&(bd, bi)| better(d2, id, bd, bi)).unwrap_or(best.len());
@@ -199,14 +223,13 @@ impl KdTree {
         best.into_iter().map(|(d, i)| (i as usize, d)).collect()
     }
 
-    /// Depth-first traversal, nearer side first. `offer(d2, id)` sees every point that may
-    /// still matter and returns the current pruning bound; a subtree is skipped only when its
+    /// Depth-first traversal, nearer side first, pruning from `bound` on. `offer(d2, id)` sees
+    /// every point that may still matter and returns the current pruning bound; a subtree is skipped only when its
     /// lower bound is strictly above it, so ties are always seen.
-    fn visit(&self, q: [f64; 3], mut offer: impl FnMut(f64, u32) -> f64) {
+    fn visit(&self, q: [f64; 3], mut bound: f64, mut offer: impl FnMut(f64, u32) -> f64) {
         if self.nodes.is_empty() {
             return;
         }
-        let mut bound = f64::INFINITY;
         // (node, lower bound of the squared distance to its cell, per-axis offsets to the cell):
         // the incremental distance of Arya & Mount, exact for the cell the split planes bound.
         // Start from the offsets to the bounding box of all points, so outer cells are bounded.
@@ -233,8 +256,7 @@ impl KdTree {
             let n = &self.nodes[ni as usize];
             if n.axis == LEAF {
                 for j in n.a as usize..n.b as usize {
-                    let p = self.points[j];
-                    let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                    let d2 = dist2(self.points[j], q);
                     if d2 <= bound {
                         bound = offer(d2, self.ids[j]);
                     }
@@ -283,10 +305,14 @@ pub struct LineHit {
     pub point: [f64; 3],
 }
 
+/// A node's box is kept in `f32`, rounded outwards (so it still holds its triangles and prunes
+/// no answer): 32 bytes a node, so the two children a query opens together share a cache line
+/// or two, where `f64` boxes took 112 bytes; queries are bound by these loads on large meshes.
 #[derive(Debug, Clone)]
+#[repr(C, align(32))]
 struct BvhNode {
-    lo: [f64; 3],
-    hi: [f64; 3],
+    lo: [f32; 3],
+    hi: [f32; 3],
     /// Leaf: first triangle (leaf order); internal: left child (the right one follows it).
     first: u32,
     /// Triangles in the leaf; 0 for an internal node.
@@ -301,15 +327,40 @@ pub struct TriangleBvh {
     tris: Vec<[[f64; 3]; 3]>,
     /// Input index of each leaf-order triangle.
     ids: Vec<u32>,
+    /// Leaf-order position of each input triangle (for hinted queries).
+    rank: Vec<u32>,
 }
 
-/// A triangle's bounding box and box centre during the build.
+/// A triangle's bounding box and box centre during the build, in `f32` rounded outwards: the
+/// build streams these through every level, and at 40 bytes instead of 80 (with single
+/// comparisons for min and max) it runs about twice as fast. The boxes only guide the splits
+/// and bound the queries, so the widening by at most an `f32` rounding changes no answer.
 #[derive(Clone, Copy)]
 struct TriRef {
-    lo: [f64; 3],
-    hi: [f64; 3],
-    cen: [f64; 3],
+    lo: [f32; 3],
+    hi: [f32; 3],
+    cen: [f32; 3],
     id: u32,
+}
+
+/// The largest `f32` not above `x` (for a lower box bound).
+fn f32_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// The smallest `f32` not below `x` (for an upper box bound).
+fn f32_up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x {
+        f.next_up()
+    } else {
+        f
+    }
 }
 
 /// Box and centroid box of a run of triangles.
@@ -324,21 +375,21 @@ fn bounds(refs: &[TriRef]) -> (Bin, Bin) {
 
 #[derive(Clone, Copy)]
 struct Bin {
-    lo: [f64; 3],
-    hi: [f64; 3],
+    lo: [f32; 3],
+    hi: [f32; 3],
     count: usize,
 }
 
 impl Bin {
-    const EMPTY: Bin = Bin { lo: [f64::INFINITY; 3], hi: [f64::NEG_INFINITY; 3], count: 0 };
-    fn grow(&mut self, lo: &[f64; 3], hi: &[f64; 3], count: usize) {
+    const EMPTY: Bin = Bin { lo: [f32::INFINITY; 3], hi: [f32::NEG_INFINITY; 3], count: 0 };
+    fn grow(&mut self, lo: &[f32; 3], hi: &[f32; 3], count: usize) {
         for k in 0..3 {
             self.lo[k] = self.lo[k].min(lo[k]);
             self.hi[k] = self.hi[k].max(hi[k]);
         }
         self.count += count;
     }
-    fn half_area(&self) -> f64 {
+    fn half_area(&self) -> f32 {
         if self.count == 0 {
             return 0.0;
         }
@@ -366,6 +417,7 @@ impl TriangleBvh {
                         hi[k] = hi[k].max(p[k]);
                     }
                 }
+                let (lo, hi) = (lo.map(f32_down), hi.map(f32_up));
                 let cen = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
                 TriRef { lo, hi, cen, id: f as u32 }
             })
@@ -380,8 +432,7 @@ impl TriangleBvh {
             stack.push((0, 0, n, 0, bb, cb));
         }
         while let Some((ni, s, e, depth, bb, cb)) = stack.pop() {
-            nodes[ni].lo = bb.lo;
-            nodes[ni].hi = bb.hi;
+            (nodes[ni].lo, nodes[ni].hi) = (bb.lo, bb.hi);
             let count = e - s;
             if count <= BVH_LEAF {
                 nodes[ni].first = s as u32;
@@ -391,10 +442,10 @@ impl TriangleBvh {
             let (clo, chi) = (cb.lo, cb.hi);
             let mut split: Option<(usize, Bin, Bin, Bin, Bin)> = None;
             let ext = [chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]];
-            let axis = widest(ext);
+            let axis = widest(ext.map(f64::from));
             if depth < SAH_MAX_DEPTH && ext[axis] > 0.0 {
                 // Binned SAH along the widest centroid axis; ties go to the lower bin.
-                let k = SAH_BINS as f64 / ext[axis];
+                let k = SAH_BINS as f32 / ext[axis];
                 let mut bins = [Bin::EMPTY; SAH_BINS];
                 let mut cbins = [Bin::EMPTY; SAH_BINS];
                 for (r, slot) in refs[s..e].iter().zip(&mut bin_of[s..e]) {
@@ -409,7 +460,7 @@ impl TriangleBvh {
                     acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
                     right[b] = acc;
                 }
-                let mut best_cost = f64::INFINITY;
+                let mut best_cost = f32::INFINITY;
                 let mut best_bin = usize::MAX;
                 let mut acc = Bin::EMPTY;
                 for b in 0..SAH_BINS - 1 {
@@ -418,14 +469,14 @@ impl TriangleBvh {
                     if acc.count == 0 || r.count == 0 {
                         continue;
                     }
-                    let cost = acc.half_area() * acc.count as f64 + r.half_area() * r.count as f64;
+                    let cost = acc.half_area() * acc.count as f32 + r.half_area() * r.count as f32;
                     if cost < best_cost {
                         best_cost = cost;
                         best_bin = b;
                     }
                 }
                 if best_bin != usize::MAX {
-                    if best_cost >= bb.half_area() * count as f64 && count <= 4 * BVH_LEAF {
+                    if best_cost >= bb.half_area() * count as f32 && count <= 4 * BVH_LEAF {
                         nodes[ni].first = s as u32;
                         nodes[ni].count = count as u32;
                         continue;
@@ -471,8 +522,12 @@ impl TriangleBvh {
             stack.push((left, s, mid, depth + 1, lb, lc));
         }
         let tris = refs.iter().map(|r| triangles[r.id as usize].map(|i| positions[i as usize])).collect();
-        let ids = refs.iter().map(|r| r.id).collect();
-        TriangleBvh { nodes, tris, ids }
+        let ids: Vec<u32> = refs.iter().map(|r| r.id).collect();
+        let mut rank = vec![0u32; n];
+        for (j, &id) in ids.iter().enumerate() {
+            rank[id as usize] = j as u32;
+        }
+        TriangleBvh { nodes, tris, ids, rank }
     }
 
     /// Number of triangles.
@@ -510,19 +565,47 @@ impl TriangleBvh {
     /// Like [`TriangleBvh::closest_point`], but only points with squared distance `<= max_d2`
     /// count (a tight bound makes the query much faster).
     pub fn closest_point_within(&self, p: [f64; 3], max_d2: f64) -> Option<SurfacePoint> {
+        let best = SurfacePoint { triangle: u32::MAX, point: [0.0; 3], distance2: max_d2 };
+        self.closest_from(p, best)
+    }
+
+    /// Like [`TriangleBvh::closest_point_within`], starting from the triangle `hint` (e.g. the
+    /// answer for a nearby point): its distance bounds the search from the start, so far fewer
+    /// nodes are opened, and the answer is the same as without the hint.
+    pub fn closest_point_hinted(&self, p: [f64; 3], max_d2: f64, hint: u32) -> Option<SurfacePoint> {
+        let mut best = SurfacePoint { triangle: u32::MAX, point: [0.0; 3], distance2: max_d2 };
+        if let Some(&j) = self.rank.get(hint as usize) {
+            let [a, b, c] = self.tris[j as usize];
+            let q = closest_point_on_triangle(p, a, b, c);
+            let d = sub(q, p);
+            let d2 = dot(d, d);
+            // The same arithmetic as in a leaf, so the hint competes exactly as it would there.
+            if better(d2, hint, best.distance2, best.triangle) {
+                best = SurfacePoint { triangle: hint, point: q, distance2: d2 };
+            }
+        }
+        self.closest_from(p, best)
+    }
+
+    /// Depth-first search for a triangle better than `best` (nearer child first). Each stack
+    /// entry carries its box distance, computed once when its parent is opened, so a child is
+    /// never pushed (nor its box re-read) when it cannot beat the bound; a subtree is skipped
+    /// only when its box is strictly farther than the best, so ties are always seen.
+    fn closest_from(&self, p: [f64; 3], mut best: SurfacePoint) -> Option<SurfacePoint> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut best = SurfacePoint { triangle: u32::MAX, point: [0.0; 3], distance2: max_d2 };
-        let mut stack = [0u32; STACK];
+        let root = &self.nodes[0];
+        let mut stack = [(0u32, 0.0f64); STACK];
+        stack[0] = (0, box_dist2(&root.lo, &root.hi, p));
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let ni = stack[sp];
-            let n = &self.nodes[ni as usize];
-            if box_dist2(&n.lo, &n.hi, p) > best.distance2 {
+            let (ni, lb) = stack[sp];
+            if lb > best.distance2 {
                 continue;
             }
+            let n = &self.nodes[ni as usize];
             if n.count > 0 {
                 for j in n.first as usize..(n.first + n.count) as usize {
                     let [a, b, c] = self.tris[j];
@@ -537,10 +620,15 @@ impl TriangleBvh {
                 let (l, r) = (n.first, n.first + 1);
                 let dl = box_dist2(&self.nodes[l as usize].lo, &self.nodes[l as usize].hi, p);
                 let dr = box_dist2(&self.nodes[r as usize].lo, &self.nodes[r as usize].hi, p);
-                let (near, far) = if dl <= dr { (l, r) } else { (r, l) };
-                stack[sp] = far;
-                stack[sp + 1] = near;
-                sp += 2;
+                let ((near, dn), (far, df)) = if dl <= dr { ((l, dl), (r, dr)) } else { ((r, dr), (l, dl)) };
+                if df <= best.distance2 {
+                    stack[sp] = (far, df);
+                    sp += 1;
+                }
+                if dn <= best.distance2 {
+                    stack[sp] = (near, dn);
+                    sp += 1;
+                }
             }
         }
         (best.triangle != u32::MAX).then_some(best)
@@ -570,16 +658,23 @@ impl TriangleBvh {
         let mut best_abs = max_t;
         let mut best_t = 0.0;
         let mut best_id = u32::MAX;
-        let mut stack = [0u32; STACK];
+        let inv = dir.map(|d| if d == 0.0 { 0.0 } else { 1.0 / d });
+        let slab = |n: &BvhNode| line_box(&n.lo, &n.hi, origin, dir, inv, max_t);
+        // As in `closest_from`: entries carry their smallest |t|, children that cannot beat the
+        // best hit are never pushed, and equal |t| is kept for the tie-break by index.
+        let mut stack = [(0u32, 0.0f64); STACK];
+        match slab(&self.nodes[0]) {
+            Some(m) => stack[0] = (0, m),
+            None => return None,
+        }
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let ni = stack[sp];
-            let n = &self.nodes[ni as usize];
-            match line_box(&n.lo, &n.hi, origin, dir, max_t) {
-                Some(m) if m <= best_abs => {}
-                _ => continue,
+            let (ni, m) = stack[sp];
+            if m > best_abs {
+                continue;
             }
+            let n = &self.nodes[ni as usize];
             if n.count > 0 {
                 for j in n.first as usize..(n.first + n.count) as usize {
                     let [a, b, c] = self.tris[j];
@@ -594,22 +689,28 @@ impl TriangleBvh {
                 }
             } else {
                 let (l, r) = (n.first, n.first + 1);
-                let ln = &self.nodes[l as usize];
-                let rn = &self.nodes[r as usize];
-                let dl = line_box(&ln.lo, &ln.hi, origin, dir, max_t).unwrap_or(f64::INFINITY);
-                let dr = line_box(&rn.lo, &rn.hi, origin, dir, max_t).unwrap_or(f64::INFINITY);
-                let (near, far) = if dl <= dr { (l, r) } else { (r, l) };
-                stack[sp] = far;
-                stack[sp + 1] = near;
-                sp += 2;
+                let dl = slab(&self.nodes[l as usize]).unwrap_or(f64::INFINITY);
+                let dr = slab(&self.nodes[r as usize]).unwrap_or(f64::INFINITY);
+                let ((near, dn), (far, df)) = if dl <= dr { ((l, dl), (r, dr)) } else { ((r, dr), (l, dl)) };
+                if df <= best_abs {
+                    stack[sp] = (far, df);
+                    sp += 1;
+                }
+                if dn <= best_abs {
+                    stack[sp] = (near, dn);
+                    sp += 1;
+                }
             }
         }
         (best_id != u32::MAX).then(|| LineHit { triangle: best_id, t: best_t, point: add(origin, scale(dir, best_t)) })
     }
 }
 
-/// Smallest `|t|` with `origin + t·dir` in the box and `|t| <= max_t`, or `None`.
-fn line_box(lo: &[f64; 3], hi: &[f64; 3], origin: [f64; 3], dir: [f64; 3], max_t: f64) -> Option<f64> {
+/// Smallest `|t|` with `origin + t·dir` in the box and `|t| <= max_t`, or `None`; `inv` holds
+/// `1 / dir` per axis (computed once per query; unused where `dir` is 0).
+#[inline]
+fn line_box(lo: &[f32; 3], hi: &[f32; 3], origin: [f64; 3], dir: [f64; 3], inv: [f64; 3], max_t: f64) -> Option<f64> {
+    let (lo, hi) = (lo.map(f64::from), hi.map(f64::from));
     let mut t0 = -max_t;
     let mut t1 = max_t;
     for k in 0..3 {
@@ -623,9 +724,8 @@ fn line_box(lo: &[f64; 3], hi: &[f64; 3], origin: [f64; 3], dir: [f64; 3], max_t
         // Widen the box a little: the triangle test accepts hits up to LINE_EPS outside a
         // triangle, and those must not be pruned here.
         let pad = 10.0 * LINE_EPS * (hi[k] - lo[k]) + 1e-300;
-        let inv = 1.0 / dir[k];
-        let mut a = (lo[k] - pad - origin[k]) * inv;
-        let mut b = (hi[k] + pad - origin[k]) * inv;
+        let mut a = (lo[k] - pad - origin[k]) * inv[k];
+        let mut b = (hi[k] + pad - origin[k]) * inv[k];
         if a > b {
             std::mem::swap(&mut a, &mut b);
         }
@@ -685,6 +785,7 @@ fn closest_on_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 
 /// Closest point to `p` on the triangle `abc` (Ericson, "Real-Time Collision Detection", 5.1.5),
 /// with degenerate (zero-area) triangles handled as their edges.
+#[inline]
 pub fn closest_point_on_triangle(p: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> [f64; 3] {
     let ab = sub(b, a);
     let ac = sub(c, a);
