@@ -495,6 +495,13 @@ fn sample_order(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
     keyed.into_iter().map(|(_, p)| p).collect()
 }
 
+/// Whether `points` holds at least 3 distinct positions (the count [`sample_order`] keeps).
+fn three_distinct(points: &[[f64; 3]]) -> bool {
+    let Some(&a) = points.first() else { return false };
+    let Some(&b) = points.iter().find(|&&p| p != a) else { return false };
+    points.iter().any(|&p| p != a && p != b)
+}
+
 /// About `count` points spread uniformly by area over a triangle surface, in an order given by
 /// hashes: every triangle's share of samples and their places come from a hash of its corner
 /// positions, so neither vertex nor face numbering (nor the corner order within a face) changes
@@ -514,12 +521,11 @@ fn hashed_surface_samples(points: &[[f64; 3]], triangles: &[[u32; 3]], count: us
         return Vec::new();
     }
     let unit = |h: u64| (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    // Each vertex hashed once rather than once per corner (about six corners per vertex).
+    let hashes: Vec<u64> = points.iter().map(|&p| position_hash(p)).collect();
     let mut out: Vec<(u64, [f64; 3])> = Vec::with_capacity(count + count / 8);
     for t in triangles {
-        let mut corners = t.map(|i| {
-            let p = points[i as usize];
-            (position_hash(p), p)
-        });
+        let mut corners = t.map(|i| (hashes[i as usize], points[i as usize]));
         corners.sort_by(|a, b| {
             a.0.cmp(&b.0)
                 .then(a.1[0].total_cmp(&b.1[0]))
@@ -845,9 +851,15 @@ impl Reference {
         if pts.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
             return Err(MeshmarkError::InvalidArgument("suspect has a non-finite coordinate".into()));
         }
-        let ordered = sample_order(&pts);
+        // The hash order of the distinct vertices is needed only for a point cloud (or a
+        // surface without area); sorting a million vertices just to count them is wasted.
+        let mut ordered = if triangles.is_empty() { Some(sample_order(&pts)) } else { None };
+        let three = match &ordered {
+            Some(o) => o.len() >= 3,
+            None => three_distinct(&pts),
+        };
         let sdiag = bbox_diagonal(&pts);
-        if ordered.len() < 3 || !positive(sdiag) {
+        if !three || !positive(sdiag) {
             return Err(MeshmarkError::Mismatch("the suspect has fewer than 3 distinct points".into()));
         }
         let scenter = bbox_center(&pts);
@@ -856,16 +868,22 @@ impl Reference {
             [d[0] / sdiag, d[1] / sdiag, d[2] / sdiag]
         };
         let npos: Vec<[f64; 3]> = positions.iter().map(|&p| to_norm(p)).collect();
-        let sm = if triangles.is_empty() {
-            let pts: Vec<[f64; 3]> = ordered.iter().map(|&p| to_norm(p)).collect();
-            point_moments(&pts, 0.0)
-        } else {
-            surface_moments(&npos, triangles)
+        let sm = match &ordered {
+            Some(o) => {
+                let pts: Vec<[f64; 3]> = o.iter().map(|&p| to_norm(p)).collect();
+                point_moments(&pts, 0.0)
+            }
+            None => surface_moments(&npos, triangles),
         };
         let mut samples = hashed_surface_samples(&npos, triangles, opts.fine_samples);
-        if samples.len() < opts.fine_samples.min(ordered.len()) / 2 {
-            // A point cloud, or a surface with (almost) no area: use the vertices.
-            samples = ordered.iter().map(|&p| to_norm(p)).collect();
+        // `pts` has at least as many points as `ordered`, so this test only lets through cases
+        // the exact one below may take.
+        if samples.len() < opts.fine_samples.min(pts.len()) / 2 {
+            let o = ordered.get_or_insert_with(|| sample_order(&pts));
+            if samples.len() < opts.fine_samples.min(o.len()) / 2 {
+                // A point cloud, or a surface with (almost) no area: use the vertices.
+                samples = o.iter().map(|&p| to_norm(p)).collect();
+            }
         }
         let take = |k: usize| &samples[..k.clamp(3, samples.len())];
 
