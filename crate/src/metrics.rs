@@ -44,9 +44,15 @@ pub fn distortion(
     let mut worst = [0.0f64; 2];
     for v in 0..original.len() {
         let mut best = [f64::INFINITY; 2];
+        // The vertex's own faces come first and usually bring both distances under the worst so
+        // far; then no other face can change the maximum, and the rest of the ring is skipped
+        // (the result is the same, bit for bit).
         let ring = std::iter::once(v as u32).chain(adj.row(v).iter().copied());
-        for u in ring {
+        'ring: for u in ring {
             for &f in faces.of(u as usize) {
+                if best[0] <= worst[0] && best[1] <= worst[1] {
+                    break 'ring;
+                }
                 if stamp[f as usize] == v as u32 {
                     continue;
                 }
@@ -130,5 +136,42 @@ mod tests {
         assert!((d.max_displacement_percent - 100.0 * 0.01 / 2f64.sqrt()).abs() < 1e-9);
         assert!((d.mrms_percent - 100.0 * (0.0001f64 / 4.0).sqrt() / 2f64.sqrt()).abs() < 1e-9);
         assert!(d.hausdorff_percent > 0.0 && d.hausdorff_percent <= d.max_displacement_percent + 1e-12);
+    }
+
+    /// The early exit must not change the Hausdorff distance: compared, bit for bit, with every
+    /// face of every ring on a real mesh moved by a keyed pseudo-random field.
+    #[test]
+    fn early_exit_gives_the_exhaustive_hausdorff() {
+        let m = crate::mesh::fixture("cow.obj");
+        let adj = m.adjacency();
+        let diag = m.bbox_diagonal();
+        let moved: Vec<[f64; 3]> = m
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let s = (i as f64 * 12.9898).sin() * 43_758.545_3;
+                let r = (s - s.floor() - 0.5) * 1e-3 * diag;
+                [p[0] + r, p[1] - 0.5 * r, p[2] + 0.25 * r]
+            })
+            .collect();
+        let fast = distortion(&m.positions, &moved, &m.triangles, &adj, diag);
+        let faces = VertexFaces::new(m.positions.len(), &m.triangles);
+        let mut worst = [0.0f64; 2];
+        for v in 0..m.positions.len() {
+            let mut best = [f64::INFINITY; 2];
+            for u in std::iter::once(v as u32).chain(adj.row(v).iter().copied()) {
+                for &f in faces.of(u as usize) {
+                    let [a, b, c] = m.triangles[f as usize].map(|i| i as usize);
+                    let (o, k) = (&m.positions, &moved);
+                    best[0] = best[0].min(dist2(k[v], closest_point_on_triangle(k[v], o[a], o[b], o[c])));
+                    best[1] = best[1].min(dist2(o[v], closest_point_on_triangle(o[v], k[a], k[b], k[c])));
+                }
+            }
+            worst = [worst[0].max(best[0]), worst[1].max(best[1])];
+        }
+        let h = 100.0 * worst[0].max(worst[1]).sqrt() / diag;
+        assert_eq!(fast.hausdorff_percent.to_bits(), h.to_bits());
+        assert!(h > 0.0);
     }
 }
