@@ -25,6 +25,14 @@ const WASM_OPT_FEATURES = [
   '--enable-reference-types',
 ];
 
+/**
+ * wasm-opt's level, and no inlining of functions with one caller: that inlining merges the
+ * Lanczos loop with its vector kernels into one function V8 compiles worse, and it made the
+ * spectra 40 % slower in Node (measured on the bunny with `npm run bench -- --profile`); the other
+ * inlining of -O3 is what keeps registration and resampling fast.
+ */
+const WASM_OPT_LEVEL = ['-O3', '--one-caller-inline-max-function-size=1'];
+
 const stampFile = join(wasmOutDir, '.cargo-output.sha256');
 
 function sha256(file) {
@@ -43,13 +51,14 @@ export function buildWasm() {
   const targetDir = process.env.CARGO_TARGET_DIR ?? join(crateDir, 'target');
   const cargoWasm = join(targetDir, 'wasm32-unknown-unknown', 'release', 'meshmark.wasm');
   const outWasm = join(wasmOutDir, 'meshmark_bg.wasm');
-  const hash = sha256(cargoWasm);
+  // The stamp covers the wasm-opt flags too, so changing them reprocesses the module.
+  const hash = `${sha256(cargoWasm)} ${[...WASM_OPT_LEVEL, ...WASM_OPT_FEATURES].join(' ')}`;
   if (existsSync(outWasm) && existsSync(stampFile) && readFileSync(stampFile, 'utf8') === hash) {
     console.log('web/wasm is up to date');
     return outWasm;
   }
   mustRun('wasm-bindgen', ['--target', 'web', '--out-dir', wasmOutDir, cargoWasm]);
-  mustRun(bin('wasm-opt'), ['-O3', ...WASM_OPT_FEATURES, outWasm, '-o', outWasm]);
+  mustRun(bin('wasm-opt'), [...WASM_OPT_LEVEL, ...WASM_OPT_FEATURES, outWasm, '-o', outWasm]);
   writeFileSync(stampFile, hash);
   return outWasm;
 }
