@@ -13,6 +13,7 @@ pub mod lanczos;
 pub mod lanes;
 pub mod mesh;
 pub mod metrics;
+pub mod minmax;
 pub mod model;
 pub mod partition;
 pub mod payload;

@@ -3,6 +3,7 @@
 //! between the two surfaces.
 
 use crate::mesh::{dist2, Adjacency};
+use crate::minmax;
 use crate::spatial::closest_point_on_triangle;
 
 /// Distortion between an original and a marked copy with the same connectivity.
@@ -60,9 +61,9 @@ pub fn distortion(
                 let t = triangles[f as usize];
                 let [a, b, c] = t.map(|i| i as usize);
                 let q = closest_point_on_triangle(marked[v], original[a], original[b], original[c]);
-                best[0] = best[0].min(dist2(marked[v], q));
+                best[0] = minmax::min(best[0], dist2(marked[v], q));
                 let q = closest_point_on_triangle(original[v], marked[a], marked[b], marked[c]);
-                best[1] = best[1].min(dist2(original[v], q));
+                best[1] = minmax::min(best[1], dist2(original[v], q));
             }
         }
         for (w, b) in worst.iter_mut().zip(best) {

@@ -14,6 +14,7 @@
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::{bbox_diagonal, cross, dot, sub, RawMesh};
+use crate::minmax;
 use crate::spatial::{KdTree, TriangleBvh};
 
 /// A similarity transform `x ↦ scale · rotation · x + translation`.
@@ -465,8 +466,8 @@ fn bbox_center(points: &[[f64; 3]]) -> [f64; 3] {
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
         for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+            lo[k] = minmax::min(lo[k], p[k]);
+            hi[k] = minmax::max(hi[k], p[k]);
         }
     }
     [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])]

@@ -4,6 +4,7 @@
 //! query breaks ties by index, so results never depend on traversal order.
 
 use crate::mesh::{add, cross, dot, scale, sub};
+use crate::minmax;
 
 /// Points per kd-tree leaf: small enough to prune well, large enough to keep the tree shallow.
 const KD_LEAF: usize = 8;
@@ -117,8 +118,8 @@ impl KdTree {
             for &i in &ids[s..e] {
                 let p = points[i as usize];
                 for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
+                    lo[k] = minmax::min(lo[k], p[k]);
+                    hi[k] = minmax::max(hi[k], p[k]);
                 }
             }
             let axis = widest([hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]]);
@@ -144,8 +145,8 @@ impl KdTree {
         let mut hi = [f64::NEG_INFINITY; 3];
         for p in points {
             for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
+                lo[k] = minmax::min(lo[k], p[k]);
+                hi[k] = minmax::max(hi[k], p[k]);
             }
         }
         KdTree { nodes, points: pts, ids, rank, lo, hi }
@@ -384,8 +385,8 @@ impl Bin {
     const EMPTY: Bin = Bin { lo: [f32::INFINITY; 3], hi: [f32::NEG_INFINITY; 3], count: 0 };
     fn grow(&mut self, lo: &[f32; 3], hi: &[f32; 3], count: usize) {
         for k in 0..3 {
-            self.lo[k] = self.lo[k].min(lo[k]);
-            self.hi[k] = self.hi[k].max(hi[k]);
+            self.lo[k] = minmax::min(self.lo[k], lo[k]);
+            self.hi[k] = minmax::max(self.hi[k], hi[k]);
         }
         self.count += count;
     }
@@ -413,8 +414,8 @@ impl TriangleBvh {
                 let mut hi = a;
                 for p in [b, c] {
                     for k in 0..3 {
-                        lo[k] = lo[k].min(p[k]);
-                        hi[k] = hi[k].max(p[k]);
+                        lo[k] = minmax::min(lo[k], p[k]);
+                        hi[k] = minmax::max(hi[k], p[k]);
                     }
                 }
                 let (lo, hi) = (lo.map(f32_down), hi.map(f32_up));
@@ -729,8 +730,8 @@ fn line_box(lo: &[f32; 3], hi: &[f32; 3], origin: [f64; 3], dir: [f64; 3], inv: 
         if a > b {
             std::mem::swap(&mut a, &mut b);
         }
-        t0 = t0.max(a);
-        t1 = t1.min(b);
+        t0 = minmax::max(t0, a);
+        t1 = minmax::min(t1, b);
         if t0 > t1 {
             return None;
         }
