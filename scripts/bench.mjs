@@ -74,12 +74,24 @@ async function benchOne(file, runs) {
   );
 }
 
-/** Child mode --scale-one: embed and informed extract through a pool of `workers`. */
+/**
+ * Child mode --scale-one: embed and informed extract through a pool of `workers`, or with
+ * `workers` 0 by the library on the calling thread (no pool: one thread, one copy of the bytes).
+ */
 async function scaleOne(file, workers, runs, scheme) {
   const lib = await import(pathToFileURL(join(root, 'dist', 'lib', 'index.js')).href);
   const bytes = new Uint8Array(readFileSync(file));
   const name = basename(file);
-  const pool = lib.createMeshmarkWorker({ workers });
+  await lib.ready();
+  const pool =
+    workers === 0
+      ? {
+          ready: async () => {},
+          embedFile: lib.embedFile,
+          extractFile: lib.extractFile,
+          terminate: () => {},
+        }
+      : lib.createMeshmarkWorker({ workers });
   try {
     await pool.ready();
     const opts = { key: KEY, message: MESSAGE, scheme, transfer: false };
@@ -269,7 +281,8 @@ const SCALE_MESHES = {
 };
 
 /**
- * Issue 7's figures: embed and informed extract at 1 and 4 workers (each in its own process, so
+ * Issue 7's figures: embed and informed extract on the calling thread and at 1 and 4 workers
+ * (each in its own process, so
  * peak RSS is per configuration; median of `runs` on the bunny, one run on the big meshes), the
  * growth exponent of time with vertex count, the classic dense path on the bunny, and the batch
  * of 100 copies against one.
@@ -279,10 +292,12 @@ function scaleSection(names, runs) {
   for (const name of names) {
     const file = SCALE_MESHES[name]?.();
     if (file === undefined) throw new Error(`--scale: unknown mesh ${name} (bunny, 250k, 1m)`);
-    for (const workers of [1, 4]) {
+    for (const workers of [0, 1, 4]) {
       const r = name === 'bunny' ? runs : 1;
       const args = ['--scale-one', file, '--workers', String(workers), '--runs', String(r)];
-      rows.push({ ...child(args, `${name} at ${workers} worker(s)`), runs: r });
+      const what =
+        workers === 0 ? `${name} on the calling thread` : `${name} at ${workers} worker(s)`;
+      rows.push({ ...child(args, what), runs: r });
     }
   }
   const bunny = meshPath('stanford-bunny.obj');
@@ -294,7 +309,8 @@ function scaleSection(names, runs) {
     : undefined;
 
   console.log(
-    '\nScale (Node wasm; each configuration in its own process; peak RSS of that process)',
+    '\nScale (Node wasm; each configuration in its own process; peak RSS of that process;\n' +
+      'workers 0: the library on the calling thread, no pool)',
   );
   console.log(
     table(
@@ -311,7 +327,7 @@ function scaleSection(names, runs) {
       ]),
     ),
   );
-  const single = rows.filter((r) => r.workers === 1 && r.vertices !== undefined);
+  const single = rows.filter((r) => r.workers === 0 && r.vertices !== undefined);
   const small = single[0];
   for (const big of single.slice(1)) {
     const v = big.vertices / small.vertices;
@@ -319,7 +335,7 @@ function scaleSection(names, runs) {
     // What O(V log V) would give over the same range.
     const vlogv = 1 + Math.log(Math.log(big.vertices) / Math.log(small.vertices)) / Math.log(v);
     console.log(
-      `growth ${small.file} -> ${big.file} (x${v.toFixed(1)} vertices, 1 worker): time ~ V^e with ` +
+      `growth ${small.file} -> ${big.file} (x${v.toFixed(1)} vertices, calling thread): time ~ V^e with ` +
         `e = ${exp('embedSeconds').toFixed(2)} (embed), ${exp('informedExtractSeconds').toFixed(2)} ` +
         `(informed); O(V log V) would be e = ${vlogv.toFixed(2)}`,
     );
