@@ -27,6 +27,9 @@ pub struct Model {
 /// of `patches` patches; `None` keeps every harmonic.
 pub type Harmonics = Option<fn(usize, usize) -> usize>;
 
+/// Patches whose bases [`ModelPlan::compute_missing`] makes room for at once.
+const RESERVE_BATCH: usize = 64;
+
 /// A model whose partition is done and whose bases are still to come: each patch's
 /// [`PatchJob`] can be solved anywhere (a worker, another wasm instance) and installed here;
 /// [`ModelPlan::finish`] computes whatever is still missing. The result is the same bits
@@ -85,7 +88,11 @@ impl ModelPlan {
 
     /// Installs patch `i`'s basis from a flat result of its job's [`PatchJob::solve`].
     pub fn install(&mut self, i: usize, flat: &[f64]) -> Result<()> {
-        let basis = self.job(i)?.install(&self.partition.patches[i], flat)?;
+        let job = self.job(i)?;
+        if i.is_multiple_of(RESERVE_BATCH) {
+            self.reserve(i..(i + RESERVE_BATCH).min(self.bases.len()));
+        }
+        let basis = job.install(&self.partition.patches[i], flat)?;
         self.bases[i] = Some(basis);
         Ok(())
     }
@@ -99,6 +106,9 @@ impl ModelPlan {
     pub fn compute_missing(&mut self, progress: &mut dyn FnMut(usize, usize)) -> Result<()> {
         let total = self.bases.len();
         for i in 0..total {
+            if i.is_multiple_of(RESERVE_BATCH) {
+                self.reserve(i..(i + RESERVE_BATCH).min(total));
+            }
             if self.bases[i].is_none() {
                 let p = &self.partition.patches[i];
                 let nbrs = crate::spectral::local_graph(p, &self.adjacency);
@@ -107,6 +117,24 @@ impl ModelPlan {
             progress(i + 1, total);
         }
         Ok(())
+    }
+
+    /// Makes room for the bases of `patches` in one step. wasm's allocator takes every new
+    /// basis from a fresh `memory.grow`, one per patch, which cost 1.5 s of a million-vertex
+    /// embed in Node; freed at once, the block is what those bases are then carved from. Native
+    /// allocators need no help.
+    fn reserve(&self, patches: std::ops::Range<usize>) {
+        if cfg!(target_arch = "wasm32") {
+            let bytes: usize = patches
+                .map(|i| {
+                    let n = self.partition.patches[i].len();
+                    let h = self.counts[i].unwrap_or(n).min(n);
+                    // Vectors, eigenvalues, square-root degrees and the vertex list.
+                    8 * n * h + 8 * h + 8 * n + 4 * n
+                })
+                .sum();
+            drop(std::hint::black_box(Vec::<u8>::with_capacity(bytes)));
+        }
     }
 
     /// The finished model, computing what is missing.
