@@ -1,0 +1,78 @@
+// A million-vertex mesh (Spot with every triangle split into 361, made by scripts/subdivide.mjs
+// and cached in the system's temp folder) marks and reads back against its original in real
+// Chromium, on the page's own thread and through two Web Workers, with progress events; the
+// seconds are printed, not asserted (`npm run bench` measures; this checks it works).
+
+import { copyFileSync } from 'node:fs';
+import { join } from 'node:path';
+import type { Page } from 'playwright-core';
+import { build, preview, type PreviewServer } from 'vite';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { subdividedMesh } from '../../scripts/subdivide.mjs';
+import { foreignRequests, launchChromium, type Browser } from '../helpers/browser.js';
+import { fixture, outputDir, root } from '../helpers/paths.js';
+import type { ScaleRun } from './scale-page/main.js';
+
+const pageDir = join(root, 'tests', 'browser', 'scale-page');
+const MESH = 'spot-x361.ply';
+
+let server: PreviewServer;
+let browser: Browser;
+let page: Page;
+const pageErrors: string[] = [];
+
+beforeAll(async () => {
+  const outDir = join(outputDir(), 'scale-page');
+  await build({
+    configFile: false,
+    root: pageDir,
+    base: './',
+    logLevel: 'warn',
+    // Bundled from the built package (dist/lib), as an app's bundler sees it.
+    resolve: { alias: [{ find: /^(.*)\/web\/lib\/(.*)$/, replacement: '$1/dist/lib/$2' }] },
+    build: { outDir, emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 4000 },
+    worker: { format: 'es' },
+  });
+  copyFileSync(subdividedMesh(fixture('spot.obj'), 19), join(outDir, MESH));
+  server = await preview({
+    configFile: false,
+    root: pageDir,
+    logLevel: 'warn',
+    build: { outDir },
+    preview: { host: '127.0.0.1', port: 41780, strictPort: false, open: false },
+  });
+  const url = server.resolvedUrls?.local[0];
+  if (url === undefined) throw new Error('vite preview did not report its address');
+  browser = await launchChromium();
+  page = await browser.context.newPage();
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  await page.goto(url);
+  await page.waitForFunction(() => 'meshmarkScale' in globalThis);
+}, 600_000);
+
+afterAll(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+describe('a million vertices in Chromium', () => {
+  it.each([0, 2])('marks and reads back at %i workers', { timeout: 600_000 }, async (workers) => {
+    const result = await page.evaluate(
+      ([name, n]) =>
+        (
+          globalThis as unknown as {
+            meshmarkScale(name: string, workers: number): Promise<ScaleRun>;
+          }
+        ).meshmarkScale(name, n),
+      [MESH, workers] as const,
+    );
+    console.log(
+      `${MESH} in Chromium at ${workers} workers: embed ${result.embedSeconds.toFixed(1)} s, ` +
+        `informed extract ${result.informedSeconds.toFixed(1)} s`,
+    );
+    expect(result).toMatchObject({ detected: true, bitErrors: 0 });
+    expect(result.phases).toEqual(expect.arrayContaining(['spectra', 'mark', 'write']));
+    expect(pageErrors).toEqual([]);
+    expect(foreignRequests(browser.requests)).toEqual([]);
+  });
+});
