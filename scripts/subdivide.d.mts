@@ -1,0 +1,19 @@
+// Types of scripts/subdivide.mjs for the TypeScript tests that make big meshes with it.
+
+/** A triangle mesh as plain arrays: positions [x, y, z] and vertex-index triples. */
+export interface PlainMesh {
+  positions: number[][];
+  triangles: number[][];
+}
+
+/** Splits every triangle into n² (vertices on shared edges made once). */
+export function subdivide(mesh: PlainMesh, n: number): PlainMesh;
+
+/** A binary little-endian PLY of a mesh (float32 positions, int32 indices). */
+export function plyBytes(mesh: PlainMesh): Buffer;
+
+/**
+ * The OBJ at `source` with every triangle split into n², as a PLY cached in the system's temp
+ * folder; returns its path.
+ */
+export function subdividedMesh(source: string, n: number): string;
