@@ -11,9 +11,10 @@ import type { Download, Page } from 'playwright-core';
 import { preview, type PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { attackFile, extractFile } from '../../web/lib/index.js';
-import { foreignRequests, launchChromium, type Browser } from '../helpers/browser.js';
+import { foreignRequests, type Browser } from '../helpers/browser.js';
 import { readObj, toOff, toPly, toStl } from '../helpers/convert.js';
 import { appDir, fixture, outputDir, root } from '../helpers/paths.js';
+import { openPage } from '../helpers/test-page.js';
 
 const KEY = 'correct horse battery staple';
 const MESSAGE = 'buyer42';
@@ -22,7 +23,7 @@ let server: PreviewServer;
 let browser: Browser;
 let page: Page;
 let marked: string;
-const pageErrors: string[] = [];
+let pageErrors: string[];
 
 beforeAll(async () => {
   if (!existsSync(join(appDir, 'index.html')))
@@ -32,12 +33,7 @@ beforeAll(async () => {
     logLevel: 'warn',
     preview: { host: '127.0.0.1', port: 41730, strictPort: false, open: false },
   });
-  const url = server.resolvedUrls?.local[0];
-  if (url === undefined) throw new Error('vite preview did not report its address');
-  browser = await launchChromium();
-  page = await browser.context.newPage();
-  page.on('pageerror', (error) => pageErrors.push(error.message));
-  await page.goto(url);
+  ({ browser, page, pageErrors } = await openPage(server));
 });
 
 afterAll(async () => {

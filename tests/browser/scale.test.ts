@@ -3,14 +3,14 @@
 // Chromium, on the page's own thread and through two Web Workers, with progress events; the
 // seconds are printed, not asserted (`npm run bench` measures; this checks it works).
 
-import { copyFileSync } from 'node:fs';
 import { join } from 'node:path';
 import type { Page } from 'playwright-core';
-import { build, preview, type PreviewServer } from 'vite';
+import type { PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { subdividedMesh } from '../../scripts/subdivide.mjs';
-import { foreignRequests, launchChromium, type Browser } from '../helpers/browser.js';
-import { fixture, outputDir, root } from '../helpers/paths.js';
+import { foreignRequests, type Browser } from '../helpers/browser.js';
+import { fixture, root } from '../helpers/paths.js';
+import { openPage, servePage } from '../helpers/test-page.js';
 import type { ScaleRun } from './scale-page/main.js';
 
 const pageDir = join(root, 'tests', 'browser', 'scale-page');
@@ -19,34 +19,11 @@ const MESH = 'spot-x361.ply';
 let server: PreviewServer;
 let browser: Browser;
 let page: Page;
-const pageErrors: string[] = [];
+let pageErrors: string[];
 
 beforeAll(async () => {
-  const outDir = join(outputDir(), 'scale-page');
-  await build({
-    configFile: false,
-    root: pageDir,
-    base: './',
-    logLevel: 'warn',
-    // Bundled from the built package (dist/lib), as an app's bundler sees it.
-    resolve: { alias: [{ find: /^(.*)\/web\/lib\/(.*)$/, replacement: '$1/dist/lib/$2' }] },
-    build: { outDir, emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 4000 },
-    worker: { format: 'es' },
-  });
-  copyFileSync(subdividedMesh(fixture('spot.obj'), 19), join(outDir, MESH));
-  server = await preview({
-    configFile: false,
-    root: pageDir,
-    logLevel: 'warn',
-    build: { outDir },
-    preview: { host: '127.0.0.1', port: 41780, strictPort: false, open: false },
-  });
-  const url = server.resolvedUrls?.local[0];
-  if (url === undefined) throw new Error('vite preview did not report its address');
-  browser = await launchChromium();
-  page = await browser.context.newPage();
-  page.on('pageerror', (error) => pageErrors.push(error.message));
-  await page.goto(url);
+  server = await servePage(pageDir, { [MESH]: subdividedMesh(fixture('spot.obj'), 19) }, 41780);
+  ({ browser, page, pageErrors } = await openPage(server));
   await page.waitForFunction(() => 'meshmarkScale' in globalThis);
 }, 600_000);
 
