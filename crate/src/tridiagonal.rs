@@ -199,14 +199,14 @@ fn start(n: usize) -> Vec<f64> {
 }
 
 /// Unit eigenvector of T for its eigenvalue `theta` by inverse iteration, orthogonalised against
-/// `cluster` (vectors of eigenvalues within [`CLUSTER`] of it); `None` if the solve breaks down.
-fn vector(d: &[f64], e: &[f64], theta: f64, scale: f64, cluster: &[Vec<f64>]) -> Option<Vec<f64>> {
+/// the vectors of `cluster` (pairs with eigenvalues within [`CLUSTER`] of it); `None` if the solve breaks down.
+fn vector(d: &[f64], e: &[f64], theta: f64, scale: f64, cluster: &[(f64, Vec<f64>)]) -> Option<Vec<f64>> {
     let tiny = f64::EPSILON * scale;
     let lu = ShiftedLu::new(d, e, theta + 1e-10 * scale, tiny);
     let mut x = start(d.len());
     for _ in 0..if cluster.is_empty() { SOLVES } else { CLUSTER_SOLVES } {
         lu.solve(&mut x);
-        for y in cluster {
+        for (_, y) in cluster {
             let c = lanes::dot(&x, y);
             lanes::subtract(&mut x, &[y], &[c]);
         }
@@ -244,8 +244,7 @@ pub fn largest_pairs(d: &[f64], e: &[f64], count: usize) -> Option<Vec<(f64, Vec
             theta = previous - 10.0 * f64::EPSILON * scale;
         }
         previous = theta;
-        let cluster: Vec<Vec<f64>> = out[cluster_from..].iter().map(|(_, y)| y.clone()).collect();
-        let x = vector(d, e, theta, scale, &cluster)?;
+        let x = vector(d, e, theta, scale, &out[cluster_from..])?;
         out.push((values[r], x));
     }
     Some(out)
