@@ -343,24 +343,50 @@ pub struct Adjacency {
 
 impl Adjacency {
     /// Builds the undirected edge graph of a triangle list over `n` vertices.
+    ///
+    /// Rows are filled by counting (every triangle gives each corner its two others), then each
+    /// short row is sorted and deduplicated in place: linear in the triangles, where sorting all
+    /// 6·T directed edges at once cost a second per million vertices.
     pub fn from_triangles(n: usize, triangles: &[[u32; 3]]) -> Self {
-        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(triangles.len() * 6);
-        for t in triangles {
-            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                edges.push((a, b));
-                edges.push((b, a));
-            }
-        }
-        edges.sort_unstable();
-        edges.dedup();
         let mut offsets = vec![0usize; n + 1];
-        for &(a, _) in &edges {
-            offsets[a as usize + 1] += 1;
+        for t in triangles {
+            for &a in t {
+                offsets[a as usize + 1] += 2;
+            }
         }
         for i in 0..n {
             offsets[i + 1] += offsets[i];
         }
-        let neighbors = edges.into_iter().map(|(_, b)| b).collect();
+        let mut fill = offsets.clone();
+        let mut neighbors = vec![0u32; offsets[n]];
+        for t in triangles {
+            for (a, b, c) in [(t[0], t[1], t[2]), (t[1], t[2], t[0]), (t[2], t[0], t[1])] {
+                let at = &mut fill[a as usize];
+                neighbors[*at] = b;
+                neighbors[*at + 1] = c;
+                *at += 2;
+            }
+        }
+        // Sort and deduplicate each row, compacting the array towards its start.
+        let mut write = 0usize;
+        let mut start = 0usize;
+        for i in 0..n {
+            let end = offsets[i + 1];
+            neighbors[start..end].sort_unstable();
+            let row_start = write;
+            for r in start..end {
+                let b = neighbors[r];
+                if write == row_start || neighbors[write - 1] != b {
+                    neighbors[write] = b;
+                    write += 1;
+                }
+            }
+            offsets[i] = row_start;
+            start = end;
+        }
+        offsets[n] = write;
+        neighbors.truncate(write);
+        neighbors.shrink_to_fit();
         Adjacency { offsets, neighbors }
     }
 
@@ -419,6 +445,30 @@ pub fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Rows equal the sorted, deduplicated directed edges of every triangle (the definition),
+    /// on a real mesh and on triangles with a repeated corner.
+    #[test]
+    fn adjacency_rows_are_the_sorted_distinct_neighbours() {
+        let cow = fixture("cow.obj");
+        let degenerate = vec![[0u32, 1, 1], [2, 0, 1], [3, 2, 0]];
+        for (n, tris) in [(cow.vertex_count(), cow.triangles.clone()), (5, degenerate)] {
+            let mut edges: Vec<(u32, u32)> = Vec::new();
+            for t in &tris {
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    edges.extend([(a, b), (b, a)]);
+                }
+            }
+            edges.sort_unstable();
+            edges.dedup();
+            let adj = Adjacency::from_triangles(n, &tris);
+            assert_eq!(adj.len(), n);
+            for v in 0..n {
+                let want: Vec<u32> = edges.iter().filter(|e| e.0 == v as u32).map(|e| e.1).collect();
+                assert_eq!(adj.row(v), &want[..], "row {v}");
+            }
+        }
+    }
 
     fn quad_with_seam() -> RawMesh {
         // Two triangles sharing an edge whose vertices are listed twice (a UV seam).
