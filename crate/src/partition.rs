@@ -29,7 +29,19 @@ const REFINEMENT_ROUNDS: usize = 48;
 pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     let n = adj.len();
     let target = target.max(1);
-    let rank = structural_rank(adj);
+    // Everything below runs on a breadth-first renumbering, where a vertex's neighbours sit
+    // near it in memory: on a mesh whose numbering scatters neighbours (a subdivided one numbers
+    // edge midpoints after the old vertices) the passes were bound by cache misses. Every
+    // decision is by hop distance and rank, never by number, so the patches are the same.
+    let (old_of, local) = breadth_first(adj);
+    let local_colours = refined_colours(&local);
+    let mut colours = vec![0u64; n];
+    for (new, &old) in old_of.iter().enumerate() {
+        colours[old as usize] = local_colours[new];
+    }
+    let rank_of_old = ranks(&colours);
+    let rank: Vec<u32> = old_of.iter().map(|&old| rank_of_old[old as usize]).collect();
+    let adj = &local;
     let mut comps = crate::partition::components(adj);
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.
     comps.sort_by_key(|c| (Reverse(c.len()), c.iter().map(|&v| rank[v as usize]).min()));
@@ -50,11 +62,52 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
         }
         next_label += seeds.len() as u32;
     }
+    let mut old_labels = vec![0u32; n];
+    for (new, &old) in old_of.iter().enumerate() {
+        old_labels[old as usize] = labels[new];
+    }
+    let labels = old_labels;
     let mut patches = vec![Vec::new(); next_label as usize];
     for (v, &l) in labels.iter().enumerate() {
         patches[l as usize].push(v as u32);
     }
     Partition { labels, patches }
+}
+
+/// A breadth-first numbering of the graph (components in order of their smallest vertex) as
+/// `old_of[new]`, and the graph renumbered by it, rows sorted.
+fn breadth_first(adj: &Adjacency) -> (Vec<u32>, Adjacency) {
+    let n = adj.len();
+    let mut new_of = vec![u32::MAX; n];
+    let mut old_of: Vec<u32> = Vec::with_capacity(n);
+    for s in 0..n {
+        if new_of[s] != u32::MAX {
+            continue;
+        }
+        new_of[s] = old_of.len() as u32;
+        old_of.push(s as u32);
+        let mut head = old_of.len() - 1;
+        while head < old_of.len() {
+            let v = old_of[head] as usize;
+            head += 1;
+            for &u in adj.row(v) {
+                if new_of[u as usize] == u32::MAX {
+                    new_of[u as usize] = old_of.len() as u32;
+                    old_of.push(u);
+                }
+            }
+        }
+    }
+    let mut offsets = Vec::with_capacity(n + 1);
+    let mut neighbors = Vec::with_capacity(adj.neighbors.len());
+    offsets.push(0);
+    for &old in &old_of {
+        let from = neighbors.len();
+        neighbors.extend(adj.row(old as usize).iter().map(|&u| new_of[u as usize]));
+        neighbors[from..].sort_unstable();
+        offsets.push(neighbors.len());
+    }
+    (old_of, Adjacency { offsets, neighbors })
 }
 
 /// Buffers shared by the steps of one partition, so the Lloyd rounds allocate nothing per patch.
@@ -138,6 +191,12 @@ fn mix(mut z: u64) -> u64 {
 /// degrees. Rank = position in colour order; vertices no refinement separates (true symmetries)
 /// fall back to their welded number.
 pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
+    ranks(&refined_colours(adj))
+}
+
+/// The colours colour refinement settles on: a function of the graph's structure alone, so
+/// any numbering of one graph gives each vertex the same colour.
+fn refined_colours(adj: &Adjacency) -> Vec<u64> {
     let n = adj.len();
     let mut colour: Vec<u64> = (0..n).map(|v| mix(adj.row(v).len() as u64)).collect();
     let mut next: Vec<u64> = Vec::with_capacity(n);
@@ -171,6 +230,12 @@ pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
         }
         distinct = classes;
     }
+    colour
+}
+
+/// Rank = position in (colour, vertex number) order.
+fn ranks(colour: &[u64]) -> Vec<u32> {
+    let n = colour.len();
     // (colour, vertex) pairs are distinct, so an unstable sort gives the one order.
     let mut order: Vec<(u64, u32)> = colour.iter().zip(0..n as u32).map(|(&c, v)| (c, v)).collect();
     order.sort_unstable();
