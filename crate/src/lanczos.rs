@@ -4,11 +4,9 @@
 //! full dense decomposition. Everything is fixed by the patch's connectivity (start vector, shift,
 //! step schedule), so the same patch gives the same basis on every run and platform.
 
+use crate::sparse_ldl::SparseLdl;
 use crate::{lanes, tridiagonal};
-use faer::linalg::solvers::SolveCore;
-use faer::sparse::linalg::solvers::Llt;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::{Conj, Mat, Side};
+use faer::Mat;
 
 /// Shift σ of `(L_sym + σI)⁻¹`: small against the carrier band's eigenvalues (so they are the
 /// operator's dominant, well separated ones) and large enough for a well-conditioned factor.
@@ -31,7 +29,7 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
     // the first column of the block every new vector is orthogonalised against.
     let norm = sqrt_degree.iter().map(|s| s * s).sum::<f64>().sqrt();
     let u0: Vec<f64> = sqrt_degree.iter().map(|s| s / norm).collect();
-    let factor = factorize(nbrs, sqrt_degree)?;
+    let factor = SparseLdl::shifted_laplacian(nbrs, sqrt_degree, SHIFT)?;
     let wanted = count - 1;
 
     // A start vector from connectivity alone: degree and neighbourhood-degree terms, which no
@@ -57,13 +55,12 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
     block.extend_from_slice(&q0);
     let mut alpha: Vec<f64> = Vec::new();
     let mut beta: Vec<f64> = Vec::new();
-    let mut w = Mat::<f64>::zeros(n, 1);
     let mut v = vec![0.0f64; n];
+    let mut scratch = Vec::with_capacity(n);
     for j in 0..max_steps {
         let qj = &block[(j + 1) * n..(j + 2) * n];
-        w.col_mut(0).iter_mut().zip(qj).for_each(|(d, s)| *d = *s);
-        factor.solve_in_place_with_conj(Conj::No, w.as_mut());
-        v.iter_mut().zip(w.col(0).iter()).for_each(|(d, s)| *d = *s);
+        v.copy_from_slice(qj);
+        factor.solve(&mut v, &mut scratch);
         let a = lanes::dot(&v, qj);
         alpha.push(a);
         if j > 0 {
@@ -117,22 +114,6 @@ fn orthogonalize(v: &mut [f64], block: &[f64], n: usize) {
     for (group, c) in cols.chunks(lanes::WIDTH).zip(coeffs.chunks(lanes::WIDTH)) {
         lanes::subtract(v, group, c);
     }
-}
-
-/// The sparse Cholesky factor of `L_sym + σI` (lower triangle given, fill-reducing ordering).
-fn factorize(nbrs: &[Vec<usize>], sqrt_degree: &[f64]) -> Option<Llt<usize, f64>> {
-    let n = nbrs.len();
-    let mut entries = Vec::with_capacity(n + nbrs.iter().map(Vec::len).sum::<usize>() / 2);
-    for i in 0..n {
-        entries.push(Triplet::new(i, i, 1.0 + SHIFT));
-        for &j in &nbrs[i] {
-            if j > i {
-                entries.push(Triplet::new(j, i, -1.0 / (sqrt_degree[i] * sqrt_degree[j])));
-            }
-        }
-    }
-    let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries).ok()?;
-    m.sp_cholesky(Side::Lower).ok()
 }
 
 /// Scales `v` to unit length; returns its former length.

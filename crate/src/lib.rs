@@ -22,6 +22,7 @@ pub mod profile;
 pub mod register;
 pub mod resample;
 pub mod robust;
+pub mod sparse_ldl;
 pub mod spatial;
 pub mod spectral;
 pub mod tridiagonal;
