@@ -1059,8 +1059,10 @@ impl Reference {
         let mut inl = Vec::with_capacity(pts.len());
         // Each point's nearest sample at the previous pose: the next query starts from it.
         let mut near = vec![usize::MAX; pts.len()];
+        let order = crate::spatial::spatial_order(pts);
         for it in 0..=iters {
-            for (i, &p) in pts.iter().enumerate() {
+            for &i in &order {
+                let (i, p) = (i as usize, pts[i as usize]);
                 let (j, dd) = self.samples.nearest_hinted(sim.apply(p), near[i]).expect("samples");
                 near[i] = j;
                 targets[i] = self.samples.point(j);
@@ -1082,7 +1084,8 @@ impl Reference {
         }
         // Rank by exact distances to the surface: the samples' spacing puts a floor under the
         // residuals that hides small distinguishing parts (a spout, a handle).
-        for (i, &p) in pts.iter().enumerate() {
+        for &i in &order {
+            let (i, p) = (i as usize, pts[i as usize]);
             let hint = self.sample_triangles[near[i]];
             d2[i] = self.surface_d2_hinted(sim.apply(p), hint).map_or(FAR * FAR, |h| h.distance2);
         }
@@ -1123,8 +1126,10 @@ impl Reference {
         let mut inl: Vec<usize> = Vec::with_capacity(n);
         let mut fit = Fit { sim, score: f64::INFINITY, rms: f64::INFINITY, overlap: 0.0 };
         let mut converged = false;
+        let order = crate::spatial::spatial_order(pts);
         for it in 0..=iters {
-            for i in 0..n {
+            for &i in &order {
+                let i = i as usize;
                 let x = sim.apply(pts[i]);
                 xs[i] = x;
                 if hints[i] == u32::MAX {
