@@ -263,6 +263,64 @@ fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
     m
 }
 
+/// Moments of the parts of the sample set `samples` on the low side of planes: for each of the
+/// [`directions`], the samples below each quantile of [`PART_SHARES`], with `share · area`
+/// recorded as the part's area. The same numbers as [`point_moments`] of each part, for a
+/// fraction of the work: the first and second moments are running sums along the sorted
+/// samples (the same additions in the same order as summing each part from scratch), and a
+/// direction's opposite starts its sort from the reverse of the first one's order.
+fn part_moments(samples: &[[f64; 3]], area: f64) -> Vec<Moments> {
+    let dirs = directions();
+    let n = samples.len();
+    let mut parts = Vec::with_capacity(dirs.len() * PART_SHARES.len());
+    if n == 0 {
+        return parts;
+    }
+    let ends = PART_SHARES.map(|share| ((share * n as f64).round() as usize).clamp(1, n));
+    let mut sorted: Vec<Vec<u32>> = vec![Vec::new(); dirs.len()];
+    let mut keys = vec![0.0; n];
+    for (di, &d) in dirs.iter().enumerate() {
+        for (key, &p) in keys.iter_mut().zip(samples) {
+            *key = dot(p, d);
+        }
+        // The opposite direction's order reversed is this one's, up to the tie order (and signs
+        // of zero), which the sort then repairs in about one pass over nearly sorted input.
+        let mut order: Vec<u32> = match dirs[..di].iter().position(|&e| e == [-d[0], -d[1], -d[2]]) {
+            Some(o) => sorted[o].iter().rev().copied().collect(),
+            None => (0..n as u32).collect(),
+        };
+        order.sort_by(|&a, &b| keys[a as usize].total_cmp(&keys[b as usize]).then(a.cmp(&b)));
+        let mut m1 = [0.0; 3];
+        let mut m2 = [[0.0; 3]; 3];
+        let mut done = 0;
+        for (share, &k) in PART_SHARES.iter().zip(&ends) {
+            for &i in &order[done..k] {
+                let p = samples[i as usize];
+                for a in 0..3 {
+                    m1[a] += p[a];
+                    for b in 0..3 {
+                        m2[a][b] += p[a] * p[b];
+                    }
+                }
+            }
+            done = k;
+            let mut m = finish_moments(k as f64, m1, m2, share * area);
+            let mut m3 = [0.0; 3];
+            for &i in &order[..k] {
+                let d = sub(samples[i as usize], m.centroid);
+                for (a, acc) in m3.iter_mut().enumerate() {
+                    let u = d[0] * m.axes[0][a] + d[1] * m.axes[1][a] + d[2] * m.axes[2][a];
+                    *acc += u * u * u;
+                }
+            }
+            set_skew(&mut m, m3.map(|v| v / k as f64));
+            parts.push(m);
+        }
+        sorted[di] = order;
+    }
+    parts
+}
+
 /// Moments of a point set with equal weights; `area` is recorded for the signature.
 fn point_moments(points: &[[f64; 3]], area: f64) -> Moments {
     let mut m1 = [0.0; 3];
@@ -763,21 +821,7 @@ impl Reference {
         let (samples, sample_triangles) = surface_samples(&norm, triangles, SURFACE_SAMPLES);
         // Parts a plane crop could leave: for each direction, the samples below a quantile.
         let (part_samples, _) = surface_samples(&norm, triangles, PART_SAMPLES);
-        let dirs = directions();
-        let mut parts = Vec::with_capacity(dirs.len() * PART_SHARES.len());
-        let mut keyed: Vec<(f64, u32)> = Vec::with_capacity(part_samples.len());
-        let mut subset: Vec<[f64; 3]> = Vec::with_capacity(part_samples.len());
-        for d in dirs {
-            keyed.clear();
-            keyed.extend(part_samples.iter().enumerate().map(|(i, &p)| (dot(p, d), i as u32)));
-            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for share in PART_SHARES {
-                let k = ((share * keyed.len() as f64).round() as usize).clamp(1, keyed.len());
-                subset.clear();
-                subset.extend(keyed[..k].iter().map(|&(_, i)| part_samples[i as usize]));
-                parts.push(point_moments(&subset, share * whole.area));
-            }
-        }
+        let parts = part_moments(&part_samples, whole.area);
         let samples = KdTree::new(&samples);
         let mut reference = Reference {
             center,
