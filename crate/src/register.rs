@@ -1408,6 +1408,51 @@ mod tests {
     }
 
     #[test]
+    fn part_moments_match_the_moments_of_each_part() {
+        // A bumpy sphere's surface samples, as `Reference::new` takes them.
+        let (pos, tris) = {
+            let (nu, nv) = (24usize, 12usize);
+            let mut pos = Vec::new();
+            for j in 0..=nv {
+                for i in 0..nu {
+                    let (u, v) =
+                        (i as f64 / nu as f64 * std::f64::consts::TAU, j as f64 / nv as f64 * std::f64::consts::PI);
+                    let r = 1.0 + 0.2 * (3.0 * u).sin() * v.sin() + 0.1 * v.cos();
+                    pos.push([r * v.sin() * u.cos(), 0.7 * r * v.sin() * u.sin(), 1.3 * r * v.cos()]);
+                }
+            }
+            let mut tris = Vec::new();
+            for j in 0..nv as u32 {
+                for i in 0..nu as u32 {
+                    let (a, b) = (j * nu as u32 + i, j * nu as u32 + (i + 1) % nu as u32);
+                    tris.push([a, b, a + nu as u32]);
+                    tris.push([b, b + nu as u32, a + nu as u32]);
+                }
+            }
+            (pos, tris)
+        };
+        let (samples, _) = surface_samples(&pos, &tris, 500);
+        let parts = part_moments(&samples, 2.0);
+        let dirs = directions();
+        assert_eq!(parts.len(), dirs.len() * PART_SHARES.len());
+        let bits = |m: &Moments| {
+            let mut v: Vec<u64> = m.centroid.iter().chain(m.axes.iter().flatten()).map(|x| x.to_bits()).collect();
+            v.extend(m.eigen.iter().chain(&m.skew).chain([&m.spread, &m.area]).map(|x| x.to_bits()));
+            v
+        };
+        for (di, d) in dirs.iter().enumerate() {
+            let mut keyed: Vec<(f64, usize)> = samples.iter().enumerate().map(|(i, &p)| (dot(p, *d), i)).collect();
+            keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for (si, share) in PART_SHARES.iter().enumerate() {
+                let k = ((share * keyed.len() as f64).round() as usize).clamp(1, keyed.len());
+                let subset: Vec<[f64; 3]> = keyed[..k].iter().map(|&(_, i)| samples[i]).collect();
+                let direct = point_moments(&subset, share * 2.0);
+                assert_eq!(bits(&parts[di * PART_SHARES.len() + si]), bits(&direct), "direction {di}, share {share}");
+            }
+        }
+    }
+
+    #[test]
     fn horn_recovers_an_exact_similarity() {
         let s = Similarity {
             rotation: quaternion_to_matrix([0.8, 0.0, 0.6, 0.0]),
