@@ -263,6 +263,64 @@ fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
     m
 }
 
+/// Moments of the parts of the sample set `samples` on the low side of planes: for each of the
+/// [`directions`], the samples below each quantile of [`PART_SHARES`], with `share · area`
+/// recorded as the part's area. The same numbers as [`point_moments`] of each part, for a
+/// fraction of the work: the first and second moments are running sums along the sorted
+/// samples (the same additions in the same order as summing each part from scratch), and a
+/// direction's opposite starts its sort from the reverse of the first one's order.
+fn part_moments(samples: &[[f64; 3]], area: f64) -> Vec<Moments> {
+    let dirs = directions();
+    let n = samples.len();
+    let mut parts = Vec::with_capacity(dirs.len() * PART_SHARES.len());
+    if n == 0 {
+        return parts;
+    }
+    let ends = PART_SHARES.map(|share| ((share * n as f64).round() as usize).clamp(1, n));
+    let mut sorted: Vec<Vec<u32>> = vec![Vec::new(); dirs.len()];
+    let mut keys = vec![0.0; n];
+    for (di, &d) in dirs.iter().enumerate() {
+        for (key, &p) in keys.iter_mut().zip(samples) {
+            *key = dot(p, d);
+        }
+        // The opposite direction's order reversed is this one's, up to the tie order (and signs
+        // of zero), which the sort then repairs in about one pass over nearly sorted input.
+        let mut order: Vec<u32> = match dirs[..di].iter().position(|&e| e == [-d[0], -d[1], -d[2]]) {
+            Some(o) => sorted[o].iter().rev().copied().collect(),
+            None => (0..n as u32).collect(),
+        };
+        order.sort_by(|&a, &b| keys[a as usize].total_cmp(&keys[b as usize]).then(a.cmp(&b)));
+        let mut m1 = [0.0; 3];
+        let mut m2 = [[0.0; 3]; 3];
+        let mut done = 0;
+        for (share, &k) in PART_SHARES.iter().zip(&ends) {
+            for &i in &order[done..k] {
+                let p = samples[i as usize];
+                for a in 0..3 {
+                    m1[a] += p[a];
+                    for b in 0..3 {
+                        m2[a][b] += p[a] * p[b];
+                    }
+                }
+            }
+            done = k;
+            let mut m = finish_moments(k as f64, m1, m2, share * area);
+            let mut m3 = [0.0; 3];
+            for &i in &order[..k] {
+                let d = sub(samples[i as usize], m.centroid);
+                for (a, acc) in m3.iter_mut().enumerate() {
+                    let u = d[0] * m.axes[0][a] + d[1] * m.axes[1][a] + d[2] * m.axes[2][a];
+                    *acc += u * u * u;
+                }
+            }
+            set_skew(&mut m, m3.map(|v| v / k as f64));
+            parts.push(m);
+        }
+        sorted[di] = order;
+    }
+    parts
+}
+
 /// Moments of a point set with equal weights; `area` is recorded for the signature.
 fn point_moments(points: &[[f64; 3]], area: f64) -> Moments {
     let mut m1 = [0.0; 3];
@@ -763,21 +821,7 @@ impl Reference {
         let (samples, sample_triangles) = surface_samples(&norm, triangles, SURFACE_SAMPLES);
         // Parts a plane crop could leave: for each direction, the samples below a quantile.
         let (part_samples, _) = surface_samples(&norm, triangles, PART_SAMPLES);
-        let dirs = directions();
-        let mut parts = Vec::with_capacity(dirs.len() * PART_SHARES.len());
-        let mut keyed: Vec<(f64, u32)> = Vec::with_capacity(part_samples.len());
-        let mut subset: Vec<[f64; 3]> = Vec::with_capacity(part_samples.len());
-        for d in dirs {
-            keyed.clear();
-            keyed.extend(part_samples.iter().enumerate().map(|(i, &p)| (dot(p, d), i as u32)));
-            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for share in PART_SHARES {
-                let k = ((share * keyed.len() as f64).round() as usize).clamp(1, keyed.len());
-                subset.clear();
-                subset.extend(keyed[..k].iter().map(|&(_, i)| part_samples[i as usize]));
-                parts.push(point_moments(&subset, share * whole.area));
-            }
-        }
+        let parts = part_moments(&part_samples, whole.area);
         let samples = KdTree::new(&samples);
         let mut reference = Reference {
             center,
@@ -1059,8 +1103,10 @@ impl Reference {
         let mut inl = Vec::with_capacity(pts.len());
         // Each point's nearest sample at the previous pose: the next query starts from it.
         let mut near = vec![usize::MAX; pts.len()];
+        let order = crate::spatial::spatial_order(pts);
         for it in 0..=iters {
-            for (i, &p) in pts.iter().enumerate() {
+            for &i in &order {
+                let (i, p) = (i as usize, pts[i as usize]);
                 let (j, dd) = self.samples.nearest_hinted(sim.apply(p), near[i]).expect("samples");
                 near[i] = j;
                 targets[i] = self.samples.point(j);
@@ -1082,7 +1128,8 @@ impl Reference {
         }
         // Rank by exact distances to the surface: the samples' spacing puts a floor under the
         // residuals that hides small distinguishing parts (a spout, a handle).
-        for (i, &p) in pts.iter().enumerate() {
+        for &i in &order {
+            let (i, p) = (i as usize, pts[i as usize]);
             let hint = self.sample_triangles[near[i]];
             d2[i] = self.surface_d2_hinted(sim.apply(p), hint).map_or(FAR * FAR, |h| h.distance2);
         }
@@ -1123,8 +1170,10 @@ impl Reference {
         let mut inl: Vec<usize> = Vec::with_capacity(n);
         let mut fit = Fit { sim, score: f64::INFINITY, rms: f64::INFINITY, overlap: 0.0 };
         let mut converged = false;
+        let order = crate::spatial::spatial_order(pts);
         for it in 0..=iters {
-            for i in 0..n {
+            for &i in &order {
+                let i = i as usize;
                 let x = sim.apply(pts[i]);
                 xs[i] = x;
                 if hints[i] == u32::MAX {
@@ -1354,6 +1403,51 @@ mod tests {
             assert!((det3(m) - 1.0).abs() < 1e-12);
             for (j, &(k, sign)) in map.iter().enumerate() {
                 assert_eq!(m[k][j], sign);
+            }
+        }
+    }
+
+    #[test]
+    fn part_moments_match_the_moments_of_each_part() {
+        // A bumpy sphere's surface samples, as `Reference::new` takes them.
+        let (pos, tris) = {
+            let (nu, nv) = (24usize, 12usize);
+            let mut pos = Vec::new();
+            for j in 0..=nv {
+                for i in 0..nu {
+                    let (u, v) =
+                        (i as f64 / nu as f64 * std::f64::consts::TAU, j as f64 / nv as f64 * std::f64::consts::PI);
+                    let r = 1.0 + 0.2 * (3.0 * u).sin() * v.sin() + 0.1 * v.cos();
+                    pos.push([r * v.sin() * u.cos(), 0.7 * r * v.sin() * u.sin(), 1.3 * r * v.cos()]);
+                }
+            }
+            let mut tris = Vec::new();
+            for j in 0..nv as u32 {
+                for i in 0..nu as u32 {
+                    let (a, b) = (j * nu as u32 + i, j * nu as u32 + (i + 1) % nu as u32);
+                    tris.push([a, b, a + nu as u32]);
+                    tris.push([b, b + nu as u32, a + nu as u32]);
+                }
+            }
+            (pos, tris)
+        };
+        let (samples, _) = surface_samples(&pos, &tris, 500);
+        let parts = part_moments(&samples, 2.0);
+        let dirs = directions();
+        assert_eq!(parts.len(), dirs.len() * PART_SHARES.len());
+        let bits = |m: &Moments| {
+            let mut v: Vec<u64> = m.centroid.iter().chain(m.axes.iter().flatten()).map(|x| x.to_bits()).collect();
+            v.extend(m.eigen.iter().chain(&m.skew).chain([&m.spread, &m.area]).map(|x| x.to_bits()));
+            v
+        };
+        for (di, d) in dirs.iter().enumerate() {
+            let mut keyed: Vec<(f64, usize)> = samples.iter().enumerate().map(|(i, &p)| (dot(p, *d), i)).collect();
+            keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for (si, share) in PART_SHARES.iter().enumerate() {
+                let k = ((share * keyed.len() as f64).round() as usize).clamp(1, keyed.len());
+                let subset: Vec<[f64; 3]> = keyed[..k].iter().map(|&(_, i)| samples[i]).collect();
+                let direct = point_moments(&subset, share * 2.0);
+                assert_eq!(bits(&parts[di * PART_SHARES.len() + si]), bits(&direct), "direction {di}, share {share}");
             }
         }
     }
