@@ -438,7 +438,19 @@ pub struct RegisterOptions {
     /// Also refine the best pose composed with each near-symmetry of the original (turns by
     /// multiples of 45° about its principal axes that map it nearly onto itself).
     pub explore_symmetries: bool,
+    /// First refine the suspect where its file puts it (no move at all): when that already fits
+    /// as closely as [`IN_PLACE_RMS`] over nearly all of it ([`IN_PLACE_OVERLAP`]), the search
+    /// over starting poses is skipped. Leaked copies are mostly left where they were.
+    pub try_in_place: bool,
 }
+
+/// Largest residual (share of the original's diagonal) at which the suspect's own pose is
+/// trusted without a search: far above what the mark, noise or smoothing leave, far below what
+/// any wrong pose of a real shape can reach over nearly all of its surface.
+pub const IN_PLACE_RMS: f64 = 0.01;
+
+/// Smallest share of suspect points that must fit for the suspect's own pose to be trusted.
+pub const IN_PLACE_OVERLAP: f64 = 0.98;
 
 impl Default for RegisterOptions {
     fn default() -> Self {
@@ -456,6 +468,7 @@ impl Default for RegisterOptions {
             min_overlap: 0.3,
             part_candidates: 96,
             explore_symmetries: true,
+            try_in_place: true,
         }
     }
 }
@@ -862,6 +875,10 @@ impl Reference {
     ///    the best one is also tried composed with each near-symmetry of the original.
     /// 4. The winner is refined to convergence on more points.
     ///
+    /// Steps 1–3 are skipped when the suspect's own pose, refined, already fits within
+    /// [`IN_PLACE_RMS`] over at least [`IN_PLACE_OVERLAP`] of it (see
+    /// [`RegisterOptions::try_in_place`]); the near-symmetries are still tried.
+    ///
     /// Trimming follows TrICP's overlap estimate, so a suspect with extra geometry still
     /// registers; every point of a cropped suspect belongs to the original, so refinement trims
     /// reluctantly. The residual reported is over the kept points.
@@ -932,6 +949,52 @@ impl Reference {
         }
         let take = |k: usize| &samples[..k.clamp(3, samples.len())];
 
+        // The suspect where its file puts it, in normalised coordinates: x_o = (d_s·x_s + c_s −
+        // c_o) / d_o. Refined like a searched candidate, then kept only when it fits closely
+        // almost everywhere; the near-symmetry check still runs, so a turned copy of a
+        // symmetric original is not settled in the wrong turn.
+        let in_place = if opts.try_in_place {
+            let k = sdiag / self.diag;
+            let start = Sim {
+                rotation: IDENTITY3,
+                scale: k,
+                translation: [0, 1, 2].map(|i| (scenter[i] - self.center[i]) / self.diag),
+            };
+            let f = self.icp_plane(take(opts.medium_samples), start, opts.medium_iterations, opts);
+            (f.rms <= IN_PLACE_RMS && f.overlap >= IN_PLACE_OVERLAP).then_some(f)
+        } else {
+            None
+        };
+        let medium = take(opts.medium_samples);
+        let mut best = match in_place {
+            Some(f) => f,
+            None => self.search_poses(&samples, &sm, opts),
+        };
+        if opts.explore_symmetries {
+            best = self.explore_symmetries(best, medium, opts);
+        }
+        let fine = take(opts.fine_samples);
+        let best = self.icp_plane(fine, best.sim, opts.fine_iterations, opts);
+        // Back to world coordinates: x_o = c_o + d_o·(s R (x − c_s)/d_s + t).
+        let k = self.diag / sdiag;
+        let s = best.sim.scale * k;
+        let rc = mat_vec(&best.sim.rotation, scenter);
+        let transform = Similarity {
+            rotation: best.sim.rotation,
+            scale: s,
+            translation: [
+                self.center[0] + self.diag * best.sim.translation[0] - s * rc[0],
+                self.center[1] + self.diag * best.sim.translation[1] - s * rc[1],
+                self.center[2] + self.diag * best.sim.translation[2] - s * rc[2],
+            ],
+        };
+        Ok(Registration { transform, rms_percent: best.rms * 100.0, overlap: best.overlap, samples: fine.len() })
+    }
+
+    /// The search over starting poses (steps 1–3 of [`Reference::register`]): the best refined
+    /// candidate for the suspect `samples` (normalised, hash-ordered) with moments `sm`.
+    fn search_poses(&self, samples: &[[f64; 3]], sm: &Moments, opts: &RegisterOptions) -> Fit {
+        let take = |k: usize| &samples[..k.clamp(3, samples.len())];
         // Starting poses: the suspect's principal axes matched to those of the whole original
         // under all 24 axis maps, and to those of the parts of the original whose moments fit
         // the suspect best under the best axis maps (what finds a cropped suspect).
@@ -954,7 +1017,7 @@ impl Reference {
         let mut ranked: Vec<(f64, u32, u8)> = Vec::with_capacity(self.parts.len() * 24);
         for (i, part) in self.parts.iter().enumerate() {
             for (c, (_, map)) in axis_maps.iter().enumerate() {
-                ranked.push((part.pose_distance(&sm, map), i as u32, c as u8));
+                ranked.push((part.pose_distance(sm, map), i as u32, c as u8));
             }
         }
         ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
@@ -1005,26 +1068,7 @@ impl Reference {
                 best = Some(f);
             }
         }
-        let mut best = best.expect("at least one candidate");
-        if opts.explore_symmetries {
-            best = self.explore_symmetries(best, medium, opts);
-        }
-        let fine = take(opts.fine_samples);
-        let best = self.icp_plane(fine, best.sim, opts.fine_iterations, opts);
-        // Back to world coordinates: x_o = c_o + d_o·(s R (x − c_s)/d_s + t).
-        let k = self.diag / sdiag;
-        let s = best.sim.scale * k;
-        let rc = mat_vec(&best.sim.rotation, scenter);
-        let transform = Similarity {
-            rotation: best.sim.rotation,
-            scale: s,
-            translation: [
-                self.center[0] + self.diag * best.sim.translation[0] - s * rc[0],
-                self.center[1] + self.diag * best.sim.translation[1] - s * rc[1],
-                self.center[2] + self.diag * best.sim.translation[2] - s * rc[2],
-            ],
-        };
-        Ok(Registration { transform, rms_percent: best.rms * 100.0, overlap: best.overlap, samples: fine.len() })
+        best.expect("at least one candidate")
     }
 
     /// The near-symmetries of the original: each turn by a multiple of 45° about a principal

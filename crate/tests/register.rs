@@ -182,3 +182,30 @@ fn half_crops_rarely_fail_to_register() {
         assert!(off.len() <= 2, "{name}: {} of 60 half crops registered wrongly: seeds {off:?}", off.len());
     }
 }
+
+/// A suspect left where its file put it (attacked in place, renumbered, not moved) takes the
+/// in-place path: it registers onto the identity, as the full search over starting poses
+/// finds it, with the same residual.
+#[test]
+fn an_unmoved_suspect_registers_in_place_as_the_search_does() {
+    let search_only = RegisterOptions { try_in_place: false, ..RegisterOptions::default() };
+    for name in ["stanford-bunny.obj", "teapot.obj", "cow.obj"] {
+        let w = welded(name);
+        let raw = as_raw(&w);
+        let reference = Reference::new(&w.positions, &w.triangles).unwrap();
+        for (att, level) in [("none", 0.0), ("noise", 0.5), ("smooth", 10.0), ("simplify", 90.0), ("crop", 30.0)] {
+            let attacked = if att == "none" { raw.clone() } else { attack::apply(att, level, &raw, 7).unwrap() };
+            let suspect = attack::reorder::reorder(&attacked, 11);
+            let fast = reference.register_mesh(&suspect, &RegisterOptions::default()).unwrap();
+            let full = reference.register_mesh(&suspect, &search_only).unwrap();
+            let what = format!("{name} {att} {level}: in place {fast:?}, searched {full:?}");
+            let id = Similarity::identity();
+            assert!(fast.transform.rotation_angle_to(&id) < 0.1, "{what}");
+            // Smoothing shrinks a shape a little, and the fitted scale makes up for it.
+            assert!((fast.transform.scale - 1.0).abs() < 5e-3, "{what}");
+            assert!((fast.transform.scale / full.transform.scale - 1.0).abs() < 1e-5, "{what}");
+            assert!(fast.transform.rotation_angle_to(&full.transform) < 0.05, "{what}");
+            assert!(fast.rms_percent <= full.rms_percent * 1.01 + 1e-6, "{what}");
+        }
+    }
+}
