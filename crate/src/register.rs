@@ -445,9 +445,9 @@ pub struct RegisterOptions {
 }
 
 /// Largest residual (share of the original's diagonal) at which the suspect's own pose is
-/// trusted without a search: far above what the mark, noise or smoothing leave, far below what
-/// any wrong pose of a real shape can reach over nearly all of its surface.
-pub const IN_PLACE_RMS: f64 = 0.01;
+/// trusted without a search: above what the mark, light noise or smoothing leave; a heavier
+/// attack only costs the search.
+pub const IN_PLACE_RMS: f64 = 0.005;
 
 /// Smallest share of suspect points that must fit for the suspect's own pose to be trusted.
 pub const IN_PLACE_OVERLAP: f64 = 0.98;
@@ -677,6 +677,14 @@ fn distinct(a: &Sim, b: &Sim) -> bool {
     let cos = 0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0);
     let dt = sub(a.translation, b.translation);
     cos < COS_5_DEG || (a.scale / b.scale - 1.0).abs() > 0.05 || dot(dt, dt) > 0.05 * 0.05
+}
+
+/// Whether a fit refined from the suspect's own pose `start` can stand without a search: it
+/// fits closely over nearly all of the suspect and stayed near `start` (within the margins of
+/// [`distinct`]). A suspect that was moved can still slide into a close fit from there, by
+/// shrinking onto a small part of the original: the scale it needs gives it away.
+fn trusted_in_place(fit: &Fit, start: &Sim) -> bool {
+    fit.rms <= IN_PLACE_RMS && fit.overlap >= IN_PLACE_OVERLAP && !distinct(&fit.sim, start)
 }
 
 /// Result of refining one starting pose.
@@ -961,7 +969,7 @@ impl Reference {
                 translation: [0, 1, 2].map(|i| (scenter[i] - self.center[i]) / self.diag),
             };
             let f = self.icp_plane(take(opts.medium_samples), start, opts.medium_iterations, opts);
-            (f.rms <= IN_PLACE_RMS && f.overlap >= IN_PLACE_OVERLAP).then_some(f)
+            trusted_in_place(&f, &start).then_some(f)
         } else {
             None
         };
@@ -1494,6 +1502,23 @@ mod tests {
                 assert_eq!(bits(&parts[di * PART_SHARES.len() + si]), bits(&direct), "direction {di}, share {share}");
             }
         }
+    }
+
+    #[test]
+    fn an_in_place_fit_is_trusted_only_near_its_start() {
+        let start = Sim { rotation: IDENTITY3, scale: 0.6, translation: [0.01, -0.02, 0.0] };
+        let fit = |sim: Sim, rms: f64, overlap: f64| Fit { sim, score: rms / sim.scale, rms, overlap };
+        let nudged = Sim { scale: 0.601, translation: [0.012, -0.02, 0.001], ..start };
+        assert!(trusted_in_place(&fit(nudged, 1e-4, 1.0), &start));
+        // What a moved suspect refined from its file pose did: shrunk onto a part, fitting well.
+        let shrunk = Sim { scale: 0.0715, translation: [0.31, 0.62, -0.17], ..start };
+        assert!(!trusted_in_place(&fit(shrunk, 0.0093, 1.0), &start));
+        assert!(!trusted_in_place(&fit(shrunk, 1e-4, 1.0), &start));
+        let turned =
+            Sim { rotation: quaternion_to_matrix([0.99, 0.1, 0.0, 0.0].map(|v| v / 0.995_037_688_6)), ..start };
+        assert!(!trusted_in_place(&fit(turned, 1e-4, 1.0), &start));
+        assert!(!trusted_in_place(&fit(nudged, 0.02, 1.0), &start), "too loose a fit");
+        assert!(!trusted_in_place(&fit(nudged, 1e-4, 0.9), &start), "too little of the suspect fits");
     }
 
     #[test]

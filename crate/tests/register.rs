@@ -5,6 +5,7 @@ mod common;
 use common::*;
 use meshmark::attack;
 use meshmark::mesh::{norm, sub, RawMesh};
+use meshmark::pipeline::{embed_file, extract_file, EmbedOptions, ExtractOptions};
 use meshmark::register::{register, Reference, RegisterOptions, Similarity};
 use meshmark::MeshmarkError;
 
@@ -208,4 +209,46 @@ fn an_unmoved_suspect_registers_in_place_as_the_search_does() {
             assert!(fast.rms_percent <= full.rms_percent * 1.01 + 1e-6, "{what}");
         }
     }
+}
+
+/// A moved suspect never takes the in-place path to a wrong pose (the suspect shrunk onto a
+/// small part of the original fits closely too): a marked copy re-posed through its file reads
+/// back against the original, and registers as the full search registers it.
+#[test]
+fn a_moved_suspect_registers_as_the_search_does() {
+    let search_only = RegisterOptions { try_in_place: false, ..RegisterOptions::default() };
+    let key = "correct horse battery staple";
+    for name in ["spot.obj", "cow.obj"] {
+        let w = welded(name);
+        let reference = Reference::new(&w.positions, &w.triangles).unwrap();
+        let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
+        let bytes = std::fs::read(path).unwrap();
+        let opts = EmbedOptions { key: key.into(), message: "buyer42".into(), strength: None, scheme: None };
+        let (marked, _) = embed_file(name, &bytes, &opts).unwrap();
+        for seed in 0..12u64 {
+            let (posed, _) = attack::file::attack_file(name, &marked, "similarity", 0.0, seed, None).unwrap();
+            let read = extract_file(
+                name,
+                &posed,
+                &ExtractOptions {
+                    key: key.into(),
+                    original: Some((name.into(), bytes.clone())),
+                    message: None,
+                    scheme: None,
+                },
+            )
+            .unwrap();
+            assert_eq!(read.message.as_deref(), Some("buyer42"), "{name} seed {seed}: {read:?}");
+            let suspect = as_raw(&welded_bytes(name, &posed));
+            let fast = reference.register_mesh(&suspect, &RegisterOptions::default()).unwrap();
+            let full = reference.register_mesh(&suspect, &search_only).unwrap();
+            let what = format!("{name} seed {seed}: with in-place {fast:?}, searched {full:?}");
+            assert!(fast.transform.rotation_angle_to(&full.transform) < 0.05, "{what}");
+            assert!((fast.transform.scale / full.transform.scale - 1.0).abs() < 1e-4, "{what}");
+        }
+    }
+}
+
+fn welded_bytes(name: &str, bytes: &[u8]) -> meshmark::mesh::WeldedMesh {
+    meshmark::mesh::WeldedMesh::weld(meshmark::formats::read(name, bytes).unwrap().mesh()).unwrap()
 }
