@@ -193,6 +193,29 @@ mod tests {
         }
     }
 
+    /// Small meshes widen the band to a quarter of each patch's spectrum; Lanczos must still give
+    /// the dense solver's pairs there (the cow's 6 patches, at the band the scheme asks for).
+    #[test]
+    fn matches_the_dense_decomposition_at_the_widest_band() {
+        let m = fixture("cow.obj");
+        let adj = m.adjacency();
+        let p = partition(&adj, 500);
+        for patch in &p.patches {
+            let count = crate::robust::harmonics_needed(patch.len(), p.patches.len());
+            assert!(count * 5 > patch.len(), "a widened band");
+            assert!(count * crate::spectral::LANCZOS_MAX_SHARE <= patch.len(), "Lanczos is the path taken");
+            let nbrs = local_graph(patch, &adj);
+            let sd: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+            let (values, w) = lowest(&nbrs, &sd, count).expect("converges");
+            let dense = PatchBasis::compute(patch, &adj).unwrap();
+            for k in 0..count {
+                assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
+                let d: f64 = (0..patch.len()).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
+                assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
+            }
+        }
+    }
+
     /// A closed 20 × 20 grid on a torus: every vertex alike, so connectivity offers no start
     /// vector; the dense path must take over and still give the exact low spectrum.
     #[test]

@@ -6,8 +6,10 @@ use crate::error::{MeshmarkError, Result};
 use crate::mesh::Adjacency;
 use faer::{Mat, Side};
 
-/// Lanczos is used when the harmonics wanted are at most 1/this of the patch's vertices.
-pub const LANCZOS_MAX_SHARE: usize = 4;
+/// Lanczos is used when the harmonics wanted are at most 1/this of the patch's vertices: even
+/// at a third (small meshes widen the band to a quarter) it is several times cheaper than the
+/// full decomposition, whose cost grows as n³ while Lanczos' grows as n·count².
+pub const LANCZOS_MAX_SHARE: usize = 3;
 
 /// The full spectral basis of one patch.
 #[derive(Debug, Clone)]
