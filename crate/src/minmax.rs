@@ -23,6 +23,20 @@ pub fn max<T: PartialOrd + Copy>(a: T, b: T) -> T {
     }
 }
 
+/// The corners `(lo, hi)` of the axis-aligned box around `points` (infinite and reversed when
+/// there are none).
+pub fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = min(lo[k], p[k]);
+            hi[k] = max(hi[k], p[k]);
+        }
+    }
+    (lo, hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

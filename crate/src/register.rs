@@ -533,14 +533,7 @@ const RMS_FLOOR: f64 = 1e-4;
 type Sim = Similarity;
 
 fn bbox_center(points: &[[f64; 3]]) -> [f64; 3] {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = minmax::min(lo[k], p[k]);
-            hi[k] = minmax::max(hi[k], p[k]);
-        }
-    }
+    let (lo, hi) = minmax::bounds(points);
     [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])]
 }
 

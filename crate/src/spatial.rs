@@ -67,14 +67,7 @@ fn better(d2: f64, id: u32, best_d2: f64, best_id: u32) -> bool {
 /// bounding box, ties by index: consecutive points are near each other, so queries made in this
 /// order find the nodes they share still in cache.
 pub fn spatial_order(points: &[[f64; 3]]) -> Vec<u32> {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = minmax::min(lo[k], p[k]);
-            hi[k] = minmax::max(hi[k], p[k]);
-        }
-    }
+    let (lo, hi) = minmax::bounds(points);
     let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
     let k = [0, 1, 2].map(|a| if ext[a] > 0.0 { 1023.0 / ext[a] } else { 0.0 });
     // Spreads the low 10 bits of `v` to every third bit.
@@ -176,14 +169,7 @@ impl KdTree {
         for (r, &i) in ids.iter().enumerate() {
             rank[i as usize] = r as u32;
         }
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in points {
-            for k in 0..3 {
-                lo[k] = minmax::min(lo[k], p[k]);
-                hi[k] = minmax::max(hi[k], p[k]);
-            }
-        }
+        let (lo, hi) = minmax::bounds(points);
         KdTree { nodes, points: pts, ids, rank, lo, hi }
     }
 
