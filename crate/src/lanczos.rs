@@ -170,7 +170,7 @@ mod tests {
     use super::*;
     use crate::mesh::{fixture, RawMesh, WeldedMesh};
     use crate::partition::partition;
-    use crate::spectral::{local_graph, PatchBasis};
+    use crate::spectral::{local_graph, sqrt_degrees, PatchBasis};
 
     #[test]
     fn matches_the_dense_decomposition_on_real_patches() {
@@ -178,7 +178,7 @@ mod tests {
         let adj = m.adjacency();
         for patch in partition(&adj, 500).patches.iter().take(3) {
             let nbrs = local_graph(patch, &adj);
-            let sd: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+            let sd = sqrt_degrees(&nbrs);
             let (values, w) = lowest(&nbrs, &sd, 41).expect("converges");
             let dense = PatchBasis::compute(patch, &adj).unwrap();
             for k in 0..41 {
@@ -205,7 +205,7 @@ mod tests {
             assert!(count * 5 > patch.len(), "a widened band");
             assert!(count * crate::spectral::LANCZOS_MAX_SHARE <= patch.len(), "Lanczos is the path taken");
             let nbrs = local_graph(patch, &adj);
-            let sd: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+            let sd = sqrt_degrees(&nbrs);
             let (values, w) = lowest(&nbrs, &sd, count).expect("converges");
             let dense = PatchBasis::compute(patch, &adj).unwrap();
             for k in 0..count {
@@ -239,7 +239,7 @@ mod tests {
         let adj = m.adjacency();
         let all: Vec<u32> = (0..n * n).collect();
         let nbrs = local_graph(&all, &adj);
-        let sd: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+        let sd = sqrt_degrees(&nbrs);
         assert!(lowest(&nbrs, &sd, 30).is_none());
         let low = PatchBasis::compute_low(&all, &adj, 30).unwrap();
         let dense = PatchBasis::compute(&all, &adj).unwrap();

@@ -208,7 +208,7 @@ mod tests {
     use super::*;
     use crate::mesh::fixture;
     use crate::partition::partition;
-    use crate::spectral::local_graph;
+    use crate::spectral::{local_graph, sqrt_degrees};
 
     /// Solves against real patches of the cow: the residual of `(L_sym + σI) x = b` at rounding.
     #[test]
@@ -217,7 +217,7 @@ mod tests {
         let adj = m.adjacency();
         for patch in partition(&adj, 500).patches.iter().take(4) {
             let nbrs = local_graph(patch, &adj);
-            let sd: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+            let sd = sqrt_degrees(&nbrs);
             let shift = 1e-3;
             let f = SparseLdl::shifted_laplacian(&nbrs, &sd, shift).expect("positive definite");
             assert!(f.fill() >= nbrs.iter().map(Vec::len).sum::<usize>() / 2, "L holds at least A's pattern");

@@ -24,6 +24,12 @@ pub struct PatchBasis {
     pub sqrt_degree: Vec<f64>,
 }
 
+/// `√deg(i)` of every vertex of a patch with neighbour lists `nbrs` (at least 1, so an isolated
+/// vertex does not divide by zero): the scaling of the symmetric Laplacian.
+pub fn sqrt_degrees(nbrs: &[Vec<usize>]) -> Vec<f64> {
+    nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect()
+}
+
 /// Degrees and neighbour lists of a patch's induced subgraph, in local indices.
 pub fn local_graph(vertices: &[u32], adj: &Adjacency) -> Vec<Vec<usize>> {
     vertices
@@ -130,7 +136,7 @@ impl PatchJob {
         }
         let (values, vectors) = flat.split_at(h);
         let w = Mat::<f64>::from_fn(n, h, |i, k| vectors[k * n + i]);
-        let sqrt_degree = self.nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+        let sqrt_degree = sqrt_degrees(&self.nbrs);
         Ok(PatchBasis { vertices: vertices.to_vec(), eigenvalues: values.to_vec(), w, sqrt_degree })
     }
 }
@@ -154,7 +160,7 @@ impl PatchBasis {
     /// a worker holding only the [`PatchJob`] computes the same bits as the main thread.
     pub fn of_graph(vertices: Vec<u32>, nbrs: &[Vec<usize>], count: Option<usize>) -> Result<PatchBasis> {
         let n = nbrs.len();
-        let sqrt_degree: Vec<f64> = nbrs.iter().map(|r| (r.len().max(1) as f64).sqrt()).collect();
+        let sqrt_degree = sqrt_degrees(nbrs);
         if let Some(count) = count.map(|c| c.min(n)) {
             if count * LANCZOS_MAX_SHARE <= n {
                 if let Some((eigenvalues, mut w)) = crate::lanczos::lowest(nbrs, &sqrt_degree, count) {
