@@ -597,16 +597,22 @@ impl TriangleBvh {
     pub fn closest_point_hinted(&self, p: [f64; 3], max_d2: f64, hint: u32) -> Option<SurfacePoint> {
         let mut best = SurfacePoint { triangle: u32::MAX, point: [0.0; 3], distance2: max_d2 };
         if let Some(&j) = self.rank.get(hint as usize) {
-            let [a, b, c] = self.tris[j as usize];
-            let q = closest_point_on_triangle(p, a, b, c);
-            let d = sub(q, p);
-            let d2 = dot(d, d);
-            // The same arithmetic as in a leaf, so the hint competes exactly as it would there.
-            if better(d2, hint, best.distance2, best.triangle) {
-                best = SurfacePoint { triangle: hint, point: q, distance2: d2 };
-            }
+            // What a leaf does, so the hint competes exactly as it would there.
+            self.offer_triangle(p, j as usize, &mut best);
         }
         self.closest_from(p, best)
+    }
+
+    /// Makes leaf-order triangle `j` the best when its closest point to `p` beats `best`.
+    #[inline]
+    fn offer_triangle(&self, p: [f64; 3], j: usize, best: &mut SurfacePoint) {
+        let [a, b, c] = self.tris[j];
+        let q = closest_point_on_triangle(p, a, b, c);
+        let d = sub(q, p);
+        let d2 = dot(d, d);
+        if better(d2, self.ids[j], best.distance2, best.triangle) {
+            *best = SurfacePoint { triangle: self.ids[j], point: q, distance2: d2 };
+        }
     }
 
     /// Depth-first search for a triangle better than `best` (nearer child first). Each stack
@@ -630,13 +636,7 @@ impl TriangleBvh {
             let n = &self.nodes[ni as usize];
             if n.count > 0 {
                 for j in n.first as usize..(n.first + n.count) as usize {
-                    let [a, b, c] = self.tris[j];
-                    let q = closest_point_on_triangle(p, a, b, c);
-                    let d = sub(q, p);
-                    let d2 = dot(d, d);
-                    if better(d2, self.ids[j], best.distance2, best.triangle) {
-                        best = SurfacePoint { triangle: self.ids[j], point: q, distance2: d2 };
-                    }
+                    self.offer_triangle(p, j, &mut best);
                 }
             } else {
                 let (l, r) = (n.first, n.first + 1);
