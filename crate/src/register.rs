@@ -439,8 +439,9 @@ pub struct RegisterOptions {
     /// multiples of 45° about its principal axes that map it nearly onto itself).
     pub explore_symmetries: bool,
     /// First refine the suspect where its file puts it (no move at all): when that already fits
-    /// as closely as [`IN_PLACE_RMS`] over nearly all of it ([`IN_PLACE_OVERLAP`]), the search
-    /// over starting poses is skipped. Leaked copies are mostly left where they were.
+    /// as closely as [`IN_PLACE_RMS`] over nearly all of it ([`IN_PLACE_OVERLAP`]) without
+    /// leaving that pose, the search over starting poses is skipped. Leaked copies are mostly
+    /// left where they were.
     pub try_in_place: bool,
 }
 
@@ -876,8 +877,8 @@ impl Reference {
     ///    the best one is also tried composed with each near-symmetry of the original.
     /// 4. The winner is refined to convergence on more points.
     ///
-    /// Steps 1–3 are skipped when the suspect's own pose, refined, already fits within
-    /// [`IN_PLACE_RMS`] over at least [`IN_PLACE_OVERLAP`] of it (see
+    /// Steps 1–3 are skipped when the suspect's own pose, refined, stays near where it started
+    /// and fits within [`IN_PLACE_RMS`] over at least [`IN_PLACE_OVERLAP`] of it (see
     /// [`RegisterOptions::try_in_place`]); the near-symmetries are still tried.
     ///
     /// Trimming follows TrICP's overlap estimate, so a suspect with extra geometry still
@@ -954,6 +955,7 @@ impl Reference {
         // c_o) / d_o. Refined like a searched candidate, then kept only when it fits closely
         // almost everywhere; the near-symmetry check still runs, so a turned copy of a
         // symmetric original is not settled in the wrong turn.
+        let medium = take(opts.medium_samples);
         let in_place = if opts.try_in_place {
             let k = sdiag / self.diag;
             let start = Sim {
@@ -961,12 +963,11 @@ impl Reference {
                 scale: k,
                 translation: [0, 1, 2].map(|i| (scenter[i] - self.center[i]) / self.diag),
             };
-            let f = self.icp_plane(take(opts.medium_samples), start, opts.medium_iterations, opts);
+            let f = self.icp_plane(medium, start, opts.medium_iterations, opts);
             trusted_in_place(&f, &start).then_some(f)
         } else {
             None
         };
-        let medium = take(opts.medium_samples);
         let mut best = match in_place {
             Some(f) => f,
             None => self.search_poses(&samples, &sm, opts),
