@@ -34,12 +34,7 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     // edge midpoints after the old vertices) the passes were bound by cache misses. Every
     // decision is by hop distance and rank, never by number, so the patches are the same.
     let (old_of, local) = breadth_first(adj);
-    let local_colours = refined_colours(&local);
-    let mut colours = vec![0u64; n];
-    for (new, &old) in old_of.iter().enumerate() {
-        colours[old as usize] = local_colours[new];
-    }
-    let rank_of_old = ranks(&colours);
+    let rank_of_old = ranks(&to_old_numbers(&old_of, &refined_colours(&local)));
     let rank: Vec<u32> = old_of.iter().map(|&old| rank_of_old[old as usize]).collect();
     let adj = &local;
     let mut comps = crate::partition::components(adj);
@@ -62,16 +57,21 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
         }
         next_label += seeds.len() as u32;
     }
-    let mut old_labels = vec![0u32; n];
-    for (new, &old) in old_of.iter().enumerate() {
-        old_labels[old as usize] = labels[new];
-    }
-    let labels = old_labels;
+    let labels = to_old_numbers(&old_of, &labels);
     let mut patches = vec![Vec::new(); next_label as usize];
     for (v, &l) in labels.iter().enumerate() {
         patches[l as usize].push(v as u32);
     }
     Partition { labels, patches }
+}
+
+/// Per-vertex `values` of the renumbered graph, indexed by the original numbers instead.
+fn to_old_numbers<T: Copy + Default>(old_of: &[u32], values: &[T]) -> Vec<T> {
+    let mut out = vec![T::default(); values.len()];
+    for (&old, &v) in old_of.iter().zip(values) {
+        out[old as usize] = v;
+    }
+    out
 }
 
 /// A breadth-first numbering of the graph (components in order of their smallest vertex) as
