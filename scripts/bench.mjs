@@ -282,10 +282,9 @@ const SCALE_MESHES = {
 
 /**
  * Issue 7's figures: embed and informed extract on the calling thread and at 1 and 4 workers
- * (each in its own process, so
- * peak RSS is per configuration; median of `runs` on the bunny, one run on the big meshes), the
- * growth exponent of time with vertex count, the classic dense path on the bunny, and the batch
- * of 100 copies against one.
+ * (each in its own process, so peak RSS is per configuration; median of `runs` on the bunny, one
+ * run on the big meshes), the growth exponent of time with vertex count, the classic dense path
+ * on the bunny, and the batch of 100 copies against one.
  */
 function scaleSection(names, runs) {
   const rows = [];
