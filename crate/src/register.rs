@@ -16,6 +16,7 @@ use crate::error::{MeshmarkError, Result};
 use crate::mesh::{bbox_diagonal, cross, dot, sub, RawMesh};
 use crate::minmax;
 use crate::spatial::{KdTree, TriangleBvh};
+use std::sync::OnceLock;
 
 /// A similarity transform `x ↦ scale · rotation · x + translation`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -504,8 +505,12 @@ pub struct Reference {
     /// exact closest-point queries near that sample.
     sample_triangles: Vec<u32>,
     moments: Moments,
-    /// Moments of the parts on one side of planes (what a crop leaves).
-    parts: Vec<Moments>,
+    /// The sparser samples the part moments are taken over.
+    part_samples: Vec<[f64; 3]>,
+    /// Moments of the parts on one side of planes (what a crop leaves), from `part_samples`:
+    /// computed on the first search over starting poses, which a suspect registered in place
+    /// never needs, and they cost as much as the BVH.
+    parts: OnceLock<Vec<Moments>>,
     /// Turns about the centroid that map the original nearly onto itself.
     symmetries: Vec<Sim>,
 }
@@ -836,7 +841,6 @@ impl Reference {
         let (samples, sample_triangles) = surface_samples(&norm, triangles, SURFACE_SAMPLES);
         // Parts a plane crop could leave: for each direction, the samples below a quantile.
         let (part_samples, _) = surface_samples(&norm, triangles, PART_SAMPLES);
-        let parts = part_moments(&part_samples, whole.area);
         let samples = KdTree::new(&samples);
         let mut reference = Reference {
             center,
@@ -846,7 +850,8 @@ impl Reference {
             samples,
             sample_triangles,
             moments: whole,
-            parts,
+            part_samples,
+            parts: OnceLock::new(),
             symmetries: Vec::new(),
         };
         reference.symmetries = reference.near_symmetries();
@@ -1016,8 +1021,9 @@ impl Reference {
             }
         };
         let mut starts: Vec<Sim> = axis_maps.iter().map(|(m, _)| pose(&self.moments, m)).collect();
-        let mut ranked: Vec<(f64, u32, u8)> = Vec::with_capacity(self.parts.len() * 24);
-        for (i, part) in self.parts.iter().enumerate() {
+        let parts = self.parts.get_or_init(|| part_moments(&self.part_samples, self.moments.area));
+        let mut ranked: Vec<(f64, u32, u8)> = Vec::with_capacity(parts.len() * 24);
+        for (i, part) in parts.iter().enumerate() {
             for (c, (_, map)) in axis_maps.iter().enumerate() {
                 ranked.push((part.pose_distance(sm, map), i as u32, c as u8));
             }
@@ -1028,7 +1034,7 @@ impl Reference {
             if starts.len() >= whole_count + opts.part_candidates {
                 break;
             }
-            let p = pose(&self.parts[i as usize], &axis_maps[c as usize].0);
+            let p = pose(&parts[i as usize], &axis_maps[c as usize].0);
             if starts[whole_count..].iter().all(|q| distinct(q, &p)) {
                 starts.push(p);
             }

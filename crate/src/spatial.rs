@@ -10,13 +10,8 @@ use crate::minmax;
 const KD_LEAF: usize = 8;
 /// Triangles per BVH leaf below which a node is never split.
 const BVH_LEAF: usize = 4;
-/// Bins per axis for the surface-area-heuristic split.
-const SAH_BINS: usize = 16;
-/// Below this depth the BVH splits by SAH; deeper it splits at the object median, which halves
-/// the count at every level and so bounds the depth even for pathological inputs.
-const SAH_MAX_DEPTH: usize = 40;
 /// Traversal stack size. The kd-tree is balanced (depth ≤ log2 n) and the BVH's depth is at most
-/// `SAH_MAX_DEPTH` + log2 n; a depth-first traversal holds at most depth + 1 entries.
+/// 30 (the Morton code's bits) + log2 n; a depth-first traversal holds at most depth + 1 entries.
 const STACK: usize = 128;
 /// Relative slack of the line/triangle test, so a line through a shared edge or vertex is not
 /// missed by both neighbouring triangles because of rounding.
@@ -67,6 +62,12 @@ fn better(d2: f64, id: u32, best_d2: f64, best_id: u32) -> bool {
 /// bounding box, ties by index: consecutive points are near each other, so queries made in this
 /// order find the nodes they share still in cache.
 pub fn spatial_order(points: &[[f64; 3]]) -> Vec<u32> {
+    morton_sorted(points).into_iter().map(|(_, i)| i).collect()
+}
+
+/// `(Morton code, index)` of `points` on a 1024³ grid over their bounding box, sorted (so ties
+/// go by index); see [`spatial_order`].
+fn morton_sorted(points: &[[f64; 3]]) -> Vec<(u64, u32)> {
     let (lo, hi) = minmax::bounds(points);
     let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
     let k = [0, 1, 2].map(|a| if ext[a] > 0.0 { 1023.0 / ext[a] } else { 0.0 });
@@ -88,7 +89,7 @@ pub fn spatial_order(points: &[[f64; 3]]) -> Vec<u32> {
         })
         .collect();
     keyed.sort_unstable();
-    keyed.into_iter().map(|(_, i)| i).collect()
+    keyed
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -341,7 +342,7 @@ struct BvhNode {
     count: u32,
 }
 
-/// A bounding-volume hierarchy over triangles (binned SAH, object median below a depth limit).
+/// A bounding-volume hierarchy over triangles, split along the Morton order of their boxes' centres.
 #[derive(Debug, Clone)]
 pub struct TriangleBvh {
     nodes: Vec<BvhNode>,
@@ -351,18 +352,6 @@ pub struct TriangleBvh {
     ids: Vec<u32>,
     /// Leaf-order position of each input triangle (for hinted queries).
     rank: Vec<u32>,
-}
-
-/// A triangle's bounding box and box centre during the build, in `f32` rounded outwards: the
-/// build streams these through every level, and at 40 bytes instead of 80 (with single
-/// comparisons for min and max) it runs about twice as fast. The boxes only guide the splits
-/// and bound the queries, so the widening by at most an `f32` rounding changes no answer.
-#[derive(Clone, Copy)]
-struct TriRef {
-    lo: [f32; 3],
-    hi: [f32; 3],
-    cen: [f32; 3],
-    id: u32,
 }
 
 /// The largest `f32` not above `x` (for a lower box bound).
@@ -385,38 +374,20 @@ fn f32_up(x: f64) -> f32 {
     }
 }
 
-/// Box and centroid box of a run of triangles.
-fn bounds(refs: &[TriRef]) -> (Bin, Bin) {
-    let (mut b, mut c) = (Bin::EMPTY, Bin::EMPTY);
-    for r in refs {
-        b.grow(&r.lo, &r.hi, 1);
-        c.grow(&r.cen, &r.cen, 1);
-    }
-    (b, c)
-}
-
+/// A box in `f32` while the hierarchy is built.
 #[derive(Clone, Copy)]
-struct Bin {
+struct Bounds {
     lo: [f32; 3],
     hi: [f32; 3],
-    count: usize,
 }
 
-impl Bin {
-    const EMPTY: Bin = Bin { lo: [f32::INFINITY; 3], hi: [f32::NEG_INFINITY; 3], count: 0 };
-    fn grow(&mut self, lo: &[f32; 3], hi: &[f32; 3], count: usize) {
+impl Bounds {
+    const EMPTY: Bounds = Bounds { lo: [f32::INFINITY; 3], hi: [f32::NEG_INFINITY; 3] };
+    fn grow(&mut self, lo: &[f32; 3], hi: &[f32; 3]) {
         for k in 0..3 {
             self.lo[k] = minmax::min(self.lo[k], lo[k]);
             self.hi[k] = minmax::max(self.hi[k], hi[k]);
         }
-        self.count += count;
-    }
-    fn half_area(&self) -> f32 {
-        if self.count == 0 {
-            return 0.0;
-        }
-        let e = [self.hi[0] - self.lo[0], self.hi[1] - self.lo[1], self.hi[2] - self.lo[2]];
-        e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
     }
 }
 
@@ -424,12 +395,11 @@ impl TriangleBvh {
     /// Builds the hierarchy over `triangles` (indices into `positions`).
     pub fn new(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> TriangleBvh {
         let n = triangles.len();
-        // Per-triangle boxes, kept in one array and partitioned in place together with the ids,
-        // so every pass over a node reads memory in order.
-        let mut refs: Vec<TriRef> = triangles
+        // Boxes in `f32`, rounded outwards: they only guide and bound the queries, so the
+        // widening by at most an `f32` rounding changes no answer.
+        let boxes: Vec<([f32; 3], [f32; 3])> = triangles
             .iter()
-            .enumerate()
-            .map(|(f, t)| {
+            .map(|t| {
                 let [a, b, c] = t.map(|i| positions[i as usize]);
                 let mut lo = a;
                 let mut hi = a;
@@ -439,100 +409,36 @@ impl TriangleBvh {
                         hi[k] = minmax::max(hi[k], p[k]);
                     }
                 }
-                let (lo, hi) = (lo.map(f32_down), hi.map(f32_up));
-                let cen = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
-                TriRef { lo, hi, cen, id: f as u32 }
+                (lo.map(f32_down), hi.map(f32_up))
             })
             .collect();
+        let centres: Vec<[f64; 3]> =
+            boxes.iter().map(|(lo, hi)| [0, 1, 2].map(|k| 0.5 * (f64::from(lo[k]) + f64::from(hi[k])))).collect();
+        // Leaf order is the Morton order of the box centres; every node is a run of it.
+        let keyed = morton_sorted(&centres);
+        let ids: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
         let mut nodes: Vec<BvhNode> = Vec::with_capacity(2 * n / BVH_LEAF + 1);
-        let mut bin_of: Vec<u8> = vec![0; n];
-        // (node, start, end, depth, node box, centroid box)
-        let mut stack: Vec<(usize, usize, usize, usize, Bin, Bin)> = Vec::new();
+        // (node, start, end) of runs still to split.
+        let mut stack: Vec<(usize, usize, usize)> = Vec::new();
         if n > 0 {
-            let (bb, cb) = bounds(&refs);
-            nodes.push(BvhNode { lo: bb.lo, hi: bb.hi, first: 0, count: n as u32 });
-            stack.push((0, 0, n, 0, bb, cb));
+            nodes.push(BvhNode { lo: [0.0; 3], hi: [0.0; 3], first: 0, count: n as u32 });
+            stack.push((0, 0, n));
         }
-        while let Some((ni, s, e, depth, bb, cb)) = stack.pop() {
-            (nodes[ni].lo, nodes[ni].hi) = (bb.lo, bb.hi);
+        while let Some((ni, s, e)) = stack.pop() {
             let count = e - s;
             if count <= BVH_LEAF {
                 nodes[ni].first = s as u32;
                 nodes[ni].count = count as u32;
                 continue;
             }
-            let (clo, chi) = (cb.lo, cb.hi);
-            let mut split: Option<(usize, Bin, Bin, Bin, Bin)> = None;
-            let ext = [chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]];
-            let axis = widest(ext.map(f64::from));
-            if depth < SAH_MAX_DEPTH && ext[axis] > 0.0 {
-                // Binned SAH along the widest centroid axis; ties go to the lower bin.
-                let k = SAH_BINS as f32 / ext[axis];
-                let mut bins = [Bin::EMPTY; SAH_BINS];
-                let mut cbins = [Bin::EMPTY; SAH_BINS];
-                for (r, slot) in refs[s..e].iter().zip(&mut bin_of[s..e]) {
-                    let b = (((r.cen[axis] - clo[axis]) * k) as usize).min(SAH_BINS - 1);
-                    *slot = b as u8;
-                    bins[b].grow(&r.lo, &r.hi, 1);
-                    cbins[b].grow(&r.cen, &r.cen, 1);
-                }
-                let mut right = [Bin::EMPTY; SAH_BINS];
-                let mut acc = Bin::EMPTY;
-                for b in (1..SAH_BINS).rev() {
-                    acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
-                    right[b] = acc;
-                }
-                let mut best_cost = f32::INFINITY;
-                let mut best_bin = usize::MAX;
-                let mut acc = Bin::EMPTY;
-                for b in 0..SAH_BINS - 1 {
-                    acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
-                    let r = &right[b + 1];
-                    if acc.count == 0 || r.count == 0 {
-                        continue;
-                    }
-                    let cost = acc.half_area() * acc.count as f32 + r.half_area() * r.count as f32;
-                    if cost < best_cost {
-                        best_cost = cost;
-                        best_bin = b;
-                    }
-                }
-                if best_bin != usize::MAX {
-                    if best_cost >= bb.half_area() * count as f32 && count <= 4 * BVH_LEAF {
-                        nodes[ni].first = s as u32;
-                        nodes[ni].count = count as u32;
-                        continue;
-                    }
-                    let (mut lb, mut lc, mut rb, mut rc) = (Bin::EMPTY, Bin::EMPTY, Bin::EMPTY, Bin::EMPTY);
-                    for b in 0..SAH_BINS {
-                        let (box_acc, cen_acc) = if b <= best_bin { (&mut lb, &mut lc) } else { (&mut rb, &mut rc) };
-                        box_acc.grow(&bins[b].lo, &bins[b].hi, bins[b].count);
-                        cen_acc.grow(&cbins[b].lo, &cbins[b].hi, cbins[b].count);
-                    }
-                    // In-place partition: deterministic for a given input order.
-                    let mut m = s;
-                    for j in s..e {
-                        if bin_of[j] as usize <= best_bin {
-                            refs.swap(m, j);
-                            bin_of.swap(m, j);
-                            m += 1;
-                        }
-                    }
-                    split = Some((m, lb, lc, rb, rc));
-                }
-            }
-            let (mid, lb, lc, rb, rc) = match split {
-                Some(x) => x,
-                None => {
-                    // Object median along the widest centroid axis (or plain halving when all
-                    // centroids coincide): always splits, so depth stays logarithmic.
-                    let half = count / 2;
-                    refs[s..e]
-                        .select_nth_unstable_by(half, |a, b| a.cen[axis].total_cmp(&b.cen[axis]).then(a.id.cmp(&b.id)));
-                    let (lb, lc) = bounds(&refs[s..s + half]);
-                    let (rb, rc) = bounds(&refs[s + half..e]);
-                    (s + half, lb, lc, rb, rc)
-                }
+            // Split where the run's codes first differ (an octree cell boundary); a run of one
+            // cell splits in half, so the depth stays at most 30 + log2 of the count.
+            let (a, b) = (keyed[s].0, keyed[e - 1].0);
+            let mid = if a == b {
+                s + count / 2
+            } else {
+                let bit = 1u64 << (63 - (a ^ b).leading_zeros());
+                s + keyed[s..e].partition_point(|&(c, _)| c & bit == 0)
             };
             let left = nodes.len();
             nodes[ni].first = left as u32;
@@ -540,11 +446,28 @@ impl TriangleBvh {
             for _ in 0..2 {
                 nodes.push(BvhNode { lo: [0.0; 3], hi: [0.0; 3], first: 0, count: 0 });
             }
-            stack.push((left + 1, mid, e, depth + 1, rb, rc));
-            stack.push((left, s, mid, depth + 1, lb, lc));
+            stack.push((left + 1, mid, e));
+            stack.push((left, s, mid));
         }
-        let tris = refs.iter().map(|r| triangles[r.id as usize].map(|i| positions[i as usize])).collect();
-        let ids: Vec<u32> = refs.iter().map(|r| r.id).collect();
+        // Children are created after their parent, so one backward pass sets every box.
+        for ni in (0..nodes.len()).rev() {
+            let mut b = Bounds::EMPTY;
+            let nd = &nodes[ni];
+            if nd.count > 0 {
+                for j in nd.first..nd.first + nd.count {
+                    let (lo, hi) = &boxes[ids[j as usize] as usize];
+                    b.grow(lo, hi);
+                }
+            } else {
+                for c in [nd.first as usize, nd.first as usize + 1] {
+                    let (lo, hi) = (nodes[c].lo, nodes[c].hi);
+                    b.grow(&lo, &hi);
+                }
+            }
+            nodes[ni].lo = b.lo;
+            nodes[ni].hi = b.hi;
+        }
+        let tris = ids.iter().map(|&id| triangles[id as usize].map(|i| positions[i as usize])).collect();
         let mut rank = vec![0u32; n];
         for (j, &id) in ids.iter().enumerate() {
             rank[id as usize] = j as u32;
@@ -557,7 +480,7 @@ impl TriangleBvh {
         self.ids.len()
     }
 
-    /// Depth of the hierarchy (1 for a single leaf, 0 when empty); at most about 40 + log2 of
+    /// Depth of the hierarchy (1 for a single leaf, 0 when empty); at most 31 + log2 of
     /// the triangle count by construction, well inside the traversal stack.
     pub fn depth(&self) -> usize {
         let mut deepest = 0;
