@@ -6,7 +6,7 @@
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::{bbox_diagonal, cross, dot, norm, sub, RawMesh, WeldedMesh};
 use crate::register::{Reference, RegisterOptions, Registration};
-use crate::spatial::TriangleBvh;
+use crate::spatial::{spatial_order, TriangleBvh};
 
 /// Bounds of the search around each original vertex.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,21 +133,26 @@ pub fn resample(
     }
     let facing = |tri: u32, nrm: [f64; 3]| dot(face_normal(suspect_positions, suspect_triangles[tri as usize]), nrm);
     // Pass 1: nearest line hit for every vertex, and the suspect's dominant orientation.
-    let mut hits = Vec::with_capacity(n);
+    // Queries in Morton order: consecutive ones open the same nodes, still in cache. Each
+    // vertex's answer is its own, so the order changes no result.
+    let order = spatial_order(original_positions);
+    let mut hits = vec![None; n];
     let mut votes = 0i64;
-    for i in 0..n {
+    for &i in &order {
+        let i = i as usize;
         let nrm = normals[i];
         let h = if dot(nrm, nrm) > 0.0 { bvh.line_nearest(original_positions[i], nrm, max_t) } else { None };
         if let Some(h) = h {
             votes += if facing(h.triangle, nrm) >= 0.0 { 1 } else { -1 };
         }
-        hits.push(h);
+        hits[i] = h;
     }
     let orient = if votes >= 0 { 1.0 } else { -1.0 };
     let faces_ok = |tri: u32, nrm: [f64; 3], dist: f64| dist <= near || orient * facing(tri, nrm) >= 0.0;
     // Pass 2: keep facing hits, look again (facing only) where the nearest hit faced away, and
     // fall back to the nearest point where the line found nothing.
-    for i in 0..n {
+    for &i in &order {
+        let i = i as usize;
         if !used[i] {
             continue;
         }
