@@ -121,7 +121,10 @@ fn project(model: &Model, bits: &[Vec<Feature>], coeffs: &[Vec<[f64; 3]>], scale
 /// Smoothing strengths (λ·iterations) the reader tries to undo; 0 first.
 pub const UNSMOOTH: &[f64] = &[0.0, 0.15, 0.3, 0.6, 0.9, 1.2, 1.5];
 
-/// Coefficients of harmonics 0..=band only (the rest are never needed here).
+/// Coefficients of harmonics 0..=band only (the rest are never needed here). Out of line: called
+/// once per patch, V8 replaces its baseline code after the first few, where inlined into the pass
+/// over all patches it ran a large mesh's whole first pass in that code.
+#[inline(never)]
 fn band_coefficients(b: &crate::spectral::PatchBasis, coords: &[[f64; 3]], band: usize) -> Vec<[f64; 3]> {
     (0..=band.min(b.len().saturating_sub(1)))
         .map(|k| {

@@ -204,25 +204,7 @@ fn refined_colours(adj: &Adjacency) -> Vec<u64> {
     let mut scratch: Vec<u64> = Vec::new();
     let mut table: Vec<u64> = Vec::new();
     for _ in 0..REFINEMENT_ROUNDS {
-        next.clear();
-        next.extend((0..n).map(|v| {
-            let row = adj.row(v);
-            let start = mix(colour[v] ^ 0xA5A5_A5A5);
-            if row.len() <= 8 {
-                // Padding sorts last and is not hashed.
-                let mut c = [u64::MAX; 8];
-                for (x, &u) in c.iter_mut().zip(row) {
-                    *x = colour[u as usize];
-                }
-                sort8(&mut c);
-                c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
-            } else {
-                scratch.clear();
-                scratch.extend(row.iter().map(|&u| colour[u as usize]));
-                scratch.sort_unstable();
-                scratch.iter().fold(start, |acc, &x| mix(acc ^ x))
-            }
-        }));
+        refine_round(adj, &colour, &mut next, &mut scratch);
         std::mem::swap(&mut colour, &mut next);
         let classes = count_distinct(&colour, &mut table);
         if classes == n || classes == distinct {
@@ -231,6 +213,33 @@ fn refined_colours(adj: &Adjacency) -> Vec<u64> {
         distinct = classes;
     }
     colour
+}
+
+/// One round of colour refinement: `next[v]` hashes `colour[v]` with its neighbours' colours,
+/// sorted. A function of its own, called once per round, because V8 runs a wasm call to its end
+/// in the code it started in: inlined into the loop over rounds, a million-vertex mesh ran all of
+/// its rounds in the baseline compiler's code on a cold start, at twice the time.
+#[inline(never)]
+fn refine_round(adj: &Adjacency, colour: &[u64], next: &mut Vec<u64>, scratch: &mut Vec<u64>) {
+    next.clear();
+    next.extend((0..adj.len()).map(|v| {
+        let row = adj.row(v);
+        let start = mix(colour[v] ^ 0xA5A5_A5A5);
+        if row.len() <= 8 {
+            // Padding sorts last and is not hashed.
+            let mut c = [u64::MAX; 8];
+            for (x, &u) in c.iter_mut().zip(row) {
+                *x = colour[u as usize];
+            }
+            sort8(&mut c);
+            c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
+        } else {
+            scratch.clear();
+            scratch.extend(row.iter().map(|&u| colour[u as usize]));
+            scratch.sort_unstable();
+            scratch.iter().fold(start, |acc, &x| mix(acc ^ x))
+        }
+    }));
 }
 
 /// Rank = position in (colour, vertex number) order.
@@ -276,7 +285,9 @@ fn sort8(c: &mut [u64; 8]) {
 
 /// Number of distinct values in `values`, by open addressing in `table` (scratch): one pass, where
 /// a sort per refinement round cost more than the round itself. The colours are hashes already,
-/// so their low bits index the table directly.
+/// so their low bits index the table directly. Out of line, as it is called once per round
+/// (see [`refine_round`]).
+#[inline(never)]
 fn count_distinct(values: &[u64], table: &mut Vec<u64>) -> usize {
     const EMPTY: u64 = u64::MAX;
     let size = (values.len() + values.len() / 2).next_power_of_two().max(16);
@@ -365,29 +376,45 @@ fn farthest_point_seeds(adj: &Adjacency, comp: &[u32], k: usize, rank: &[u32], s
             if seeds.len() == k {
                 break;
             }
-            // Incremental update: only vertices that get nearer to the new seed are visited.
-            dist[s as usize] = 0;
-            q.clear();
-            q.push_back(s);
-            while let Some(v) = q.pop_front() {
-                let d = dist[v as usize] + 1;
-                for &u in adj.row(v as usize) {
-                    if d < dist[u as usize] {
-                        dist[u as usize] = d;
-                        levels[d as usize].push(entry(rank[u as usize], u));
-                        q.push_back(u);
-                    }
-                }
-            }
+            bring_nearer(adj, s, rank, dist, &mut levels, q);
         }
         level -= 1;
     }
     seeds
 }
 
+/// The incremental update after seed `s` is taken: only vertices that get nearer to it are
+/// visited, and each is listed at its new level. Called once per seed (see [`refine_round`] for
+/// why that matters in wasm).
+#[inline(never)]
+fn bring_nearer(
+    adj: &Adjacency,
+    s: u32,
+    rank: &[u32],
+    dist: &mut [u32],
+    levels: &mut [Vec<u64>],
+    q: &mut VecDeque<u32>,
+) {
+    dist[s as usize] = 0;
+    q.clear();
+    q.push_back(s);
+    while let Some(v) = q.pop_front() {
+        let d = dist[v as usize] + 1;
+        for &u in adj.row(v as usize) {
+            if d < dist[u as usize] {
+                dist[u as usize] = d;
+                levels[d as usize].push(entry(rank[u as usize], u));
+                q.push_back(u);
+            }
+        }
+    }
+}
+
 /// Balanced region growing from `seeds`, labelling them `base + i`: the smallest patch claims
 /// next, taking its frontier vertex nearest its seed in hops (ties to the best rank). Every
-/// patch is connected because it only claims neighbours of its own vertices.
+/// patch is connected because it only claims neighbours of its own vertices. Kept out of line,
+/// as it is called once per Lloyd round (see [`refine_round`]).
+#[inline(never)]
 fn grow(adj: &Adjacency, comp: &[u32], seeds: &[u32], labels: &mut [u32], base: u32, scratch: &mut Scratch) {
     let Scratch { cells, frontiers, .. } = scratch;
     for &v in comp {
@@ -456,7 +483,8 @@ fn grow(adj: &Adjacency, comp: &[u32], seeds: &[u32], labels: &mut [u32], base: 
 /// Lloyd step in hops for every patch of a component (labelled `base + i`): a patch's new seed
 /// is its vertex farthest from the patch's border (ties to the best rank), or the old seed when
 /// the patch has no border. One breadth-first search from all borders that never crosses a
-/// label gives each patch its own distances.
+/// label gives each patch its own distances. Out of line like [`grow`].
+#[inline(never)]
 fn centres(
     adj: &Adjacency,
     comp: &[u32],

@@ -265,7 +265,9 @@ impl PatchBasis {
         out
     }
 
-    /// Coordinate change `E ΔC` of a sparse coefficient change (frequency, delta) list.
+    /// Coordinate change `E ΔC` of a sparse coefficient change (frequency, delta) list. Out of
+    /// line for the reason `blind::band_coefficients` is.
+    #[inline(never)]
     pub fn synthesize_delta(&self, deltas: &[(usize, [f64; 3])]) -> Vec<[f64; 3]> {
         let mut out = vec![[0.0; 3]; self.len()];
         for &(k, d) in deltas {
