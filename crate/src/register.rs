@@ -1210,7 +1210,7 @@ impl Reference {
     /// Returns the best state seen (a Gauss–Newton step need not descend).
     fn icp_plane(&self, pts: &[[f64; 3]], init: Sim, iters: usize, opts: &RegisterOptions) -> Fit {
         const POINT_WEIGHT: f64 = 0.1;
-        const CONVERGED: f64 = 1e-12;
+        const CONVERGED: f64 = 1e-9;
         let mut sim = init;
         let n = pts.len();
         let mut xs = vec![[0.0; 3]; n];
