@@ -72,6 +72,11 @@ pub fn eigenvalues(d: &[f64], e: &[f64]) -> Option<Vec<f64>> {
 
 /// The `k`-th smallest eigenvalue (0-based) by bisection on Sturm counts, to `relative` times
 /// the matrix's norm (never finer than rounding allows).
+///
+/// Each pass over the matrix takes two bisection steps: it counts at the midpoint and at both
+/// midpoints the next step could pick, as three interleaved recurrences. A count is a chain of
+/// divisions, each waiting on the last, so three chains cost about what one does; the points and
+/// decisions are exactly those of one step at a time, so the result is too.
 pub fn kth_eigenvalue(d: &[f64], e: &[f64], k: usize, relative: f64) -> f64 {
     let n = d.len();
     // Gershgorin bounds.
@@ -83,32 +88,52 @@ pub fn kth_eigenvalue(d: &[f64], e: &[f64], k: usize, relative: f64) -> f64 {
     }
     let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
     let pivmin = f64::MIN_POSITIVE.max(f64::EPSILON * f64::EPSILON * scale);
-    // Eigenvalues below x: the negative pivots of the LDLᵀ factorisation of T − xI.
-    let below = |x: f64| {
-        let mut count = 0;
-        let mut q = 1.0f64;
+    let e2: Vec<f64> = e.iter().map(|x| x * x).collect();
+    // Eigenvalues below each x: the negative pivots of the LDLᵀ factorisation of T − xI.
+    let below = |x: [f64; 3]| {
+        let mut count = [0usize; 3];
+        let mut q = [1.0f64; 3];
         for i in 0..n {
-            let off = if i > 0 { e[i - 1] * e[i - 1] / q } else { 0.0 };
-            q = d[i] - x - off;
-            if q.abs() < pivmin {
-                q = -pivmin;
-            }
-            if q < 0.0 {
-                count += 1;
+            for j in 0..3 {
+                let off = if i > 0 { e2[i - 1] / q[j] } else { 0.0 };
+                q[j] = d[i] - x[j] - off;
+                if q[j].abs() < pivmin {
+                    q[j] = -pivmin;
+                }
+                if q[j] < 0.0 {
+                    count[j] += 1;
+                }
             }
         }
         count
     };
-    for _ in 0..200 {
+    let width = relative.max(2.0 * f64::EPSILON) * scale;
+    let done = |lo: f64, hi: f64, mid: f64| hi - lo <= width || mid <= lo || mid >= hi;
+    let mut steps = 0;
+    while steps < 200 {
         let mid = 0.5 * (lo + hi);
-        if hi - lo <= relative.max(2.0 * f64::EPSILON) * scale || mid <= lo || mid >= hi {
+        if done(lo, hi, mid) {
             break;
         }
-        if below(mid) > k {
+        let [at_mid, at_low, at_high] = below([mid, 0.5 * (lo + mid), 0.5 * (mid + hi)]);
+        let went_low = at_mid > k;
+        if went_low {
             hi = mid;
         } else {
             lo = mid;
         }
+        steps += 1;
+        // The second step's midpoint is one of the two counted above, bit for bit.
+        let mid = 0.5 * (lo + hi);
+        if steps == 200 || done(lo, hi, mid) {
+            break;
+        }
+        if (if went_low { at_low } else { at_high }) > k {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        steps += 1;
     }
     0.5 * (lo + hi)
 }
@@ -312,5 +337,71 @@ mod tests {
         e.push(1e-13);
         e.extend(off.iter().rev());
         check(&d, &e, false);
+    }
+
+    /// Bisection one step at a time, as `kth_eigenvalue` did before it took two per pass.
+    fn one_step_bisection(d: &[f64], e: &[f64], k: usize, relative: f64) -> f64 {
+        let n = d.len();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..n {
+            let r = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < n { e[i].abs() } else { 0.0 };
+            lo = lo.min(d[i] - r);
+            hi = hi.max(d[i] + r);
+        }
+        let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
+        let pivmin = f64::MIN_POSITIVE.max(f64::EPSILON * f64::EPSILON * scale);
+        let below = |x: f64| {
+            let mut count = 0;
+            let mut q = 1.0f64;
+            for i in 0..n {
+                let off = if i > 0 { e[i - 1] * e[i - 1] / q } else { 0.0 };
+                q = d[i] - x - off;
+                if q.abs() < pivmin {
+                    q = -pivmin;
+                }
+                if q < 0.0 {
+                    count += 1;
+                }
+            }
+            count
+        };
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if hi - lo <= relative.max(2.0 * f64::EPSILON) * scale || mid <= lo || mid >= hi {
+                break;
+            }
+            if below(mid) > k {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Two steps per pass must land on the very bits one step at a time gives, at the
+    /// tolerances Lanczos uses and at full precision, on plain and clustered spectra.
+    #[test]
+    fn bisection_gives_the_bits_of_one_step_at_a_time() {
+        let cases: Vec<(Vec<f64>, Vec<f64>)> = vec![
+            (
+                (0..40).map(|i| 2.0 + (i as f64 * 0.7).sin()).collect(),
+                (0..39).map(|i| 0.5 + 0.3 * (i as f64 * 1.3).cos()).collect(),
+            ),
+            (
+                (0..97).map(|i| 1e3 / (1.0 + i as f64)).collect(),
+                (0..96).map(|i| 1e2 * (i as f64 * 0.37).sin()).collect(),
+            ),
+            (vec![1.0; 30], vec![1e-13; 29]),
+            (vec![5.0], vec![]),
+        ];
+        for (d, e) in &cases {
+            for k in 0..d.len() {
+                for relative in [1e-9, 1e-3, 0.0] {
+                    let (a, b) = (kth_eigenvalue(d, e, k, relative), one_step_bisection(d, e, k, relative));
+                    assert_eq!(a.to_bits(), b.to_bits(), "n {} k {k} relative {relative}: {a} vs {b}", d.len());
+                }
+            }
+        }
     }
 }
