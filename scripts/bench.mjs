@@ -282,9 +282,9 @@ const SCALE_MESHES = {
 
 /**
  * Issue 7's figures: embed and informed extract on the calling thread and at 1 and 4 workers
- * (each in its own process, so peak RSS is per configuration; median of `runs` on the bunny, one
- * run on the big meshes), the growth exponent of time with vertex count, the classic dense path
- * on the bunny, and the batch of 100 copies against one.
+ * (each in its own process, so peak RSS is per configuration; median of at least 5 runs on the
+ * bunny, one run on the big meshes), the growth exponent of time with vertex count, the classic
+ * dense path on the bunny, and the batch of 100 copies against one.
  */
 function scaleSection(names, runs) {
   const rows = [];
@@ -292,7 +292,9 @@ function scaleSection(names, runs) {
     const file = SCALE_MESHES[name]?.();
     if (file === undefined) throw new Error(`--scale: unknown mesh ${name} (bunny, 250k, 1m)`);
     for (const workers of [0, 1, 4]) {
-      const r = name === 'bunny' ? runs : 1;
+      // At least 5 on the bunny: a fresh process's first call runs mostly in V8's baseline
+      // code, so a median of 3 rests on the two others alone.
+      const r = name === 'bunny' ? Math.max(runs, 5) : 1;
       const args = ['--scale-one', file, '--workers', String(workers), '--runs', String(r)];
       const what =
         workers === 0 ? `${name} on the calling thread` : `${name} at ${workers} worker(s)`;
