@@ -94,14 +94,18 @@ impl WeldedMesh {
         // cell: ordered by exact coordinates, vertices on one axis-aligned plane would swap
         // places under the mark and the marked copy would get other patches.
         let cell = coarse_cell(&raw.positions, &order);
-        // Cell keys computed once per vertex, not once per comparison.
-        let mut keyed: Vec<([f64; 3], u32)> =
-            order.iter().map(|&i| (raw.positions[i as usize].map(|c| (c / cell).floor()), i)).collect();
-        keyed.sort_by(|(ka, a), (kb, b)| {
-            cmp_pos(ka, kb)
-                .then_with(|| cmp_pos(&raw.positions[*a as usize], &raw.positions[*b as usize]))
-                .then(a.cmp(b))
-        });
+        // The whole sort key (cell, position, index), computed once per vertex as integers in
+        // the order of `cmp_pos`: comparisons then touch no other memory and take no float
+        // branches. The index makes every key distinct, so an unstable sort gives the one order.
+        let mut keyed: Vec<([u64; 6], u32)> = order
+            .iter()
+            .map(|&i| {
+                let p = raw.positions[i as usize];
+                let c = p.map(|x| (x / cell).floor());
+                ([c[0], c[1], c[2], p[0], p[1], p[2]].map(total_order_key), i)
+            })
+            .collect();
+        keyed.sort_unstable();
         order = keyed.into_iter().map(|(_, i)| i).collect();
         let mut raw_to_welded = vec![UNREFERENCED; n];
         let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
@@ -148,18 +152,20 @@ impl WeldedMesh {
             }
             triangles.push(canonical_rotation(w));
         }
-        triangles.sort_unstable();
+        // As one integer, a triangle compares in one step (the order is that of `[u32; 3]`).
+        triangles.sort_unstable_by_key(|&t| packed3(t));
         triangles.dedup();
         // A face listed twice with opposite orientations is one face for the computation: the
         // first in sorted order stays. Found by sorting vertex sets (no hashing, which is slow
         // in wasm).
-        let mut sets: Vec<([u32; 3], u32)> =
-            triangles.iter().enumerate().map(|(i, t)| (sorted3(*t), i as u32)).collect();
+        // (vertex set, index) packed into one integer, index in the low 32 bits.
+        let mut sets: Vec<u128> =
+            triangles.iter().enumerate().map(|(i, t)| packed3(sorted3(*t)) << 32 | i as u128).collect();
         sets.sort_unstable();
         let mut repeated = vec![false; triangles.len()];
         for pair in sets.windows(2) {
-            if pair[0].0 == pair[1].0 {
-                repeated[pair[1].1 as usize] = true;
+            if pair[0] >> 32 == pair[1] >> 32 {
+                repeated[pair[1] as u32 as usize] = true;
             }
         }
         let mut index = 0;
@@ -290,6 +296,23 @@ fn canonical_rotation(t: [u32; 3]) -> [u32; 3] {
     }
 }
 
+/// `t` as one integer whose order is the lexicographic order of `t`.
+fn packed3(t: [u32; 3]) -> u128 {
+    (t[0] as u128) << 64 | (t[1] as u128) << 32 | t[2] as u128
+}
+
+/// An integer whose order is the order `cmp_pos` uses for one coordinate: `total_cmp` of
+/// `x + 0.0` (so −0 and +0 are one value).
+fn total_order_key(x: f64) -> u64 {
+    let bits = (x + 0.0).to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
+}
+
+/// `t` with its entries in ascending order.
 fn sorted3(mut t: [u32; 3]) -> [u32; 3] {
     t.sort_unstable();
     t
@@ -549,5 +572,22 @@ mod tests {
         let b = WeldedMesh::weld(&RawMesh { positions, triangles }).unwrap();
         assert_eq!(a.positions, b.positions);
         assert_eq!(a.triangles, b.triangles);
+    }
+
+    #[test]
+    fn integer_sort_keys_keep_the_comparison_order() {
+        let xs = [-1e300, -2.5, -1e-310, -0.0, 0.0, 1e-310, 3.0, 1e300, f64::INFINITY, f64::NEG_INFINITY];
+        for &a in &xs {
+            for &b in &xs {
+                let by_float = (a + 0.0).total_cmp(&(b + 0.0));
+                assert_eq!(total_order_key(a).cmp(&total_order_key(b)), by_float, "{a} vs {b}");
+            }
+        }
+        let ts = [[0, 0, 0], [0, 0, u32::MAX], [0, 1, 0], [1, 0, 0], [u32::MAX, 0, 5], [7, u32::MAX, 2]];
+        for a in ts {
+            for b in ts {
+                assert_eq!(packed3(a).cmp(&packed3(b)), a.cmp(&b), "{a:?} vs {b:?}");
+            }
+        }
     }
 }
