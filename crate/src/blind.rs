@@ -151,9 +151,11 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     let delta = step(model, level);
     let dith = dithers(key);
     // Three passes: the first moves each projection onto its lattice; the others correct what
-    // the interaction of the changes (a norm is not linear in its triple) left over.
+    // the interaction of the changes (a norm is not linear in its triple) left over. The
+    // coefficients are computed once: moving a patch by `E ΔC` changes them by exactly `ΔC`
+    // (the basis is orthonormal), so each pass adds its changes instead of projecting again.
+    let mut coeffs = all_band_coefficients(model, positions);
     for _ in 0..3 {
-        let coeffs = all_band_coefficients(model, positions);
         let u = project(model, &bits, &coeffs, scale, 0.0);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
         for (b, fs) in bits.iter().enumerate() {
@@ -183,6 +185,11 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
             for (i, &v) in basis.vertices.iter().enumerate() {
                 for k in 0..3 {
                     positions[v as usize][k] += d[i][k];
+                }
+            }
+            for &(k, dc) in ch {
+                for a in 0..3 {
+                    coeffs[p][k][a] += dc[a];
                 }
             }
         }
