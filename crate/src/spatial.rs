@@ -328,8 +328,8 @@ pub struct LineHit {
     pub point: [f64; 3],
 }
 
-/// A node's box is kept in `f32`, rounded outwards (so it still holds its triangles and prunes
-/// no answer): 32 bytes a node, so the two children a query opens together share a cache line
+/// A node's box is kept in `f32`, rounded outwards and widened by the line test's slack (so it
+/// still holds its triangles and prunes no answer): 32 bytes a node, so the two children a query opens together share a cache line
 /// or two, where `f64` boxes took 112 bytes; queries are bound by these loads on large meshes.
 #[derive(Debug, Clone)]
 #[repr(C, align(32))]
@@ -466,6 +466,17 @@ impl TriangleBvh {
             }
             nodes[ni].lo = b.lo;
             nodes[ni].hi = b.hi;
+        }
+        // Widened once here rather than in every line query: the triangle test accepts hits up
+        // to LINE_EPS outside a triangle, and those must not be pruned. Computed from the boxes
+        // of the children, not their widened ones, so the widening does not compound.
+        for node in &mut nodes {
+            let (lo, hi) = (node.lo.map(f64::from), node.hi.map(f64::from));
+            for k in 0..3 {
+                let pad = 10.0 * LINE_EPS * (hi[k] - lo[k]) + 1e-300;
+                node.lo[k] = f32_down(lo[k] - pad);
+                node.hi[k] = f32_up(hi[k] + pad);
+            }
         }
         let tris = ids.iter().map(|&id| triangles[id as usize].map(|i| positions[i as usize])).collect();
         let mut rank = vec![0u32; n];
@@ -651,8 +662,9 @@ impl TriangleBvh {
     }
 }
 
-/// Smallest `|t|` with `origin + t·dir` in the box and `|t| <= max_t`, or `None`; `inv` holds
-/// `1 / dir` per axis (computed once per query; unused where `dir` is 0).
+/// Smallest `|t|` with `origin + t·dir` in the box (a node's, already widened by the triangle
+/// test's slack) and `|t| <= max_t`, or `None`; `inv` holds `1 / dir` per axis (computed once
+/// per query; unused where `dir` is 0).
 #[inline]
 fn line_box(lo: &[f32; 3], hi: &[f32; 3], origin: [f64; 3], dir: [f64; 3], inv: [f64; 3], max_t: f64) -> Option<f64> {
     let (lo, hi) = (lo.map(f64::from), hi.map(f64::from));
@@ -660,17 +672,13 @@ fn line_box(lo: &[f32; 3], hi: &[f32; 3], origin: [f64; 3], dir: [f64; 3], inv: 
     let mut t1 = max_t;
     for k in 0..3 {
         if dir[k] == 0.0 {
-            let pad = 10.0 * LINE_EPS * (hi[k] - lo[k]);
-            if origin[k] < lo[k] - pad || origin[k] > hi[k] + pad {
+            if origin[k] < lo[k] || origin[k] > hi[k] {
                 return None;
             }
             continue;
         }
-        // Widen the box a little: the triangle test accepts hits up to LINE_EPS outside a
-        // triangle, and those must not be pruned here.
-        let pad = 10.0 * LINE_EPS * (hi[k] - lo[k]) + 1e-300;
-        let mut a = (lo[k] - pad - origin[k]) * inv[k];
-        let mut b = (hi[k] + pad - origin[k]) * inv[k];
+        let mut a = (lo[k] - origin[k]) * inv[k];
+        let mut b = (hi[k] - origin[k]) * inv[k];
         if a > b {
             std::mem::swap(&mut a, &mut b);
         }
