@@ -70,6 +70,18 @@ pub fn eigenvalues(d: &[f64], e: &[f64]) -> Option<Vec<f64>> {
     Some(d)
 }
 
+/// An interval holding every eigenvalue: the union of the Gershgorin discs.
+fn gershgorin(d: &[f64], e: &[f64]) -> (f64, f64) {
+    let n = d.len();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..n {
+        let r = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < n { e[i].abs() } else { 0.0 };
+        lo = lo.min(d[i] - r);
+        hi = hi.max(d[i] + r);
+    }
+    (lo, hi)
+}
+
 /// The `k`-th smallest eigenvalue (0-based) by bisection on Sturm counts, to `relative` times
 /// the matrix's norm (never finer than rounding allows).
 ///
@@ -79,13 +91,7 @@ pub fn eigenvalues(d: &[f64], e: &[f64]) -> Option<Vec<f64>> {
 /// decisions are exactly those of one step at a time, so the result is too.
 pub fn kth_eigenvalue(d: &[f64], e: &[f64], k: usize, relative: f64) -> f64 {
     let n = d.len();
-    // Gershgorin bounds.
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..n {
-        let r = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < n { e[i].abs() } else { 0.0 };
-        lo = lo.min(d[i] - r);
-        hi = hi.max(d[i] + r);
-    }
+    let (mut lo, mut hi) = gershgorin(d, e);
     let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
     let pivmin = f64::MIN_POSITIVE.max(f64::EPSILON * f64::EPSILON * scale);
     let e2: Vec<f64> = e.iter().map(|x| x * x).collect();
@@ -342,12 +348,7 @@ mod tests {
     /// Bisection one step at a time, as `kth_eigenvalue` did before it took two per pass.
     fn one_step_bisection(d: &[f64], e: &[f64], k: usize, relative: f64) -> f64 {
         let n = d.len();
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..n {
-            let r = if i > 0 { e[i - 1].abs() } else { 0.0 } + if i + 1 < n { e[i].abs() } else { 0.0 };
-            lo = lo.min(d[i] - r);
-            hi = hi.max(d[i] + r);
-        }
+        let (mut lo, mut hi) = gershgorin(d, e);
         let scale = lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE);
         let pivmin = f64::MIN_POSITIVE.max(f64::EPSILON * f64::EPSILON * scale);
         let below = |x: f64| {
