@@ -329,8 +329,9 @@ pub struct LineHit {
 }
 
 /// A node's box is kept in `f32`, rounded outwards and widened by the line test's slack (so it
-/// still holds its triangles and prunes no answer): 32 bytes a node, so the two children a query opens together share a cache line
-/// or two, where `f64` boxes took 112 bytes; queries are bound by these loads on large meshes.
+/// still holds its triangles and prunes no answer): 32 bytes a node, so the two children a query
+/// opens together share a cache line or two, where `f64` boxes took 112 bytes; queries are bound
+/// by these loads on large meshes.
 #[derive(Debug, Clone)]
 #[repr(C, align(32))]
 struct BvhNode {
@@ -342,7 +343,8 @@ struct BvhNode {
     count: u32,
 }
 
-/// A bounding-volume hierarchy over triangles, split along the Morton order of their boxes' centres.
+/// A bounding-volume hierarchy over triangles, split along the Morton order of their boxes'
+/// centres.
 #[derive(Debug, Clone)]
 pub struct TriangleBvh {
     nodes: Vec<BvhNode>,
@@ -400,15 +402,7 @@ impl TriangleBvh {
         let boxes: Vec<([f32; 3], [f32; 3])> = triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| positions[i as usize]);
-                let mut lo = a;
-                let mut hi = a;
-                for p in [b, c] {
-                    for k in 0..3 {
-                        lo[k] = minmax::min(lo[k], p[k]);
-                        hi[k] = minmax::max(hi[k], p[k]);
-                    }
-                }
+                let (lo, hi) = minmax::bounds(&t.map(|i| positions[i as usize]));
                 (lo.map(f32_down), hi.map(f32_up))
             })
             .collect();
