@@ -4,18 +4,11 @@
 //! partition.rs keeps its output identical and to compare their speed.
 //!
 //! `partition_check [--runs N] [--targets 500,37] FILE...`
+mod common;
+use common::{digest, median, read_mesh, DIGEST_START};
 use meshmark::mesh::{RawMesh, WeldedMesh};
 use meshmark::partition::{partition, structural_rank};
 use std::time::Instant;
-
-fn fnv(h: u64, x: u32) -> u64 {
-    x.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// A `w × h` grid of squares split into triangles, offset by `dx`.
 fn grid(w: usize, h: usize, dx: f64) -> RawMesh {
@@ -71,9 +64,7 @@ fn main() {
                 meshes.push(("grid-mixed".into(), mixed));
             }
             path => {
-                let bytes = std::fs::read(path).unwrap();
-                let name = std::path::Path::new(path).file_name().unwrap().to_string_lossy().to_string();
-                let raw = meshmark::formats::read(&name, &bytes).unwrap().mesh().clone();
+                let (name, raw) = read_mesh(path);
                 if name.starts_with("cow") {
                     meshes.push((format!("{name}x3"), copies(&raw, 3, 1000.0)));
                 }
@@ -99,14 +90,14 @@ fn main() {
                 secs.push(t.elapsed().as_secs_f64());
             }
             let p = p.unwrap();
-            let mut h = 0xcbf2_9ce4_8422_2325u64;
+            let mut h = DIGEST_START;
             for &l in &p.labels {
-                h = fnv(h, l);
+                h = digest(h, &l.to_le_bytes());
             }
             for patch in &p.patches {
-                h = fnv(h, u32::MAX);
+                h = digest(h, &u32::MAX.to_le_bytes());
                 for &v in patch {
-                    h = fnv(h, v);
+                    h = digest(h, &v.to_le_bytes());
                 }
             }
             println!(

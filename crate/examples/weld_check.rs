@@ -3,27 +3,15 @@
 //! a change to welding keeps its output identical (the vertex order decides the patches).
 //!
 //! `weld_check [--runs N] FILE...`
+mod common;
+use common::{digest, median, read_mesh, runs_and_files, DIGEST_START};
 use meshmark::mesh::WeldedMesh;
 use std::time::Instant;
 
-fn fnv(h: u64, x: u64) -> u64 {
-    x.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
-}
-
 fn main() {
-    let mut runs = 3usize;
-    let mut args = std::env::args().skip(1);
-    let mut files = Vec::new();
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--runs" => runs = args.next().and_then(|r| r.parse().ok()).unwrap_or(3),
-            path => files.push(path.to_string()),
-        }
-    }
+    let (runs, files) = runs_and_files(3);
     for path in files {
-        let bytes = std::fs::read(&path).unwrap();
-        let name = std::path::Path::new(&path).file_name().unwrap().to_string_lossy().to_string();
-        let raw = meshmark::formats::read(&name, &bytes).unwrap().mesh().clone();
+        let (name, raw) = read_mesh(&path);
         let mut secs = Vec::new();
         let mut welded = None;
         for _ in 0..runs {
@@ -32,26 +20,20 @@ fn main() {
             secs.push(t.elapsed().as_secs_f64());
         }
         let w = welded.unwrap();
-        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut h = DIGEST_START;
         for p in &w.positions {
             for c in p {
-                h = fnv(h, c.to_bits());
+                h = digest(h, &c.to_bits().to_le_bytes());
             }
         }
         for t in &w.triangles {
             for &i in t {
-                h = fnv(h, i as u64);
+                h = digest(h, &(i as u64).to_le_bytes());
             }
         }
         for &r in &w.raw_to_welded {
-            h = fnv(h, r as u64);
+            h = digest(h, &(r as u64).to_le_bytes());
         }
-        secs.sort_by(f64::total_cmp);
-        println!(
-            "{name} V {} T {} digest {h:016x} weld {:.4}s",
-            w.positions.len(),
-            w.triangles.len(),
-            secs[secs.len() / 2]
-        );
+        println!("{name} V {} T {} digest {h:016x} weld {:.4}s", w.positions.len(), w.triangles.len(), median(secs));
     }
 }
