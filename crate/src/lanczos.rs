@@ -1,5 +1,6 @@
 //! The lowest eigenpairs of a patch's symmetric Laplacian `L_sym = I − D^{-1/2} A D^{-1/2}` by
-//! shift-invert Lanczos with a sparse Cholesky factor and full reorthogonalisation: the robust
+//! shift-invert Lanczos, shifted into the wanted band, with a sparse LDLᵀ factor (whose inertia
+//! says how many wanted pairs lie below the shift) and full reorthogonalisation: the robust
 //! scheme needs a few dozen of a patch's hundreds of harmonics, and this costs a small share of a
 //! full dense decomposition. Everything is fixed by the patch's connectivity (start vector, shift,
 //! step schedule), so the same patch gives the same basis on every run and platform.
@@ -8,12 +9,57 @@ use crate::sparse_ldl::SparseLdl;
 use crate::{lanes, tridiagonal};
 use faer::Mat;
 
-/// Shift σ of `(L_sym + σI)⁻¹`: small against the carrier band's eigenvalues (so they are the
-/// operator's dominant, well separated ones) and large enough for a well-conditioned factor.
-const SHIFT: f64 = 1e-3;
+/// The shift sits at this multiple of `count / n`, inside the wanted band. A triangulated
+/// surface's `count`-th eigenvalue of `L_sym` is close to `3 · count / n` (its counting function
+/// grows linearly, as Weyl's law has it; 2.8–3.1 on the shared meshes' patches), so the shift
+/// lands near 0.6 of the band's top, where the band's upper edge converges in about a quarter
+/// fewer steps than from a shift below the whole spectrum (the wanted pairs then lie on both
+/// ends of the operator's spectrum, the unwanted ones squeezed between).
+const SHIFT_PER_HARMONIC: f64 = 1.75;
 
-/// Ritz pairs count as converged when their residual is below this share of the largest one.
-const TOLERANCE: f64 = 1e-10;
+/// Shift of the fallback `(L_sym + σI)⁻¹`, below the whole spectrum: taken when the shift inside
+/// the band overshoots it or gives a poorly conditioned factor.
+const BELOW_SPECTRUM: f64 = 1e-3;
+
+/// An indefinite factor (without pivoting) is trusted only while every pivot is this far from 0.
+const SMALLEST_PIVOT: f64 = 1e-6;
+
+/// Ritz pairs count as converged when their residual is below this share of their Ritz value,
+/// about twice the residual of the pair for `L_sym` itself.
+const TOLERANCE: f64 = 1e-9;
+
+/// The operator `(L_sym − sI)⁻¹` Lanczos runs on: its factor, the shift `s`, and how many wanted
+/// eigenvalues lie below `s` (the operator's negative ones, the null vector's excluded).
+struct Operator {
+    factor: SparseLdl,
+    shift: f64,
+    below: usize,
+}
+
+impl Operator {
+    /// The operator for the `wanted` harmonics after the null vector, shifted into their band
+    /// when that gives a trustworthy factor with fewer than `wanted` eigenvalues below the shift,
+    /// below the spectrum otherwise.
+    fn new(nbrs: &[Vec<usize>], sqrt_degree: &[f64], wanted: usize) -> Option<Operator> {
+        let n = nbrs.len();
+        let inside = SHIFT_PER_HARMONIC * (wanted + 1) as f64 / n as f64;
+        if inside < 1.0 {
+            if let Some(factor) = SparseLdl::shifted_laplacian(nbrs, sqrt_degree, -inside) {
+                let below = factor.negative_pivots();
+                if factor.smallest_pivot() >= SMALLEST_PIVOT && below >= 1 && below <= wanted {
+                    return Some(Operator { factor, shift: inside, below: below - 1 });
+                }
+            }
+        }
+        let factor = SparseLdl::shifted_laplacian(nbrs, sqrt_degree, BELOW_SPECTRUM)?;
+        (factor.negative_pivots() == 0).then_some(Operator { factor, shift: -BELOW_SPECTRUM, below: 0 })
+    }
+
+    /// The eigenvalue of `L_sym` of the operator's eigenvalue `theta`.
+    fn eigenvalue(&self, theta: f64) -> f64 {
+        (self.shift + 1.0 / theta).max(0.0)
+    }
+}
 
 /// Eigenvalues (ascending, the first 0) and eigenvectors (columns, orthonormal) of the `count`
 /// lowest harmonics of a connected patch with neighbour lists `nbrs` and `sqrt_degree[i] =
@@ -29,8 +75,10 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
     // the first column of the block every new vector is orthogonalised against.
     let norm = sqrt_degree.iter().map(|s| s * s).sum::<f64>().sqrt();
     let u0: Vec<f64> = sqrt_degree.iter().map(|s| s / norm).collect();
-    let factor = SparseLdl::shifted_laplacian(nbrs, sqrt_degree, SHIFT)?;
     let wanted = count - 1;
+    let op = Operator::new(nbrs, sqrt_degree, wanted)?;
+    // Wanted pairs at the operator's top: the eigenvalues just above the shift.
+    let above = wanted - op.below;
 
     // A start vector from connectivity alone: degree and neighbourhood-degree terms, which no
     // vertex numbering or position changes.
@@ -57,10 +105,13 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
     let mut beta: Vec<f64> = Vec::new();
     let mut v = vec![0.0f64; n];
     let mut scratch = Vec::with_capacity(n);
+    // Convergence is tested every other step from here: a failing test costs O(steps), far less
+    // than a step, and no patch of the shared meshes converges sooner.
+    let first_test = (3 * wanted / 2).min(max_steps);
     for j in 0..max_steps {
         let qj = &block[(j + 1) * n..(j + 2) * n];
         v.copy_from_slice(qj);
-        factor.solve(&mut v, &mut scratch);
+        op.factor.solve(&mut v, &mut scratch);
         let a = lanes::dot(&v, qj);
         alpha.push(a);
         if j > 0 {
@@ -85,16 +136,18 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
             before = after;
         };
         let steps = j + 1;
-        let breakdown = b < 1e-12 * a.abs().max(f64::MIN_POSITIVE);
-        // Every other step from 2·wanted on: a failing check costs O(steps), far less than a step.
-        if (steps >= (2 * wanted).min(max_steps) && steps % 2 == 0) || breakdown || steps == max_steps {
-            if steps >= wanted && (breakdown || steps == max_steps || boundary_converged(&alpha, &beta, b, wanted)) {
-                if let Some(found) = ritz(&alpha, &beta, b, wanted) {
-                    return Some(assemble(found, &block[n..(steps + 1) * n], &u0));
-                }
-            }
-            if breakdown {
-                return None;
+        // A breakdown means the start vector spans an invariant subspace: on a symmetric patch,
+        // one that misses every eigenvector of another symmetry class, so the pairs found need
+        // not be the lowest (the cube's are not). The dense decomposition answers instead.
+        // (After n − 1 steps the space is all of u0's complement, and b is rounding.)
+        let whole = steps == max_steps;
+        if !whole && b < 1e-12 * a.abs().max(f64::MIN_POSITIVE) {
+            return None;
+        }
+        let test = (steps >= first_test && steps % 2 == 0) || whole;
+        if test && steps >= wanted && (whole || edge_converged(&alpha, &beta, b, above)) {
+            if let Some(found) = ritz(&alpha, &beta, b, op.below, above) {
+                return Some(assemble(found, &block[n..(steps + 1) * n], &u0, &op));
             }
         }
         beta.push(b);
@@ -125,39 +178,52 @@ fn normalize(v: &mut [f64]) -> f64 {
     len
 }
 
-/// Whether the smallest wanted Ritz pair (the `wanted`-th largest of T, nearest the unwanted
-/// part of the spectrum and so the last to converge) has: its value by bisection, coarse (the
-/// vector's last entry hardly depends on it), and that entry by inverse iteration, O(steps).
-/// The yardstick is T's largest diagonal entry, a lower bound of the `top` that [`ritz`] uses.
-fn boundary_converged(alpha: &[f64], beta: &[f64], b: f64, wanted: usize) -> bool {
-    let steps = alpha.len();
-    let e = &beta[..steps - 1];
-    let theta = tridiagonal::kth_eigenvalue(alpha, e, steps - wanted, 1e-9);
-    let scale = alpha.iter().fold(0.0f64, |m, a| m.max(a.abs())).max(f64::MIN_POSITIVE);
-    (b * tridiagonal::last_component(alpha, e, theta, scale)).abs() <= TOLERANCE * scale
+/// Whether a Ritz pair (value `theta`, last vector entry `last`) has converged, with next β `b`.
+fn converged(theta: f64, last: f64, b: f64) -> bool {
+    (b * last).abs() <= TOLERANCE * theta.abs()
 }
 
-/// The `wanted` largest Ritz pairs of T (`alpha`, `beta`, next β `b`) when every one has
-/// converged: (operator eigenvalue μ, eigenvector of T) in descending μ.
-fn ritz(alpha: &[f64], beta: &[f64], b: f64, wanted: usize) -> Option<Vec<(f64, Vec<f64>)>> {
+/// Whether the last wanted Ritz pair at the top (the `above`-th largest of T, nearest the unwanted
+/// part of the spectrum and so the last to converge) has: its value by bisection, coarse (the
+/// vector's last entry hardly depends on it), and that entry by inverse iteration, O(steps).
+fn edge_converged(alpha: &[f64], beta: &[f64], b: f64, above: usize) -> bool {
     let steps = alpha.len();
-    let pairs = tridiagonal::largest_pairs(alpha, &beta[..steps - 1], wanted)?;
-    let top = pairs.first().map_or(0.0, |p| p.0.abs());
-    pairs.iter().all(|(_, s)| (b * s[steps - 1]).abs() <= TOLERANCE * top).then_some(pairs)
+    if above == 0 {
+        return true;
+    }
+    let e = &beta[..steps - 1];
+    let theta = tridiagonal::kth_eigenvalue(alpha, e, steps - above, 1e-9);
+    let scale = alpha.iter().fold(0.0f64, |m, a| m.max(a.abs())).max(f64::MIN_POSITIVE);
+    converged(theta, tridiagonal::last_component(alpha, e, theta, scale), b)
+}
+
+/// The wanted Ritz pairs of T (`alpha`, `beta`, next β `b`), the `below` smallest and the
+/// `above` largest, when every one has converged and sits on its side of 0: (operator
+/// eigenvalue, eigenvector of T).
+fn ritz(alpha: &[f64], beta: &[f64], b: f64, below: usize, above: usize) -> Option<Vec<(f64, Vec<f64>)>> {
+    let steps = alpha.len();
+    let pairs = tridiagonal::extreme_pairs(alpha, &beta[..steps - 1], below, above)?;
+    let sides = pairs.iter().enumerate().all(|(i, (theta, _))| (i < above) == (*theta > 0.0));
+    (sides && pairs.iter().all(|(theta, s)| converged(*theta, s[steps - 1], b))).then_some(pairs)
 }
 
 /// Eigenvalues of L (ascending, 0 first) and vectors: u0, then the Ritz vectors `Q s` (`q` the
-/// Lanczos vectors, column-major).
-fn assemble(found: Vec<(f64, Vec<f64>)>, q: &[f64], u0: &[f64]) -> (Vec<f64>, Mat<f64>) {
+/// Lanczos vectors, column-major) in ascending eigenvalue.
+fn assemble(mut found: Vec<(f64, Vec<f64>)>, q: &[f64], u0: &[f64], op: &Operator) -> (Vec<f64>, Mat<f64>) {
     let n = u0.len();
     let cols: Vec<&[f64]> = q.chunks_exact(n).collect();
+    // Ascending λ = s + 1/θ is descending θ on each side of the shift: the bottom end (θ < 0,
+    // below the shift) reversed, then the top end as found.
+    let above = found.len() - op.below;
+    found[above..].reverse();
+    found.rotate_left(above);
     let mut w = Mat::<f64>::zeros(n, found.len() + 1);
     let mut values = Vec::with_capacity(found.len() + 1);
     w.col_mut(0).iter_mut().zip(u0).for_each(|(d, s)| *d = *s);
     values.push(0.0);
     let mut col = vec![0.0f64; n];
-    for (c, (mu, s)) in found.iter().enumerate() {
-        values.push((1.0 / mu - SHIFT).max(0.0));
+    for (c, (theta, s)) in found.iter().enumerate() {
+        values.push(op.eigenvalue(*theta));
         col.iter_mut().for_each(|x| *x = 0.0);
         lanes::combine(&mut col, &cols, s);
         w.col_mut(c + 1).iter_mut().zip(&col).for_each(|(d, s)| *d = *s);
@@ -214,6 +280,63 @@ mod tests {
                 assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
             }
         }
+    }
+
+    /// The shift estimated from `count / n` lands inside the band on real patches, and the
+    /// factor's inertia counts exactly the eigenvalues below it.
+    #[test]
+    fn the_shift_sits_inside_the_band_of_real_patches() {
+        let m = fixture("cow.obj");
+        let adj = m.adjacency();
+        let p = partition(&adj, 500);
+        for patch in &p.patches {
+            let count = crate::robust::harmonics_needed(patch.len(), p.patches.len());
+            let nbrs = local_graph(patch, &adj);
+            let op = Operator::new(&nbrs, &sqrt_degrees(&nbrs), count - 1).unwrap();
+            assert!(op.shift > 0.0, "shifted into the band");
+            let dense = PatchBasis::compute(patch, &adj).unwrap();
+            let below = dense.eigenvalues[1..].iter().filter(|&&l| l < op.shift).count();
+            assert_eq!(op.below, below);
+            assert!(op.below >= (count - 1) / 3 && op.below < count - 1, "{} of {}", op.below, count - 1);
+        }
+    }
+
+    /// A path (with one chord, so it has no mirror symmetry) has far fewer low eigenvalues than a
+    /// surface: the estimated shift overshoots the band, and the operator shifted below the
+    /// spectrum must still give the exact lowest pairs.
+    #[test]
+    fn an_overshooting_shift_falls_back_below_the_spectrum() {
+        let n = 300usize;
+        let mut nbrs: Vec<Vec<usize>> =
+            (0..n).map(|i| [i.wrapping_sub(1), i + 1].into_iter().filter(|&j| j < n).collect()).collect();
+        nbrs[0].push(2);
+        nbrs[2].insert(0, 0);
+        let sd = sqrt_degrees(&nbrs);
+        let count = 60;
+        let op = Operator::new(&nbrs, &sd, count - 1).unwrap();
+        assert!(op.shift < 0.0 && op.below == 0, "below the spectrum");
+        let (values, w) = lowest(&nbrs, &sd, count).expect("converges");
+        let dense = PatchBasis::of_graph((0..n as u32).collect(), &nbrs, None).unwrap();
+        for k in 0..count {
+            assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
+            let d: f64 = (0..n).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
+            assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
+        }
+    }
+
+    /// The cube's start vector shares its symmetry, so Krylov spaces break down before reaching
+    /// the lowest non-trivial pair: Lanczos must refuse rather than return the wrong harmonics.
+    #[test]
+    fn a_breakdown_is_refused() {
+        let m = fixture("BoxTextured.glb");
+        let adj = m.adjacency();
+        let all: Vec<u32> = (0..adj.len() as u32).collect();
+        let nbrs = local_graph(&all, &adj);
+        assert_eq!(nbrs.len(), 8);
+        assert!(lowest(&nbrs, &sqrt_degrees(&nbrs), 2).is_none());
+        let low = PatchBasis::compute_low(&all, &adj, 2).unwrap();
+        let dense = PatchBasis::compute(&all, &adj).unwrap();
+        assert!((low.eigenvalues[1] - dense.eigenvalues[1]).abs() < 1e-12);
     }
 
     /// A closed 20 × 20 grid on a torus: every vertex alike, so connectivity offers no start

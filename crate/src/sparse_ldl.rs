@@ -1,6 +1,6 @@
 //! Sparse LDLᵀ factorisation of a patch's shifted Laplacian `L_sym + σI` and its solves, for the
 //! shift-invert Lanczos steps: approximate-minimum-degree ordering (faer's AMD), then an
-//! up-looking factorisation along the elimination tree. A patch has a few hundred vertices, where
+//! up-looking factorisation along the elimination tree, with the inertia it reveals. A patch has a few hundred vertices, where
 //! a general solver's set-up and per-solve scratch allocation cost as much as the arithmetic.
 
 use faer::sparse::linalg::amd;
@@ -22,12 +22,17 @@ pub struct SparseLdl {
     row_cols: Vec<u32>,
     row_values: Vec<f64>,
     diag: Vec<f64>,
+    /// Negative pivots: by Sylvester's law, the eigenvalues of `L_sym` below `−σ`.
+    negative: usize,
+    /// The smallest pivot magnitude, how near the factorisation came to breaking down.
+    smallest: f64,
 }
 
 impl SparseLdl {
     /// Factors `L_sym + shift·I` of the patch with neighbour lists `nbrs` and `sqrt_degree[i] =
-    /// √deg(i)`. `None` when a pivot is not clearly positive (the matrix is not positive definite, which
-    /// a positive shift rules out unless the input is inconsistent) or AMD fails.
+    /// √deg(i)`, without pivoting: a negative shift inside the spectrum gives an indefinite
+    /// matrix, whose factor the caller judges by [`SparseLdl::smallest_pivot`]. `None` when a
+    /// pivot is zero to rounding (the matrix is singular) or AMD fails.
     pub fn shifted_laplacian(nbrs: &[Vec<usize>], sqrt_degree: &[f64], shift: f64) -> Option<SparseLdl> {
         let n = nbrs.len();
         let perm = ordering(nbrs)?;
@@ -87,6 +92,8 @@ impl SparseLdl {
             row_cols: Vec::with_capacity(total as usize),
             row_values: Vec::with_capacity(total as usize),
             diag: vec![0.0; n],
+            negative: 0,
+            smallest: f64::INFINITY,
         };
         f.row_start.push(0);
 
@@ -136,11 +143,13 @@ impl SparseLdl {
                 f.row_values.push(l);
             }
             f.row_start.push(f.row_cols.len() as u32);
-            // Every pivot of a positive definite matrix is at least its smallest eigenvalue, σ
-            // here; one near rounding means the matrix is singular.
-            if !(d > 1e-13 && d.is_finite()) {
+            // A pivot zero to rounding means the matrix is singular, or the shift sits on an
+            // eigenvalue (a positive definite matrix's pivots are at least its smallest one).
+            if !(d.abs() > 1e-13 && d.is_finite()) {
                 return None;
             }
+            f.negative += usize::from(d < 0.0);
+            f.smallest = f.smallest.min(d.abs());
             f.diag[k] = d;
         }
         Some(f)
@@ -174,6 +183,17 @@ impl SparseLdl {
         for (&v, &value) in self.perm.iter().zip(y.iter()) {
             x[v as usize] = value;
         }
+    }
+
+    /// How many eigenvalues of `L_sym` lie below `−shift` (0 for a positive definite matrix).
+    pub fn negative_pivots(&self) -> usize {
+        self.negative
+    }
+
+    /// The smallest |pivot|: without pivoting, an indefinite factor is only as accurate as its
+    /// pivots are far from 0.
+    pub fn smallest_pivot(&self) -> f64 {
+        self.smallest
     }
 
     /// Entries of `L` below the diagonal (the fill the ordering left).

@@ -218,11 +218,12 @@ impl ShiftedLu {
 /// are kept orthogonal to each other (LAPACK's `stein` uses the same bound).
 const CLUSTER: f64 = 1e-3;
 
-/// Solves per vector: with an eigenvalue accurate to rounding, the first solve already lands on
-/// its vector and the second removes what the start vector left; inside a cluster a third
-/// removes what each orthogonalisation stirred back in.
-const SOLVES: usize = 2;
-const CLUSTER_SOLVES: usize = 3;
+/// Solves per vector. With an eigenvalue accurate to rounding the first solve already lands near
+/// its vector, but the fixed start vector can hold little of it (1e-4 of a Lanczos matrix's
+/// vector was seen), and what the neighbours keep shrinks only by the shift's offset over the
+/// gap per solve: two solves left vectors 4e-10 from orthogonal, three leave them at rounding.
+/// Inside a cluster the third also removes what each orthogonalisation stirred back in.
+const SOLVES: usize = 3;
 
 /// A fixed start vector with no structure that could leave it orthogonal to an eigenvector.
 fn start(n: usize) -> Vec<f64> {
@@ -235,7 +236,7 @@ fn vector(d: &[f64], e: &[f64], theta: f64, scale: f64, cluster: &[(f64, Vec<f64
     let tiny = f64::EPSILON * scale;
     let lu = ShiftedLu::new(d, e, theta + 1e-10 * scale, tiny);
     let mut x = start(d.len());
-    for _ in 0..if cluster.is_empty() { SOLVES } else { CLUSTER_SOLVES } {
+    for _ in 0..SOLVES {
         lu.solve(&mut x);
         for (_, y) in cluster {
             let c = lanes::dot(&x, y);
@@ -260,24 +261,42 @@ pub fn last_component(d: &[f64], e: &[f64], theta: f64, scale: f64) -> f64 {
 /// [`eigenvalues`] and the vectors by inverse iteration, orthogonal within clusters. `None` if QL
 /// or a solve fails.
 pub fn largest_pairs(d: &[f64], e: &[f64], count: usize) -> Option<Vec<(f64, Vec<f64>)>> {
+    extreme_pairs(d, e, 0, count)
+}
+
+/// The `low` smallest and the `high` largest eigenpairs: the largest first, descending, then the
+/// smallest, ascending, computed as [`largest_pairs`] computes its own. The two ends are kept
+/// apart as clusters of their own. `None` if QL or a solve fails, or `low + high` exceeds the
+/// matrix's size.
+pub fn extreme_pairs(d: &[f64], e: &[f64], low: usize, high: usize) -> Option<Vec<(f64, Vec<f64>)>> {
     let n = d.len();
+    if low + high > n {
+        return None;
+    }
     let values = eigenvalues(d, e)?;
     let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
-    let mut out: Vec<(f64, Vec<f64>)> = Vec::with_capacity(count);
-    let mut cluster_from = 0usize;
-    let mut previous = f64::INFINITY;
-    for r in (n - count.min(n)..n).rev() {
-        let mut theta = values[r];
-        if previous - theta > CLUSTER * scale {
-            cluster_from = out.len();
-        } else if previous - theta < 10.0 * f64::EPSILON * scale {
-            // Equal to rounding: moved apart so the two solves differ (as `stein` does).
-            theta = previous - 10.0 * f64::EPSILON * scale;
+    let mut out: Vec<(f64, Vec<f64>)> = Vec::with_capacity(low + high);
+    // Walking inwards from one end (`sign` +1 from the top, −1 from the bottom), a value starts
+    // a new cluster when it is far from the last.
+    let walk = |order: &mut dyn Iterator<Item = usize>, sign: f64, out: &mut Vec<(f64, Vec<f64>)>| {
+        let mut cluster_from = out.len();
+        let mut previous = sign * f64::INFINITY;
+        for r in order {
+            let mut theta = values[r];
+            if sign * (previous - theta) > CLUSTER * scale {
+                cluster_from = out.len();
+            } else if sign * (previous - theta) < 10.0 * f64::EPSILON * scale {
+                // Equal to rounding: moved apart so the two solves differ (as `stein` does).
+                theta = previous - sign * 10.0 * f64::EPSILON * scale;
+            }
+            previous = theta;
+            let x = vector(d, e, theta, scale, &out[cluster_from..])?;
+            out.push((values[r], x));
         }
-        previous = theta;
-        let x = vector(d, e, theta, scale, &out[cluster_from..])?;
-        out.push((values[r], x));
-    }
+        Some(())
+    };
+    walk(&mut (n - high..n).rev(), 1.0, &mut out)?;
+    walk(&mut (0..low), -1.0, &mut out)?;
     Some(out)
 }
 
