@@ -24,6 +24,18 @@ const BELOW_SPECTRUM: f64 = 1e-3;
 /// An indefinite factor (without pivoting) is trusted only while every pivot is this far from 0.
 const SMALLEST_PIVOT: f64 = 1e-6;
 
+/// A shift is abandoned once the operator's norm passes this, an eigenvalue of `L_sym` lying
+/// within its inverse of the shift (1e-5; the pivots need not show it). The operator's
+/// eigenvalue there dwarfs the wanted ones, and inverse iteration, whose offsets and clusters
+/// scale with the largest, no longer separates them: one patch of Spot × 361 had an
+/// eigenvalue 3e-8 from the shift, and Ritz vectors 9e-10 from orthogonal.
+const LARGEST_OPERATOR_EIGENVALUE: f64 = 1e5;
+
+/// Multiples of [`SHIFT_PER_HARMONIC`] tried in turn when a shift comes too near an eigenvalue,
+/// before the shift below the spectrum: a few per cent of the shift is a fraction of the
+/// eigenvalue spacing there, so a second eigenvalue that close is far less likely still.
+const SHIFT_RETRIES: [f64; 3] = [1.0, 0.97, 1.03];
+
 /// Ritz pairs count as converged when their residual is below this share of their Ritz value,
 /// about twice the residual of the pair for `L_sym` itself.
 const TOLERANCE: f64 = 1e-9;
@@ -38,12 +50,13 @@ struct Operator {
 
 impl Operator {
     /// The operator for the `wanted` harmonics after the null vector, shifted into their band
-    /// when that gives a trustworthy factor with fewer than `wanted` eigenvalues below the shift,
-    /// below the spectrum otherwise.
-    fn new(nbrs: &[Vec<usize>], sqrt_degree: &[f64], wanted: usize) -> Option<Operator> {
+    /// (at `multiple` of [`SHIFT_PER_HARMONIC`]) when that gives a trustworthy factor with
+    /// fewer than `wanted` eigenvalues below the shift, below the spectrum otherwise or when
+    /// `multiple` is `None`.
+    fn new(nbrs: &[Vec<usize>], sqrt_degree: &[f64], wanted: usize, multiple: Option<f64>) -> Option<Operator> {
         let n = nbrs.len();
-        let inside = SHIFT_PER_HARMONIC * (wanted + 1) as f64 / n as f64;
-        if inside < 1.0 {
+        let inside = multiple.unwrap_or(0.0) * SHIFT_PER_HARMONIC * (wanted + 1) as f64 / n as f64;
+        if inside > 0.0 && inside < 1.0 {
             if let Some(factor) = SparseLdl::shifted_laplacian(nbrs, sqrt_degree, -inside) {
                 let below = factor.negative_pivots();
                 if factor.smallest_pivot() >= SMALLEST_PIVOT && below >= 1 && below <= wanted {
@@ -67,19 +80,42 @@ impl Operator {
 /// an invariant subspace, or no convergence within the patch's dimension); the caller then uses
 /// the dense decomposition.
 pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<(Vec<f64>, Mat<f64>)> {
-    let n = nbrs.len();
-    if count == 0 || count >= n {
+    lowest_with(nbrs, sqrt_degree, count, &SHIFT_RETRIES)
+}
+
+/// [`lowest`], trying the shifts at `multiples` of [`SHIFT_PER_HARMONIC`] in turn.
+fn lowest_with(
+    nbrs: &[Vec<usize>],
+    sqrt_degree: &[f64],
+    count: usize,
+    multiples: &[f64],
+) -> Option<(Vec<f64>, Mat<f64>)> {
+    if count == 0 || count >= nbrs.len() {
         return None;
     }
+    let (u0, q0) = start_vectors(nbrs, sqrt_degree)?;
+    let wanted = count - 1;
+    let mut multiples = multiples.iter().map(|&m| Some(m)).chain(std::iter::once(None));
+    loop {
+        let op = Operator::new(nbrs, sqrt_degree, wanted, multiples.next()?)?;
+        match iterate(&op, &u0, &q0, wanted) {
+            Outcome::Found(basis) => return Some(basis),
+            Outcome::Failed => return None,
+            // The shift below the spectrum is never too close: its operator's norm is 1/σ.
+            Outcome::TooClose if op.shift < 0.0 => return None,
+            Outcome::TooClose => {}
+        }
+    }
+}
+
+/// The unit null vector `u0 = √d / ‖√d‖` and the unit start vector orthogonal to it, or `None`
+/// when connectivity gives no start vector (every vertex alike).
+fn start_vectors(nbrs: &[Vec<usize>], sqrt_degree: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let n = nbrs.len();
     // The null vector √d is known exactly; deflating it leaves count − 1 pairs to find. It is
     // the first column of the block every new vector is orthogonalised against.
     let norm = sqrt_degree.iter().map(|s| s * s).sum::<f64>().sqrt();
     let u0: Vec<f64> = sqrt_degree.iter().map(|s| s / norm).collect();
-    let wanted = count - 1;
-    let op = Operator::new(nbrs, sqrt_degree, wanted)?;
-    // Wanted pairs at the operator's top: the eigenvalues just above the shift.
-    let above = wanted - op.below;
-
     // A start vector from connectivity alone: degree and neighbourhood-degree terms, which no
     // vertex numbering or position changes.
     let mut q0: Vec<f64> = (0..n)
@@ -91,16 +127,31 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
         .collect();
     let c = lanes::dot(&q0, &u0);
     lanes::subtract(&mut q0, &[&u0], &[c]);
-    if normalize(&mut q0) < 1e-8 * (n as f64).sqrt() {
-        return None;
-    }
+    (normalize(&mut q0) >= 1e-8 * (n as f64).sqrt()).then_some((u0, q0))
+}
 
+/// How one Lanczos run ended.
+enum Outcome {
+    /// The eigenvalues and vectors, as [`lowest`] returns them.
+    Found((Vec<f64>, Mat<f64>)),
+    /// The shift lies too near an eigenvalue (see [`LARGEST_OPERATOR_EIGENVALUE`]).
+    TooClose,
+    /// A breakdown, or no convergence within the patch's dimension.
+    Failed,
+}
+
+/// Lanczos on `op` from the unit vector `q0` (orthogonal to the null vector `u0`) until the
+/// `wanted` pairs after the null vector have converged.
+fn iterate(op: &Operator, u0: &[f64], q0: &[f64], wanted: usize) -> Outcome {
+    let n = u0.len();
+    // Wanted pairs at the operator's top: the eigenvalues just above the shift.
+    let above = wanted - op.below;
     let max_steps = n - 1;
     // Column 0 is u0 and column j + 1 the Lanczos vector q_j, in one column-major block that the
     // reorthogonalisation streams with the vector kernels.
-    let mut block: Vec<f64> = Vec::with_capacity(n * (3 * count).min(n + 1));
-    block.extend_from_slice(&u0);
-    block.extend_from_slice(&q0);
+    let mut block: Vec<f64> = Vec::with_capacity(n * (3 * (wanted + 1)).min(n + 1));
+    block.extend_from_slice(u0);
+    block.extend_from_slice(q0);
     let mut alpha: Vec<f64> = Vec::new();
     let mut beta: Vec<f64> = Vec::new();
     let mut v = vec![0.0f64; n];
@@ -142,18 +193,36 @@ pub fn lowest(nbrs: &[Vec<usize>], sqrt_degree: &[f64], count: usize) -> Option<
         // (After n − 1 steps the space is all of u0's complement, and b is rounding.)
         let whole = steps == max_steps;
         if !whole && b < 1e-12 * a.abs().max(f64::MIN_POSITIVE) {
-            return None;
+            return Outcome::Failed;
         }
         let test = (steps >= first_test && steps % 2 == 0) || whole;
+        // An eigenvalue that close to the shift dominates the operator, so T shows it within a
+        // few steps, as power iteration would; T's extreme eigenvalues only grow outwards with
+        // the steps, so one more look before the Ritz pairs are taken catches the rest.
+        if steps == 8 && too_close(&alpha, &beta) {
+            return Outcome::TooClose;
+        }
         if test && steps >= wanted && (whole || edge_converged(&alpha, &beta, b, above)) {
+            if too_close(&alpha, &beta) {
+                return Outcome::TooClose;
+            }
             if let Some(found) = ritz(&alpha, &beta, b, op.below, above) {
-                return Some(assemble(found, &block[n..(steps + 1) * n], &u0, &op));
+                return Outcome::Found(assemble(found, &block[n..(steps + 1) * n], u0, op));
             }
         }
         beta.push(b);
         block.extend_from_slice(&v);
     }
-    None
+    Outcome::Failed
+}
+
+/// Whether T (`alpha`, `beta`) already has an eigenvalue beyond [`LARGEST_OPERATOR_EIGENVALUE`]:
+/// its two extreme ones, coarsely, by bisection.
+fn too_close(alpha: &[f64], beta: &[f64]) -> bool {
+    let steps = alpha.len();
+    let e = &beta[..steps - 1];
+    let extreme = |k| tridiagonal::kth_eigenvalue(alpha, e, k, 1e-3).abs();
+    extreme(0).max(extreme(steps - 1)) > LARGEST_OPERATOR_EIGENVALUE
 }
 
 /// Removes from `v` its components along the orthonormal columns of `block` (column-major, `n`
@@ -292,12 +361,43 @@ mod tests {
         for patch in &p.patches {
             let count = crate::robust::harmonics_needed(patch.len(), p.patches.len());
             let nbrs = local_graph(patch, &adj);
-            let op = Operator::new(&nbrs, &sqrt_degrees(&nbrs), count - 1).unwrap();
+            let op = Operator::new(&nbrs, &sqrt_degrees(&nbrs), count - 1, Some(1.0)).unwrap();
             assert!(op.shift > 0.0, "shifted into the band");
             let dense = PatchBasis::compute(patch, &adj).unwrap();
             let below = dense.eigenvalues[1..].iter().filter(|&&l| l < op.shift).count();
             assert_eq!(op.below, below);
             assert!(op.below >= (count - 1) / 3 && op.below < count - 1, "{} of {}", op.below, count - 1);
+        }
+    }
+
+    /// A shift placed on an eigenvalue (5e-6 above one of the cow's, close enough for the
+    /// operator's norm to pass the limit, not so close that a pivot shows it) must be noticed
+    /// by the run, and the next shift must give the exact pairs.
+    #[test]
+    fn a_shift_on_an_eigenvalue_is_moved() {
+        let m = fixture("cow.obj");
+        let adj = m.adjacency();
+        let p = partition(&adj, 500);
+        let patch = &p.patches[0];
+        let count = crate::robust::harmonics_needed(patch.len(), p.patches.len());
+        let nbrs = local_graph(patch, &adj);
+        let sd = sqrt_degrees(&nbrs);
+        let dense = PatchBasis::compute(patch, &adj).unwrap();
+        let n = patch.len();
+        let multiple = |lambda: f64| lambda * n as f64 / (SHIFT_PER_HARMONIC * count as f64);
+        // The first eigenvalue of the band's middle whose shifted factor the pivots let through.
+        let (on, op) = (count / 3..count - 2)
+            .map(|k| multiple(dense.eigenvalues[k] + 5e-6))
+            .find_map(|m| Operator::new(&nbrs, &sd, count - 1, Some(m)).filter(|op| op.shift > 0.0).map(|op| (m, op)))
+            .expect("a shift near an eigenvalue with a trusted factor");
+        let (u0, q0) = start_vectors(&nbrs, &sd).unwrap();
+        assert!(matches!(iterate(&op, &u0, &q0, count - 1), Outcome::TooClose));
+        let (values, w) = lowest_with(&nbrs, &sd, count, &[on, 1.0]).expect("the second shift converges");
+        assert_eq!(values, lowest(&nbrs, &sd, count).unwrap().0, "the same run as the usual first shift");
+        for k in 0..count {
+            assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
+            let d: f64 = (0..n).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
+            assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
         }
     }
 
@@ -313,7 +413,7 @@ mod tests {
         nbrs[2].insert(0, 0);
         let sd = sqrt_degrees(&nbrs);
         let count = 60;
-        let op = Operator::new(&nbrs, &sd, count - 1).unwrap();
+        let op = Operator::new(&nbrs, &sd, count - 1, Some(1.0)).unwrap();
         assert!(op.shift < 0.0 && op.below == 0, "below the spectrum");
         let (values, w) = lowest(&nbrs, &sd, count).expect("converges");
         let dense = PatchBasis::of_graph((0..n as u32).collect(), &nbrs, None).unwrap();
