@@ -257,17 +257,11 @@ pub fn last_component(d: &[f64], e: &[f64], theta: f64, scale: f64) -> f64 {
     vector(d, e, theta, scale, &[]).map_or(f64::INFINITY, |x| x[x.len() - 1].abs())
 }
 
-/// The `count` largest eigenpairs, descending: (eigenvalue, unit vector), the values from
-/// [`eigenvalues`] and the vectors by inverse iteration, orthogonal within clusters. `None` if QL
-/// or a solve fails.
-pub fn largest_pairs(d: &[f64], e: &[f64], count: usize) -> Option<Vec<(f64, Vec<f64>)>> {
-    extreme_pairs(d, e, 0, count)
-}
-
 /// The `low` smallest and the `high` largest eigenpairs: the largest first, descending, then the
-/// smallest, ascending, computed as [`largest_pairs`] computes its own. The two ends are kept
-/// apart as clusters of their own. `None` if QL or a solve fails, or `low + high` exceeds the
-/// matrix's size.
+/// smallest, ascending, as (eigenvalue, unit vector). The values come from [`eigenvalues`] and
+/// the vectors by inverse iteration, orthogonal within clusters; the two ends are kept apart as
+/// clusters of their own. `None` if QL or a solve fails, or `low + high` exceeds the matrix's
+/// size.
 pub fn extreme_pairs(d: &[f64], e: &[f64], low: usize, high: usize) -> Option<Vec<(f64, Vec<f64>)>> {
     let n = d.len();
     if low + high > n {
@@ -331,7 +325,7 @@ mod tests {
             let last = last_component(d, e, value, scale);
             assert!(!isolated || (last - evd.U()[(n - 1, r)].abs()).abs() < 1e-6, "last entry of vector {r}");
         }
-        let pairs = largest_pairs(d, e, n).unwrap();
+        let pairs = extreme_pairs(d, e, 0, n).unwrap();
         for (a, (mu, x)) in pairs.iter().enumerate() {
             assert!((mu - evd.S()[n - 1 - a]).abs() < 1e-12);
             let residual =
