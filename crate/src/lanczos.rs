@@ -307,6 +307,16 @@ mod tests {
     use crate::partition::partition;
     use crate::spectral::{local_graph, sqrt_degrees, PatchBasis};
 
+    /// The first `count` pairs (`values`, columns of `w`) are the dense decomposition's: the
+    /// same eigenvalues, and each vector its dense twin up to sign.
+    fn assert_dense_pairs(values: &[f64], w: &Mat<f64>, dense: &PatchBasis, count: usize) {
+        for k in 0..count {
+            assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
+            let d: f64 = (0..w.nrows()).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
+            assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
+        }
+    }
+
     #[test]
     fn matches_the_dense_decomposition_on_real_patches() {
         let m = fixture("cow.obj");
@@ -316,10 +326,8 @@ mod tests {
             let sd = sqrt_degrees(&nbrs);
             let (values, w) = lowest(&nbrs, &sd, 41).expect("converges");
             let dense = PatchBasis::compute(patch, &adj).unwrap();
+            assert_dense_pairs(&values, &w, &dense, 41);
             for k in 0..41 {
-                assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
-                let d: f64 = (0..patch.len()).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
-                assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
                 for l in 0..k {
                     let o: f64 = (0..patch.len()).map(|i| w[(i, k)] * w[(i, l)]).sum();
                     assert!(o.abs() < 1e-10, "vectors {k} and {l} not orthogonal: {o}");
@@ -343,11 +351,7 @@ mod tests {
             let sd = sqrt_degrees(&nbrs);
             let (values, w) = lowest(&nbrs, &sd, count).expect("converges");
             let dense = PatchBasis::compute(patch, &adj).unwrap();
-            for k in 0..count {
-                assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
-                let d: f64 = (0..patch.len()).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
-                assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
-            }
+            assert_dense_pairs(&values, &w, &dense, count);
         }
     }
 
@@ -394,11 +398,7 @@ mod tests {
         assert!(matches!(iterate(&op, &u0, &q0, count - 1), Outcome::TooClose));
         let (values, w) = lowest_with(&nbrs, &sd, count, &[on, 1.0]).expect("the second shift converges");
         assert_eq!(values, lowest(&nbrs, &sd, count).unwrap().0, "the same run as the usual first shift");
-        for k in 0..count {
-            assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
-            let d: f64 = (0..n).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
-            assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
-        }
+        assert_dense_pairs(&values, &w, &dense, count);
     }
 
     /// A path (with one chord, so it has no mirror symmetry) has far fewer low eigenvalues than a
@@ -417,11 +417,7 @@ mod tests {
         assert!(op.shift < 0.0 && op.below == 0, "below the spectrum");
         let (values, w) = lowest(&nbrs, &sd, count).expect("converges");
         let dense = PatchBasis::of_graph((0..n as u32).collect(), &nbrs, None).unwrap();
-        for k in 0..count {
-            assert!((values[k] - dense.eigenvalues[k]).abs() < 1e-9, "λ{k}");
-            let d: f64 = (0..n).map(|i| w[(i, k)] * dense.w[(i, k)]).sum();
-            assert!((d.abs() - 1.0).abs() < 1e-8, "vector {k}: |dot| {d}");
-        }
+        assert_dense_pairs(&values, &w, &dense, count);
     }
 
     /// The cube's start vector shares its symmetry, so Krylov spaces break down before reaching
