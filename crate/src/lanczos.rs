@@ -54,9 +54,8 @@ impl Operator {
     /// fewer than `wanted` eigenvalues below the shift, below the spectrum otherwise or when
     /// `multiple` is `None`.
     fn new(nbrs: &[Vec<usize>], sqrt_degree: &[f64], wanted: usize, multiple: Option<f64>) -> Option<Operator> {
-        let n = nbrs.len();
-        let inside = multiple.unwrap_or(0.0) * SHIFT_PER_HARMONIC * (wanted + 1) as f64 / n as f64;
-        if inside > 0.0 && inside < 1.0 {
+        let inside = multiple.map(|m| m * SHIFT_PER_HARMONIC * (wanted + 1) as f64 / nbrs.len() as f64);
+        if let Some(inside) = inside.filter(|&s| s > 0.0 && s < 1.0) {
             if let Some(factor) = SparseLdl::shifted_laplacian(nbrs, sqrt_degree, -inside) {
                 let below = factor.negative_pivots();
                 if factor.smallest_pivot() >= SMALLEST_PIVOT && below >= 1 && below <= wanted {

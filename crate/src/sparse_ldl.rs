@@ -1,7 +1,8 @@
 //! Sparse LDLᵀ factorisation of a patch's shifted Laplacian `L_sym + σI` and its solves, for the
 //! shift-invert Lanczos steps: approximate-minimum-degree ordering (faer's AMD), then an
-//! up-looking factorisation along the elimination tree, with the inertia it reveals. A patch has a few hundred vertices, where
-//! a general solver's set-up and per-solve scratch allocation cost as much as the arithmetic.
+//! up-looking factorisation along the elimination tree, with the inertia it reveals. A patch has
+//! a few hundred vertices, where a general solver's set-up and per-solve scratch allocation cost
+//! as much as the arithmetic.
 
 use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMatRef;
