@@ -225,8 +225,16 @@ fn refine_round(adj: &Adjacency, colour: &[u64], next: &mut Vec<u64>, scratch: &
     next.extend((0..adj.len()).map(|v| {
         let row = adj.row(v);
         let start = mix(colour[v] ^ 0xA5A5_A5A5);
-        if row.len() <= 8 {
-            // Padding sorts last and is not hashed.
+        // Padding sorts last and is not hashed. Most vertices of a mesh have six neighbours or
+        // fewer, and their network is 12 exchanges where eight values take 19.
+        if row.len() <= 6 {
+            let mut c = [u64::MAX; 6];
+            for (x, &u) in c.iter_mut().zip(row) {
+                *x = colour[u as usize];
+            }
+            sort6(&mut c);
+            c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
+        } else if row.len() <= 8 {
             let mut c = [u64::MAX; 8];
             for (x, &u) in c.iter_mut().zip(row) {
                 *x = colour[u as usize];
@@ -253,6 +261,25 @@ fn ranks(colour: &[u64]) -> Vec<u32> {
         rank[v as usize] = r as u32;
     }
     rank
+}
+
+/// Sorts six values with a fixed network of 12 compare-exchanges in five layers (see [`sort8`]).
+fn sort6(c: &mut [u64; 6]) {
+    let [mut a, mut b, mut c2, mut d, mut e, mut f] = *c;
+    let cx = |x: &mut u64, y: &mut u64| (*x, *y) = ((*x).min(*y), (*x).max(*y));
+    cx(&mut a, &mut f);
+    cx(&mut b, &mut d);
+    cx(&mut c2, &mut e);
+    cx(&mut b, &mut c2);
+    cx(&mut d, &mut e);
+    cx(&mut a, &mut d);
+    cx(&mut c2, &mut f);
+    cx(&mut a, &mut b);
+    cx(&mut c2, &mut d);
+    cx(&mut e, &mut f);
+    cx(&mut b, &mut c2);
+    cx(&mut d, &mut e);
+    *c = [a, b, c2, d, e, f];
 }
 
 /// Sorts eight values with a fixed network of 19 compare-exchanges: no data-dependent branches,
@@ -616,7 +643,7 @@ mod tests {
     }
 
     #[test]
-    fn the_network_sorts_every_zero_one_input() {
+    fn the_networks_sort_every_zero_one_input() {
         // A comparator network sorts every input when it sorts every input of zeros and ones.
         for bits in 0u32..256 {
             let mut c: [u64; 8] = std::array::from_fn(|i| u64::from(bits >> i & 1));
@@ -624,6 +651,13 @@ mod tests {
             sorted.sort_unstable();
             sort8(&mut c);
             assert_eq!(c, sorted, "input {bits:08b}");
+        }
+        for bits in 0u32..64 {
+            let mut c: [u64; 6] = std::array::from_fn(|i| u64::from(bits >> i & 1));
+            let mut sorted = c;
+            sorted.sort_unstable();
+            sort6(&mut c);
+            assert_eq!(c, sorted, "input {bits:06b}");
         }
     }
 
