@@ -154,7 +154,10 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     // the interaction of the changes (a norm is not linear in its triple) left over. The
     // coefficients are computed once: moving a patch by `E ΔC` changes them by exactly `ΔC`
     // (the basis is orthonormal), so each pass adds its changes instead of projecting again.
+    // For the same reason the positions move once, by `E` times the changes of all passes: on a
+    // large mesh the bases do not fit in cache, and synthesizing each pass read them three times.
     let mut coeffs = all_band_coefficients(model, positions);
+    let mut moved: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
     for _ in 0..3 {
         let u = project(model, &bits, &coeffs, scale, 0.0);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
@@ -177,20 +180,26 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
             }
         }
         for (p, ch) in changes.iter().enumerate() {
-            if ch.is_empty() {
-                continue;
-            }
-            let basis = &model.bases[p];
-            let d = basis.synthesize_delta(ch);
-            for (i, &v) in basis.vertices.iter().enumerate() {
-                for k in 0..3 {
-                    positions[v as usize][k] += d[i][k];
-                }
-            }
             for &(k, dc) in ch {
                 for a in 0..3 {
                     coeffs[p][k][a] += dc[a];
                 }
+                match moved[p].iter_mut().find(|(j, _)| *j == k) {
+                    Some((_, total)) => (0..3).for_each(|a| total[a] += dc[a]),
+                    None => moved[p].push((k, dc)),
+                }
+            }
+        }
+    }
+    for (p, ch) in moved.iter().enumerate() {
+        if ch.is_empty() {
+            continue;
+        }
+        let basis = &model.bases[p];
+        let d = basis.synthesize_delta(ch);
+        for (i, &v) in basis.vertices.iter().enumerate() {
+            for k in 0..3 {
+                positions[v as usize][k] += d[i][k];
             }
         }
     }

@@ -135,13 +135,19 @@ fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrm
     let n = model.mesh.vertex_count();
     let codeword = code::encode(payload);
     let mut field = vec![0.0f64; n];
+    let mut sum = Vec::new();
     for (basis, carriers) in model.bases.iter().zip(lay) {
+        // The columns' weighted sum first, then one division per vertex by its √degree.
+        sum.clear();
+        sum.resize(basis.len(), 0.0f64);
         for c in carriers {
-            let sigma = if codeword[c.bit] { 1.0 } else { -1.0 };
-            let col = basis.w.col(c.k);
-            for (i, &v) in basis.vertices.iter().enumerate() {
-                field[v as usize] += c.chip * sigma * col[i] / basis.sqrt_degree[i];
+            let weight = if codeword[c.bit] { c.chip } else { -c.chip };
+            for (s, &w) in sum.iter_mut().zip(basis.w.col(c.k).iter()) {
+                *s += weight * w;
             }
+        }
+        for ((&v, s), d) in basis.vertices.iter().zip(&sum).zip(&basis.sqrt_degree) {
+            field[v as usize] += s / d;
         }
     }
     let rms = (field.iter().map(|f| f * f).sum::<f64>() / n.max(1) as f64).sqrt();
