@@ -273,11 +273,15 @@ impl PatchBasis {
         for &(k, d) in deltas {
             let col = self.w.col(k);
             for (i, o) in out.iter_mut().enumerate() {
-                let wik = col[i] / self.sqrt_degree[i];
+                let wik = col[i];
                 o[0] += wik * d[0];
                 o[1] += wik * d[1];
                 o[2] += wik * d[2];
             }
+        }
+        // One division per vertex, not one per vertex and frequency.
+        for (o, &s) in out.iter_mut().zip(&self.sqrt_degree) {
+            *o = [o[0] / s, o[1] / s, o[2] / s];
         }
         out
     }
