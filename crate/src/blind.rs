@@ -155,7 +155,8 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     // coefficients are computed once: moving a patch by `E ΔC` changes them by exactly `ΔC`
     // (the basis is orthonormal), so each pass adds its changes instead of projecting again.
     // For the same reason the positions move once, by `E` times the changes of all passes: on a
-    // large mesh the bases do not fit in cache, and synthesizing each pass read them three times.
+    // large mesh the bases do not fit in cache, and moving the positions after every pass read
+    // the bases three times.
     let mut coeffs = all_band_coefficients(model, positions);
     let mut moved: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
     for _ in 0..3 {
