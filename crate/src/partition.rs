@@ -36,27 +36,49 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     let (old_of, local) = breadth_first(adj);
     let rank_of_old = ranks(&to_old_numbers(&old_of, &refined_colours(&local)));
     let rank: Vec<u32> = old_of.iter().map(|&old| rank_of_old[old as usize]).collect();
-    let adj = &local;
-    let mut comps = crate::partition::components(adj);
+    let mut comps = crate::partition::components(&local);
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.
     comps.sort_by_key(|c| (Reverse(c.len()), c.iter().map(|&v| rank[v as usize]).min()));
     let mut labels = vec![u32::MAX; n];
     let mut scratch = Scratch::new(&rank);
+    let mut groups = Vec::with_capacity(comps.len());
     let mut next_label = 0u32;
     for comp in &comps {
         let k = ((comp.len() as f64 / target as f64).round() as usize).clamp(1, comp.len());
-        let mut seeds = farthest_point_seeds(adj, comp, k, &rank, &mut scratch);
-        grow(adj, comp, &seeds, &mut labels, next_label, &mut scratch);
+        let seeds = farthest_point_seeds(&local, comp, k, &rank, &mut scratch);
+        grow(&local, comp, &seeds, &mut labels, next_label, &mut scratch);
+        groups.push((next_label, seeds));
+        next_label += k as u32;
+    }
+    // The Lloyd rounds run on a second renumbering, patch by patch: growing takes one vertex
+    // from each patch in turn, and in breadth-first order a patch's frontier is spread over the
+    // whole of memory, so on a large mesh nearly every vertex it touched was a cache miss.
+    let seeds: Vec<u32> = groups.iter().flat_map(|(_, s)| s.iter().copied()).collect();
+    let (local_of, graph) = patch_major(&local, &labels, &seeds);
+    drop(local);
+    let rank: Vec<u32> = local_of.iter().map(|&v| rank[v as usize]).collect();
+    let mut labels: Vec<u32> = local_of.iter().map(|&v| labels[v as usize]).collect();
+    let mut scratch = Scratch::new(&rank);
+    let mut new_of = vec![0u32; n];
+    for (new, &v) in local_of.iter().enumerate() {
+        new_of[v as usize] = new as u32;
+    }
+    // Each component's patches are consecutive labels, so its vertices are one run.
+    let mut start = 0usize;
+    for ((base, seeds), comp) in groups.iter().zip(&comps) {
+        let members: Vec<u32> = (start as u32..(start + comp.len()) as u32).collect();
+        start += comp.len();
+        let mut seeds: Vec<u32> = seeds.iter().map(|&s| new_of[s as usize]).collect();
         for _ in 0..LLOYD_ROUNDS {
-            let moved = centres(adj, comp, &seeds, &rank, &labels, next_label, &mut scratch);
+            let moved = centres(&graph, &members, &seeds, &rank, &labels, *base, &mut scratch);
             if moved == seeds {
                 break;
             }
             seeds = moved;
-            grow(adj, comp, &seeds, &mut labels, next_label, &mut scratch);
+            grow(&graph, &members, &seeds, &mut labels, *base, &mut scratch);
         }
-        next_label += seeds.len() as u32;
     }
+    let old_of: Vec<u32> = local_of.iter().map(|&v| old_of[v as usize]).collect();
     let labels = to_old_numbers(&old_of, &labels);
     let mut patches = vec![Vec::new(); next_label as usize];
     for (v, &l) in labels.iter().enumerate() {
@@ -98,16 +120,56 @@ fn breadth_first(adj: &Adjacency) -> (Vec<u32>, Adjacency) {
             }
         }
     }
-    let mut offsets = Vec::with_capacity(n + 1);
+    let graph = renumbered(adj, &old_of, &new_of);
+    (old_of, graph)
+}
+
+/// A numbering patch by patch, in label order, each patch breadth-first from its seed (`seeds`
+/// indexed by label), as `old_of[new]`, and the graph renumbered by it. Patches are connected,
+/// so each search reaches its whole patch.
+fn patch_major(adj: &Adjacency, labels: &[u32], seeds: &[u32]) -> (Vec<u32>, Adjacency) {
+    let n = adj.len();
+    let mut new_of = vec![u32::MAX; n];
+    let mut old_of: Vec<u32> = Vec::with_capacity(n);
+    for (label, &s) in seeds.iter().enumerate() {
+        let mut head = old_of.len();
+        new_of[s as usize] = old_of.len() as u32;
+        old_of.push(s);
+        while head < old_of.len() {
+            let v = old_of[head] as usize;
+            head += 1;
+            for &u in adj.row(v) {
+                if new_of[u as usize] == u32::MAX && labels[u as usize] == label as u32 {
+                    new_of[u as usize] = old_of.len() as u32;
+                    old_of.push(u);
+                }
+            }
+        }
+    }
+    // Growing keeps patches connected, so nothing is left; were a patch ever split, its other
+    // pieces would still get numbers, and the numbering stays a permutation.
+    for (v, new) in new_of.iter_mut().enumerate() {
+        if *new == u32::MAX {
+            *new = old_of.len() as u32;
+            old_of.push(v as u32);
+        }
+    }
+    let graph = renumbered(adj, &old_of, &new_of);
+    (old_of, graph)
+}
+
+/// `adj` with vertex `old_of[new]` numbered `new` (`new_of` is the inverse), rows sorted.
+fn renumbered(adj: &Adjacency, old_of: &[u32], new_of: &[u32]) -> Adjacency {
+    let mut offsets = Vec::with_capacity(old_of.len() + 1);
     let mut neighbors = Vec::with_capacity(adj.neighbors.len());
     offsets.push(0);
-    for &old in &old_of {
+    for &old in old_of {
         let from = neighbors.len();
         neighbors.extend(adj.row(old as usize).iter().map(|&u| new_of[u as usize]));
         neighbors[from..].sort_unstable();
         offsets.push(neighbors.len());
     }
-    (old_of, Adjacency { offsets, neighbors })
+    Adjacency { offsets, neighbors }
 }
 
 /// Buffers shared by the steps of one partition, so the Lloyd rounds allocate nothing per patch.
@@ -640,6 +702,43 @@ mod tests {
         for (v, &w) in a_to_b.iter().enumerate() {
             assert_eq!(pa.labels[v], pb.labels[w as usize], "vertex {v} changed patch");
         }
+    }
+
+    #[test]
+    fn patch_major_numbers_each_patch_as_one_run() {
+        let m = fixture("cow.obj");
+        let adj = m.adjacency();
+        let p = partition(&adj, 500);
+        let seeds: Vec<u32> = p.patches.iter().map(|patch| patch[patch.len() / 2]).collect();
+        let (old_of, graph) = patch_major(&adj, &p.labels, &seeds);
+        let mut start = 0;
+        for (label, patch) in p.patches.iter().enumerate() {
+            let run = &old_of[start..start + patch.len()];
+            assert!(run.iter().all(|&v| p.labels[v as usize] == label as u32), "patch {label} is not one run");
+            assert_eq!(run[0], seeds[label], "a run starts at its seed");
+            start += patch.len();
+        }
+        let mut new_of = vec![0u32; old_of.len()];
+        for (new, &old) in old_of.iter().enumerate() {
+            new_of[old as usize] = new as u32;
+        }
+        for (new, &old) in old_of.iter().enumerate() {
+            let mut row: Vec<u32> = adj.row(old as usize).iter().map(|&u| new_of[u as usize]).collect();
+            row.sort_unstable();
+            assert_eq!(graph.row(new), &row[..]);
+        }
+        // Labels that split a patch in two (not something growing makes) still number everything.
+        let inner = *p.patches[1]
+            .iter()
+            .find(|&&v| v != seeds[1] && adj.row(v as usize).iter().all(|&u| p.labels[u as usize] == 1))
+            .unwrap();
+        let mut split = p.labels.clone();
+        split[inner as usize] = 0;
+        let (old_of, _) = patch_major(&adj, &split, &seeds);
+        assert_eq!(*old_of.last().unwrap(), inner, "the piece no search reaches comes last");
+        let mut seen = old_of.clone();
+        seen.sort_unstable();
+        assert!(seen.iter().enumerate().all(|(i, &v)| v == i as u32), "not a permutation");
     }
 
     #[test]
