@@ -54,15 +54,11 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     // from each patch in turn, and in breadth-first order a patch's frontier is spread over the
     // whole of memory, so on a large mesh nearly every vertex it touched was a cache miss.
     let seeds: Vec<u32> = groups.iter().flat_map(|(_, s)| s.iter().copied()).collect();
-    let (local_of, graph) = patch_major(&local, &labels, &seeds);
+    let (local_of, new_of, graph) = patch_major(&local, &labels, &seeds);
     drop(local);
     let rank: Vec<u32> = local_of.iter().map(|&v| rank[v as usize]).collect();
     let mut labels: Vec<u32> = local_of.iter().map(|&v| labels[v as usize]).collect();
     let mut scratch = Scratch::new(&rank);
-    let mut new_of = vec![0u32; n];
-    for (new, &v) in local_of.iter().enumerate() {
-        new_of[v as usize] = new as u32;
-    }
     // Each component's patches are consecutive labels, so its vertices are one run.
     let mut start = 0usize;
     for ((base, seeds), comp) in groups.iter().zip(&comps) {
@@ -125,9 +121,9 @@ fn breadth_first(adj: &Adjacency) -> (Vec<u32>, Adjacency) {
 }
 
 /// A numbering patch by patch, in label order, each patch breadth-first from its seed (`seeds`
-/// indexed by label), as `old_of[new]`, and the graph renumbered by it. Patches are connected,
-/// so each search reaches its whole patch.
-fn patch_major(adj: &Adjacency, labels: &[u32], seeds: &[u32]) -> (Vec<u32>, Adjacency) {
+/// indexed by label), as `old_of[new]` and its inverse `new_of[old]`, and the graph renumbered
+/// by it. Patches are connected, so each search reaches its whole patch.
+fn patch_major(adj: &Adjacency, labels: &[u32], seeds: &[u32]) -> (Vec<u32>, Vec<u32>, Adjacency) {
     let n = adj.len();
     let mut new_of = vec![u32::MAX; n];
     let mut old_of: Vec<u32> = Vec::with_capacity(n);
@@ -155,7 +151,7 @@ fn patch_major(adj: &Adjacency, labels: &[u32], seeds: &[u32]) -> (Vec<u32>, Adj
         }
     }
     let graph = renumbered(adj, &old_of, &new_of);
-    (old_of, graph)
+    (old_of, new_of, graph)
 }
 
 /// `adj` with vertex `old_of[new]` numbered `new` (`new_of` is the inverse), rows sorted.
@@ -287,22 +283,12 @@ fn refine_round(adj: &Adjacency, colour: &[u64], next: &mut Vec<u64>, scratch: &
     next.extend((0..adj.len()).map(|v| {
         let row = adj.row(v);
         let start = mix(colour[v] ^ 0xA5A5_A5A5);
-        // Padding sorts last and is not hashed. Most vertices of a mesh have six neighbours or
-        // fewer, and their network is 12 exchanges where eight values take 19.
+        // Most vertices of a mesh have six neighbours or fewer, and their network is 12
+        // exchanges where eight values take 19.
         if row.len() <= 6 {
-            let mut c = [u64::MAX; 6];
-            for (x, &u) in c.iter_mut().zip(row) {
-                *x = colour[u as usize];
-            }
-            sort6(&mut c);
-            c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
+            hash_sorted(start, row, colour, sort6)
         } else if row.len() <= 8 {
-            let mut c = [u64::MAX; 8];
-            for (x, &u) in c.iter_mut().zip(row) {
-                *x = colour[u as usize];
-            }
-            sort8(&mut c);
-            c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
+            hash_sorted(start, row, colour, sort8)
         } else {
             scratch.clear();
             scratch.extend(row.iter().map(|&u| colour[u as usize]));
@@ -310,6 +296,18 @@ fn refine_round(adj: &Adjacency, colour: &[u64], next: &mut Vec<u64>, scratch: &
             scratch.iter().fold(start, |acc, &x| mix(acc ^ x))
         }
     }));
+}
+
+/// `start` hashed with the colours of `row` (at most `N`), sorted by `sort` with the slots past
+/// the row padded by `u64::MAX`: padding sorts last and is not hashed.
+#[inline(always)]
+fn hash_sorted<const N: usize>(start: u64, row: &[u32], colour: &[u64], sort: fn(&mut [u64; N])) -> u64 {
+    let mut c = [u64::MAX; N];
+    for (x, &u) in c.iter_mut().zip(row) {
+        *x = colour[u as usize];
+    }
+    sort(&mut c);
+    c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
 }
 
 /// Rank = position in (colour, vertex number) order.
@@ -710,7 +708,7 @@ mod tests {
         let adj = m.adjacency();
         let p = partition(&adj, 500);
         let seeds: Vec<u32> = p.patches.iter().map(|patch| patch[patch.len() / 2]).collect();
-        let (old_of, graph) = patch_major(&adj, &p.labels, &seeds);
+        let (old_of, new_of, graph) = patch_major(&adj, &p.labels, &seeds);
         let mut start = 0;
         for (label, patch) in p.patches.iter().enumerate() {
             let run = &old_of[start..start + patch.len()];
@@ -718,9 +716,8 @@ mod tests {
             assert_eq!(run[0], seeds[label], "a run starts at its seed");
             start += patch.len();
         }
-        let mut new_of = vec![0u32; old_of.len()];
         for (new, &old) in old_of.iter().enumerate() {
-            new_of[old as usize] = new as u32;
+            assert_eq!(new_of[old as usize], new as u32, "new_of inverts old_of");
         }
         for (new, &old) in old_of.iter().enumerate() {
             let mut row: Vec<u32> = adj.row(old as usize).iter().map(|&u| new_of[u as usize]).collect();
@@ -734,7 +731,7 @@ mod tests {
             .unwrap();
         let mut split = p.labels.clone();
         split[inner as usize] = 0;
-        let (old_of, _) = patch_major(&adj, &split, &seeds);
+        let (old_of, _, _) = patch_major(&adj, &split, &seeds);
         assert_eq!(*old_of.last().unwrap(), inner, "the piece no search reaches comes last");
         let mut seen = old_of.clone();
         seen.sort_unstable();
