@@ -245,24 +245,9 @@ impl PatchBasis {
 
     /// Local coordinates `E C` from spectral coefficients.
     pub fn synthesize(&self, coeffs: &[[f64; 3]]) -> Vec<[f64; 3]> {
-        let n = self.len();
-        let mut out = vec![[0.0; 3]; n];
-        for (k, c) in coeffs.iter().enumerate() {
-            if c == &[0.0; 3] {
-                continue;
-            }
-            let col = self.w.col(k);
-            for (i, o) in out.iter_mut().enumerate() {
-                let wik = col[i];
-                o[0] += wik * c[0];
-                o[1] += wik * c[1];
-                o[2] += wik * c[2];
-            }
-        }
-        for (o, &s) in out.iter_mut().zip(&self.sqrt_degree) {
-            *o = [o[0] / s, o[1] / s, o[2] / s];
-        }
-        out
+        let nonzero: Vec<(usize, [f64; 3])> =
+            coeffs.iter().copied().enumerate().filter(|(_, c)| c != &[0.0; 3]).collect();
+        self.synthesize_delta(&nonzero)
     }
 
     /// Coordinate change `E ΔC` of a sparse coefficient change (frequency, delta) list. Out of
