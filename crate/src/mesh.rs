@@ -3,7 +3,6 @@
 //! do not depend on the file's vertex order, unreferenced vertices and bad faces set aside).
 
 use crate::error::{MeshmarkError, Result};
-use std::cmp::Ordering;
 
 /// Sentinel in [`WeldedMesh::raw_to_welded`] for a raw vertex no face uses.
 pub const UNREFERENCED: u32 = u32::MAX;
@@ -37,17 +36,6 @@ impl RawMesh {
         }
         Ok(())
     }
-}
-
-/// Orders positions lexicographically (x, then y, then z); `-0.0` equals `0.0`.
-fn cmp_pos(a: &[f64; 3], b: &[f64; 3]) -> Ordering {
-    for k in 0..3 {
-        match (a[k] + 0.0).total_cmp(&(b[k] + 0.0)) {
-            Ordering::Equal => continue,
-            o => return o,
-        }
-    }
-    Ordering::Equal
 }
 
 /// Side of the grid cells that order welded vertices: about 1/1024 of the bounding-box diagonal of
@@ -95,8 +83,9 @@ impl WeldedMesh {
         // places under the mark and the marked copy would get other patches.
         let cell = coarse_cell(&raw.positions, &order);
         // The whole sort key (cell, position, index), computed once per vertex as integers in
-        // the order of `cmp_pos`: comparisons then touch no other memory and take no float
-        // branches. The index makes every key distinct, so an unstable sort gives the one order.
+        // lexicographic order (x, then y, then z; −0 equals +0): comparisons then touch no other
+        // memory and take no float branches. The index makes every key distinct, so an unstable
+        // sort gives the one order.
         let mut keyed: Vec<([u64; 6], u32)> = order
             .iter()
             .map(|&i| {
@@ -106,25 +95,36 @@ impl WeldedMesh {
             })
             .collect();
         keyed.sort_unstable();
-        order = keyed.into_iter().map(|(_, i)| i).collect();
+        order.clear();
+        order.extend(keyed.iter().map(|&(_, i)| i));
+        // Equal positions compare by their keys, which lie in sorted order: the positions
+        // themselves, in that order, were a cache miss each on a big mesh.
+        let same_position = |a: usize, b: usize| keyed[a].0[3..] == keyed[b].0[3..];
         let mut raw_to_welded = vec![UNREFERENCED; n];
         let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
         // Raw vertices that share their position with another: only they need the two-edge
         // test below, so only their rings are collected.
         let mut shared = vec![false; n];
-        for w in order.windows(2) {
-            if cmp_pos(&raw.positions[w[0] as usize], &raw.positions[w[1] as usize]) == Ordering::Equal {
-                shared[w[0] as usize] = true;
-                shared[w[1] as usize] = true;
+        for j in 1..order.len() {
+            if same_position(j - 1, j) {
+                shared[order[j - 1] as usize] = true;
+                shared[order[j] as usize] = true;
             }
         }
         let near = RawNeighbours::new(raw, &shared);
         let mut start = 0;
         while start < order.len() {
-            let p = raw.positions[order[start] as usize];
+            // The keys hold `x + 0.0` exactly: the position the group welds to.
+            let p: [f64; 3] = std::array::from_fn(|k| from_order_key(keyed[start].0[3 + k]));
             let mut end = start + 1;
-            while end < order.len() && cmp_pos(&raw.positions[order[end] as usize], &p) == Ordering::Equal {
+            while end < order.len() && same_position(start, end) {
                 end += 1;
+            }
+            if end == start + 1 {
+                raw_to_welded[order[start] as usize] = positions.len() as u32;
+                positions.push(p);
+                start = end;
+                continue;
             }
             // Copies of one vertex (seams, STL facets) never lie within two edges of each other;
             // vertices that do were distinct and only collided (e.g. after quantization): they
@@ -137,7 +137,7 @@ impl WeldedMesh {
                 }
             }
             for class in classes {
-                positions.push([p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]);
+                positions.push(p);
                 for r in class {
                     raw_to_welded[r as usize] = (positions.len() - 1) as u32;
                 }
@@ -152,22 +152,9 @@ impl WeldedMesh {
             }
             triangles.push(canonical_rotation(w));
         }
-        // As one integer, a triangle compares in one step (the order is that of `[u32; 3]`).
-        triangles.sort_unstable_by_key(|&t| packed3(t));
+        let mut triangles = sorted_triangles(positions.len(), triangles);
         triangles.dedup();
-        // A face listed twice with opposite orientations is one face for the computation: the
-        // first in sorted order stays. Found by sorting vertex sets (no hashing, which is slow
-        // in wasm).
-        // (vertex set, index) packed into one integer, index in the low 32 bits.
-        let mut sets: Vec<u128> =
-            triangles.iter().enumerate().map(|(i, t)| packed3(sorted3(*t)) << 32 | i as u128).collect();
-        sets.sort_unstable();
-        let mut repeated = vec![false; triangles.len()];
-        for pair in sets.windows(2) {
-            if pair[0] >> 32 == pair[1] >> 32 {
-                repeated[pair[1] as u32 as usize] = true;
-            }
-        }
+        let repeated = repeated_faces(&triangles);
         let mut index = 0;
         triangles.retain(|_| {
             index += 1;
@@ -285,6 +272,62 @@ pub(crate) fn fixture(name: &str) -> WeldedMesh {
     WeldedMesh::weld(doc.mesh()).unwrap()
 }
 
+/// Canonically rotated triangles over `n` vertices in lexicographic order: a counting sort on
+/// the first (smallest) index, then a sort of each bucket, whose few faces share that vertex.
+/// Linear, where a comparison sort of all faces was the largest part of a big mesh's weld.
+fn sorted_triangles(n: usize, triangles: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
+    let mut starts = vec![0usize; n + 1];
+    for t in &triangles {
+        starts[t[0] as usize + 1] += 1;
+    }
+    for i in 0..n {
+        starts[i + 1] += starts[i];
+    }
+    let mut next = starts.clone();
+    let mut out = vec![[0u32; 3]; triangles.len()];
+    for t in &triangles {
+        let slot = &mut next[t[0] as usize];
+        out[*slot] = *t;
+        *slot += 1;
+    }
+    for w in starts.windows(2) {
+        if w[1] - w[0] > 1 {
+            // As one integer, the rest of a face compares in one step.
+            out[w[0]..w[1]].sort_unstable_by_key(|t| u64::from(t[1]) << 32 | u64::from(t[2]));
+        }
+    }
+    out
+}
+
+/// Which faces of a sorted, deduplicated canonical list repeat an earlier face's vertex set
+/// (the same face listed with the other orientation): all but the first in sorted order. A
+/// face's smallest vertex comes first, so equal sets share a run of equal first indices and
+/// each run is checked on its own.
+fn repeated_faces(triangles: &[[u32; 3]]) -> Vec<bool> {
+    let mut repeated = vec![false; triangles.len()];
+    let mut sets: Vec<(u64, u32)> = Vec::new();
+    let mut start = 0;
+    while start < triangles.len() {
+        let first = triangles[start][0];
+        let end = start + triangles[start..].iter().take_while(|t| t[0] == first).count();
+        if end - start > 1 {
+            sets.clear();
+            sets.extend((start..end).map(|i| {
+                let s = sorted3(triangles[i]);
+                (u64::from(s[1]) << 32 | u64::from(s[2]), i as u32)
+            }));
+            sets.sort_unstable();
+            for pair in sets.windows(2) {
+                if pair[0].0 == pair[1].0 {
+                    repeated[pair[1].1 as usize] = true;
+                }
+            }
+        }
+        start = end;
+    }
+    repeated
+}
+
 /// Rotates a triangle so its smallest index comes first, keeping orientation.
 fn canonical_rotation(t: [u32; 3]) -> [u32; 3] {
     if t[0] <= t[1] && t[0] <= t[2] {
@@ -296,12 +339,7 @@ fn canonical_rotation(t: [u32; 3]) -> [u32; 3] {
     }
 }
 
-/// `t` as one integer whose order is the lexicographic order of `t`.
-fn packed3(t: [u32; 3]) -> u128 {
-    (t[0] as u128) << 64 | (t[1] as u128) << 32 | t[2] as u128
-}
-
-/// An integer whose order is the order `cmp_pos` uses for one coordinate: `total_cmp` of
+/// An integer whose order is the order welding sorts one coordinate by: `total_cmp` of
 /// `x + 0.0` (so −0 and +0 are one value).
 fn total_order_key(x: f64) -> u64 {
     let bits = (x + 0.0).to_bits();
@@ -310,6 +348,11 @@ fn total_order_key(x: f64) -> u64 {
     } else {
         bits | 1 << 63
     }
+}
+
+/// The coordinate `x + 0.0` back from its [`total_order_key`].
+fn from_order_key(key: u64) -> f64 {
+    f64::from_bits(if key >> 63 == 1 { key & !(1 << 63) } else { !key })
 }
 
 /// `t` with its entries in ascending order.
@@ -582,12 +625,31 @@ mod tests {
                 let by_float = (a + 0.0).total_cmp(&(b + 0.0));
                 assert_eq!(total_order_key(a).cmp(&total_order_key(b)), by_float, "{a} vs {b}");
             }
+            assert_eq!(from_order_key(total_order_key(a)).to_bits(), (a + 0.0).to_bits(), "{a}");
         }
-        let ts = [[0, 0, 0], [0, 0, u32::MAX], [0, 1, 0], [1, 0, 0], [u32::MAX, 0, 5], [7, u32::MAX, 2]];
-        for a in ts {
-            for b in ts {
-                assert_eq!(packed3(a).cmp(&packed3(b)), a.cmp(&b), "{a:?} vs {b:?}");
-            }
+    }
+
+    #[test]
+    fn faces_sort_and_repeats_match_a_plain_sort() {
+        // Faces over few vertices, so that shared first vertices, duplicates and both
+        // orientations of one set all occur.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as u32 % 9
+        };
+        let faces: Vec<[u32; 3]> = (0..400).map(|_| canonical_rotation([next(), next(), next()])).collect();
+        let mut expected = faces.clone();
+        expected.sort_unstable();
+        let sorted = sorted_triangles(9, faces);
+        assert_eq!(sorted, expected);
+        let mut unique = sorted;
+        unique.dedup();
+        let repeated = repeated_faces(&unique);
+        for (i, t) in unique.iter().enumerate() {
+            let earlier = unique[..i].iter().any(|u| sorted3(*u) == sorted3(*t));
+            assert_eq!(repeated[i], earlier, "{t:?}");
         }
+        assert!(repeated.iter().any(|&r| r), "the input has faces of both orientations");
     }
 }

@@ -177,6 +177,9 @@ struct Scratch {
     cells: Vec<Cell>,
     /// Breadth-first queue.
     queue: VecDeque<u32>,
+    /// A breadth-first queue that is only appended to, and the vertices of each patch.
+    fifo: Vec<u32>,
+    members: Vec<u32>,
     /// Each growing patch's frontier as `rank << 32 | vertex`: those at its current hop level,
     /// best last, and those at the next level, unordered.
     frontiers: Vec<(Vec<u64>, Vec<u64>)>,
@@ -199,6 +202,8 @@ impl Scratch {
             dist: vec![u32::MAX; rank.len()],
             cells: rank.iter().map(|&rank| Cell { label: u32::MAX, queued: u32::MAX, rank }).collect(),
             queue: VecDeque::new(),
+            fifo: Vec::new(),
+            members: Vec::new(),
             frontiers: Vec::new(),
         }
     }
@@ -569,8 +574,10 @@ fn grow(adj: &Adjacency, comp: &[u32], seeds: &[u32], labels: &mut [u32], base: 
 
 /// Lloyd step in hops for every patch of a component (labelled `base + i`): a patch's new seed
 /// is its vertex farthest from the patch's border (ties to the best rank), or the old seed when
-/// the patch has no border. One breadth-first search from all borders that never crosses a
-/// label gives each patch its own distances. Out of line like [`grow`].
+/// the patch has no border. Each patch's distances come from a breadth-first search of its own
+/// from its border vertices, which never leaves it: one search over all patches at once gives
+/// the same distances, but visits the whole mesh once per hop level, which on a big mesh made
+/// nearly every visit a cache miss. Out of line like [`grow`].
 #[inline(never)]
 fn centres(
     adj: &Adjacency,
@@ -581,38 +588,59 @@ fn centres(
     base: u32,
     scratch: &mut Scratch,
 ) -> Vec<u32> {
-    let Scratch { dist, queue: q, .. } = scratch;
-    q.clear();
+    let Scratch { dist, fifo: queue, members, .. } = scratch;
+    let k = seeds.len();
+    // The vertices of each patch, by a counting sort on their labels.
+    let mut starts = vec![0usize; k + 1];
     for &v in comp {
-        let own = labels[v as usize];
-        if adj.row(v as usize).iter().any(|&u| labels[u as usize] != own) {
-            dist[v as usize] = 0;
-            q.push_back(v);
-        } else {
-            dist[v as usize] = u32::MAX;
-        }
+        starts[(labels[v as usize] - base) as usize + 1] += 1;
     }
-    while let Some(v) = q.pop_front() {
-        let (own, d) = (labels[v as usize], dist[v as usize] + 1);
-        for &u in adj.row(v as usize) {
-            if dist[u as usize] == u32::MAX && labels[u as usize] == own {
-                dist[u as usize] = d;
-                q.push_back(u);
+    for i in 0..k {
+        starts[i + 1] += starts[i];
+    }
+    let mut next = starts.clone();
+    members.clear();
+    members.resize(comp.len(), 0);
+    for &v in comp {
+        let slot = &mut next[(labels[v as usize] - base) as usize];
+        members[*slot] = v;
+        *slot += 1;
+    }
+    let mut out = Vec::with_capacity(k);
+    for (patch, &seed) in members_of(members, &starts).zip(seeds) {
+        queue.clear();
+        for &v in patch {
+            let own = labels[v as usize];
+            if adj.row(v as usize).iter().any(|&u| labels[u as usize] != own) {
+                dist[v as usize] = 0;
+                queue.push(v);
+            } else {
+                dist[v as usize] = u32::MAX;
             }
         }
-    }
-    let mut best: Vec<Option<(u32, Reverse<u32>, u32)>> = vec![None; seeds.len()];
-    for &v in comp {
-        let d = dist[v as usize];
-        if d != u32::MAX {
-            let key = (d, Reverse(rank[v as usize]), v);
-            let b = &mut best[(labels[v as usize] - base) as usize];
-            if b.is_none_or(|b| key > b) {
-                *b = Some(key);
+        let mut head = 0;
+        while let Some(&v) = queue.get(head) {
+            head += 1;
+            let (own, d) = (labels[v as usize], dist[v as usize] + 1);
+            for &u in adj.row(v as usize) {
+                if dist[u as usize] == u32::MAX && labels[u as usize] == own {
+                    dist[u as usize] = d;
+                    queue.push(u);
+                }
             }
         }
+        let best = patch
+            .iter()
+            .filter(|&&v| dist[v as usize] != u32::MAX)
+            .max_by_key(|&&v| (dist[v as usize], Reverse(rank[v as usize]), v));
+        out.push(best.map_or(seed, |&v| v));
     }
-    best.iter().zip(seeds).map(|(b, &s)| b.map_or(s, |b| b.2)).collect()
+    out
+}
+
+/// The runs of `members` that `starts` (one more than the runs) bounds.
+fn members_of<'a>(members: &'a [u32], starts: &'a [usize]) -> impl Iterator<Item = &'a [u32]> + 'a {
+    starts.windows(2).map(|w| &members[w[0]..w[1]])
 }
 
 #[cfg(test)]
