@@ -40,7 +40,7 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.
     comps.sort_by_key(|c| (Reverse(c.len()), c.iter().map(|&v| rank[v as usize]).min()));
     let mut labels = vec![u32::MAX; n];
-    let mut scratch = Scratch::new(&rank);
+    let mut scratch = Scratch::new(&local, &rank);
     let mut groups = Vec::with_capacity(comps.len());
     let mut next_label = 0u32;
     for comp in &comps {
@@ -58,7 +58,7 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     drop(local);
     let rank: Vec<u32> = local_of.iter().map(|&v| rank[v as usize]).collect();
     let mut labels: Vec<u32> = local_of.iter().map(|&v| labels[v as usize]).collect();
-    let mut scratch = Scratch::new(&rank);
+    let mut scratch = Scratch::new(&graph, &rank);
     // Each component's patches are consecutive labels, so its vertices are one run.
     let mut start = 0usize;
     for ((base, seeds), comp) in groups.iter().zip(&comps) {
@@ -194,13 +194,21 @@ struct Cell {
     queued: u32,
     /// Its structural rank.
     rank: u32,
+    /// Where its row of the adjacency starts (the next cell's start ends it), kept here so
+    /// that claiming a vertex reads one line less.
+    start: usize,
 }
 
 impl Scratch {
-    fn new(rank: &[u32]) -> Scratch {
+    /// Buffers for a graph `adj` whose vertices have ranks `rank`.
+    fn new(adj: &Adjacency, rank: &[u32]) -> Scratch {
+        let cell = |v: usize, rank: u32| Cell { label: u32::MAX, queued: u32::MAX, rank, start: adj.offsets[v] };
+        let mut cells: Vec<Cell> = rank.iter().enumerate().map(|(v, &r)| cell(v, r)).collect();
+        // A last cell that only ends the last row.
+        cells.push(cell(rank.len(), u32::MAX));
         Scratch {
             dist: vec![u32::MAX; rank.len()],
-            cells: rank.iter().map(|&rank| Cell { label: u32::MAX, queued: u32::MAX, rank }).collect(),
+            cells,
             queue: VecDeque::new(),
             fifo: Vec::new(),
             members: Vec::new(),
@@ -535,40 +543,65 @@ fn grow(adj: &Adjacency, comp: &[u32], seeds: &[u32], labels: &mut [u32], base: 
     // Patches all start with one vertex and grow by one per turn, so "the smallest patch, ties to
     // the lowest index" is a round robin over the patches that still have a frontier.
     let mut active: Vec<u32> = (0..k as u32).collect();
+    let mut touched = 0u32;
     while !active.is_empty() {
-        active.retain(|&i| {
-            let (now, later) = &mut frontiers[i as usize];
-            // A patch claims in nondecreasing hops, so a vertex's first entry in its frontier is
-            // its nearest; once that entry is taken the vertex is labelled, and any later entry
-            // would be skipped. So a vertex is queued once per patch (`queued` remembers the
-            // last patch only, and a repeated entry is harmless).
-            loop {
-                let Some(e) = now.pop() else {
-                    if later.is_empty() {
-                        return false;
-                    }
-                    std::mem::swap(now, later);
-                    now.sort_unstable_by(|a, b| b.cmp(a));
-                    continue;
-                };
-                let u = e as u32;
-                if cells[u as usize].label != u32::MAX {
-                    continue;
+        let mut kept = 0;
+        for j in 0..active.len() {
+            let i = active[j];
+            // Claiming is bound by cache misses, one patch after another, with branches no
+            // predictor gets right in between. Reading the next-but-one patch's likely claim
+            // now has its lines on the way by its turn.
+            if let Some(&ahead) = active.get(j + 2) {
+                if let Some(&e) = frontiers[ahead as usize].0.last() {
+                    let c = cells[e as u32 as usize];
+                    touched ^= c.label ^ adj.neighbors.get(c.start).copied().unwrap_or(0);
                 }
-                cells[u as usize].label = base + i;
-                for &w in adj.row(u as usize) {
-                    let c = &mut cells[w as usize];
-                    if c.label == u32::MAX && c.queued != i {
-                        c.queued = i;
-                        later.push(entry(c.rank, w));
-                    }
-                }
-                return true;
             }
-        });
+            if claim(adj, cells, &mut frontiers[i as usize], i, base) {
+                active[kept] = i;
+                kept += 1;
+            }
+        }
+        active.truncate(kept);
     }
+    std::hint::black_box(touched);
     for &v in comp {
         labels[v as usize] = cells[v as usize].label;
+    }
+}
+
+/// Patch `i`'s turn in [`grow`]: it claims its best frontier vertex, and queues that vertex's
+/// unclaimed neighbours for its next level. False when its frontier is empty.
+#[inline(always)]
+fn claim(adj: &Adjacency, cells: &mut [Cell], frontier: &mut (Vec<u64>, Vec<u64>), i: u32, base: u32) -> bool {
+    let (now, later) = frontier;
+    // A patch claims in nondecreasing hops, so a vertex's first entry in its frontier is its
+    // nearest; once that entry is taken the vertex is labelled, and any later entry would be
+    // skipped. So a vertex is queued once per patch (`queued` remembers the last patch only,
+    // and a repeated entry is harmless).
+    loop {
+        let Some(e) = now.pop() else {
+            if later.is_empty() {
+                return false;
+            }
+            std::mem::swap(now, later);
+            now.sort_unstable_by(|a, b| b.cmp(a));
+            continue;
+        };
+        let u = e as u32;
+        if cells[u as usize].label != u32::MAX {
+            continue;
+        }
+        cells[u as usize].label = base + i;
+        let row = cells[u as usize].start..cells[u as usize + 1].start;
+        for &w in &adj.neighbors[row] {
+            let c = &mut cells[w as usize];
+            if c.label == u32::MAX && c.queued != i {
+                c.queued = i;
+                later.push(entry(c.rank, w));
+            }
+        }
+        return true;
     }
 }
 
