@@ -296,31 +296,44 @@ fn refine_round(adj: &Adjacency, colour: &[u64], next: &mut Vec<u64>, scratch: &
     next.extend((0..adj.len()).map(|v| {
         let row = adj.row(v);
         let start = mix(colour[v] ^ 0xA5A5_A5A5);
-        // Most vertices of a mesh have six neighbours or fewer, and their network is 12
-        // exchanges where eight values take 19.
-        if row.len() <= 6 {
-            hash_sorted(start, row, colour, sort6)
-        } else if row.len() <= 8 {
-            hash_sorted(start, row, colour, sort8)
-        } else {
-            scratch.clear();
-            scratch.extend(row.iter().map(|&u| colour[u as usize]));
-            scratch.sort_unstable();
-            scratch.iter().fold(start, |acc, &x| mix(acc ^ x))
+        // Rows of a fixed length need no padding hashed around and no loop, and almost every
+        // vertex of a mesh has five to seven neighbours. Up to six take the 12-exchange
+        // network, where eight values take 19.
+        match row.len() {
+            6 => hash_fixed::<6, 6>(start, row, colour, sort6),
+            5 => hash_fixed::<5, 6>(start, row, colour, sort6),
+            7 => hash_fixed::<7, 8>(start, row, colour, sort8),
+            4 => hash_fixed::<4, 6>(start, row, colour, sort6),
+            8 => hash_fixed::<8, 8>(start, row, colour, sort8),
+            0..=3 => hash_fixed::<3, 6>(start, row, colour, sort6),
+            _ => {
+                scratch.clear();
+                scratch.extend(row.iter().map(|&u| colour[u as usize]));
+                scratch.sort_unstable();
+                scratch.iter().fold(start, |acc, &x| mix(acc ^ x))
+            }
         }
     }));
 }
 
-/// `start` hashed with the colours of `row` (at most `N`), sorted by `sort` with the slots past
-/// the row padded by `u64::MAX`: padding sorts last and is not hashed.
+/// `start` hashed with the colours of `row`, sorted by `sort`. A row of exactly `N` takes an
+/// unrolled path; shorter ones a loop. The slots past the row are padded with `u64::MAX`, which
+/// sorts last and is never hashed.
 #[inline(always)]
-fn hash_sorted<const N: usize>(start: u64, row: &[u32], colour: &[u64], sort: fn(&mut [u64; N])) -> u64 {
-    let mut c = [u64::MAX; N];
+fn hash_fixed<const N: usize, const M: usize>(start: u64, row: &[u32], colour: &[u64], sort: fn(&mut [u64; M])) -> u64 {
+    let mut c = [u64::MAX; M];
+    if let Ok(row) = <&[u32; N]>::try_from(row) {
+        for (x, &u) in c.iter_mut().zip(row) {
+            *x = colour[u as usize];
+        }
+        sort(&mut c);
+        return c[..N].iter().fold(start, |acc, &x| mix(acc ^ x));
+    }
     for (x, &u) in c.iter_mut().zip(row) {
         *x = colour[u as usize];
     }
     sort(&mut c);
-    c[..row.len()].iter().fold(start, |acc, &x| mix(acc ^ x))
+    c[..row.len().min(M)].iter().fold(start, |acc, &x| mix(acc ^ x))
 }
 
 /// Rank = position in (colour, vertex number) order.
@@ -815,6 +828,25 @@ mod tests {
             sorted.sort_unstable();
             sort6(&mut c);
             assert_eq!(c, sorted, "input {bits:06b}");
+        }
+    }
+
+    #[test]
+    fn every_row_length_hashes_as_the_sorted_fold() {
+        // Rows of 3 to 12 neighbours (and colours that include the padding value) against the
+        // plain definition: sort the neighbours' colours, fold them into the vertex's own.
+        let adj = crate::mesh::fixture("stanford-bunny.obj").adjacency();
+        let lengths: std::collections::BTreeSet<usize> = (0..adj.len()).map(|v| adj.row(v).len()).collect();
+        assert!((3..=9).all(|l| lengths.contains(&l)), "{lengths:?}");
+        let colour: Vec<u64> =
+            (0..adj.len() as u64).map(|v| if v % 97 == 0 { u64::MAX } else { mix(v % 5000) }).collect();
+        let mut next = Vec::new();
+        refine_round(&adj, &colour, &mut next, &mut Vec::new());
+        for v in 0..adj.len() {
+            let mut c: Vec<u64> = adj.row(v).iter().map(|&u| colour[u as usize]).collect();
+            c.sort_unstable();
+            let expected = c.iter().fold(mix(colour[v] ^ 0xA5A5_A5A5), |acc, &x| mix(acc ^ x));
+            assert_eq!(next[v], expected, "vertex {v} of {} neighbours", c.len());
         }
     }
 
