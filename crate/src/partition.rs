@@ -10,7 +10,6 @@
 
 use crate::mesh::Adjacency;
 use std::cmp::Reverse;
-use std::collections::VecDeque;
 
 /// Patches of a mesh.
 #[derive(Debug, Clone, PartialEq)]
@@ -175,10 +174,10 @@ struct Scratch {
     /// Per vertex, what growing looks up about it, side by side in memory: growth visits the
     /// vertices of many patches in turn, so it is bound by cache misses.
     cells: Vec<Cell>,
-    /// Breadth-first queue.
-    queue: VecDeque<u32>,
-    /// A breadth-first queue that is only appended to, and the vertices of each patch.
-    fifo: Vec<u32>,
+    /// Breadth-first queue: only appended to (a search reaches each vertex once), and read
+    /// from a moving head.
+    queue: Vec<u32>,
+    /// The vertices of each patch, patch after patch.
     members: Vec<u32>,
     /// Each growing patch's frontier as `rank << 32 | vertex`: those at its current hop level,
     /// best last, and those at the next level, unordered.
@@ -209,8 +208,7 @@ impl Scratch {
         Scratch {
             dist: vec![u32::MAX; rank.len()],
             cells,
-            queue: VecDeque::new(),
-            fifo: Vec::new(),
+            queue: Vec::new(),
             members: Vec::new(),
             frontiers: Vec::new(),
         }
@@ -433,16 +431,18 @@ fn count_distinct(values: &[u64], table: &mut Vec<u64>) -> usize {
 
 /// Breadth-first hop distances from `source` over its component (`dist` is scratch, set to
 /// `u32::MAX` on entry for those vertices).
-fn bfs(adj: &Adjacency, source: u32, dist: &mut [u32], q: &mut VecDeque<u32>) {
+fn bfs(adj: &Adjacency, source: u32, dist: &mut [u32], q: &mut Vec<u32>) {
     q.clear();
     dist[source as usize] = 0;
-    q.push_back(source);
-    while let Some(v) = q.pop_front() {
+    q.push(source);
+    let mut head = 0;
+    while let Some(&v) = q.get(head) {
+        head += 1;
         let d = dist[v as usize] + 1;
         for &u in adj.row(v as usize) {
             if dist[u as usize] == u32::MAX {
                 dist[u as usize] = d;
-                q.push_back(u);
+                q.push(u);
             }
         }
     }
@@ -500,24 +500,19 @@ fn farthest_point_seeds(adj: &Adjacency, comp: &[u32], k: usize, rank: &[u32], s
 /// visited, and each is listed at its new level. Called once per seed (see [`refine_round`] for
 /// why that matters in wasm).
 #[inline(never)]
-fn bring_nearer(
-    adj: &Adjacency,
-    s: u32,
-    rank: &[u32],
-    dist: &mut [u32],
-    levels: &mut [Vec<u64>],
-    q: &mut VecDeque<u32>,
-) {
+fn bring_nearer(adj: &Adjacency, s: u32, rank: &[u32], dist: &mut [u32], levels: &mut [Vec<u64>], q: &mut Vec<u32>) {
     dist[s as usize] = 0;
     q.clear();
-    q.push_back(s);
-    while let Some(v) = q.pop_front() {
+    q.push(s);
+    let mut head = 0;
+    while let Some(&v) = q.get(head) {
+        head += 1;
         let d = dist[v as usize] + 1;
         for &u in adj.row(v as usize) {
             if d < dist[u as usize] {
                 dist[u as usize] = d;
                 levels[d as usize].push(entry(rank[u as usize], u));
-                q.push_back(u);
+                q.push(u);
             }
         }
     }
@@ -634,7 +629,7 @@ fn centres(
     base: u32,
     scratch: &mut Scratch,
 ) -> Vec<u32> {
-    let Scratch { dist, fifo: queue, members, .. } = scratch;
+    let Scratch { dist, queue, members, .. } = scratch;
     let k = seeds.len();
     // The vertices of each patch, by a counting sort on their labels.
     let mut starts = vec![0usize; k + 1];
