@@ -144,6 +144,9 @@ impl WeldedMesh {
             }
             start = end;
         }
+        // The keys are as large as the raw positions and no longer needed: freed before the
+        // faces are built, they do not add to the peak.
+        drop(keyed);
         let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(raw.triangles.len());
         for t in &raw.triangles {
             let w = [raw_to_welded[t[0] as usize], raw_to_welded[t[1] as usize], raw_to_welded[t[2] as usize]];
