@@ -3,6 +3,7 @@
 
 pub mod attack;
 pub mod blind;
+pub mod buckets;
 pub mod classic;
 pub mod code;
 pub mod correspond;

@@ -155,7 +155,7 @@ impl WeldedMesh {
             }
             triangles.push(canonical_rotation(w));
         }
-        let mut triangles = sorted_triangles(positions.len(), triangles);
+        let mut triangles = sorted_triangles(positions.len(), &triangles);
         triangles.dedup();
         let repeated = repeated_faces(&triangles);
         let mut index = 0;
@@ -278,21 +278,9 @@ pub(crate) fn fixture(name: &str) -> WeldedMesh {
 /// Canonically rotated triangles over `n` vertices in lexicographic order: a counting sort on
 /// the first (smallest) index, then a sort of each bucket, whose few faces share that vertex.
 /// Linear, where a comparison sort of all faces was the largest part of a big mesh's weld.
-fn sorted_triangles(n: usize, triangles: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
-    let mut starts = vec![0usize; n + 1];
-    for t in &triangles {
-        starts[t[0] as usize + 1] += 1;
-    }
-    for i in 0..n {
-        starts[i + 1] += starts[i];
-    }
-    let mut next = starts.clone();
-    let mut out = vec![[0u32; 3]; triangles.len()];
-    for t in &triangles {
-        let slot = &mut next[t[0] as usize];
-        out[*slot] = *t;
-        *slot += 1;
-    }
+fn sorted_triangles(n: usize, triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut out = Vec::new();
+    let starts = crate::buckets::group_by_key(triangles, n, |t| t[0] as usize, &mut out);
     for w in starts.windows(2) {
         if w[1] - w[0] > 1 {
             // As one integer, the rest of a face compares in one step.
@@ -644,7 +632,7 @@ mod tests {
         let faces: Vec<[u32; 3]> = (0..400).map(|_| canonical_rotation([next(), next(), next()])).collect();
         let mut expected = faces.clone();
         expected.sort_unstable();
-        let sorted = sorted_triangles(9, faces);
+        let sorted = sorted_triangles(9, &faces);
         assert_eq!(sorted, expected);
         let mut unique = sorted;
         unique.dedup();

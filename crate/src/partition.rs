@@ -631,22 +631,7 @@ fn centres(
 ) -> Vec<u32> {
     let Scratch { dist, queue, members, .. } = scratch;
     let k = seeds.len();
-    // The vertices of each patch, by a counting sort on their labels.
-    let mut starts = vec![0usize; k + 1];
-    for &v in comp {
-        starts[(labels[v as usize] - base) as usize + 1] += 1;
-    }
-    for i in 0..k {
-        starts[i + 1] += starts[i];
-    }
-    let mut next = starts.clone();
-    members.clear();
-    members.resize(comp.len(), 0);
-    for &v in comp {
-        let slot = &mut next[(labels[v as usize] - base) as usize];
-        members[*slot] = v;
-        *slot += 1;
-    }
+    let starts = crate::buckets::group_by_key(comp, k, |&v| (labels[v as usize] - base) as usize, members);
     let mut out = Vec::with_capacity(k);
     for (patch, &seed) in members_of(members, &starts).zip(seeds) {
         queue.clear();
