@@ -6,7 +6,8 @@
 //   npm run bench [-- --runs N] [-- FILE...]
 //   npm run bench -- --profile [FILE...]   time of each phase, Node wasm and native
 //   npm run bench -- --scale none          skip the scale section (bunny, 250k, 1M at 1 and 4
-//                                          workers, classic ratio, batch of 100 copies)
+//                                          workers, growth exponents, classic ratio, batch of
+//                                          100 copies)
 
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
@@ -114,6 +115,46 @@ async function scaleOne(file, workers, runs, scheme) {
   } finally {
     pool.terminate();
   }
+}
+
+/**
+ * Child mode --growth-one: the growth exponent with both meshes in this one process, on the
+ * calling thread, after one untimed call of each operation on the small mesh. In the scale
+ * section the big mesh's single run is its fresh process's first call, partly in V8's baseline
+ * code, and the meshes are timed minutes apart on a host whose speed drifts; here each round
+ * times the small mesh (median of 3) and the big one (one run) back to back, and its ratio gives
+ * the exponent.
+ */
+async function growthOne(smallFile, bigFile, rounds) {
+  const lib = await import(pathToFileURL(join(root, 'dist', 'lib', 'index.js')).href);
+  await lib.ready();
+  const load = (file) => ({ bytes: new Uint8Array(readFileSync(file)), name: basename(file) });
+  const small = load(smallFile);
+  const big = load(bigFile);
+  const opts = { key: KEY, message: MESSAGE, transfer: false };
+  const embed = (m) => lib.embedFile(m.bytes, m.name, opts);
+  const informed = (m, marked) =>
+    lib.extractFile(marked, m.name, { ...opts, original: { bytes: m.bytes, name: m.name } });
+  const smallMarked = (await embed(small)).bytes;
+  await informed(small, smallMarked);
+  const out = [];
+  let vertices = {};
+  for (let r = 0; r < rounds; r++) {
+    const se = await timed(3, () => embed(small));
+    const be = await timed(1, () => embed(big));
+    const si = await timed(3, () => informed(small, se.last.bytes));
+    const bi = await timed(1, () => informed(big, be.last.bytes));
+    vertices = { small: se.last.report.weldedVertices, big: be.last.report.weldedVertices };
+    const ok = [si, bi].every((x) => x.last.detected && x.last.bitErrors === 0);
+    out.push({
+      smallEmbed: se.seconds,
+      bigEmbed: be.seconds,
+      smallInformed: si.seconds,
+      bigInformed: bi.seconds,
+      ok,
+    });
+  }
+  console.log(JSON.stringify({ file: big.name, small: small.name, vertices, rounds: out }));
 }
 
 /** Child mode --batch-one: one embed, then `copies` copies from one prepared mesh. */
@@ -308,6 +349,15 @@ function scaleSection(names, runs) {
   const batch = names.includes('bunny')
     ? child(['--batch-one', bunny, '--copies', '100'], 'bunny, 100 copies')
     : undefined;
+  const largest = names.filter((n) => n !== 'bunny').pop();
+  const growth =
+    names.includes('bunny') && largest !== undefined
+      ? child(
+          ['--growth-one', `${bunny},${SCALE_MESHES[largest]()}`, '--rounds', '2'],
+          `growth ${largest}`,
+          `bunny and ${largest} in one process`,
+        )
+      : undefined;
 
   console.log(
     '\nScale (Node wasm; each configuration in its own process; peak RSS of that process;\n' +
@@ -341,6 +391,28 @@ function scaleSection(names, runs) {
         `(informed); O(V log V) would be e = ${vlogv.toFixed(2)}`,
     );
   }
+  if (growth !== undefined) {
+    if (growth.error !== undefined) {
+      console.log(`growth in one process: ${growth.error}`);
+    } else {
+      const v = growth.vertices.big / growth.vertices.small;
+      const e = (key) =>
+        growth.rounds
+          .map((r) => (Math.log(r[`big${key}`] / r[`small${key}`]) / Math.log(v)).toFixed(2))
+          .join(', ');
+      const vlogv =
+        1 + Math.log(Math.log(growth.vertices.big) / Math.log(growth.vertices.small)) / Math.log(v);
+      const secs = (key) => growth.rounds.map((r) => fmt(r[key])).join(', ');
+      console.log(
+        `growth ${growth.small} -> ${growth.file} in one process (calling thread, warmed up; ` +
+          `${growth.rounds.length} rounds, each timing both meshes back to back): e = ${e('Embed')} ` +
+          `(embed: ${secs('smallEmbed')} s against ${secs('bigEmbed')} s), ${e('Informed')} ` +
+          `(informed: ${secs('smallInformed')} s against ${secs('bigInformed')} s); ` +
+          `O(V log V) would be e = ${vlogv.toFixed(2)}` +
+          (growth.rounds.every((r) => r.ok) ? '' : ' (MARK NOT READ BACK)'),
+      );
+    }
+  }
   if (classic !== undefined && small !== undefined) {
     console.log(
       `classic (dense bases) on the bunny, 1 worker: embed ${fmt(classic.embedSeconds)} s, ` +
@@ -358,7 +430,12 @@ function scaleSection(names, runs) {
           (batch.exact ? '' : ' (PAYLOAD MISMATCH)'),
     );
   }
-  return [...rows, classic, batch].filter((r) => r !== undefined);
+  const growthFailed =
+    growth !== undefined && growth.error === undefined && !growth.rounds.every((r) => r.ok)
+      ? [{ file: growth.file, detected: false }]
+      : [];
+  const growthError = growth?.error !== undefined ? [growth] : [];
+  return [...rows, classic, batch, ...growthFailed, ...growthError].filter((r) => r !== undefined);
 }
 
 async function main() {
@@ -370,6 +447,8 @@ async function main() {
       scale: { type: 'string', default: 'bunny,250k,1m' },
       'scale-one': { type: 'string' },
       'batch-one': { type: 'string' },
+      'growth-one': { type: 'string' },
+      rounds: { type: 'string', default: '2' },
       workers: { type: 'string', default: '1' },
       scheme: { type: 'string' },
       copies: { type: 'string', default: '100' },
@@ -380,6 +459,10 @@ async function main() {
   if (!Number.isInteger(runs) || runs < 1) throw new Error(`--runs must be a positive integer`);
   if (values['scale-one'] !== undefined) {
     return scaleOne(values['scale-one'], Number(values.workers), runs, values.scheme);
+  }
+  if (values['growth-one'] !== undefined) {
+    const [smallFile, bigFile] = values['growth-one'].split(',');
+    return growthOne(smallFile, bigFile, Number(values.rounds));
   }
   if (values['batch-one'] !== undefined) {
     return batchOne(values['batch-one'], Number(values.copies));
