@@ -9,6 +9,7 @@ pub mod code;
 pub mod correspond;
 pub mod error;
 pub mod formats;
+pub mod heap;
 pub mod key;
 pub mod lanczos;
 pub mod lanes;

@@ -7,7 +7,7 @@ use crate::key::Key;
 use crate::mesh::{RawMesh, WeldedMesh};
 use crate::model::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
 use crate::payload::{self, PAYLOAD_BITS};
-use crate::{blind, classic, correspond, metrics, resample, robust};
+use crate::{blind, classic, correspond, heap, metrics, resample, robust};
 use serde::Serialize;
 
 /// What to embed and how.
@@ -167,6 +167,14 @@ fn check_size(scheme: &str, vertices: usize, limits: &[(&str, usize)]) -> Result
     }
 }
 
+/// Admits a welded mesh of `vertices` for `scheme`: refused beyond the size limits, else its
+/// working memory is taken ahead ([`heap::reserve_for`]), so a refused mesh grows nothing.
+fn admit(scheme: &str, vertices: usize) -> Result<()> {
+    check_size(scheme, vertices, size_limits())?;
+    heap::reserve_for(vertices);
+    Ok(())
+}
+
 fn size_limits() -> &'static [(&'static str, usize)] {
     if cfg!(target_arch = "wasm32") {
         &WASM_VERTEX_LIMITS
@@ -177,7 +185,7 @@ fn size_limits() -> &'static [(&'static str, usize)] {
 
 /// The model a scheme needs: every harmonic for `classic`, the low band for `robust`.
 fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
-    check_size(scheme, mesh.vertex_count(), size_limits())?;
+    admit(scheme, mesh.vertex_count())?;
     ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, harmonics_for(scheme)).finish(&mut |_, _| {})
 }
 
@@ -371,7 +379,7 @@ impl Prepared {
     fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
         let scheme = scheme_name(scheme)?;
         let welded = WeldedMesh::weld(raw)?;
-        check_size(scheme, welded.vertex_count(), size_limits())?;
+        admit(scheme, welded.vertex_count())?;
         let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics_for(scheme));
         Ok(Prepared {
             scheme,
@@ -602,7 +610,7 @@ fn prepare_suspect_against(
             SuspectEvidence::Corresponded(correspond::nearest_vertices(&mesh.positions, &suspect.positions))
         }
         (_, Some(mesh)) => {
-            check_size(scheme, suspect.vertex_count(), size_limits())?;
+            admit(scheme, suspect.vertex_count())?;
             let suspect_raw = RawMesh { positions: suspect.positions, triangles: suspect.triangles };
             let (reg, resampled) =
                 resample::register_and_resample(mesh, &suspect_raw, &resample::ResampleOptions::default())?;

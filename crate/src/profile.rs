@@ -57,6 +57,8 @@ pub fn profile(name: &str, bytes: &[u8], clock: &mut dyn FnMut() -> f64) -> Resu
     t.lap("embed", "read");
     let welded = WeldedMesh::weld(doc.mesh())?;
     t.lap("embed", "weld");
+    // As the pipeline does once a mesh is admitted.
+    crate::heap::reserve_for(welded.vertex_count());
     let original = timed_model(welded, &mut t, "embed")?;
     let marked = robust::embed(&original, &key, message, robust::DEFAULT_STRENGTH)?;
     t.lap("embed", "mark");
