@@ -78,7 +78,9 @@ export async function loadCore(): Promise<Core> {
 
 /**
  * Current size of the wasm linear memory in bytes (it only grows), or 0 before loading: the
- * high-water mark of what the core has needed so far.
+ * high-water mark of what the core has taken so far. Once a mesh is admitted the core takes
+ * part of its working memory ahead, in one step, so this can exceed what it has touched; pages
+ * never touched take no physical memory.
  *
  * @example
  * ```ts
