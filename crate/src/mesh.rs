@@ -147,15 +147,15 @@ impl WeldedMesh {
         // The keys are as large as the raw positions and no longer needed: freed before the
         // faces are built, they do not add to the peak.
         drop(keyed);
-        let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(raw.triangles.len());
+        let mut faces: Vec<[u32; 3]> = Vec::with_capacity(raw.triangles.len());
         for t in &raw.triangles {
             let w = [raw_to_welded[t[0] as usize], raw_to_welded[t[1] as usize], raw_to_welded[t[2] as usize]];
             if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
                 continue;
             }
-            triangles.push(canonical_rotation(w));
+            faces.push(canonical_rotation(w));
         }
-        let mut triangles = sorted_triangles(positions.len(), &triangles);
+        let mut triangles = sorted_triangles(positions.len(), faces);
         triangles.dedup();
         let repeated = repeated_faces(&triangles);
         let mut index = 0;
@@ -278,9 +278,11 @@ pub(crate) fn fixture(name: &str) -> WeldedMesh {
 /// Canonically rotated triangles over `n` vertices in lexicographic order: a counting sort on
 /// the first (smallest) index, then a sort of each bucket, whose few faces share that vertex.
 /// Linear, where a comparison sort of all faces was the largest part of a big mesh's weld.
-fn sorted_triangles(n: usize, triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
+/// Takes the faces by value so the unsorted list is freed once grouped.
+fn sorted_triangles(n: usize, triangles: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
     let mut out = Vec::new();
-    let starts = crate::buckets::group_by_key(triangles, n, |t| t[0] as usize, &mut out);
+    let starts = crate::buckets::group_by_key(&triangles, n, |t| t[0] as usize, &mut out);
+    drop(triangles);
     for w in starts.windows(2) {
         if w[1] - w[0] > 1 {
             // As one integer, the rest of a face compares in one step.
@@ -632,7 +634,7 @@ mod tests {
         let faces: Vec<[u32; 3]> = (0..400).map(|_| canonical_rotation([next(), next(), next()])).collect();
         let mut expected = faces.clone();
         expected.sort_unstable();
-        let sorted = sorted_triangles(9, &faces);
+        let sorted = sorted_triangles(9, faces.clone());
         assert_eq!(sorted, expected);
         let mut unique = sorted;
         unique.dedup();
