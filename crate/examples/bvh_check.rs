@@ -6,8 +6,8 @@
 //! `bvh_check [--runs N] FILE...`
 mod common;
 use common::{digest, median, read_mesh, runs_and_files, DIGEST_START};
+use meshmark::mesh::spatial::TriangleBvh;
 use meshmark::mesh::{vertex_normals, WeldedMesh};
-use meshmark::spatial::TriangleBvh;
 use std::time::Instant;
 
 fn main() {

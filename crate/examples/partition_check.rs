@@ -6,8 +6,8 @@
 //! `partition_check [--runs N] [--targets 500,37] FILE...`
 mod common;
 use common::{digest, median, read_mesh, DIGEST_START};
+use meshmark::mesh::partition::{partition, structural_rank};
 use meshmark::mesh::{RawMesh, WeldedMesh};
-use meshmark::partition::{partition, structural_rank};
 use std::time::Instant;
 
 /// A `w × h` grid of squares split into triangles, offset by `dx`.

@@ -6,7 +6,7 @@ fn main() {
     for path in std::env::args().collect::<Vec<_>>().drain(1..) {
         let bytes = std::fs::read(&path).unwrap();
         let name = std::path::Path::new(&path).file_name().unwrap().to_string_lossy().to_string();
-        for &s in meshmark::classic::STRENGTH_GRID {
+        for &s in meshmark::schemes::classic::STRENGTH_GRID {
             let opts = EmbedOptions {
                 key: "seed-table".into(),
                 message: "hex:0123456789abcdef".into(),

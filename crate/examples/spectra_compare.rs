@@ -3,8 +3,8 @@
 //! differences. `cargo run --release --example spectra_compare -- mesh.obj [--runs N] [--no-dense]`; with
 //! `--runs N` the Lanczos pass is repeated N times and its median printed (the dense one once).
 
+use meshmark::mesh::partition::partition;
 use meshmark::mesh::WeldedMesh;
-use meshmark::partition::partition;
 use meshmark::spectral::PatchBasis;
 use std::time::Instant;
 fn main() {
@@ -13,7 +13,7 @@ fn main() {
     let runs: usize =
         args.iter().position(|a| a == "--runs").and_then(|i| args.get(i + 1)).and_then(|r| r.parse().ok()).unwrap_or(1);
     let bytes = std::fs::read(path).unwrap();
-    let doc = meshmark::formats::read(path, &bytes).unwrap();
+    let doc = meshmark::io::read(path, &bytes).unwrap();
     let m = WeldedMesh::weld(doc.mesh()).unwrap();
     let adj = m.adjacency();
     let t = Instant::now();
@@ -27,8 +27,12 @@ fn main() {
             .patches
             .iter()
             .map(|patch| {
-                PatchBasis::compute_low(patch, &adj, meshmark::robust::harmonics_needed(patch.len(), p.patches.len()))
-                    .unwrap()
+                PatchBasis::compute_low(
+                    patch,
+                    &adj,
+                    meshmark::schemes::robust::harmonics_needed(patch.len(), p.patches.len()),
+                )
+                .unwrap()
             })
             .collect::<Vec<_>>();
         times.push(t.elapsed().as_secs_f64());

@@ -2,32 +2,14 @@
 //! Pure Rust, compiled natively and to WebAssembly; every front (app, npm library, CLI) runs this core.
 
 pub mod attack;
-pub mod blind;
-pub mod buckets;
-pub mod classic;
-pub mod code;
-pub mod correspond;
 pub mod error;
-pub mod formats;
-pub mod heap;
-pub mod key;
-pub mod lanczos;
-pub mod lanes;
+pub mod io;
 pub mod mesh;
-pub mod metrics;
-pub mod minmax;
-pub mod model;
-pub mod partition;
-pub mod payload;
+pub mod numeric;
 pub mod pipeline;
-pub mod profile;
-pub mod register;
-pub mod resample;
-pub mod robust;
-pub mod sparse_ldl;
-pub mod spatial;
+pub mod schemes;
 pub mod spectral;
-pub mod tridiagonal;
+pub mod verify;
 pub mod wasm;
 
 pub use error::{MeshmarkError, Result};

@@ -5,8 +5,8 @@
 mod common;
 use common::*;
 use meshmark::attack::{self, AttackRng, EdgeTopology, STANDARD};
+use meshmark::mesh::spatial::{closest_point_on_triangle, TriangleBvh};
 use meshmark::mesh::{cross, dist2, dot, norm, sub, RawMesh, WeldedMesh};
-use meshmark::spatial::{closest_point_on_triangle, TriangleBvh};
 
 fn boundary_edges(tris: &[[u32; 3]]) -> usize {
     let t = EdgeTopology::new(tris);

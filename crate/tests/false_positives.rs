@@ -7,7 +7,7 @@ use meshmark::pipeline::{embed_mesh, prepare_original, prepare_suspect, read_pre
 
 fn fixture(name: &str) -> RawMesh {
     let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
-    meshmark::formats::read(name, &std::fs::read(path).unwrap()).unwrap().mesh().clone()
+    meshmark::io::read(name, &std::fs::read(path).unwrap()).unwrap().mesh().clone()
 }
 
 fn keys(n: usize, salt: &str) -> impl Iterator<Item = ExtractOptions> + '_ {

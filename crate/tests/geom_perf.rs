@@ -6,8 +6,8 @@
 mod common;
 use common::*;
 use meshmark::attack;
-use meshmark::register::{Reference, RegisterOptions};
-use meshmark::resample::{resample, ResampleOptions};
+use meshmark::verify::register::{Reference, RegisterOptions};
+use meshmark::verify::resample::{resample, ResampleOptions};
 
 fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (T, f64) {
     let t = cpu_seconds();

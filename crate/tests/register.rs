@@ -6,7 +6,7 @@ use common::*;
 use meshmark::attack;
 use meshmark::mesh::{norm, sub, RawMesh};
 use meshmark::pipeline::{embed_file, extract_file, EmbedOptions, ExtractOptions};
-use meshmark::register::{register, Reference, RegisterOptions, Similarity};
+use meshmark::verify::register::{register, Reference, RegisterOptions, Similarity};
 use meshmark::MeshmarkError;
 
 /// Attacks `mesh`, renumbers it and moves it by a random similarity; registers it back and
@@ -250,5 +250,5 @@ fn a_moved_suspect_registers_as_the_search_does() {
 }
 
 fn welded_bytes(name: &str, bytes: &[u8]) -> meshmark::mesh::WeldedMesh {
-    meshmark::mesh::WeldedMesh::weld(meshmark::formats::read(name, bytes).unwrap().mesh()).unwrap()
+    meshmark::mesh::WeldedMesh::weld(meshmark::io::read(name, bytes).unwrap().mesh()).unwrap()
 }

@@ -7,7 +7,7 @@
 mod common;
 use common::*;
 use meshmark::attack;
-use meshmark::register::{Reference, RegisterOptions};
+use meshmark::verify::register::{Reference, RegisterOptions};
 
 fn env(k: &str, d: &str) -> String {
     std::env::var(k).unwrap_or(d.into())

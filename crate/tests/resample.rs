@@ -6,9 +6,9 @@ mod common;
 use common::*;
 use meshmark::attack::{self, AttackRng};
 use meshmark::mesh::{dot, norm, sub, WeldedMesh};
-use meshmark::resample::{register_and_resample, resample, ResampleOptions, Source};
+use meshmark::verify::resample::{register_and_resample, resample, ResampleOptions, Source};
 
-fn run(w: &WeldedMesh, suspect: &meshmark::mesh::RawMesh) -> meshmark::resample::Resampled {
+fn run(w: &WeldedMesh, suspect: &meshmark::mesh::RawMesh) -> meshmark::verify::resample::Resampled {
     resample(
         &w.positions,
         &w.triangles,

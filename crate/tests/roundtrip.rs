@@ -12,7 +12,7 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.path())
-        .filter(|p| meshmark::formats::detect(&p.file_name().unwrap().to_string_lossy(), &[]).is_ok())
+        .filter(|p| meshmark::io::detect(&p.file_name().unwrap().to_string_lossy(), &[]).is_ok())
         .filter(|p| !p.to_string_lossy().contains("bunny")) // the bunny has a suite of its own
         .map(|p| (p.file_name().unwrap().to_string_lossy().to_string(), std::fs::read(&p).unwrap()))
         .collect();
@@ -97,7 +97,7 @@ fn renumbered_copy_reads_back_blind_and_informed() {
     let bytes = fixtures().into_iter().find(|(n, _)| n == name).unwrap().1;
     let opts = EmbedOptions { key: "renumber".into(), message: "hex:a5a5f00d12345678".into(), ..Default::default() };
     let (marked, _) = embed_file(name, &bytes, &opts).unwrap();
-    let doc = meshmark::formats::read(name, &marked).unwrap();
+    let doc = meshmark::io::read(name, &marked).unwrap();
     let m = doc.mesh();
     let mut rng = ChaCha20Rng::seed_from_u64(7);
     let n = m.positions.len();
@@ -167,8 +167,8 @@ fn classic_reproduces_the_seed_on_the_bunny() {
     assert_eq!(x.bit_errors, Some(0), "{x:?}");
     assert!(x.detected);
     // The 1,113 unreferenced vertices come out unchanged.
-    let before = meshmark::formats::read("a.obj", &bytes).unwrap();
-    let after = meshmark::formats::read("a.obj", &marked).unwrap();
+    let before = meshmark::io::read("a.obj", &bytes).unwrap();
+    let after = meshmark::io::read("a.obj", &marked).unwrap();
     let welded = meshmark::mesh::WeldedMesh::weld(before.mesh()).unwrap();
     let unreferenced: Vec<usize> = (0..before.mesh().positions.len())
         .filter(|&i| welded.raw_to_welded[i] == meshmark::mesh::UNREFERENCED)

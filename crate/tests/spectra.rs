@@ -5,10 +5,10 @@
 
 mod common;
 
-use meshmark::model::DEFAULT_PATCH_SIZE;
-use meshmark::partition::partition;
-use meshmark::robust::harmonics_needed;
+use meshmark::mesh::partition::partition;
+use meshmark::schemes::robust::harmonics_needed;
 use meshmark::spectral::PatchBasis;
+use meshmark::spectral::DEFAULT_PATCH_SIZE;
 
 fn fixture_names() -> Vec<String> {
     let dir = format!("{}/../tests/fixtures/meshes", env!("CARGO_MANIFEST_DIR"));
@@ -16,7 +16,7 @@ fn fixture_names() -> Vec<String> {
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().to_string())
-        .filter(|n| meshmark::formats::detect(n, &[]).is_ok())
+        .filter(|n| meshmark::io::detect(n, &[]).is_ok())
         .collect();
     names.sort();
     names

@@ -23,7 +23,7 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 pub fn read_mesh(path: &str) -> (String, RawMesh) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let name = std::path::Path::new(path).file_name().unwrap().to_string_lossy().to_string();
-    let raw = meshmark::formats::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}")).mesh().clone();
+    let raw = meshmark::io::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}")).mesh().clone();
     (name, raw)
 }
 

@@ -3,7 +3,7 @@
 //! moves vertices and the format stays, else as a new file of the chosen format).
 
 use crate::error::{MeshmarkError, Result};
-use crate::formats::{self, FormatKind};
+use crate::io::{self, FormatKind};
 use serde::Serialize;
 
 /// What an attack did to a file, with the names the CLI's JSON uses.
@@ -48,14 +48,14 @@ pub fn attack_file(
     seed: u64,
     out_name: Option<&str>,
 ) -> Result<(Vec<u8>, AttackReport)> {
-    let doc = formats::read(name_in, bytes)?;
+    let doc = io::read(name_in, bytes)?;
     let kind = match out_name {
         Some(n) => kind_for_name(n)?,
         None => doc.kind(),
     };
     let attacked = super::apply(attack, level, doc.mesh(), seed)?;
     let in_place = kind == doc.kind() && super::moves_vertices_only(attack);
-    let out = if in_place { doc.write(&attacked.positions)? } else { formats::fresh::write_new(kind, &attacked) };
+    let out = if in_place { doc.write(&attacked.positions)? } else { io::fresh::write_new(kind, &attacked) };
     let report = AttackReport {
         attack: attack.to_string(),
         level,
@@ -73,7 +73,7 @@ pub fn attack_file(
 /// The format an output file name asks for, by its extension alone.
 fn kind_for_name(name: &str) -> Result<FormatKind> {
     // With no content to look at, detect decides by the extension or fails.
-    formats::detect(name, &[])
+    io::detect(name, &[])
         .map_err(|_| MeshmarkError::InvalidArgument(format!("cannot tell the output format from the name '{name}'")))
 }
 
@@ -99,7 +99,7 @@ mod tests {
         assert!(!r.in_place);
         assert_eq!(r.format, "PLY");
         assert_eq!(r.faces, 32);
-        let doc = formats::read("x.ply", &out).unwrap();
+        let doc = io::read("x.ply", &out).unwrap();
         assert_eq!(doc.mesh().triangles.len(), 32);
     }
 

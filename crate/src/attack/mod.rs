@@ -193,7 +193,7 @@ impl AttackRng {
                 break q.map(|x| x / l);
             }
         };
-        crate::register::quaternion_to_matrix(q)
+        crate::verify::register::quaternion_to_matrix(q)
     }
 
     /// A random permutation of `0..n` (Fisher–Yates): `p[new] = old`.

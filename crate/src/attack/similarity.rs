@@ -3,7 +3,7 @@
 
 use super::AttackRng;
 use crate::mesh::{bbox_diagonal, RawMesh};
-use crate::register::Similarity;
+use crate::verify::register::Similarity;
 
 /// Draws the random similarity the attack applies to a mesh of bounding-box diagonal `diag`.
 pub fn random_similarity(seed: u64, diag: f64) -> Similarity {

@@ -45,7 +45,7 @@ fn main() {
         if profile {
             let started = Instant::now();
             let mut clock = || started.elapsed().as_secs_f64();
-            match meshmark::profile::profile(&name, &bytes, &mut clock) {
+            match meshmark::pipeline::profile::profile(&name, &bytes, &mut clock) {
                 Ok(phases) => println!(
                     "{{\"file\":\"{name}\",\"profile\":{}}}",
                     serde_json::to_string(&phases).expect("phases serialize")

@@ -44,7 +44,7 @@ fn main() {
     for path in &files {
         let name = std::path::Path::new(path).file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
         let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let raw = meshmark::formats::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}")).mesh().clone();
+        let raw = meshmark::io::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}")).mesh().clone();
         for scheme in &schemes {
             let n_keys = if scheme == "classic" { classic_keys } else { keys };
             let original = prepare_original(&raw, Some(scheme)).unwrap_or_else(|e| panic!("{name}: {e}"));

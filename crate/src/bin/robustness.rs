@@ -51,7 +51,7 @@ fn main() {
     for path in &files {
         let name = std::path::Path::new(path).file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
         let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let doc = meshmark::formats::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let doc = meshmark::io::read(&name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}"));
         let raw = doc.mesh().clone();
         for scheme in &schemes {
             let prepared = match prepare_original(&raw, Some(scheme)) {

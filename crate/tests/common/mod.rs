@@ -7,7 +7,7 @@ use meshmark::mesh::{RawMesh, WeldedMesh};
 pub fn load(name: &str) -> RawMesh {
     let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    meshmark::formats::read(name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}")).mesh().clone()
+    meshmark::io::read(name, &bytes).unwrap_or_else(|e| panic!("{path}: {e}")).mesh().clone()
 }
 
 /// Loads and welds a fixture.

@@ -1,0 +1,648 @@
+//! Indexed triangle meshes: the raw mesh a file gives, and the welded, canonical mesh every
+//! computation runs on (coincident positions merged, vertices numbered by position so results
+//! do not depend on the file's vertex order, unreferenced vertices and bad faces set aside).
+
+use crate::error::{MeshmarkError, Result};
+
+/// Sentinel in [`WeldedMesh::raw_to_welded`] for a raw vertex no face uses.
+pub const UNREFERENCED: u32 = u32::MAX;
+
+/// A mesh as read from a file: every vertex the file lists, faces already triangulated.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RawMesh {
+    /// Vertex positions in file order.
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl RawMesh {
+    /// Checks indices and coordinates: every index in range, every referenced coordinate finite.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.positions.len();
+        let mut used = vec![false; n];
+        for (f, t) in self.triangles.iter().enumerate() {
+            for &i in t {
+                if i as usize >= n {
+                    return Err(MeshmarkError::IndexOutOfRange { face: f, index: i as i64, vertices: n });
+                }
+                used[i as usize] = true;
+            }
+        }
+        for (v, p) in self.positions.iter().enumerate() {
+            if used[v] && !p.iter().all(|c| c.is_finite()) {
+                return Err(MeshmarkError::NonFinite { vertex: v });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Side of the grid cells that order welded vertices: about 1/1024 of the bounding-box diagonal of
+/// the vertices `used`, rounded down to a power of two so that the small change a mark makes to
+/// the diagonal leaves it as it is. The grid's origin is the coordinate origin, not the box's
+/// corner, which a mark moves.
+fn coarse_cell(positions: &[[f64; 3]], used: &[u32]) -> f64 {
+    let pts: Vec<[f64; 3]> = used.iter().map(|&i| positions[i as usize]).collect();
+    let d = bbox_diagonal(&pts);
+    if !(d.is_finite() && d > 0.0) {
+        return 1.0;
+    }
+    2f64.powi((d / 1024.0).log2().floor() as i32)
+}
+
+/// The welded, canonical mesh: one vertex per distinct referenced position, numbered by coarse
+/// grid cell, then lexicographic position order; triangles canonical (smallest index first), sorted,
+/// without degenerate or duplicate faces.
+#[derive(Debug, Clone)]
+pub struct WeldedMesh {
+    /// Distinct positions, sorted by grid cell (see `coarse_cell`), then lexicographically.
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles over `positions`, canonical and sorted.
+    pub triangles: Vec<[u32; 3]>,
+    /// For each raw vertex its welded vertex, or [`UNREFERENCED`].
+    pub raw_to_welded: Vec<u32>,
+}
+
+impl WeldedMesh {
+    /// Welds a raw mesh. Fails on bad indices, non-finite coordinates or no usable face.
+    pub fn weld(raw: &RawMesh) -> Result<Self> {
+        raw.validate()?;
+        let n = raw.positions.len();
+        let mut used = vec![false; n];
+        for t in &raw.triangles {
+            for &i in t {
+                used[i as usize] = true;
+            }
+        }
+        let mut order: Vec<u32> = (0..n as u32).filter(|&i| used[i as usize]).collect();
+        // Ordered by a coarse grid cell first, exact position second. The order is what the
+        // structural partition falls back on where connectivity cannot tell vertices apart
+        // (identical components, regular grids), and a mark moves vertices by far less than a
+        // cell: ordered by exact coordinates, vertices on one axis-aligned plane would swap
+        // places under the mark and the marked copy would get other patches.
+        let cell = coarse_cell(&raw.positions, &order);
+        // The whole sort key (cell, position, index), computed once per vertex as integers in
+        // lexicographic order (x, then y, then z; −0 equals +0): comparisons then touch no other
+        // memory and take no float branches. The index makes every key distinct, so an unstable
+        // sort gives the one order.
+        let mut keyed: Vec<([u64; 6], u32)> = order
+            .iter()
+            .map(|&i| {
+                let p = raw.positions[i as usize];
+                let c = p.map(|x| (x / cell).floor());
+                ([c[0], c[1], c[2], p[0], p[1], p[2]].map(total_order_key), i)
+            })
+            .collect();
+        keyed.sort_unstable();
+        order.clear();
+        order.extend(keyed.iter().map(|&(_, i)| i));
+        // Equal positions compare by their keys, which lie in sorted order: the positions
+        // themselves, in that order, were a cache miss each on a big mesh.
+        let same_position = |a: usize, b: usize| keyed[a].0[3..] == keyed[b].0[3..];
+        let mut raw_to_welded = vec![UNREFERENCED; n];
+        let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
+        // Raw vertices that share their position with another: only they need the two-edge
+        // test below, so only their rings are collected.
+        let mut shared = vec![false; n];
+        for j in 1..order.len() {
+            if same_position(j - 1, j) {
+                shared[order[j - 1] as usize] = true;
+                shared[order[j] as usize] = true;
+            }
+        }
+        let near = RawNeighbours::new(raw, &shared);
+        let mut start = 0;
+        while start < order.len() {
+            // The keys hold `x + 0.0` exactly: the position the group welds to.
+            let p: [f64; 3] = std::array::from_fn(|k| from_order_key(keyed[start].0[3 + k]));
+            let mut end = start + 1;
+            while end < order.len() && same_position(start, end) {
+                end += 1;
+            }
+            if end == start + 1 {
+                raw_to_welded[order[start] as usize] = positions.len() as u32;
+                positions.push(p);
+                start = end;
+                continue;
+            }
+            // Copies of one vertex (seams, STL facets) never lie within two edges of each other;
+            // vertices that do were distinct and only collided (e.g. after quantization): they
+            // stay apart, so the connectivity, and with it the patches, survive.
+            let mut classes: Vec<Vec<u32>> = Vec::new();
+            for &r in &order[start..end] {
+                match classes.iter_mut().find(|c| c.iter().all(|&m| !near.close(m, r))) {
+                    Some(c) => c.push(r),
+                    None => classes.push(vec![r]),
+                }
+            }
+            for class in classes {
+                positions.push(p);
+                for r in class {
+                    raw_to_welded[r as usize] = (positions.len() - 1) as u32;
+                }
+            }
+            start = end;
+        }
+        // The keys are as large as the raw positions and no longer needed: freed before the
+        // faces are built, they do not add to the peak.
+        drop(keyed);
+        let mut faces: Vec<[u32; 3]> = Vec::with_capacity(raw.triangles.len());
+        for t in &raw.triangles {
+            let w = [raw_to_welded[t[0] as usize], raw_to_welded[t[1] as usize], raw_to_welded[t[2] as usize]];
+            if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
+                continue;
+            }
+            faces.push(canonical_rotation(w));
+        }
+        let mut triangles = sorted_triangles(positions.len(), faces);
+        triangles.dedup();
+        let repeated = repeated_faces(&triangles);
+        let mut index = 0;
+        triangles.retain(|_| {
+            index += 1;
+            !repeated[index - 1]
+        });
+        let has_area = |t: &[u32; 3]| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            norm(cross(sub(b, a), sub(c, a))) > 0.0
+        };
+        if !triangles.iter().any(has_area) {
+            return Err(MeshmarkError::NoFaces);
+        }
+        // Vertices only used by degenerate faces stay in `positions` (they have no neighbours);
+        // drop them so every welded vertex belongs to a face.
+        let mut has_face = vec![false; positions.len()];
+        for t in &triangles {
+            for &i in t {
+                has_face[i as usize] = true;
+            }
+        }
+        if has_face.iter().any(|&h| !h) {
+            let mut remap = vec![UNREFERENCED; positions.len()];
+            let mut kept = Vec::with_capacity(positions.len());
+            for (i, p) in positions.iter().enumerate() {
+                if has_face[i] {
+                    remap[i] = kept.len() as u32;
+                    kept.push(*p);
+                }
+            }
+            for t in &mut triangles {
+                *t = [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]];
+            }
+            for w in &mut raw_to_welded {
+                if *w != UNREFERENCED {
+                    *w = remap[*w as usize];
+                }
+            }
+            positions = kept;
+        }
+        Ok(WeldedMesh { positions, triangles, raw_to_welded })
+    }
+
+    /// Number of welded vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Writes welded positions back to every raw vertex; unreferenced raw vertices keep theirs.
+    /// Every duplicate of a seam vertex gets the same new position, so no crack opens.
+    pub fn unweld(&self, raw_positions: &[[f64; 3]], welded: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        raw_positions
+            .iter()
+            .zip(&self.raw_to_welded)
+            .map(|(p, &w)| if w == UNREFERENCED { *p } else { welded[w as usize] })
+            .collect()
+    }
+
+    /// Vertex adjacency in compressed rows, each row sorted.
+    pub fn adjacency(&self) -> Adjacency {
+        Adjacency::from_triangles(self.positions.len(), &self.triangles)
+    }
+
+    /// Length of the diagonal of the axis-aligned bounding box.
+    pub fn bbox_diagonal(&self) -> f64 {
+        bbox_diagonal(&self.positions)
+    }
+
+    /// Area-weighted vertex normals (unit length; zero where undefined).
+    pub fn vertex_normals(&self) -> Vec<[f64; 3]> {
+        vertex_normals(&self.positions, &self.triangles)
+    }
+}
+
+/// Raw vertex neighbourhoods, built only for vertices that share a position with another.
+struct RawNeighbours {
+    rows: std::collections::HashMap<u32, Vec<u32>>,
+}
+
+impl RawNeighbours {
+    /// Rings of the raw vertices marked in `shared`.
+    fn new(raw: &RawMesh, shared: &[bool]) -> RawNeighbours {
+        let mut rows: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
+        let wanted = shared;
+        for t in &raw.triangles {
+            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                if wanted[a as usize] {
+                    rows.entry(a).or_default().push(b);
+                }
+                if wanted[b as usize] {
+                    rows.entry(b).or_default().push(a);
+                }
+            }
+        }
+        for r in rows.values_mut() {
+            r.sort_unstable();
+            r.dedup();
+        }
+        RawNeighbours { rows }
+    }
+
+    /// Whether raw vertices `a` and `b` are within two edges of each other.
+    fn close(&self, a: u32, b: u32) -> bool {
+        let (Some(ra), Some(rb)) = (self.rows.get(&a), self.rows.get(&b)) else {
+            return false;
+        };
+        ra.binary_search(&b).is_ok() || ra.iter().any(|x| rb.binary_search(x).is_ok())
+    }
+}
+
+/// A welded mesh from `tests/fixtures/meshes`, for the unit tests of every module.
+#[cfg(test)]
+pub(crate) fn fixture(name: &str) -> WeldedMesh {
+    let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
+    let doc = crate::io::read(name, &std::fs::read(path).unwrap()).unwrap();
+    WeldedMesh::weld(doc.mesh()).unwrap()
+}
+
+/// Canonically rotated triangles over `n` vertices in lexicographic order: a counting sort on
+/// the first (smallest) index, then a sort of each bucket, whose few faces share that vertex.
+/// Linear, where a comparison sort of all faces was the largest part of a big mesh's weld.
+/// Takes the faces by value so the unsorted list is freed once grouped.
+fn sorted_triangles(n: usize, triangles: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
+    let mut out = Vec::new();
+    let starts = crate::numeric::buckets::group_by_key(&triangles, n, |t| t[0] as usize, &mut out);
+    drop(triangles);
+    for w in starts.windows(2) {
+        if w[1] - w[0] > 1 {
+            // As one integer, the rest of a face compares in one step.
+            out[w[0]..w[1]].sort_unstable_by_key(|t| u64::from(t[1]) << 32 | u64::from(t[2]));
+        }
+    }
+    out
+}
+
+/// Which faces of a sorted, deduplicated canonical list repeat an earlier face's vertex set
+/// (the same face listed with the other orientation): all but the first in sorted order. A
+/// face's smallest vertex comes first, so equal sets share a run of equal first indices and
+/// each run is checked on its own.
+fn repeated_faces(triangles: &[[u32; 3]]) -> Vec<bool> {
+    let mut repeated = vec![false; triangles.len()];
+    let mut sets: Vec<(u64, u32)> = Vec::new();
+    let mut start = 0;
+    while start < triangles.len() {
+        let first = triangles[start][0];
+        let end = start + triangles[start..].iter().take_while(|t| t[0] == first).count();
+        if end - start > 1 {
+            sets.clear();
+            sets.extend((start..end).map(|i| {
+                let s = sorted3(triangles[i]);
+                (u64::from(s[1]) << 32 | u64::from(s[2]), i as u32)
+            }));
+            sets.sort_unstable();
+            for pair in sets.windows(2) {
+                if pair[0].0 == pair[1].0 {
+                    repeated[pair[1].1 as usize] = true;
+                }
+            }
+        }
+        start = end;
+    }
+    repeated
+}
+
+/// Rotates a triangle so its smallest index comes first, keeping orientation.
+fn canonical_rotation(t: [u32; 3]) -> [u32; 3] {
+    if t[0] <= t[1] && t[0] <= t[2] {
+        t
+    } else if t[1] <= t[2] {
+        [t[1], t[2], t[0]]
+    } else {
+        [t[2], t[0], t[1]]
+    }
+}
+
+/// An integer whose order is the order welding sorts one coordinate by: `total_cmp` of
+/// `x + 0.0` (so −0 and +0 are one value).
+fn total_order_key(x: f64) -> u64 {
+    let bits = (x + 0.0).to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
+}
+
+/// The coordinate `x + 0.0` back from its [`total_order_key`].
+fn from_order_key(key: u64) -> f64 {
+    f64::from_bits(if key >> 63 == 1 { key & !(1 << 63) } else { !key })
+}
+
+/// `t` with its entries in ascending order.
+fn sorted3(mut t: [u32; 3]) -> [u32; 3] {
+    t.sort_unstable();
+    t
+}
+
+/// Bounding-box diagonal of a point set (0 for an empty set).
+pub fn bbox_diagonal(points: &[[f64; 3]]) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
+}
+
+/// Area-weighted unit vertex normals of a triangle mesh.
+pub fn vertex_normals(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
+    let mut n = vec![[0.0f64; 3]; positions.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let fnrm = cross(sub(b, a), sub(c, a));
+        for &i in t {
+            for k in 0..3 {
+                n[i as usize][k] += fnrm[k];
+            }
+        }
+    }
+    for v in &mut n {
+        let l = norm(*v);
+        if l > 0.0 {
+            *v = [v[0] / l, v[1] / l, v[2] / l];
+        }
+    }
+    n
+}
+
+/// Vertex adjacency in compressed sparse rows.
+#[derive(Debug, Clone)]
+pub struct Adjacency {
+    /// Row starts; row `i` is `neighbors[offsets[i]..offsets[i+1]]`.
+    pub offsets: Vec<usize>,
+    /// Neighbour indices, sorted within each row.
+    pub neighbors: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Builds the undirected edge graph of a triangle list over `n` vertices.
+    ///
+    /// Rows are filled by counting (every triangle gives each corner its two others), then each
+    /// short row is sorted and deduplicated in place: linear in the triangles, where sorting all
+    /// 6·T directed edges at once cost a second per million vertices.
+    pub fn from_triangles(n: usize, triangles: &[[u32; 3]]) -> Self {
+        let mut offsets = vec![0usize; n + 1];
+        for t in triangles {
+            for &a in t {
+                offsets[a as usize + 1] += 2;
+            }
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut neighbors = vec![0u32; offsets[n]];
+        for t in triangles {
+            for (a, b, c) in [(t[0], t[1], t[2]), (t[1], t[2], t[0]), (t[2], t[0], t[1])] {
+                let at = &mut fill[a as usize];
+                neighbors[*at] = b;
+                neighbors[*at + 1] = c;
+                *at += 2;
+            }
+        }
+        // Sort and deduplicate each row, compacting the array towards its start.
+        let mut write = 0usize;
+        let mut start = 0usize;
+        for i in 0..n {
+            let end = offsets[i + 1];
+            neighbors[start..end].sort_unstable();
+            let row_start = write;
+            for r in start..end {
+                let b = neighbors[r];
+                if write == row_start || neighbors[write - 1] != b {
+                    neighbors[write] = b;
+                    write += 1;
+                }
+            }
+            offsets[i] = row_start;
+            start = end;
+        }
+        offsets[n] = write;
+        neighbors.truncate(write);
+        neighbors.shrink_to_fit();
+        Adjacency { offsets, neighbors }
+    }
+
+    /// Neighbours of vertex `i`, sorted.
+    pub fn row(&self, i: usize) -> &[u32] {
+        &self.neighbors[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Number of vertices.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// True when there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// `a - b`.
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `a + b`.
+pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// `a * s`.
+pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// Dot product.
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Cross product.
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// Euclidean norm.
+pub fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Squared distance.
+pub fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = sub(a, b);
+    dot(d, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows equal the sorted, deduplicated directed edges of every triangle (the definition),
+    /// on a real mesh and on triangles with a repeated corner.
+    #[test]
+    fn adjacency_rows_are_the_sorted_distinct_neighbours() {
+        let cow = fixture("cow.obj");
+        let degenerate = vec![[0u32, 1, 1], [2, 0, 1], [3, 2, 0]];
+        for (n, tris) in [(cow.vertex_count(), cow.triangles.clone()), (5, degenerate)] {
+            let mut edges: Vec<(u32, u32)> = Vec::new();
+            for t in &tris {
+                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                    edges.extend([(a, b), (b, a)]);
+                }
+            }
+            edges.sort_unstable();
+            edges.dedup();
+            let adj = Adjacency::from_triangles(n, &tris);
+            assert_eq!(adj.len(), n);
+            for v in 0..n {
+                let want: Vec<u32> = edges.iter().filter(|e| e.0 == v as u32).map(|e| e.1).collect();
+                assert_eq!(adj.row(v), &want[..], "row {v}");
+            }
+        }
+    }
+
+    fn quad_with_seam() -> RawMesh {
+        // Two triangles sharing an edge whose vertices are listed twice (a UV seam).
+        RawMesh {
+            positions: vec![
+                [0., 0., 0.],
+                [1., 0., 0.],
+                [1., 1., 0.],
+                [1., 1., 0.],
+                [0., 1., 0.],
+                [0., 0., 0.],
+                [9., 9., 9.],
+            ],
+            triangles: vec![[0, 1, 2], [3, 4, 5]],
+        }
+    }
+
+    #[test]
+    fn welds_seams_and_keeps_unreferenced() {
+        let raw = quad_with_seam();
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.vertex_count(), 4);
+        assert_eq!(w.triangles.len(), 2);
+        assert_eq!(w.raw_to_welded[6], UNREFERENCED);
+        assert_eq!(w.raw_to_welded[2], w.raw_to_welded[3]);
+        let moved: Vec<[f64; 3]> = w.positions.iter().map(|p| [p[0], p[1], p[2] + 0.5]).collect();
+        let out = w.unweld(&raw.positions, &moved);
+        assert_eq!(out[2], out[3]);
+        assert_eq!(out[0], out[5]);
+        assert_eq!(out[6], [9., 9., 9.]);
+    }
+
+    #[test]
+    fn drops_degenerate_and_duplicate_faces() {
+        let mut raw = quad_with_seam();
+        raw.triangles.push([0, 1, 1]);
+        raw.triangles.push([1, 2, 0]);
+        raw.triangles.push([2, 1, 0]);
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.triangles.len(), 2);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let mut raw = quad_with_seam();
+        raw.triangles.push([0, 1, 99]);
+        assert!(matches!(WeldedMesh::weld(&raw), Err(MeshmarkError::IndexOutOfRange { .. })));
+        let mut raw = quad_with_seam();
+        raw.positions[1][0] = f64::NAN;
+        assert!(matches!(WeldedMesh::weld(&raw), Err(MeshmarkError::NonFinite { vertex: 1 })));
+        let raw = RawMesh { positions: vec![[0.; 3]; 3], triangles: vec![[0, 1, 2]] };
+        assert_eq!(WeldedMesh::weld(&raw).unwrap_err(), MeshmarkError::NoFaces);
+    }
+
+    #[test]
+    fn collided_neighbours_stay_apart() {
+        // A strip of four triangles whose middle edge collapsed to a point (as quantization does):
+        // the two vertices are neighbours, so they are not one vertex, and no face is lost.
+        let raw = RawMesh {
+            positions: vec![[0., 0., 0.], [1., 0., 0.], [1., 0., 0.], [2., 0., 0.], [1., 1., 0.], [1., -1., 0.]],
+            triangles: vec![[0, 1, 4], [1, 2, 4], [2, 3, 4], [0, 5, 1], [1, 5, 2], [2, 5, 3]],
+        };
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.vertex_count(), 6);
+        assert_eq!(w.triangles.len(), 6);
+    }
+
+    #[test]
+    fn welding_is_independent_of_vertex_order() {
+        let raw = quad_with_seam();
+        let perm = [4u32, 6, 0, 2, 5, 1, 3];
+        let mut positions = vec![[0.0; 3]; 7];
+        for (old, &new) in perm.iter().enumerate() {
+            positions[new as usize] = raw.positions[old];
+        }
+        let triangles = raw.triangles.iter().map(|t| t.map(|i| perm[i as usize])).collect();
+        let a = WeldedMesh::weld(&raw).unwrap();
+        let b = WeldedMesh::weld(&RawMesh { positions, triangles }).unwrap();
+        assert_eq!(a.positions, b.positions);
+        assert_eq!(a.triangles, b.triangles);
+    }
+
+    #[test]
+    fn integer_sort_keys_keep_the_comparison_order() {
+        let xs = [-1e300, -2.5, -1e-310, -0.0, 0.0, 1e-310, 3.0, 1e300, f64::INFINITY, f64::NEG_INFINITY];
+        for &a in &xs {
+            for &b in &xs {
+                let by_float = (a + 0.0).total_cmp(&(b + 0.0));
+                assert_eq!(total_order_key(a).cmp(&total_order_key(b)), by_float, "{a} vs {b}");
+            }
+            assert_eq!(from_order_key(total_order_key(a)).to_bits(), (a + 0.0).to_bits(), "{a}");
+        }
+    }
+
+    #[test]
+    fn faces_sort_and_repeats_match_a_plain_sort() {
+        // Faces over few vertices, so that shared first vertices, duplicates and both
+        // orientations of one set all occur.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as u32 % 9
+        };
+        let faces: Vec<[u32; 3]> = (0..400).map(|_| canonical_rotation([next(), next(), next()])).collect();
+        let mut expected = faces.clone();
+        expected.sort_unstable();
+        let sorted = sorted_triangles(9, faces.clone());
+        assert_eq!(sorted, expected);
+        let mut unique = sorted;
+        unique.dedup();
+        let repeated = repeated_faces(&unique);
+        for (i, t) in unique.iter().enumerate() {
+            let earlier = unique[..i].iter().any(|u| sorted3(*u) == sorted3(*t));
+            assert_eq!(repeated[i], earlier, "{t:?}");
+        }
+        assert!(repeated.iter().any(|&r| r), "the input has faces of both orientations");
+    }
+}

@@ -1,0 +1,5 @@
+//! Pipeline.
+mod extract;
+mod heap;
+pub mod profile;
+pub use extract::*;

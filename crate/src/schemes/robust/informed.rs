@@ -1,0 +1,387 @@
+//! The `robust` scheme (the default). Its informed layer is a keyed spread-spectrum displacement
+//! along the vertex normals, shaped by the lowest harmonics of each patch, carrying the payload's
+//! convolutional codeword (`code`), every coded bit spread over carriers in many patches; it is read against the original (after registration and
+//! resampling onto the original's vertices) by least squares over the surviving vertices and soft
+//! correlation. Its blind layer (`blind`) is added on top, for suspects read alone.
+
+use crate::error::{MeshmarkError, Result};
+use crate::schemes::code::{self, CODED_BITS};
+use crate::schemes::key::Key;
+use crate::schemes::payload::PAYLOAD_BITS;
+use crate::spectral::Model;
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+
+/// Default strength: the RMS displacement in % of the bounding-box diagonal.
+pub const DEFAULT_STRENGTH: f64 = 0.008;
+
+/// Lowest harmonics per patch that carry the mark (k = 1..=HARMONICS; k = 0 is the patch's
+/// position). Small meshes use more, so every bit still gets enough carriers.
+pub const HARMONICS: usize = 40;
+
+/// Carriers wanted per payload bit before the band is widened on small meshes.
+const CARRIERS_PER_BIT: usize = 16;
+
+/// One carrier: a harmonic of a patch, the coded bit it carries and its keyed chip (±1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Carrier {
+    /// Frequency index within the patch's basis.
+    pub k: usize,
+    /// Index of the coded bit in the codeword.
+    pub bit: usize,
+    /// Keyed sign.
+    pub chip: f64,
+}
+
+/// Carrier band of a patch of `n` vertices in a mesh of `patches` patches: the lowest
+/// [`HARMONICS`], widened on small meshes so every bit gets about [`CARRIERS_PER_BIT`], and never
+/// more than a quarter of the patch's spectrum, which keeps the mark smooth.
+pub fn band(n: usize, patches: usize) -> usize {
+    let want = (CARRIERS_PER_BIT * PAYLOAD_BITS).div_ceil(patches.max(1));
+    HARMONICS.max(want).min(n.saturating_sub(1) / 4)
+}
+
+/// Harmonics the scheme needs from a patch (its band, the blind layer's, and the DC term).
+pub fn harmonics_needed(n: usize, patches: usize) -> usize {
+    band(n, patches).max(crate::schemes::robust::blind::band(n)) + 1
+}
+
+/// The keyed carriers of every patch.
+pub fn layout(model: &Model, key: &Key) -> Vec<Vec<Carrier>> {
+    let patches = model.bases.len();
+    let perm = key.permutation(CODED_BITS);
+    let mut counter = 0usize;
+    model
+        .bases
+        .iter()
+        .enumerate()
+        .map(|(p, b)| {
+            let band = band(b.len(), patches);
+            let mut chips = key.stream("robust/chips", p as u64);
+            (1..=band)
+                .map(|k| {
+                    let bit = perm[counter % CODED_BITS];
+                    counter += 1;
+                    Carrier { k, bit, chip: chips.sign() }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Result of a robust embed.
+#[derive(Debug, Clone)]
+pub struct RobustEmbed {
+    /// New welded positions.
+    pub positions: Vec<[f64; 3]>,
+    /// Carriers used.
+    pub capacity: usize,
+}
+
+/// Share of the distortion energy (MRMS²) spent on the blind layer; the informed layer gets the rest.
+pub const BLIND_SHARE: f64 = 0.4;
+
+/// Embeds `payload` with a total RMS displacement of `strength` % of the bounding-box diagonal:
+/// first the informed layer (normal displacements), then the blind layer on top, so that the
+/// blind quantizers hold exactly in the output.
+pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<RobustEmbed> {
+    if !(strength > 0.0 && strength <= 1.0) {
+        return Err(MeshmarkError::InvalidArgument(format!(
+            "robust strength is the RMS displacement in % of the bounding-box diagonal, in (0, 1]; got {strength}"
+        )));
+    }
+    let lay = layout(model, key);
+    let capacity: usize = lay.iter().map(|c| c.len()).sum();
+    // Every coded bit needs a carrier; short of that, say how many payload bits the carriers
+    // would hold at the code's rate.
+    if capacity < CODED_BITS {
+        return Err(MeshmarkError::TooSmall {
+            capacity,
+            needed: PAYLOAD_BITS,
+            vertices: model.mesh.vertex_count(),
+            covered_bits: capacity * PAYLOAD_BITS / CODED_BITS,
+        });
+    }
+    let original = &model.mesh.positions;
+    let target = strength / 100.0 * model.mesh.bbox_diagonal();
+    // The blind layer's level follows from the strength alone (so a reader can guess it); its
+    // real cost, measured, is capped and decides what is left for the informed layer.
+    let mut level = crate::schemes::robust::blind::level_for_strength(strength);
+    let mut probe;
+    let mut blind_mrms;
+    loop {
+        probe = original.clone();
+        crate::schemes::robust::blind::embed(model, key, payload, &mut probe, level);
+        blind_mrms = rms_displacement(original, &probe);
+        if blind_mrms <= 1.2 * BLIND_SHARE.sqrt() * target || level <= *crate::schemes::robust::blind::LEVELS.start() {
+            break;
+        }
+        level -= 1;
+    }
+    let informed_mrms = (target * target - blind_mrms * blind_mrms).max((0.3 * target).powi(2)).sqrt();
+    let mut positions = displace_along_normals(model, &lay, payload, informed_mrms);
+    crate::schemes::robust::blind::embed(model, key, payload, &mut positions, level);
+    Ok(RobustEmbed { positions, capacity })
+}
+
+/// RMS distance between two position lists.
+pub fn rms_displacement(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| crate::mesh::dist2(*x, *y)).sum::<f64>() / a.len().max(1) as f64).sqrt()
+}
+
+/// The informed layer: positions moved along their normals by the keyed low-harmonic field,
+/// scaled to an RMS displacement of `mrms` (absolute units).
+fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrms: f64) -> Vec<[f64; 3]> {
+    let n = model.mesh.vertex_count();
+    let codeword = code::encode(payload);
+    let mut field = vec![0.0f64; n];
+    let mut sum = Vec::new();
+    for (basis, carriers) in model.bases.iter().zip(lay) {
+        // The columns' weighted sum first, then one division per vertex by its √degree.
+        sum.clear();
+        sum.resize(basis.len(), 0.0f64);
+        for c in carriers {
+            let weight = if codeword[c.bit] { c.chip } else { -c.chip };
+            for (s, &w) in sum.iter_mut().zip(basis.w.col(c.k).iter()) {
+                *s += weight * w;
+            }
+        }
+        for ((&v, s), d) in basis.vertices.iter().zip(&sum).zip(&basis.sqrt_degree) {
+            field[v as usize] += s / d;
+        }
+    }
+    let rms = (field.iter().map(|f| f * f).sum::<f64>() / n.max(1) as f64).sqrt();
+    let amplitude = if rms > 0.0 { mrms / rms } else { 0.0 };
+    let normals = model.mesh.vertex_normals();
+    model
+        .mesh
+        .positions
+        .iter()
+        .zip(normals.iter().zip(&field))
+        .map(|(p, (nrm, f))| {
+            let s = amplitude * f;
+            [p[0] + s * nrm[0], p[1] + s * nrm[1], p[2] + s * nrm[2]]
+        })
+        .collect()
+}
+
+/// Soft evidence for each coded bit.
+#[derive(Debug, Clone)]
+pub struct SoftRead {
+    /// Correlation of each coded bit (positive reads 1).
+    pub z: Vec<f64>,
+    /// Per coded bit, the sum of its squared carrier contributions: the null variance of `z[b]`.
+    pub bit_variance: Vec<f64>,
+    /// Carriers that contributed.
+    pub carriers: usize,
+    /// Coded bits with no contributing carrier (the decoder treats them as erasures).
+    pub erased_bits: usize,
+}
+
+impl SoftRead {
+    /// The payload read: the one whose codeword correlates best with the soft values. The raw
+    /// correlations, noise-weighted carrier sums, are the coded bits' log-likelihood ratios up to
+    /// a common factor, which is what the decoder wants (the normalised ones saturate at a few
+    /// carriers per bit).
+    pub fn payload(&self) -> u64 {
+        code::decode(&self.z).0
+    }
+
+    /// Each bit's correlation over its null standard deviation (0 for an erased bit).
+    fn normalized(&self) -> Vec<f64> {
+        self.z.iter().zip(&self.bit_variance).map(|(z, v)| if *v > 0.0 { z / v.sqrt() } else { 0.0 }).collect()
+    }
+
+    /// `ln` of an upper bound on the chance that an unmarked mesh or a wrong key scores as high.
+    /// For one candidate codeword c, `S = Σ c_j z_j / sd_j` is a sum of independent random signs
+    /// (the keyed chips) times values that do not depend on them, with squared weights summing to
+    /// the number of live coded bits `m`; Hoeffding bounds `P(S ≥ t)` by `exp(−t²/2m)`. The
+    /// decoded payload is one of 2⁶⁴ codewords, with `t` its correlation, hence the union bound.
+    pub fn ln_p_value(&self) -> f64 {
+        let t = code::correlation(self.payload(), &self.normalized());
+        (ln_tail(t, self.live_bits()) + PAYLOAD_BITS as f64 * std::f64::consts::LN_2).min(0.0)
+    }
+
+    /// `ln` of the bound for one given payload (no union over candidates).
+    pub fn ln_p_value_for(&self, payload: u64) -> f64 {
+        ln_tail(code::correlation(payload, &self.normalized()), self.live_bits())
+    }
+
+    fn live_bits(&self) -> f64 {
+        self.bit_variance.iter().filter(|&&v| v > 0.0).count() as f64
+    }
+}
+
+fn ln_tail(t: f64, v: f64) -> f64 {
+    if t <= 0.0 || v <= 0.0 {
+        return 0.0;
+    }
+    (-t * t / (2.0 * v)).min(0.0)
+}
+
+/// Reads the mark from `suspect` positions given on the original's welded vertices (`valid`
+/// false where the suspect had no surface: erasures). What the original predicts of the
+/// displacements (see `remove_predictable`) is removed first.
+pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bool]) -> SoftRead {
+    let lay = layout(model, key);
+    let normals = model.mesh.vertex_normals();
+    let mut disp: Vec<f64> = model
+        .mesh
+        .positions
+        .iter()
+        .zip(suspect)
+        .zip(&normals)
+        .map(|((x, r), n)| (r[0] - x[0]) * n[0] + (r[1] - x[1]) * n[1] + (r[2] - x[2]) * n[2])
+        .collect();
+    remove_predictable(model, &normals, valid, &mut disp);
+    let mut z = vec![0.0; CODED_BITS];
+    let mut bit_variance = vec![0.0; CODED_BITS];
+    let mut used = 0usize;
+    let mut per_bit = vec![0usize; CODED_BITS];
+    let mut fits: Vec<(&Vec<Carrier>, Vec<f64>, f64)> = Vec::new();
+    for (basis, carriers) in model.bases.iter().zip(&lay) {
+        if carriers.is_empty() {
+            continue;
+        }
+        let live: Vec<usize> = (0..basis.len()).filter(|&i| valid[basis.vertices[i] as usize]).collect();
+        if live.len() < 2 * carriers.len() + 4 {
+            continue;
+        }
+        let (coeffs, residual) = fit(basis, carriers, &live, &disp);
+        fits.push((carriers, coeffs, residual));
+    }
+    // Each patch weighs in by the inverse of its residual noise, so a patch cut by a crop or
+    // remeshed badly says less than one that came through intact; but never more than a typical
+    // patch: a flat patch fits almost exactly (what disturbs it lies inside the band), and
+    // letting it dominate would leave each bit with one voice.
+    let mut residuals: Vec<f64> = fits.iter().map(|f| f.2).collect();
+    residuals.sort_by(f64::total_cmp);
+    let floor = residuals.get(residuals.len() / 2).copied().unwrap_or(0.0).max(1e-300);
+    for (carriers, coeffs, residual) in fits {
+        let weight = 1.0 / residual.max(floor);
+        for (c, a) in carriers.iter().zip(coeffs) {
+            let x = weight * c.chip * a;
+            z[c.bit] += x;
+            bit_variance[c.bit] += x * x;
+            used += 1;
+            per_bit[c.bit] += 1;
+        }
+    }
+    SoftRead { z, bit_variance, carriers: used, erased_bits: per_bit.iter().filter(|&&c| c == 0).count() }
+}
+
+/// Least-squares coefficients of the carriers' harmonics fitted to the displacements of the
+/// patch's live vertices (degree-weighted, so with every vertex live this is exactly E⁻¹d), and
+/// the mean squared residual of the fit per live vertex (the patch's noise level).
+fn fit(basis: &crate::spectral::PatchBasis, carriers: &[Carrier], live: &[usize], disp: &[f64]) -> (Vec<f64>, f64) {
+    let m = carriers.len();
+    let d_of = |i: usize| disp[basis.vertices[i] as usize];
+    let coeffs: Vec<f64> = if live.len() == basis.len() {
+        carriers
+            .iter()
+            .map(|c| {
+                let col = basis.w.col(c.k);
+                (0..basis.len()).map(|i| col[i] * basis.sqrt_degree[i] * d_of(i)).sum()
+            })
+            .collect()
+    } else {
+        // Normal equations (Eᵥᵀ D Eᵥ) a = Eᵥᵀ D d with E = D^{-1/2} W: entries are Σ w_ik w_jk.
+        let mut a = Mat::<f64>::zeros(m, m);
+        let mut rhs = Mat::<f64>::zeros(m, 1);
+        for &i in live {
+            let d = d_of(i) * basis.sqrt_degree[i];
+            let row: Vec<f64> = carriers.iter().map(|c| basis.w[(i, c.k)]).collect();
+            for r in 0..m {
+                rhs[(r, 0)] += row[r] * d;
+                for s in 0..=r {
+                    a[(r, s)] += row[r] * row[s];
+                }
+            }
+        }
+        let mean_diag = (0..m).map(|r| a[(r, r)]).sum::<f64>() / m.max(1) as f64;
+        for r in 0..m {
+            for s in 0..r {
+                a[(s, r)] = a[(r, s)];
+            }
+            // Ridge: harmonics the live vertices barely see are shrunk instead of blown up.
+            a[(r, r)] += 0.05 * mean_diag;
+        }
+        match a.llt(faer::Side::Lower) {
+            Ok(llt) => {
+                let x = llt.solve(&rhs);
+                (0..m).map(|r| x[(r, 0)]).collect()
+            }
+            Err(_) => vec![0.0; m],
+        }
+    };
+    let mut sse = 0.0;
+    for &i in live {
+        let model: f64 = carriers.iter().zip(&coeffs).map(|(c, a)| basis.w[(i, c.k)] / basis.sqrt_degree[i] * a).sum();
+        sse += (d_of(i) - model).powi(2);
+    }
+    let dof = (live.len() as f64 - m as f64).max(1.0);
+    (coeffs, sse / dof)
+}
+
+/// Removes from the normal displacements what the original itself predicts: a small rigid
+/// motion and scale left by registration (n·(t + ω×x + s·x)), and the normal part of one and two
+/// umbrella-Laplacian steps of the original, which is how smoothing and subdivision move a
+/// surface. The keyed mark is nearly orthogonal to all of these, so fitting them costs it little.
+fn remove_predictable(model: &Model, normals: &[[f64; 3]], valid: &[bool], disp: &mut [f64]) {
+    const R: usize = 9;
+    let positions = &model.mesh.positions;
+    let live: Vec<usize> = (0..positions.len()).filter(|&i| valid[i]).collect();
+    if live.len() < 50 {
+        return;
+    }
+    let mut c = [0.0; 3];
+    for &i in &live {
+        for k in 0..3 {
+            c[k] += positions[i][k] / live.len() as f64;
+        }
+    }
+    let umbrella = |x: &[[f64; 3]]| -> Vec<[f64; 3]> {
+        (0..x.len())
+            .map(|i| {
+                let row = model.adjacency.row(i);
+                let mut m = [0.0; 3];
+                for &j in row {
+                    for k in 0..3 {
+                        m[k] += x[j as usize][k] / row.len().max(1) as f64;
+                    }
+                }
+                [x[i][0] - m[0], x[i][1] - m[1], x[i][2] - m[2]]
+            })
+            .collect()
+    };
+    let l1 = umbrella(positions);
+    let l2 = umbrella(&l1);
+    let regressors = |i: usize| -> [f64; R] {
+        let n = normals[i];
+        let x = crate::mesh::sub(positions[i], c);
+        let xn = crate::mesh::cross(x, n);
+        let dot = crate::mesh::dot;
+        [n[0], n[1], n[2], xn[0], xn[1], xn[2], dot(x, n), dot(l1[i], n), dot(l2[i], n)]
+    };
+    let mut a = Mat::<f64>::zeros(R, R);
+    let mut b = Mat::<f64>::zeros(R, 1);
+    for &i in &live {
+        let r = regressors(i);
+        for p in 0..R {
+            b[(p, 0)] += r[p] * disp[i];
+            for q in 0..R {
+                a[(p, q)] += r[p] * r[q];
+            }
+        }
+    }
+    for p in 0..R {
+        a[(p, p)] += 1e-9 * a[(p, p)].max(1e-300);
+    }
+    if let Ok(llt) = a.llt(faer::Side::Lower) {
+        let x = llt.solve(&b);
+        for &i in &live {
+            let r = regressors(i);
+            disp[i] -= (0..R).map(|p| r[p] * x[(p, 0)]).sum::<f64>();
+        }
+    }
+}

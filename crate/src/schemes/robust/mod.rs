@@ -1,0 +1,4 @@
+//! Robust.
+pub mod blind;
+mod informed;
+pub use informed::*;

@@ -1,0 +1,5 @@
+//! Spectral bases.
+mod basis;
+mod model;
+pub use basis::*;
+pub use model::*;

@@ -1,0 +1,4 @@
+//! Verify.
+pub mod correspond;
+pub mod register;
+pub mod resample;

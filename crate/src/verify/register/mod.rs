@@ -1,0 +1,3 @@
+//! Register.
+mod reference;
+pub use reference::*;

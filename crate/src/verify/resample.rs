@@ -1,0 +1,224 @@
+//! Resampling of a registered suspect onto the original's vertices: for each original vertex the
+//! suspect surface point along the original vertex normal (or, failing that, the nearest one when
+//! it is close), found with a BVH over the suspect. Vertices with no suspect surface near them are
+//! erasures, so the original's own partition and bases apply to any remeshed or cropped suspect.
+
+use crate::error::{MeshmarkError, Result};
+use crate::mesh::spatial::{spatial_order, TriangleBvh};
+use crate::mesh::{bbox_diagonal, cross, dot, norm, sub, RawMesh, WeldedMesh};
+use crate::verify::register::{Reference, RegisterOptions, Registration};
+
+/// Bounds of the search around each original vertex.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResampleOptions {
+    /// Farthest suspect surface counted along the normal, as a share of the original's
+    /// bounding-box diagonal (0.02 = 2 %).
+    pub max_distance: f64,
+    /// When the normal line finds nothing, the nearest suspect point still counts if its offset
+    /// across the normal is at most this many mean edge lengths of the original; farther, the
+    /// nearest point is on some other part of the surface (e.g. a crop border), so an erasure.
+    pub fallback_edges: f64,
+}
+
+impl Default for ResampleOptions {
+    fn default() -> Self {
+        ResampleOptions { max_distance: 0.02, fallback_edges: 1.0 }
+    }
+}
+
+/// How an original vertex was resampled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// Hit of the line along the vertex normal.
+    Normal,
+    /// Nearest suspect surface point (the line missed or grazed, e.g. near a border, a sharp
+    /// edge or a fold).
+    Nearest,
+    /// No suspect surface near the vertex.
+    Erased,
+}
+
+/// The suspect resampled at the original's vertices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resampled {
+    /// One position per original vertex, in the original's frame; an erased vertex keeps its
+    /// original position (check [`Resampled::found`]).
+    pub positions: Vec<[f64; 3]>,
+    /// Whether suspect surface was found for each vertex (false = erasure).
+    pub found: Vec<bool>,
+    /// Signed displacement along the original's unit vertex normal (0 for erasures).
+    pub normal_offsets: Vec<f64>,
+    /// How each vertex was resampled.
+    pub sources: Vec<Source>,
+    /// Number of erasures.
+    pub erasures: usize,
+}
+
+/// A line hit farther than this many times the nearest surface point counts as grazing (the
+/// surface would be tilted by more than about 70° from the normal there).
+const GRAZING: f64 = 3.0;
+
+fn face_normal(p: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
+    let [a, b, c] = t.map(|i| p[i as usize]);
+    cross(sub(b, a), sub(c, a))
+}
+
+/// Resamples `suspect` (already in the original's frame, e.g. through
+/// [`Registration::transform`]) at every original vertex along `normals` (unit vertex normals of
+/// the original; a zero normal falls back to the nearest point).
+///
+/// Hits on suspect faces turned away from the vertex normal (relative to the suspect's dominant
+/// orientation, so a suspect with reversed winding still works) are skipped: they are the other
+/// side of a thin part, not the surface the vertex belongs to.
+///
+/// Fails with [`MeshmarkError::InvalidArgument`] when `normals` does not have one entry per
+/// original vertex or a triangle refers to a missing vertex.
+pub fn resample(
+    original_positions: &[[f64; 3]],
+    original_triangles: &[[u32; 3]],
+    normals: &[[f64; 3]],
+    suspect_positions: &[[f64; 3]],
+    suspect_triangles: &[[u32; 3]],
+    opts: &ResampleOptions,
+) -> Result<Resampled> {
+    let n = original_positions.len();
+    if normals.len() != n {
+        return Err(MeshmarkError::InvalidArgument(format!(
+            "resampling needs one normal per original vertex ({n}), got {}",
+            normals.len()
+        )));
+    }
+    for (what, tris, count) in
+        [("original", original_triangles, n), ("suspect", suspect_triangles, suspect_positions.len())]
+    {
+        if let Some(t) = tris.iter().find(|t| t.iter().any(|&i| i as usize >= count)) {
+            return Err(MeshmarkError::InvalidArgument(format!(
+                "{what} triangle {t:?} refers to a vertex beyond {count}"
+            )));
+        }
+    }
+    let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
+    let mut used = vec![false; n];
+    let mut edge_sum = 0.0;
+    let mut edge_count = 0usize;
+    for t in original_triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            used[a] = true;
+            edge_sum += norm(sub(original_positions[a], original_positions[b]));
+            edge_count += 1;
+        }
+    }
+    let referenced: Vec<[f64; 3]> = original_positions.iter().zip(&used).filter(|(_, &u)| u).map(|(p, _)| *p).collect();
+    let diag = bbox_diagonal(&referenced);
+    let max_t = opts.max_distance * diag;
+    let mean_edge = edge_sum / edge_count.max(1) as f64;
+    let tangential = opts.fallback_edges * mean_edge;
+    // Closer than this, a surface cannot be "the other side of a thin part"; at folds, half the
+    // faces around a vertex may face away from its normal, and the copy of the vertex itself
+    // must still count.
+    let near = 0.05 * mean_edge;
+    // Below this a hit is the vertex's own copy, and no grazing check is needed.
+    let tiny = 1e-12 * diag;
+    let mut out = Resampled {
+        positions: original_positions.to_vec(),
+        found: vec![false; n],
+        normal_offsets: vec![0.0; n],
+        sources: vec![Source::Erased; n],
+        erasures: 0,
+    };
+    if bvh.is_empty() {
+        out.erasures = n;
+        return Ok(out);
+    }
+    let facing = |tri: u32, nrm: [f64; 3]| dot(face_normal(suspect_positions, suspect_triangles[tri as usize]), nrm);
+    // Pass 1: nearest line hit for every vertex, and the suspect's dominant orientation.
+    // Queries in Morton order: consecutive ones open the same nodes, still in cache. Each
+    // vertex's answer is its own, so the order changes no result.
+    let order = spatial_order(original_positions);
+    let mut hits = vec![None; n];
+    let mut votes = 0i64;
+    for &i in &order {
+        let i = i as usize;
+        let nrm = normals[i];
+        let h = if dot(nrm, nrm) > 0.0 { bvh.line_nearest(original_positions[i], nrm, max_t) } else { None };
+        if let Some(h) = h {
+            votes += if facing(h.triangle, nrm) >= 0.0 { 1 } else { -1 };
+        }
+        hits[i] = h;
+    }
+    let orient = if votes >= 0 { 1.0 } else { -1.0 };
+    let faces_ok = |tri: u32, nrm: [f64; 3], dist: f64| dist <= near || orient * facing(tri, nrm) >= 0.0;
+    // Pass 2: keep facing hits, look again (facing only) where the nearest hit faced away, and
+    // fall back to the nearest point where the line found nothing.
+    for &i in &order {
+        let i = i as usize;
+        if !used[i] {
+            continue;
+        }
+        let p = original_positions[i];
+        let nrm = normals[i];
+        let has_normal = dot(nrm, nrm) > 0.0;
+        let mut hit = hits[i];
+        if let Some(h) = hit {
+            if !faces_ok(h.triangle, nrm, h.t.abs()) {
+                hit = bvh.line_nearest_filtered(p, nrm, max_t, |t, at| faces_ok(t, nrm, at.abs()));
+            }
+        }
+        if let Some(h) = hit {
+            // A line that grazes past the vertex's own surface hits something farther away;
+            // when the surface is much closer than the hit, the nearest point is the answer.
+            let at = h.t.abs();
+            let closer = if at > tiny {
+                let r = at / GRAZING;
+                bvh.closest_point_within(p, r * r).filter(|c| faces_ok(c.triangle, nrm, c.distance2.sqrt()))
+            } else {
+                None
+            };
+            match closer {
+                None => {
+                    out.positions[i] = h.point;
+                    out.normal_offsets[i] = h.t;
+                    out.sources[i] = Source::Normal;
+                }
+                Some(c) => {
+                    out.positions[i] = c.point;
+                    out.normal_offsets[i] = dot(sub(c.point, p), nrm);
+                    out.sources[i] = Source::Nearest;
+                }
+            }
+            out.found[i] = true;
+            continue;
+        }
+        if let Some(c) = bvh.closest_point_within(p, max_t * max_t) {
+            let d = sub(c.point, p);
+            let along = if has_normal { dot(d, nrm) } else { 0.0 };
+            let across2 = (dot(d, d) - along * along).max(0.0);
+            let dist = c.distance2.sqrt();
+            if across2 <= tangential * tangential && (!has_normal || faces_ok(c.triangle, nrm, dist)) {
+                out.positions[i] = c.point;
+                out.normal_offsets[i] = along;
+                out.found[i] = true;
+                out.sources[i] = Source::Nearest;
+            }
+        }
+    }
+    out.erasures = out.found.iter().filter(|&&f| !f).count();
+    Ok(out)
+}
+
+/// Informed resampling in one call: registers `suspect` onto `original` (default options), moves
+/// it into the original's frame and resamples it at the original's welded vertices. To check
+/// many suspects against one original, build a [`Reference`] once and call [`resample`].
+pub fn register_and_resample(
+    original: &WeldedMesh,
+    suspect: &RawMesh,
+    opts: &ResampleOptions,
+) -> Result<(Registration, Resampled)> {
+    let reference = Reference::new(&original.positions, &original.triangles)?;
+    let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
+    let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| reg.transform.apply(p)).collect();
+    let normals = original.vertex_normals();
+    let r = resample(&original.positions, &original.triangles, &normals, &moved, &suspect.triangles, opts)?;
+    Ok((reg, r))
+}

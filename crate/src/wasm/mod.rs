@@ -1,0 +1,3 @@
+//! Wasm.
+mod prepared;
+pub use prepared::*;
