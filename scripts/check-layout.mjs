@@ -4,7 +4,7 @@
 // as LAYERS says. Prints every breach and exits 1 when there is one.
 
 import { existsSync, readdirSync, readFileSync, statSync } from 'node:fs';
-import { dirname, join, relative, resolve, sep } from 'node:path';
+import { basename, dirname, join, relative, resolve, sep } from 'node:path';
 import { isMain, root } from './tools.mjs';
 
 /**
@@ -23,7 +23,7 @@ export const LAYERS = {
     verify: ['error', 'numeric', 'mesh', 'spectral', 'schemes'],
     attack: ['error', 'numeric', 'mesh', 'io'],
     pipeline: ['error', 'numeric', 'mesh', 'io', 'spectral', 'schemes', 'verify', 'attack'],
-    wasm: ['error', 'mesh', 'io', 'attack', 'pipeline'],
+    wasm: ['error', 'mesh', 'io', 'spectral', 'attack', 'pipeline'],
   },
   web: {
     wasm: [],
@@ -76,7 +76,12 @@ function rustCode(text) {
 
 /** The Rust module graph of crate/src: module path → the modules it refers to. */
 function rustGraph(src) {
-  const files = walk(src, ['.rs']).filter((f) => !relative(src, f).startsWith(`bin${sep}`));
+  // Test modules (inline `#[cfg(test)]` ones, see rustCode, and `tests.rs` files) are left out:
+  // they are not part of the library, and a stage's tests may check it end to end through the
+  // pipeline. The bins are benchmarks on top of everything.
+  const files = walk(src, ['.rs']).filter(
+    (f) => !relative(src, f).startsWith(`bin${sep}`) && basename(f) !== 'tests.rs',
+  );
   const moduleOf = new Map();
   for (const f of files) {
     const rel = relative(src, f).split(sep);

@@ -10,25 +10,6 @@ use meshmark::mesh::partition::{partition, structural_rank};
 use meshmark::mesh::{RawMesh, WeldedMesh};
 use std::time::Instant;
 
-/// A `w × h` grid of squares split into triangles, offset by `dx`.
-fn grid(w: usize, h: usize, dx: f64) -> RawMesh {
-    let mut positions = Vec::new();
-    for j in 0..=h {
-        for i in 0..=w {
-            positions.push([i as f64 + dx, j as f64, 0.0]);
-        }
-    }
-    let id = |i: usize, j: usize| (j * (w + 1) + i) as u32;
-    let mut triangles = Vec::new();
-    for j in 0..h {
-        for i in 0..w {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    RawMesh { positions, triangles }
-}
-
 /// `copies` disjoint translated copies of `m` in one mesh.
 fn copies(m: &RawMesh, copies: usize, shift: f64) -> RawMesh {
     let mut out = RawMesh { positions: Vec::new(), triangles: Vec::new() };
@@ -53,11 +34,11 @@ fn main() {
                 targets = args.next().unwrap().split(',').map(|t| t.parse().unwrap()).collect();
             }
             "--generated" => {
-                meshes.push(("grid60x40".into(), grid(60, 40, 0.0)));
-                meshes.push(("grid301x300".into(), grid(301, 300, 0.0)));
-                meshes.push(("grid2x200x100".into(), copies(&grid(200, 100, 0.0), 2, 1000.0)));
-                let mut mixed = grid(80, 30, 0.0);
-                let small = copies(&grid(7, 5, 0.0), 3, 100.0);
+                meshes.push(("grid60x40".into(), RawMesh::grid(60, 40)));
+                meshes.push(("grid301x300".into(), RawMesh::grid(301, 300)));
+                meshes.push(("grid2x200x100".into(), copies(&RawMesh::grid(200, 100), 2, 1000.0)));
+                let mut mixed = RawMesh::grid(80, 30);
+                let small = copies(&RawMesh::grid(7, 5), 3, 100.0);
                 let base = mixed.positions.len() as u32;
                 mixed.positions.extend(small.positions.iter().map(|p| [p[0], p[1] + 500.0, p[2]]));
                 mixed.triangles.extend(small.triangles.iter().map(|t| t.map(|i| i + base)));

@@ -30,7 +30,7 @@ fn main() {
                 PatchBasis::compute_low(
                     patch,
                     &adj,
-                    meshmark::schemes::robust::harmonics_needed(patch.len(), p.patches.len()),
+                    meshmark::schemes::robust::params::harmonics_needed(patch.len(), p.patches.len()),
                 )
                 .unwrap()
             })

@@ -4,9 +4,12 @@
 
 mod common;
 use common::*;
-use meshmark::attack::{self, AttackRng, EdgeTopology, STANDARD};
+use meshmark::attack::{self, STANDARD};
 use meshmark::mesh::spatial::{closest_point_on_triangle, TriangleBvh};
-use meshmark::mesh::{cross, dist2, dot, norm, sub, RawMesh, WeldedMesh};
+use meshmark::mesh::EdgeTopology;
+use meshmark::mesh::{RawMesh, WeldedMesh};
+use meshmark::numeric::random::Stream;
+use meshmark::numeric::vec3::{cross, dist2, dot, norm, sub};
 
 fn boundary_edges(tris: &[[u32; 3]]) -> usize {
     let t = EdgeTopology::new(tris);
@@ -86,15 +89,7 @@ fn similarity_applies_the_reported_transform() {
 #[test]
 fn noise_stays_within_its_amplitude() {
     let raw = load("spot.obj");
-    let w = WeldedMesh::weld(&raw).unwrap();
-    let n = w.positions.len() as f64;
-    let mut c = [0.0; 3];
-    for p in &w.positions {
-        for k in 0..3 {
-            c[k] += p[k] / n;
-        }
-    }
-    let dbar = w.positions.iter().map(|&p| norm(sub(p, c))).sum::<f64>() / n;
+    let dbar = attack::noise::mean_centroid_distance(&WeldedMesh::weld(&raw).unwrap().positions);
     for a in [0.05, 0.5] {
         let out = attack::noise::noise(&raw, a, 3).unwrap();
         assert_eq!(out.triangles, raw.triangles);
@@ -141,14 +136,7 @@ fn smoothing_holds_boundary_vertices() {
 fn quantization_lands_on_the_grid() {
     let raw = load("fandisk.obj");
     let w = WeldedMesh::weld(&raw).unwrap();
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &w.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = meshmark::numeric::minmax::bounds(&w.positions);
     for bits in [7u32, 9, 11] {
         let out = attack::quantize::quantize(&raw, bits).unwrap();
         assert_eq!(out.triangles, raw.triangles);
@@ -371,7 +359,7 @@ fn cropping_cuts_by_a_plane() {
     let n = w.positions.len();
     for (share, seed) in [(10.0, 1u64), (30.0, 2), (50.0, 3)] {
         let out = attack::crop::crop(&raw, share, seed).unwrap();
-        let dir = AttackRng::new(seed).unit_vector();
+        let dir = Stream::from_u64(seed).unit_vector();
         let mut proj: Vec<f64> = w.positions.iter().map(|&p| dot(p, dir)).collect();
         proj.sort_by(|a, b| b.total_cmp(a));
         let cut = ((share / 100.0) * n as f64).round() as usize;

@@ -4,9 +4,11 @@
 mod common;
 use common::*;
 use meshmark::attack;
-use meshmark::mesh::{norm, sub, RawMesh};
+use meshmark::mesh::RawMesh;
+use meshmark::numeric::similarity::Similarity;
+use meshmark::numeric::vec3::{norm, sub};
 use meshmark::pipeline::{embed_file, extract_file, EmbedOptions, ExtractOptions};
-use meshmark::verify::register::{register, Reference, RegisterOptions, Similarity};
+use meshmark::verify::register::{register, Reference, RegisterOptions};
 use meshmark::MeshmarkError;
 
 /// Attacks `mesh`, renumbers it and moves it by a random similarity; registers it back and

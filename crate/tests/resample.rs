@@ -4,8 +4,10 @@
 
 mod common;
 use common::*;
-use meshmark::attack::{self, AttackRng};
-use meshmark::mesh::{dot, norm, sub, WeldedMesh};
+use meshmark::attack;
+use meshmark::mesh::WeldedMesh;
+use meshmark::numeric::random::Stream;
+use meshmark::numeric::vec3::{dot, norm, sub};
 use meshmark::verify::resample::{register_and_resample, resample, ResampleOptions, Source};
 
 fn run(w: &WeldedMesh, suspect: &meshmark::mesh::RawMesh) -> meshmark::verify::resample::Resampled {
@@ -59,7 +61,7 @@ fn cropped_copy_marks_the_cut_away_region() {
         let w = welded(name);
         let diag = w.bbox_diagonal();
         let cropped = attack::crop::crop(&as_raw(&w), 30.0, seed).unwrap();
-        let dir = AttackRng::new(seed).unit_vector();
+        let dir = Stream::from_u64(seed).unit_vector();
         let cut = cropped.positions.iter().map(|&p| dot(p, dir)).fold(f64::NEG_INFINITY, f64::max);
         let r = run(&w, &cropped);
         let margin = 0.03 * diag;

@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use meshmark::mesh::spatial::{closest_point_on_triangle, line_triangle, KdTree, TriangleBvh};
-use meshmark::mesh::{dist2, dot, sub};
+use meshmark::numeric::vec3::{dist2, dot, sub};
 
 fn brute_nearest(points: &[[f64; 3]], q: [f64; 3]) -> (usize, f64) {
     let mut best = (usize::MAX, f64::INFINITY);

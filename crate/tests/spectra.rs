@@ -6,7 +6,7 @@
 mod common;
 
 use meshmark::mesh::partition::partition;
-use meshmark::schemes::robust::harmonics_needed;
+use meshmark::schemes::robust::params::harmonics_needed;
 use meshmark::spectral::PatchBasis;
 use meshmark::spectral::DEFAULT_PATCH_SIZE;
 

@@ -1,8 +1,8 @@
 // The two steps every embed front shares around the core: a compressed glTF input decoded first
-// (with the warning its marked copy carries), and the core's EmbedOutput turned into plain files
+// (with the warning its marked copy carries), and the core's FileOutput turned into plain files
 // and a report (the wasm object freed).
 
-import type { EmbedOutput } from '../wasm/meshmark.js';
+import type { FileOutput } from '../wasm/meshmark.js';
 import { parseReport } from './check.js';
 import { compressionOf, decompressGltf } from './decompress.js';
 import type { EmbedReport } from './embed.js';
@@ -38,7 +38,7 @@ export async function plainInput(input: MeshFile): Promise<{ file: MeshFile; war
  * ```
  */
 export function takeOutputs(
-  out: EmbedOutput,
+  out: FileOutput,
   warnings: readonly string[],
 ): { files: MeshFile[]; report: EmbedReport } {
   try {

@@ -1,15 +1,16 @@
 //! Cropping attack: a plane of random orientation cuts away a share of the vertices; faces
 //! touching a removed vertex go too, and vertices left without a face are dropped.
 
-use super::AttackRng;
 use crate::error::{MeshmarkError, Result};
-use crate::mesh::{dot, RawMesh, WeldedMesh};
+use crate::mesh::{RawMesh, WeldedMesh};
+use crate::numeric::random::Stream;
+use crate::numeric::vec3::dot;
 
 /// Removes the `percent` % of welded vertices farthest along a random direction (seeded), so
 /// the cut is a plane; the rest is compacted in welded order.
 pub fn crop(mesh: &RawMesh, percent: f64, seed: u64) -> Result<RawMesh> {
     let w = WeldedMesh::weld(mesh)?;
-    let dir = AttackRng::new(seed).unit_vector();
+    let dir = Stream::from_u64(seed).unit_vector();
     crop_along(&w.positions, &w.triangles, dir, percent)
 }
 

@@ -8,8 +8,6 @@
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::{RawMesh, WeldedMesh};
-use rand_chacha::rand_core::{Rng, SeedableRng};
-use rand_chacha::ChaCha20Rng;
 
 pub mod crop;
 pub mod file;
@@ -131,147 +129,6 @@ pub fn derive_seed(seed: u64, i: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The seeded random source of the attacks: ChaCha20, and only arithmetic and `sqrt` on top of
-/// it (no `sin`/`ln`, whose last bit may differ between platforms' math libraries), so the same
-/// seed draws the same numbers natively and in wasm.
-pub struct AttackRng {
-    rng: ChaCha20Rng,
-}
-
-impl AttackRng {
-    /// A stream seeded by `seed`.
-    pub fn new(seed: u64) -> AttackRng {
-        AttackRng { rng: ChaCha20Rng::seed_from_u64(seed) }
-    }
-
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.rng.next_u64()
-    }
-
-    /// Uniform in [0, 1) with 53 random bits.
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in [a, b).
-    pub fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-
-    /// Uniform integer in `0..n` (`n > 0`), without modulo bias.
-    pub fn below(&mut self, n: u64) -> u64 {
-        let zone = u64::MAX - (u64::MAX % n);
-        loop {
-            let v = self.next_u64();
-            if v < zone {
-                return v % n;
-            }
-        }
-    }
-
-    /// A uniformly random unit vector (rejection from the cube, so only `sqrt` is needed).
-    pub fn unit_vector(&mut self) -> [f64; 3] {
-        loop {
-            let v = [self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0)];
-            let l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-            if l2 > 1e-4 && l2 <= 1.0 {
-                let l = l2.sqrt();
-                return [v[0] / l, v[1] / l, v[2] / l];
-            }
-        }
-    }
-
-    /// A uniformly random rotation matrix (a uniform unit quaternion by rejection in 4D).
-    pub fn rotation(&mut self) -> [[f64; 3]; 3] {
-        let q = loop {
-            let q =
-                [self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0)];
-            let l2: f64 = q.iter().map(|x| x * x).sum();
-            if l2 > 1e-4 && l2 <= 1.0 {
-                let l = l2.sqrt();
-                break q.map(|x| x / l);
-            }
-        };
-        crate::verify::register::quaternion_to_matrix(q)
-    }
-
-    /// A random permutation of `0..n` (Fisher–Yates): `p[new] = old`.
-    pub fn permutation(&mut self, n: usize) -> Vec<u32> {
-        let mut p: Vec<u32> = (0..n as u32).collect();
-        for i in (1..n).rev() {
-            let j = self.below(i as u64 + 1) as usize;
-            p.swap(i, j);
-        }
-        p
-    }
-}
-
-/// Undirected edges of a triangle mesh with the faces around each, built by sorting (no hash map,
-/// so the numbering is the same on every run and platform).
-#[derive(Debug, Clone)]
-pub struct EdgeTopology {
-    /// Edges `[a, b]` with `a < b`, sorted.
-    pub edges: Vec<[u32; 2]>,
-    /// Faces of edge `e` are `edge_faces[edge_face_offsets[e]..edge_face_offsets[e + 1]]`.
-    pub edge_face_offsets: Vec<usize>,
-    /// See `edge_face_offsets`.
-    pub edge_faces: Vec<u32>,
-    /// For face `f` the edges `(t0,t1)`, `(t1,t2)`, `(t2,t0)`.
-    pub face_edges: Vec<[u32; 3]>,
-}
-
-impl EdgeTopology {
-    /// Builds the topology of `triangles`.
-    pub fn new(triangles: &[[u32; 3]]) -> EdgeTopology {
-        let mut half: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(triangles.len() * 3);
-        for (f, t) in triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                half.push((a.min(b), a.max(b), f as u32, k as u8));
-            }
-        }
-        half.sort_unstable();
-        let mut edges = Vec::new();
-        let mut offsets = vec![0usize];
-        let mut faces = Vec::with_capacity(half.len());
-        let mut face_edges = vec![[0u32; 3]; triangles.len()];
-        for (i, &(a, b, f, k)) in half.iter().enumerate() {
-            if i == 0 || (half[i - 1].0, half[i - 1].1) != (a, b) {
-                if i > 0 {
-                    offsets.push(faces.len());
-                }
-                edges.push([a, b]);
-            }
-            faces.push(f);
-            face_edges[f as usize][k as usize] = (edges.len() - 1) as u32;
-        }
-        offsets.push(faces.len());
-        if edges.is_empty() {
-            offsets = vec![0];
-        }
-        EdgeTopology { edges, edge_face_offsets: offsets, edge_faces: faces, face_edges }
-    }
-
-    /// Faces around edge `e`.
-    pub fn faces_of(&self, e: usize) -> &[u32] {
-        &self.edge_faces[self.edge_face_offsets[e]..self.edge_face_offsets[e + 1]]
-    }
-
-    /// For each of `n` vertices, whether it lies on an edge with other than two faces (a boundary
-    /// or non-manifold edge).
-    pub fn boundary_vertices(&self, n: usize) -> Vec<bool> {
-        let mut b = vec![false; n];
-        for (e, ab) in self.edges.iter().enumerate() {
-            if self.faces_of(e).len() != 2 {
-                b[ab[0] as usize] = true;
-                b[ab[1] as usize] = true;
-            }
-        }
-        b
-    }
-}
-
 /// Moves the welded vertices of `mesh` to `welded_positions` and returns the raw mesh, faces
 /// and vertex order unchanged (seam duplicates move together; unreferenced vertices stay put).
 pub(crate) fn unweld(mesh: &RawMesh, w: &WeldedMesh, welded_positions: &[[f64; 3]]) -> RawMesh {
@@ -293,13 +150,5 @@ mod tests {
         assert!(apply("crop", 100.0, &tet, 0).is_err());
         assert!(apply("noise", f64::NAN, &tet, 0).is_err());
         assert!(apply("quantize", 0.0, &tet, 0).is_err());
-    }
-
-    #[test]
-    fn edge_topology_of_a_tetrahedron() {
-        let t = EdgeTopology::new(&[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]);
-        assert_eq!(t.edges.len(), 6);
-        assert!((0..6).all(|e| t.faces_of(e).len() == 2));
-        assert!(t.boundary_vertices(4).iter().all(|&b| !b));
     }
 }

@@ -4,18 +4,12 @@
 use super::unweld;
 use crate::error::Result;
 use crate::mesh::{RawMesh, WeldedMesh};
+use crate::numeric::minmax;
 
 /// Rounds every welded vertex to the `2^bits`-level grid of the (welded) bounding box.
 pub fn quantize(mesh: &RawMesh, bits: u32) -> Result<RawMesh> {
     let w = WeldedMesh::weld(mesh)?;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &w.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = minmax::bounds(&w.positions);
     let steps = ((1u64 << bits) - 1) as f64;
     let moved: Vec<[f64; 3]> = w
         .positions

@@ -1,12 +1,12 @@
 //! Reordering attack: a random permutation of the vertex list and of the face list (each face
 //! also starts at a random corner, orientation kept). The surface is unchanged; only numbering is.
 
-use super::AttackRng;
 use crate::mesh::RawMesh;
+use crate::numeric::random::Stream;
 
 /// Renumbers vertices and faces at random (seeded); positions and orientation are untouched.
 pub fn reorder(mesh: &RawMesh, seed: u64) -> RawMesh {
-    let mut rng = AttackRng::new(seed);
+    let mut rng = Stream::from_u64(seed);
     let vp = rng.permutation(mesh.positions.len());
     let mut old_to_new = vec![0u32; vp.len()];
     for (new, &old) in vp.iter().enumerate() {

@@ -1,13 +1,13 @@
 //! Similarity attack: a random rotation (uniform over SO(3)), uniform scale in [0.5, 2) and
 //! translation of up to one bounding-box diagonal per axis, applied to every vertex.
 
-use super::AttackRng;
 use crate::mesh::{bbox_diagonal, RawMesh};
-use crate::verify::register::Similarity;
+use crate::numeric::random::Stream;
+use crate::numeric::similarity::Similarity;
 
 /// Draws the random similarity the attack applies to a mesh of bounding-box diagonal `diag`.
 pub fn random_similarity(seed: u64, diag: f64) -> Similarity {
-    let mut rng = AttackRng::new(seed);
+    let mut rng = Stream::from_u64(seed);
     let rotation = rng.rotation();
     let scale = rng.uniform(0.5, 2.0);
     let translation = [rng.uniform(-diag, diag), rng.uniform(-diag, diag), rng.uniform(-diag, diag)];

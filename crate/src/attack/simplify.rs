@@ -4,7 +4,8 @@
 
 use super::crop::compact;
 use crate::error::Result;
-use crate::mesh::{cross, dot, sub, RawMesh, WeldedMesh};
+use crate::mesh::{face_normals, RawMesh, WeldedMesh};
+use crate::numeric::vec3::{cross, dot, sub};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -202,7 +203,7 @@ impl Simplifier {
                 add_q(&mut quadric[i as usize], &q);
             }
         }
-        let topo = super::EdgeTopology::new(triangles);
+        let topo = crate::mesh::EdgeTopology::new(triangles);
         let mut boundary = vec![false; n];
         for (e, &[a, b]) in topo.edges.iter().enumerate() {
             let faces = topo.faces_of(e);
@@ -226,19 +227,7 @@ impl Simplifier {
             add_q(&mut quadric[a as usize], &q);
             add_q(&mut quadric[b as usize], &q);
         }
-        let source_normal = triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| positions[i as usize]);
-                let n = cross(sub(b, a), sub(c, a));
-                let l = dot(n, n).sqrt();
-                if l > 0.0 {
-                    [n[0] / l, n[1] / l, n[2] / l]
-                } else {
-                    [0.0; 3]
-                }
-            })
-            .collect();
+        let source_normal = face_normals(positions, triangles);
         let mut s = Simplifier {
             pos: positions.to_vec(),
             tris: triangles.to_vec(),

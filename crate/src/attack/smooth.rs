@@ -1,9 +1,10 @@
 //! Smoothing attack: Laplacian (umbrella) smoothing v ← v + λ(mean of neighbours − v) with
 //! λ = 0.03, all vertices updated together each iteration, boundary vertices held fixed.
 
-use super::{unweld, EdgeTopology};
+use super::unweld;
 use crate::error::Result;
-use crate::mesh::{RawMesh, WeldedMesh};
+use crate::mesh::laplacian::smooth_step;
+use crate::mesh::{EdgeTopology, RawMesh, WeldedMesh};
 
 /// The benchmark's smoothing step size.
 pub const LAMBDA: f64 = 0.03;
@@ -17,23 +18,7 @@ pub fn smooth(mesh: &RawMesh, iterations: u64) -> Result<RawMesh> {
     let mut cur = w.positions.clone();
     let mut next = cur.clone();
     for _ in 0..iterations {
-        for i in 0..cur.len() {
-            let row = adj.row(i);
-            if fixed[i] || row.is_empty() {
-                next[i] = cur[i];
-                continue;
-            }
-            let mut m = [0.0; 3];
-            for &j in row {
-                for k in 0..3 {
-                    m[k] += cur[j as usize][k];
-                }
-            }
-            let inv = 1.0 / row.len() as f64;
-            for k in 0..3 {
-                next[i][k] = cur[i][k] + LAMBDA * (m[k] * inv - cur[i][k]);
-            }
-        }
+        smooth_step(&adj, &fixed, LAMBDA, &cur, &mut next);
         std::mem::swap(&mut cur, &mut next);
     }
     Ok(unweld(mesh, &w, &cur))

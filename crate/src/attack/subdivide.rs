@@ -1,8 +1,8 @@
 //! Subdivision attacks, one pass each: midpoint (every edge split at its middle, each triangle
 //! into four) and Loop (the same split with Loop's smoothing masks, with boundary and crease rules).
 
-use super::EdgeTopology;
 use crate::error::Result;
+use crate::mesh::EdgeTopology;
 use crate::mesh::{RawMesh, WeldedMesh};
 
 /// Splits the faces of a topology into four, given one new vertex per edge

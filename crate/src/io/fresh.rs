@@ -2,7 +2,7 @@
 //! change the vertex list or the faces (simplification, subdivision, cropping, reordering). Each
 //! format gets its plainest flavour that keeps `f64` coordinates where the format allows.
 
-use super::FormatKind;
+use super::kind::FormatKind;
 use crate::mesh::RawMesh;
 use std::fmt::Write as _;
 

@@ -344,37 +344,84 @@ fn index_of(v: i64, n: usize, face: usize) -> Result<u32> {
     Ok(v as u32)
 }
 
+/// What the body readers fill: positions with the byte spans of their coordinates, triangles
+/// (polygons fanned), and the scratch list a polygon's indices go through.
+struct Parsed {
+    positions: Vec<[f64; 3]>,
+    coords: Vec<[Span; 3]>,
+    triangles: Vec<[u32; 3]>,
+    poly: Vec<u32>,
+}
+
 /// Parses PLY bytes.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
     let h = parse_header(bytes)?;
     let lay = layout(&h)?;
     check_counts(&h, (bytes.len() - h.body) as u64)?;
     let nv = lay.n_vertices;
-    let mut positions: Vec<[f64; 3]> = Vec::with_capacity(nv);
-    let mut coords: Vec<[Span; 3]> = Vec::with_capacity(nv);
     let face_count = lay.face.map(|(fi, _)| h.elements[fi].count as usize).unwrap_or(0);
-    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(face_count);
-    let mut poly: Vec<u32> = Vec::with_capacity(16);
+    let mut out = Parsed {
+        positions: Vec::with_capacity(nv),
+        coords: Vec::with_capacity(nv),
+        triangles: Vec::with_capacity(face_count),
+        poly: Vec::with_capacity(16),
+    };
     match h.encoding {
-        Encoding::Ascii => read_ascii(bytes, &h, &lay, &mut positions, &mut coords, &mut triangles, &mut poly)?,
-        _ => read_binary(bytes, &h, &lay, &mut positions, &mut coords, &mut triangles, &mut poly)?,
+        Encoding::Ascii => read_ascii(bytes, &h, &lay, &mut out)?,
+        _ => read_binary(bytes, &h, &lay, &mut out)?,
     }
+    let Parsed { positions, coords, triangles, .. } = out;
     Ok((
         RawMesh { positions, triangles },
         PlyDoc { bytes: bytes.to_vec(), encoding: h.encoding, types: lay.types, coords },
     ))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn read_binary(
-    b: &[u8],
+/// What the readers do with an element's instances: keep their coordinates (the vertex element)
+/// or triangulate the list property `face_prop` (the face element).
+#[derive(Clone, Copy)]
+struct Role {
+    vertex: bool,
+    face_prop: Option<usize>,
+}
+
+/// Reads every instance of every element with properties, in file order, both encodings alike:
+/// `instance(element, i, role, p, s)` reads one instance's properties, filling a vertex's
+/// coordinates `p` and their spans `s`; each vertex is then checked and kept.
+fn read_elements(
     h: &Header,
     lay: &Layout,
     positions: &mut Vec<[f64; 3]>,
     coords: &mut Vec<[Span; 3]>,
-    triangles: &mut Vec<[u32; 3]>,
-    poly: &mut Vec<u32>,
+    mut instance: impl FnMut(&Element, u64, Role, &mut [f64; 3], &mut [Span; 3]) -> Result<()>,
 ) -> Result<()> {
+    for (ei, e) in h.elements.iter().enumerate() {
+        if e.props.is_empty() {
+            continue;
+        }
+        let face_prop = match lay.face {
+            Some((fi, pi)) if fi == ei => Some(pi),
+            _ => None,
+        };
+        let role = Role { vertex: ei == lay.vertex_el, face_prop };
+        for i in 0..e.count {
+            let mut p = [0.0f64; 3];
+            let mut s = [Span::default(); 3];
+            instance(e, i, role, &mut p, &mut s)?;
+            if role.vertex {
+                if !p.iter().all(|c| c.is_finite()) {
+                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
+                }
+                positions.push(p);
+                coords.push(s);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn read_binary(b: &[u8], h: &Header, lay: &Layout, out: &mut Parsed) -> Result<()> {
+    let Parsed { positions, coords, triangles, poly } = out;
     let big = h.encoding == Encoding::BigEndian;
     let mut pos = h.body;
     let truncated = |pos: usize, e: &Element, i: u64| {
@@ -390,171 +437,125 @@ fn read_binary(
             ),
         )
     };
-    for (ei, e) in h.elements.iter().enumerate() {
-        if e.props.is_empty() {
-            continue;
-        }
-        let is_vertex = ei == lay.vertex_el;
-        let face_prop = match lay.face {
-            Some((fi, pi)) if fi == ei => Some(pi),
-            _ => None,
-        };
-        for i in 0..e.count {
-            let mut p = [0.0f64; 3];
-            let mut s = [Span::default(); 3];
-            for (pi, prop) in e.props.iter().enumerate() {
-                match prop.kind {
-                    PropKind::Scalar(t) => {
-                        let sz = t.size();
-                        if pos + sz > b.len() {
-                            return Err(truncated(pos, e, i));
-                        }
-                        if is_vertex {
-                            for k in 0..3 {
-                                if lay.xyz[k] == pi {
-                                    p[k] = t.read(&b[pos..], big);
-                                    s[k] = Span::new(pos, pos + sz);
-                                }
+    read_elements(h, lay, positions, coords, |e, i, role, p, s| {
+        for (pi, prop) in e.props.iter().enumerate() {
+            match prop.kind {
+                PropKind::Scalar(t) => {
+                    let sz = t.size();
+                    if pos + sz > b.len() {
+                        return Err(truncated(pos, e, i));
+                    }
+                    if role.vertex {
+                        for k in 0..3 {
+                            if lay.xyz[k] == pi {
+                                p[k] = t.read(&b[pos..], big);
+                                s[k] = Span::new(pos, pos + sz);
                             }
                         }
-                        pos += sz;
                     }
-                    PropKind::List { count, item } => {
-                        let cs = count.size();
-                        if pos + cs > b.len() {
-                            return Err(truncated(pos, e, i));
-                        }
-                        let n = count.read_int(&b[pos..], big);
-                        if n < 0 {
-                            return Err(byte_err(FORMAT, pos, format!("negative list count {n}")));
-                        }
-                        pos += cs;
-                        let is = item.size();
-                        let len = (n as u64).saturating_mul(is as u64);
-                        if len > (b.len() - pos) as u64 {
-                            return Err(truncated(pos, e, i));
-                        }
-                        if face_prop == Some(pi) {
-                            poly.clear();
-                            for j in 0..n as usize {
-                                let v = item.read_int(&b[pos + j * is..], big);
-                                poly.push(index_of(v, lay.n_vertices, i as usize)?);
-                            }
-                            fan(poly, triangles);
-                        }
-                        pos += len as usize;
+                    pos += sz;
+                }
+                PropKind::List { count, item } => {
+                    let cs = count.size();
+                    if pos + cs > b.len() {
+                        return Err(truncated(pos, e, i));
                     }
+                    let n = count.read_int(&b[pos..], big);
+                    if n < 0 {
+                        return Err(byte_err(FORMAT, pos, format!("negative list count {n}")));
+                    }
+                    pos += cs;
+                    let is = item.size();
+                    let len = (n as u64).saturating_mul(is as u64);
+                    if len > (b.len() - pos) as u64 {
+                        return Err(truncated(pos, e, i));
+                    }
+                    if role.face_prop == Some(pi) {
+                        poly.clear();
+                        for j in 0..n as usize {
+                            let v = item.read_int(&b[pos + j * is..], big);
+                            poly.push(index_of(v, lay.n_vertices, i as usize)?);
+                        }
+                        fan(poly, triangles);
+                    }
+                    pos += len as usize;
                 }
-            }
-            if is_vertex {
-                if !p.iter().all(|c| c.is_finite()) {
-                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
-                }
-                positions.push(p);
-                coords.push(s);
             }
         }
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn read_ascii(
-    b: &[u8],
-    h: &Header,
-    lay: &Layout,
-    positions: &mut Vec<[f64; 3]>,
-    coords: &mut Vec<[Span; 3]>,
-    triangles: &mut Vec<[u32; 3]>,
-    poly: &mut Vec<u32>,
-) -> Result<()> {
+fn read_ascii(b: &[u8], h: &Header, lay: &Layout, out: &mut Parsed) -> Result<()> {
+    let Parsed { positions, coords, triangles, poly } = out;
     let header_lines = b[..h.body].iter().filter(|&&c| c == b'\n').count();
     let mut lx = Lexer::new(b, h.body, None);
     lx.line = header_lines + 1;
-    for (ei, e) in h.elements.iter().enumerate() {
-        if e.props.is_empty() {
-            continue;
-        }
-        let is_vertex = ei == lay.vertex_el;
-        let face_prop = match lay.face {
-            Some((fi, pi)) if fi == ei => Some(pi),
-            _ => None,
+    read_elements(h, lay, positions, coords, |e, i, role, p, s| {
+        let next = |lx: &mut Lexer| -> Result<Span> {
+            lx.next_token().ok_or_else(|| {
+                line_err(
+                    FORMAT,
+                    lx.line,
+                    format!("truncated: the file ends inside '{}' {} of {}", show(&e.name), i + 1, e.count),
+                )
+            })
         };
-        for i in 0..e.count {
-            let mut p = [0.0f64; 3];
-            let mut s = [Span::default(); 3];
-            let next = |lx: &mut Lexer| -> Result<Span> {
-                lx.next_token().ok_or_else(|| {
-                    line_err(
-                        FORMAT,
-                        lx.line,
-                        format!("truncated: the file ends inside '{}' {} of {}", show(&e.name), i + 1, e.count),
-                    )
-                })
-            };
-            for (pi, prop) in e.props.iter().enumerate() {
-                match prop.kind {
-                    PropKind::Scalar(_) => {
-                        let t = next(&mut lx)?;
-                        if is_vertex {
-                            for k in 0..3 {
-                                if lay.xyz[k] == pi {
-                                    let tok = lx.text(t);
-                                    p[k] = parse_f64(tok).ok_or_else(|| {
-                                        line_err(FORMAT, lx.line, format!("bad coordinate '{}'", show(tok)))
-                                    })?;
-                                    s[k] = t;
-                                }
-                            }
-                        }
-                    }
-                    PropKind::List { .. } => {
-                        let t = next(&mut lx)?;
-                        let tok = lx.text(t);
-                        let n = parse_int_lenient(tok)
-                            .filter(|&n| n >= 0)
-                            .ok_or_else(|| line_err(FORMAT, lx.line, format!("bad list count '{}'", show(tok))))?;
-                        // Each item takes at least two bytes; a count past that is a lie.
-                        if n as u64 > ((b.len() - lx.pos) as u64).div_ceil(2) {
-                            return Err(line_err(
-                                FORMAT,
-                                lx.line,
-                                format!(
-                                    "truncated: a list of {n} items does not fit in the {} bytes left",
-                                    b.len() - lx.pos
-                                ),
-                            ));
-                        }
-                        let is_face = face_prop == Some(pi);
-                        if is_face {
-                            poly.clear();
-                        }
-                        for _ in 0..n {
-                            let t = next(&mut lx)?;
-                            if is_face {
+        for (pi, prop) in e.props.iter().enumerate() {
+            match prop.kind {
+                PropKind::Scalar(_) => {
+                    let t = next(&mut lx)?;
+                    if role.vertex {
+                        for k in 0..3 {
+                            if lay.xyz[k] == pi {
                                 let tok = lx.text(t);
-                                let v = parse_int_lenient(tok).ok_or_else(|| {
-                                    line_err(FORMAT, lx.line, format!("bad vertex index '{}'", show(tok)))
+                                p[k] = parse_f64(tok).ok_or_else(|| {
+                                    line_err(FORMAT, lx.line, format!("bad coordinate '{}'", show(tok)))
                                 })?;
-                                poly.push(index_of(v, lay.n_vertices, i as usize)?);
+                                s[k] = t;
                             }
-                        }
-                        if is_face {
-                            fan(poly, triangles);
                         }
                     }
                 }
-            }
-            if is_vertex {
-                if !p.iter().all(|c| c.is_finite()) {
-                    return Err(MeshmarkError::NonFinite { vertex: positions.len() });
+                PropKind::List { .. } => {
+                    let t = next(&mut lx)?;
+                    let tok = lx.text(t);
+                    let n = parse_int_lenient(tok)
+                        .filter(|&n| n >= 0)
+                        .ok_or_else(|| line_err(FORMAT, lx.line, format!("bad list count '{}'", show(tok))))?;
+                    // Each item takes at least two bytes; a count past that is a lie.
+                    if n as u64 > ((b.len() - lx.pos) as u64).div_ceil(2) {
+                        return Err(line_err(
+                            FORMAT,
+                            lx.line,
+                            format!(
+                                "truncated: a list of {n} items does not fit in the {} bytes left",
+                                b.len() - lx.pos
+                            ),
+                        ));
+                    }
+                    let is_face = role.face_prop == Some(pi);
+                    if is_face {
+                        poly.clear();
+                    }
+                    for _ in 0..n {
+                        let t = next(&mut lx)?;
+                        if is_face {
+                            let tok = lx.text(t);
+                            let v = parse_int_lenient(tok).ok_or_else(|| {
+                                line_err(FORMAT, lx.line, format!("bad vertex index '{}'", show(tok)))
+                            })?;
+                            poly.push(index_of(v, lay.n_vertices, i as usize)?);
+                        }
+                    }
+                    if is_face {
+                        fan(poly, triangles);
+                    }
                 }
-                positions.push(p);
-                coords.push(s);
             }
         }
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
 impl PlyDoc {

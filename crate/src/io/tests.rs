@@ -3,6 +3,7 @@
 //! variants of each, detection, and a bounded mutation fuzz run with an allocation counter.
 
 use super::*;
+use crate::error::MeshmarkError;
 use crate::mesh::RawMesh;
 use std::io::Write as _;
 use std::path::PathBuf;

@@ -2,9 +2,10 @@
 //! square vertex displacement), maximum displacement, and the symmetric Hausdorff distance
 //! between the two surfaces.
 
+use super::adjacency::{Adjacency, VertexFaces};
 use crate::mesh::spatial::closest_point_on_triangle;
-use crate::mesh::{dist2, Adjacency};
 use crate::numeric::minmax;
+use crate::numeric::vec3::dist2;
 
 /// Distortion between an original and a marked copy with the same connectivity.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,41 +88,6 @@ pub fn distortion(
     }
 }
 
-/// The faces around each vertex, in compressed rows.
-pub struct VertexFaces {
-    offsets: Vec<u32>,
-    faces: Vec<u32>,
-}
-
-impl VertexFaces {
-    /// Faces around each of `n` vertices.
-    pub fn new(n: usize, triangles: &[[u32; 3]]) -> VertexFaces {
-        let mut offsets = vec![0u32; n + 1];
-        for t in triangles {
-            for &v in t {
-                offsets[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut at = offsets.clone();
-        let mut faces = vec![0u32; offsets[n] as usize];
-        for (f, t) in triangles.iter().enumerate() {
-            for &v in t {
-                faces[at[v as usize] as usize] = f as u32;
-                at[v as usize] += 1;
-            }
-        }
-        VertexFaces { offsets, faces }
-    }
-
-    /// Faces around vertex `v`, ascending.
-    pub fn of(&self, v: usize) -> &[u32] {
-        &self.faces[self.offsets[v] as usize..self.offsets[v + 1] as usize]
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,7 +109,7 @@ mod tests {
     /// face of every ring on a real mesh moved by a keyed pseudo-random field.
     #[test]
     fn early_exit_gives_the_exhaustive_hausdorff() {
-        let m = crate::mesh::fixture("cow.obj");
+        let m = crate::io::fixtures::fixture("cow.obj");
         let adj = m.adjacency();
         let diag = m.bbox_diagonal();
         let moved: Vec<[f64; 3]> = m

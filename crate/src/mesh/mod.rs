@@ -1,6 +1,22 @@
-//! Meshes.
+//! Triangle meshes and what is computed on their geometry and connectivity alone: the raw mesh a
+//! file gives and the welded, canonical mesh every computation runs on; adjacency, edges,
+//! normals and the umbrella Laplacian; the partition into patches; spatial indexes (kd-tree,
+//! BVH, closest points); the distortion measures.
+//!
+//! May use: `numeric`, `error`. Knows no file format, key or scheme.
+
+mod adjacency;
+mod edges;
+mod geometry;
+pub mod laplacian;
 pub mod metrics;
 pub mod partition;
+mod raw;
 pub mod spatial;
 mod weld;
-pub use weld::*;
+
+pub use adjacency::{Adjacency, VertexFaces};
+pub use edges::EdgeTopology;
+pub use geometry::{bbox_diagonal, centroid, face_normals, vertex_normals};
+pub use raw::RawMesh;
+pub use weld::{WeldedMesh, UNREFERENCED};

@@ -1,42 +1,17 @@
-//! Indexed triangle meshes: the raw mesh a file gives, and the welded, canonical mesh every
-//! computation runs on (coincident positions merged, vertices numbered by position so results
-//! do not depend on the file's vertex order, unreferenced vertices and bad faces set aside).
+//! Welding: the canonical mesh every computation runs on, made from a raw one (coincident
+//! positions merged, vertices numbered by position so results do not depend on the file's
+//! vertex order, unreferenced vertices and bad faces set aside), and the way back to every raw
+//! vertex.
 
+use super::adjacency::Adjacency;
+use super::geometry::{bbox_diagonal, vertex_normals};
+use super::raw::RawMesh;
 use crate::error::{MeshmarkError, Result};
+use crate::numeric::buckets;
+use crate::numeric::vec3::{cross, norm, sub};
 
 /// Sentinel in [`WeldedMesh::raw_to_welded`] for a raw vertex no face uses.
 pub const UNREFERENCED: u32 = u32::MAX;
-
-/// A mesh as read from a file: every vertex the file lists, faces already triangulated.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RawMesh {
-    /// Vertex positions in file order.
-    pub positions: Vec<[f64; 3]>,
-    /// Triangles as indices into `positions`.
-    pub triangles: Vec<[u32; 3]>,
-}
-
-impl RawMesh {
-    /// Checks indices and coordinates: every index in range, every referenced coordinate finite.
-    pub fn validate(&self) -> Result<()> {
-        let n = self.positions.len();
-        let mut used = vec![false; n];
-        for (f, t) in self.triangles.iter().enumerate() {
-            for &i in t {
-                if i as usize >= n {
-                    return Err(MeshmarkError::IndexOutOfRange { face: f, index: i as i64, vertices: n });
-                }
-                used[i as usize] = true;
-            }
-        }
-        for (v, p) in self.positions.iter().enumerate() {
-            if used[v] && !p.iter().all(|c| c.is_finite()) {
-                return Err(MeshmarkError::NonFinite { vertex: v });
-            }
-        }
-        Ok(())
-    }
-}
 
 /// Side of the grid cells that order welded vertices: about 1/1024 of the bounding-box diagonal of
 /// the vertices `used`, rounded down to a power of two so that the small change a mark makes to
@@ -267,21 +242,13 @@ impl RawNeighbours {
     }
 }
 
-/// A welded mesh from `tests/fixtures/meshes`, for the unit tests of every module.
-#[cfg(test)]
-pub(crate) fn fixture(name: &str) -> WeldedMesh {
-    let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
-    let doc = crate::io::read(name, &std::fs::read(path).unwrap()).unwrap();
-    WeldedMesh::weld(doc.mesh()).unwrap()
-}
-
 /// Canonically rotated triangles over `n` vertices in lexicographic order: a counting sort on
 /// the first (smallest) index, then a sort of each bucket, whose few faces share that vertex.
 /// Linear, where a comparison sort of all faces was the largest part of a big mesh's weld.
 /// Takes the faces by value so the unsorted list is freed once grouped.
 fn sorted_triangles(n: usize, triangles: Vec<[u32; 3]>) -> Vec<[u32; 3]> {
     let mut out = Vec::new();
-    let starts = crate::numeric::buckets::group_by_key(&triangles, n, |t| t[0] as usize, &mut out);
+    let starts = buckets::group_by_key(&triangles, n, |t| t[0] as usize, &mut out);
     drop(triangles);
     for w in starts.windows(2) {
         if w[1] - w[0] > 1 {
@@ -354,180 +321,9 @@ fn sorted3(mut t: [u32; 3]) -> [u32; 3] {
     t
 }
 
-/// Bounding-box diagonal of a point set (0 for an empty set).
-pub fn bbox_diagonal(points: &[[f64; 3]]) -> f64 {
-    if points.is_empty() {
-        return 0.0;
-    }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt()
-}
-
-/// Area-weighted unit vertex normals of a triangle mesh.
-pub fn vertex_normals(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
-    let mut n = vec![[0.0f64; 3]; positions.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        let fnrm = cross(sub(b, a), sub(c, a));
-        for &i in t {
-            for k in 0..3 {
-                n[i as usize][k] += fnrm[k];
-            }
-        }
-    }
-    for v in &mut n {
-        let l = norm(*v);
-        if l > 0.0 {
-            *v = [v[0] / l, v[1] / l, v[2] / l];
-        }
-    }
-    n
-}
-
-/// Vertex adjacency in compressed sparse rows.
-#[derive(Debug, Clone)]
-pub struct Adjacency {
-    /// Row starts; row `i` is `neighbors[offsets[i]..offsets[i+1]]`.
-    pub offsets: Vec<usize>,
-    /// Neighbour indices, sorted within each row.
-    pub neighbors: Vec<u32>,
-}
-
-impl Adjacency {
-    /// Builds the undirected edge graph of a triangle list over `n` vertices.
-    ///
-    /// Rows are filled by counting (every triangle gives each corner its two others), then each
-    /// short row is sorted and deduplicated in place: linear in the triangles, where sorting all
-    /// 6·T directed edges at once cost a second per million vertices.
-    pub fn from_triangles(n: usize, triangles: &[[u32; 3]]) -> Self {
-        let mut offsets = vec![0usize; n + 1];
-        for t in triangles {
-            for &a in t {
-                offsets[a as usize + 1] += 2;
-            }
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut neighbors = vec![0u32; offsets[n]];
-        for t in triangles {
-            for (a, b, c) in [(t[0], t[1], t[2]), (t[1], t[2], t[0]), (t[2], t[0], t[1])] {
-                let at = &mut fill[a as usize];
-                neighbors[*at] = b;
-                neighbors[*at + 1] = c;
-                *at += 2;
-            }
-        }
-        // Sort and deduplicate each row, compacting the array towards its start.
-        let mut write = 0usize;
-        let mut start = 0usize;
-        for i in 0..n {
-            let end = offsets[i + 1];
-            neighbors[start..end].sort_unstable();
-            let row_start = write;
-            for r in start..end {
-                let b = neighbors[r];
-                if write == row_start || neighbors[write - 1] != b {
-                    neighbors[write] = b;
-                    write += 1;
-                }
-            }
-            offsets[i] = row_start;
-            start = end;
-        }
-        offsets[n] = write;
-        neighbors.truncate(write);
-        neighbors.shrink_to_fit();
-        Adjacency { offsets, neighbors }
-    }
-
-    /// Neighbours of vertex `i`, sorted.
-    pub fn row(&self, i: usize) -> &[u32] {
-        &self.neighbors[self.offsets[i]..self.offsets[i + 1]]
-    }
-
-    /// Number of vertices.
-    pub fn len(&self) -> usize {
-        self.offsets.len() - 1
-    }
-
-    /// True when there are no vertices.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-/// `a - b`.
-pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-/// `a + b`.
-pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-/// `a * s`.
-pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-/// Dot product.
-pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Cross product.
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-/// Euclidean norm.
-pub fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-/// Squared distance.
-pub fn dist2(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let d = sub(a, b);
-    dot(d, d)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Rows equal the sorted, deduplicated directed edges of every triangle (the definition),
-    /// on a real mesh and on triangles with a repeated corner.
-    #[test]
-    fn adjacency_rows_are_the_sorted_distinct_neighbours() {
-        let cow = fixture("cow.obj");
-        let degenerate = vec![[0u32, 1, 1], [2, 0, 1], [3, 2, 0]];
-        for (n, tris) in [(cow.vertex_count(), cow.triangles.clone()), (5, degenerate)] {
-            let mut edges: Vec<(u32, u32)> = Vec::new();
-            for t in &tris {
-                for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                    edges.extend([(a, b), (b, a)]);
-                }
-            }
-            edges.sort_unstable();
-            edges.dedup();
-            let adj = Adjacency::from_triangles(n, &tris);
-            assert_eq!(adj.len(), n);
-            for v in 0..n {
-                let want: Vec<u32> = edges.iter().filter(|e| e.0 == v as u32).map(|e| e.1).collect();
-                assert_eq!(adj.row(v), &want[..], "row {v}");
-            }
-        }
-    }
 
     fn quad_with_seam() -> RawMesh {
         // Two triangles sharing an edge whose vertices are listed twice (a UV seam).

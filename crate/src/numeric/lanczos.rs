@@ -302,8 +302,9 @@ fn assemble(mut found: Vec<(f64, Vec<f64>)>, q: &[f64], u0: &[f64], op: &Operato
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::fixtures::fixture;
     use crate::mesh::partition::partition;
-    use crate::mesh::{fixture, RawMesh, WeldedMesh};
+    use crate::mesh::{RawMesh, WeldedMesh};
     use crate::spectral::{local_graph, sqrt_degrees, PatchBasis};
 
     /// The first `count` pairs (`values`, columns of `w`) are the dense decomposition's: the
@@ -343,7 +344,7 @@ mod tests {
         let adj = m.adjacency();
         let p = partition(&adj, 500);
         for patch in &p.patches {
-            let count = crate::schemes::robust::harmonics_needed(patch.len(), p.patches.len());
+            let count = crate::schemes::robust::params::harmonics_needed(patch.len(), p.patches.len());
             assert!(count * 5 > patch.len(), "a widened band");
             assert!(count * crate::spectral::LANCZOS_MAX_SHARE <= patch.len(), "Lanczos is the path taken");
             let nbrs = local_graph(patch, &adj);
@@ -362,7 +363,7 @@ mod tests {
         let adj = m.adjacency();
         let p = partition(&adj, 500);
         for patch in &p.patches {
-            let count = crate::schemes::robust::harmonics_needed(patch.len(), p.patches.len());
+            let count = crate::schemes::robust::params::harmonics_needed(patch.len(), p.patches.len());
             let nbrs = local_graph(patch, &adj);
             let op = Operator::new(&nbrs, &sqrt_degrees(&nbrs), count - 1, Some(1.0)).unwrap();
             assert!(op.shift > 0.0, "shifted into the band");
@@ -382,7 +383,7 @@ mod tests {
         let adj = m.adjacency();
         let p = partition(&adj, 500);
         let patch = &p.patches[0];
-        let count = crate::schemes::robust::harmonics_needed(patch.len(), p.patches.len());
+        let count = crate::schemes::robust::params::harmonics_needed(patch.len(), p.patches.len());
         let nbrs = local_graph(patch, &adj);
         let sd = sqrt_degrees(&nbrs);
         let dense = PatchBasis::compute(patch, &adj).unwrap();

@@ -227,7 +227,7 @@ fn ordering(nbrs: &[Vec<usize>]) -> Option<Vec<u32>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::fixture;
+    use crate::io::fixtures::fixture;
     use crate::mesh::partition::partition;
     use crate::spectral::{local_graph, sqrt_degrees};
 

@@ -1,5 +1,26 @@
-//! Pipeline.
+//! The pipeline: file-level operations shared by every front. A file is read and welded
+//! ([`load`]), admitted for a scheme (size checked before any large allocation), decomposed,
+//! marked or read, measured, and written back in its own format; [`Prepared`] keeps the
+//! key-independent work for many operations on one mesh. The wasm bindings, the native benches
+//! and the profile call only this.
+//!
+//! May use every stage below it: `io`, `verify`, `schemes`, `spectral`, `mesh`, `numeric`, `error`.
+
+mod admit;
+mod embed;
 mod extract;
-mod heap;
+pub(crate) mod heap;
+mod options;
+mod prepared;
 pub mod profile;
-pub use extract::*;
+mod report;
+
+pub use admit::{load, DEFAULT_SCHEME, WASM_VERTEX_LIMITS};
+pub use embed::{embed_file, embed_files, embed_mesh, marked_name};
+pub use extract::{
+    extract_file, extract_files, extract_mesh, extract_prepared, prepare_original, prepare_suspect, read_prepared,
+    PreparedSuspect,
+};
+pub use options::{EmbedOptions, ExtractOptions, Progress};
+pub use prepared::Prepared;
+pub use report::{EmbedReport, ExtractReport, QuantizationCheck};

@@ -1,18 +1,11 @@
 //! Where the time of the default scheme goes: an embed, a blind read and an informed read of one
-//! file, timed phase by phase (read, weld, partition, spectra, mark, distortion, write,
-//! registration, resampling, decoding) with a clock the caller supplies (`Instant` natively,
-//! `performance.now` in wasm). The phases are the pipeline's own steps, called in its order.
+//! file through the pipeline's own entry points ([`Prepared`]), each phase timed where the
+//! pipeline reports it (its progress callback), with a clock the caller supplies (`Instant`
+//! natively, `performance.now` in wasm). Nothing here repeats a step of the pipeline.
 
-use crate::error::Result;
-use crate::io;
-use crate::mesh::metrics;
-use crate::mesh::{RawMesh, WeldedMesh};
-use crate::schemes::key::Key;
-use crate::schemes::payload;
-use crate::schemes::robust::{self, blind};
-use crate::spectral::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
-use crate::verify::register::{Reference, RegisterOptions};
-use crate::verify::resample;
+use super::{EmbedOptions, ExtractOptions, Prepared};
+use crate::error::{MeshmarkError, Result};
+use crate::mesh::RawMesh;
 use serde::Serialize;
 
 /// One timed phase.
@@ -20,98 +13,84 @@ use serde::Serialize;
 pub struct Phase {
     /// "embed", "blind" or "informed".
     pub operation: &'static str,
-    /// What ran, e.g. "spectra".
-    pub phase: &'static str,
+    /// What ran: "prepare" (read, weld, partition), or a phase the pipeline reports ("spectra",
+    /// "mark", "write", "registration"), or "decode" (what follows the last report).
+    pub phase: String,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
 
+/// Laps a clock whenever the phase the pipeline reports changes.
 struct Timer<'a> {
     clock: &'a mut dyn FnMut() -> f64,
     last: f64,
+    current: Option<String>,
     phases: Vec<Phase>,
 }
 
 impl Timer<'_> {
-    fn lap(&mut self, operation: &'static str, phase: &'static str) {
+    /// Closes the running phase (if any) as `phase` of `operation`.
+    fn lap(&mut self, operation: &'static str, phase: &str) {
         let now = (self.clock)();
-        self.phases.push(Phase { operation, phase, seconds: now - self.last });
+        self.phases.push(Phase { operation, phase: phase.to_string(), seconds: now - self.last });
         self.last = now;
+        self.current = None;
     }
-}
 
-/// The model of `mesh` built in timed steps: partition (with adjacency), then spectra.
-fn timed_model(mesh: WeldedMesh, timer: &mut Timer, operation: &'static str) -> Result<Model> {
-    let plan = ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, Some(robust::harmonics_needed));
-    timer.lap(operation, "partition");
-    let model = plan.finish(&mut |_, _| {})?;
-    timer.lap(operation, "spectra");
-    Ok(model)
+    /// A progress report: a new phase name closes the one before.
+    fn report(&mut self, operation: &'static str, phase: &str) {
+        match self.current.take() {
+            Some(running) if running != phase => {
+                self.lap(operation, &running);
+                self.current = Some(phase.to_string());
+            }
+            Some(running) => self.current = Some(running),
+            // The first report of an operation: the time since the last lap is its phase's.
+            None => self.current = Some(phase.to_string()),
+        }
+    }
+
+    /// Ends an operation: the running phase is closed, and what ran after it is `tail`.
+    fn finish(&mut self, operation: &'static str, tail: &str) {
+        if let Some(running) = self.current.take() {
+            self.lap(operation, &running);
+        }
+        self.lap(operation, tail);
+    }
 }
 
 /// Profiles embed, blind read and informed read (the marked copy against `bytes`) of the file
 /// `name` with the default scheme and strength; `clock` returns seconds.
 pub fn profile(name: &str, bytes: &[u8], clock: &mut dyn FnMut() -> f64) -> Result<Vec<Phase>> {
-    let key = Key::from_passphrase("meshmark profile");
-    let message = 0x0123_4567_89ab_cdef_u64;
+    let message = "hex:0123456789abcdef";
+    let key = "meshmark profile";
     let start = clock();
-    let mut t = Timer { clock, last: start, phases: Vec::new() };
+    let mut t = Timer { clock, last: start, current: None, phases: Vec::new() };
 
-    let doc = io::read(name, bytes)?;
-    t.lap("embed", "read");
-    let welded = WeldedMesh::weld(doc.mesh())?;
-    t.lap("embed", "weld");
-    // As the pipeline does once a mesh is admitted.
-    crate::pipeline::heap::reserve_for(welded.vertex_count());
-    let original = timed_model(welded, &mut t, "embed")?;
-    let marked = robust::embed(&original, &key, message, robust::DEFAULT_STRENGTH)?;
-    t.lap("embed", "mark");
-    let mesh = &original.mesh;
-    let _ = metrics::distortion(
-        &mesh.positions,
-        &marked.positions,
-        &mesh.triangles,
-        &original.adjacency,
-        mesh.bbox_diagonal(),
-    );
-    t.lap("embed", "distortion");
-    let out = mesh.unweld(&doc.mesh().positions, &marked.positions);
-    let file = doc.write(&out)?;
-    t.lap("embed", "write");
+    let mut original = Prepared::from_file(name, bytes, &[], None)?;
+    t.lap("embed", "prepare");
+    let embed = EmbedOptions { key: key.into(), message: message.into(), ..Default::default() };
+    let (files, _) = original.embed_files(&embed, name, &mut |p, _, _| t.report("embed", p))?;
+    t.finish("embed", "report");
+    let marked = &files[0].bytes;
 
-    let suspect_doc = io::read(name, &file)?;
-    t.lap("blind", "read");
-    let suspect = WeldedMesh::weld(suspect_doc.mesh())?;
-    t.lap("blind", "weld");
-    let suspect_model = timed_model(suspect.clone(), &mut t, "blind")?;
-    let (read, _, _) = blind::read(&suspect_model, &key, &suspect_model.mesh.positions);
-    t.lap("blind", "decode");
+    let read = ExtractOptions { key: key.into(), message: Some(message.into()), ..Default::default() };
+    let mut suspect = Prepared::from_file(name, marked, &[], None)?;
+    t.lap("blind", "prepare");
+    let blind = suspect.extract_blind(&read, &mut |p, _, _| t.report("blind", p))?;
+    t.finish("blind", "decode");
 
-    let reference = Reference::new(&original.mesh.positions, &original.mesh.triangles)?;
-    let raw = RawMesh { positions: suspect.positions.clone(), triangles: suspect.triangles.clone() };
-    let reg = reference.register_mesh(&raw, &RegisterOptions::default())?;
-    t.lap("informed", "registration");
-    let moved: Vec<[f64; 3]> = raw.positions.iter().map(|&p| reg.transform.apply(p)).collect();
-    let normals = original.mesh.vertex_normals();
-    let resampled = resample::resample(
-        &original.mesh.positions,
-        &original.mesh.triangles,
-        &normals,
-        &moved,
-        &raw.triangles,
-        &resample::ResampleOptions::default(),
-    )?;
-    t.lap("informed", "resampling");
-    let soft = robust::read_informed(&original, &key, &resampled.positions, &resampled.found);
-    t.lap("informed", "decode");
+    let raw: RawMesh = suspect.raw().clone();
+    t.lap("informed", "prepare");
+    let informed = original.extract_against(&raw, &read, &mut |p, _, _| t.report("informed", p))?;
+    t.finish("informed", "decode");
 
     // Only the informed read must find the mark: the blind one still times every step where it
     // misses, as on a flat subdivision, whose interior vertices look alike to the partition.
-    if soft.payload() != message {
-        return Err(crate::error::MeshmarkError::Numerical(format!(
+    if informed.bit_errors != Some(0) {
+        return Err(MeshmarkError::Numerical(format!(
             "profile: the mark did not read back ({} blind, {} informed)",
-            payload::payload_hex(read.payload),
-            payload::payload_hex(soft.payload())
+            blind.payload, informed.payload
         )));
     }
     Ok(t.phases)
@@ -128,7 +107,7 @@ mod tests {
         let mut clock = || started.elapsed().as_secs_f64();
         let phases = profile("cow.obj", &std::fs::read(path).unwrap(), &mut clock).unwrap();
         let names: Vec<String> = phases.iter().map(|p| format!("{} {}", p.operation, p.phase)).collect();
-        assert!(names.contains(&"embed spectra".to_string()) && names.contains(&"informed resampling".to_string()));
+        assert!(names.contains(&"embed spectra".to_string()) && names.contains(&"informed registration".to_string()));
         assert!(phases.iter().all(|p| p.seconds >= 0.0));
     }
 }

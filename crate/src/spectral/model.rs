@@ -2,10 +2,11 @@
 //! patch's spectral basis. Built once per mesh and shared by every scheme (and by batch embeds);
 //! the bases may be computed here or, patch by patch, by workers ([`ModelPlan`]).
 
+use super::basis::{local_graph, PatchBasis};
+use super::job::PatchJob;
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::partition::{partition, Partition};
 use crate::mesh::{Adjacency, WeldedMesh};
-use crate::spectral::{PatchBasis, PatchJob};
 
 /// Default patch size, the seed's (Cayre et al. used about 500 vertices per patch).
 pub const DEFAULT_PATCH_SIZE: usize = 500;
@@ -111,7 +112,7 @@ impl ModelPlan {
             }
             if self.bases[i].is_none() {
                 let p = &self.partition.patches[i];
-                let nbrs = crate::spectral::local_graph(p, &self.adjacency);
+                let nbrs = local_graph(p, &self.adjacency);
                 self.bases[i] = Some(PatchBasis::of_graph(p.clone(), &nbrs, self.counts[i])?);
             }
             progress(i + 1, total);
@@ -155,11 +156,11 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::fixture;
+    use crate::io::fixtures::fixture;
 
     #[test]
     fn bases_solved_out_of_order_elsewhere_give_the_same_model() {
-        let h = Some(crate::schemes::robust::harmonics_needed as fn(usize, usize) -> usize);
+        let h = Some(crate::schemes::robust::params::harmonics_needed as fn(usize, usize) -> usize);
         let direct = ModelPlan::new(fixture("cow.obj"), DEFAULT_PATCH_SIZE, h).finish(&mut |_, _| {}).unwrap();
         let mut plan = ModelPlan::new(fixture("cow.obj"), DEFAULT_PATCH_SIZE, h);
         let n = plan.patch_count();

@@ -5,7 +5,9 @@
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::spatial::{spatial_order, TriangleBvh};
-use crate::mesh::{bbox_diagonal, cross, dot, norm, sub, RawMesh, WeldedMesh};
+use crate::mesh::{bbox_diagonal, RawMesh, WeldedMesh};
+use crate::numeric::similarity::Similarity;
+use crate::numeric::vec3::{cross, dot, norm, sub};
 use crate::verify::register::{Reference, RegisterOptions, Registration};
 
 /// Bounds of the search around each original vertex.
@@ -217,8 +219,19 @@ pub fn register_and_resample(
 ) -> Result<(Registration, Resampled)> {
     let reference = Reference::new(&original.positions, &original.triangles)?;
     let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
-    let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| reg.transform.apply(p)).collect();
-    let normals = original.vertex_normals();
-    let r = resample(&original.positions, &original.triangles, &normals, &moved, &suspect.triangles, opts)?;
+    let r = resample_registered(original, suspect, &reg.transform, opts)?;
     Ok((reg, r))
+}
+
+/// Moves `suspect` into the original's frame by `transform` (what its registration found) and
+/// resamples it at the original's welded vertices along their normals.
+pub fn resample_registered(
+    original: &WeldedMesh,
+    suspect: &RawMesh,
+    transform: &Similarity,
+    opts: &ResampleOptions,
+) -> Result<Resampled> {
+    let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| transform.apply(p)).collect();
+    let normals = original.vertex_normals();
+    resample(&original.positions, &original.triangles, &normals, &moved, &suspect.triangles, opts)
 }

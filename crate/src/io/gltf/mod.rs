@@ -169,7 +169,21 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
     let mut seen_prims: HashSet<(usize, Option<usize>, u32)> = HashSet::new();
     let mut positions: Vec<[f64; 3]> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
+    // Every index read counts against four per byte of input, before its memory is taken: what a
+    // hostile file declares cannot outgrow what it could hold.
     let mut index_total = 0u64;
+    let mut count_indices = |n: u64| {
+        index_total += n;
+        if index_total > 4 * budget {
+            return Err(MeshmarkError::CountTooLarge {
+                format,
+                what: "indices",
+                declared: index_total,
+                possible: 4 * budget,
+            });
+        }
+        Ok(())
+    };
     let mut indices: Vec<u32> = Vec::new();
     let mut index_layouts: Vec<(usize, Layout)> = Vec::new();
     for p in &prims {
@@ -237,15 +251,7 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
                 if !index_layouts.iter().any(|(a, _)| *a == ia) {
                     index_layouts.push((ia, l.clone()));
                 }
-                index_total += l.count as u64;
-                if index_total > 4 * budget {
-                    return Err(MeshmarkError::CountTooLarge {
-                        format,
-                        what: "indices",
-                        declared: index_total,
-                        possible: 4 * budget,
-                    });
-                }
+                count_indices(l.count as u64)?;
                 indices.reserve(l.count);
                 for k in 0..l.count {
                     let v = l.raw(&buffers, k, 0) as u64;
@@ -260,15 +266,7 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
                 }
             }
             None => {
-                index_total += count as u64;
-                if index_total > 4 * budget {
-                    return Err(MeshmarkError::CountTooLarge {
-                        format,
-                        what: "indices",
-                        declared: index_total,
-                        possible: 4 * budget,
-                    });
-                }
+                count_indices(count as u64)?;
                 indices.extend((first..first + count).map(|i| i as u32));
             }
         }

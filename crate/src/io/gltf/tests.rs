@@ -7,6 +7,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
+use crate::error::MeshmarkError;
 use crate::io::{self, FormatKind};
 use crate::pipeline::{self, EmbedOptions, ExtractOptions};
 use serde_json::{json, Value};

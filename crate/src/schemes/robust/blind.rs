@@ -3,6 +3,8 @@
 //! or translation, dividing by the mesh's own scale removes uniform scaling, and the structural
 //! partition gives a connectivity-preserving copy the very same bases, so a suspect alone suffices.
 
+use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH};
+use crate::mesh::centroid;
 use crate::schemes::key::Key;
 use crate::schemes::payload::{bit, PAYLOAD_BITS};
 use crate::spectral::Model;
@@ -15,14 +17,6 @@ struct Feature {
     weight: f64,
 }
 
-/// Harmonics per patch whose norms carry the blind layer (k = 1..=BAND).
-pub const BAND: usize = 40;
-
-/// Harmonics of a patch of `n` vertices whose norms carry the blind layer.
-pub fn band(n: usize) -> usize {
-    BAND.min(n.saturating_sub(1) / 4)
-}
-
 /// The features of each payload bit, keyed.
 fn assignment(model: &Model, key: &Key) -> Vec<Vec<Feature>> {
     let perm = key.permutation(PAYLOAD_BITS);
@@ -30,7 +24,7 @@ fn assignment(model: &Model, key: &Key) -> Vec<Vec<Feature>> {
     let mut bits: Vec<Vec<Feature>> = vec![Vec::new(); PAYLOAD_BITS];
     let mut counter = 0usize;
     for (p, b) in model.bases.iter().enumerate() {
-        let band = band(b.len());
+        let band = blind_band(b.len());
         for k in 1..=band {
             bits[perm[counter % PAYLOAD_BITS]].push(Feature { patch: p, k, weight: signs.sign() });
             counter += 1;
@@ -42,13 +36,8 @@ fn assignment(model: &Model, key: &Key) -> Vec<Vec<Feature>> {
 /// The mesh's own scale: RMS distance of its vertices to their centroid.
 pub fn scale_of(positions: &[[f64; 3]]) -> f64 {
     let n = positions.len().max(1) as f64;
-    let mut c = [0.0; 3];
-    for p in positions {
-        for k in 0..3 {
-            c[k] += p[k] / n;
-        }
-    }
-    (positions.iter().map(|p| crate::mesh::dist2(*p, c)).sum::<f64>() / n).sqrt()
+    let c = centroid(positions);
+    (positions.iter().map(|p| crate::numeric::vec3::dist2(*p, c)).sum::<f64>() / n).sqrt()
 }
 
 fn norm3(c: &[f64; 3]) -> f64 {
@@ -82,7 +71,7 @@ const DIAGONAL_PER_SCALE: f64 = 3.46;
 /// largest whose RMS displacement stays within the blind layer's share of it, on a mesh of
 /// typical proportions. A function of the strength alone, so a reader knows the default's level.
 pub fn level_for_strength(strength: f64) -> i32 {
-    let ratio = crate::schemes::robust::BLIND_SHARE.sqrt() * strength / 100.0 * DIAGONAL_PER_SCALE / 1e-3;
+    let ratio = BLIND_SHARE.sqrt() * strength / 100.0 * DIAGONAL_PER_SCALE / 1e-3;
     if ratio <= 0.0 {
         return *LEVELS.start();
     }
@@ -95,7 +84,7 @@ fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64;
         .bases
         .iter()
         .enumerate()
-        .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), band(b.len())))
+        .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), blind_band(b.len())))
         .collect()
 }
 
@@ -257,7 +246,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     // Prior weights of the candidates (they sum to one, so the correction is a union bound): half
     // on the default strength's level and half on the rest; half on no smoothing and half on the
     // rest. The likely reading pays little for the search.
-    let default_level = level_for_strength(crate::schemes::robust::DEFAULT_STRENGTH);
+    let default_level = level_for_strength(DEFAULT_STRENGTH);
     let others = (LEVELS.clone().count() - 1) as f64;
     let level_weight = |l: i32| if l == default_level { 0.5 } else { 0.5 / others };
     let smooth_weight = |i: usize| if i == 0 { 0.5 } else { 0.5 / (UNSMOOTH.len() - 1) as f64 };

@@ -1,26 +1,17 @@
-//! The `robust` scheme (the default). Its informed layer is a keyed spread-spectrum displacement
-//! along the vertex normals, shaped by the lowest harmonics of each patch, carrying the payload's
-//! convolutional codeword (`code`), every coded bit spread over carriers in many patches; it is read against the original (after registration and
-//! resampling onto the original's vertices) by least squares over the surviving vertices and soft
-//! correlation. Its blind layer (`blind`) is added on top, for suspects read alone.
+//! The robust scheme's informed layer: a keyed spread-spectrum displacement along the vertex
+//! normals, shaped by the lowest harmonics of each patch, carrying the payload's convolutional
+//! codeword (`code`), every coded bit spread over carriers in many patches. It is read against
+//! the original (after registration and resampling onto the original's vertices) by least
+//! squares over the surviving vertices and soft correlation.
 
-use crate::error::{MeshmarkError, Result};
+use super::params::band;
+use crate::mesh::laplacian::{umbrella, Rounding};
 use crate::schemes::code::{self, CODED_BITS};
 use crate::schemes::key::Key;
 use crate::schemes::payload::PAYLOAD_BITS;
 use crate::spectral::Model;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
-
-/// Default strength: the RMS displacement in % of the bounding-box diagonal.
-pub const DEFAULT_STRENGTH: f64 = 0.008;
-
-/// Lowest harmonics per patch that carry the mark (k = 1..=HARMONICS; k = 0 is the patch's
-/// position). Small meshes use more, so every bit still gets enough carriers.
-pub const HARMONICS: usize = 40;
-
-/// Carriers wanted per payload bit before the band is widened on small meshes.
-const CARRIERS_PER_BIT: usize = 16;
 
 /// One carrier: a harmonic of a patch, the coded bit it carries and its keyed chip (±1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,19 +22,6 @@ pub struct Carrier {
     pub bit: usize,
     /// Keyed sign.
     pub chip: f64,
-}
-
-/// Carrier band of a patch of `n` vertices in a mesh of `patches` patches: the lowest
-/// [`HARMONICS`], widened on small meshes so every bit gets about [`CARRIERS_PER_BIT`], and never
-/// more than a quarter of the patch's spectrum, which keeps the mark smooth.
-pub fn band(n: usize, patches: usize) -> usize {
-    let want = (CARRIERS_PER_BIT * PAYLOAD_BITS).div_ceil(patches.max(1));
-    HARMONICS.max(want).min(n.saturating_sub(1) / 4)
-}
-
-/// Harmonics the scheme needs from a patch (its band, the blind layer's, and the DC term).
-pub fn harmonics_needed(n: usize, patches: usize) -> usize {
-    band(n, patches).max(crate::schemes::robust::blind::band(n)) + 1
 }
 
 /// The keyed carriers of every patch.
@@ -69,69 +47,9 @@ pub fn layout(model: &Model, key: &Key) -> Vec<Vec<Carrier>> {
         .collect()
 }
 
-/// Result of a robust embed.
-#[derive(Debug, Clone)]
-pub struct RobustEmbed {
-    /// New welded positions.
-    pub positions: Vec<[f64; 3]>,
-    /// Carriers used.
-    pub capacity: usize,
-}
-
-/// Share of the distortion energy (MRMS²) spent on the blind layer; the informed layer gets the rest.
-pub const BLIND_SHARE: f64 = 0.4;
-
-/// Embeds `payload` with a total RMS displacement of `strength` % of the bounding-box diagonal:
-/// first the informed layer (normal displacements), then the blind layer on top, so that the
-/// blind quantizers hold exactly in the output.
-pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<RobustEmbed> {
-    if !(strength > 0.0 && strength <= 1.0) {
-        return Err(MeshmarkError::InvalidArgument(format!(
-            "robust strength is the RMS displacement in % of the bounding-box diagonal, in (0, 1]; got {strength}"
-        )));
-    }
-    let lay = layout(model, key);
-    let capacity: usize = lay.iter().map(|c| c.len()).sum();
-    // Every coded bit needs a carrier; short of that, say how many payload bits the carriers
-    // would hold at the code's rate.
-    if capacity < CODED_BITS {
-        return Err(MeshmarkError::TooSmall {
-            capacity,
-            needed: PAYLOAD_BITS,
-            vertices: model.mesh.vertex_count(),
-            covered_bits: capacity * PAYLOAD_BITS / CODED_BITS,
-        });
-    }
-    let original = &model.mesh.positions;
-    let target = strength / 100.0 * model.mesh.bbox_diagonal();
-    // The blind layer's level follows from the strength alone (so a reader can guess it); its
-    // real cost, measured, is capped and decides what is left for the informed layer.
-    let mut level = crate::schemes::robust::blind::level_for_strength(strength);
-    let mut probe;
-    let mut blind_mrms;
-    loop {
-        probe = original.clone();
-        crate::schemes::robust::blind::embed(model, key, payload, &mut probe, level);
-        blind_mrms = rms_displacement(original, &probe);
-        if blind_mrms <= 1.2 * BLIND_SHARE.sqrt() * target || level <= *crate::schemes::robust::blind::LEVELS.start() {
-            break;
-        }
-        level -= 1;
-    }
-    let informed_mrms = (target * target - blind_mrms * blind_mrms).max((0.3 * target).powi(2)).sqrt();
-    let mut positions = displace_along_normals(model, &lay, payload, informed_mrms);
-    crate::schemes::robust::blind::embed(model, key, payload, &mut positions, level);
-    Ok(RobustEmbed { positions, capacity })
-}
-
-/// RMS distance between two position lists.
-pub fn rms_displacement(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
-    (a.iter().zip(b).map(|(x, y)| crate::mesh::dist2(*x, *y)).sum::<f64>() / a.len().max(1) as f64).sqrt()
-}
-
 /// The informed layer: positions moved along their normals by the keyed low-harmonic field,
 /// scaled to an RMS displacement of `mrms` (absolute units).
-fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrms: f64) -> Vec<[f64; 3]> {
+pub(super) fn displace_along_normals(model: &Model, lay: &[Vec<Carrier>], payload: u64, mrms: f64) -> Vec<[f64; 3]> {
     let n = model.mesh.vertex_count();
     let codeword = code::encode(payload);
     let mut field = vec![0.0f64; n];
@@ -222,7 +140,7 @@ fn ln_tail(t: f64, v: f64) -> f64 {
 /// Reads the mark from `suspect` positions given on the original's welded vertices (`valid`
 /// false where the suspect had no surface: erasures). What the original predicts of the
 /// displacements (see `remove_predictable`) is removed first.
-pub fn read_informed(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bool]) -> SoftRead {
+pub fn read(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bool]) -> SoftRead {
     let lay = layout(model, key);
     let normals = model.mesh.vertex_normals();
     let mut disp: Vec<f64> = model
@@ -340,27 +258,13 @@ fn remove_predictable(model: &Model, normals: &[[f64; 3]], valid: &[bool], disp:
             c[k] += positions[i][k] / live.len() as f64;
         }
     }
-    let umbrella = |x: &[[f64; 3]]| -> Vec<[f64; 3]> {
-        (0..x.len())
-            .map(|i| {
-                let row = model.adjacency.row(i);
-                let mut m = [0.0; 3];
-                for &j in row {
-                    for k in 0..3 {
-                        m[k] += x[j as usize][k] / row.len().max(1) as f64;
-                    }
-                }
-                [x[i][0] - m[0], x[i][1] - m[1], x[i][2] - m[2]]
-            })
-            .collect()
-    };
-    let l1 = umbrella(positions);
-    let l2 = umbrella(&l1);
+    let l1 = umbrella(&model.adjacency, positions, Rounding::EachTerm);
+    let l2 = umbrella(&model.adjacency, &l1, Rounding::EachTerm);
     let regressors = |i: usize| -> [f64; R] {
         let n = normals[i];
-        let x = crate::mesh::sub(positions[i], c);
-        let xn = crate::mesh::cross(x, n);
-        let dot = crate::mesh::dot;
+        let x = crate::numeric::vec3::sub(positions[i], c);
+        let xn = crate::numeric::vec3::cross(x, n);
+        let dot = crate::numeric::vec3::dot;
         [n[0], n[1], n[2], xn[0], xn[1], xn[2], dot(x, n), dot(l1[i], n), dot(l2[i], n)]
     };
     let mut a = Mat::<f64>::zeros(R, R);

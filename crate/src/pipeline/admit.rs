@@ -1,0 +1,88 @@
+//! Admitting a mesh: reading and welding a file, checking the scheme's name and the mesh's size
+//! before any large allocation, and building the spectral model a scheme needs.
+
+use super::heap;
+use crate::error::{MeshmarkError, Result};
+use crate::io;
+use crate::mesh::WeldedMesh;
+use crate::schemes::robust;
+use crate::spectral::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
+
+/// Name of the default scheme.
+pub const DEFAULT_SCHEME: &str = "robust";
+
+/// Reads and welds a file.
+pub fn load(name: &str, bytes: &[u8]) -> Result<(io::Document, WeldedMesh)> {
+    let doc = io::read(name, bytes)?;
+    let welded = WeldedMesh::weld(doc.mesh())?;
+    Ok((doc, welded))
+}
+
+/// Checks the scheme name and returns it.
+pub(super) fn scheme_name(scheme: Option<&str>) -> Result<&'static str> {
+    match scheme.unwrap_or(DEFAULT_SCHEME) {
+        "classic" => Ok("classic"),
+        "robust" => Ok("robust"),
+        other => Err(MeshmarkError::InvalidArgument(format!("unknown scheme '{other}'; available: robust, classic"))),
+    }
+}
+
+/// The harmonics a scheme keeps per patch: every one for `classic`, the low band for `robust`.
+pub(super) fn harmonics_for(scheme: &str) -> crate::spectral::Harmonics {
+    match scheme {
+        "classic" => None,
+        _ => Some(robust::params::harmonics_needed),
+    }
+}
+
+/// Largest welded vertex count each scheme takes in WebAssembly, whose memory ends at 4 GB: the
+/// robust scheme keeps about 2 KB per vertex at its peak, the classic one a dense basis of 4 KB
+/// per vertex. Natively there is no limit.
+pub const WASM_VERTEX_LIMITS: [(&str, usize); 2] = [("robust", 1_500_000), ("classic", 250_000)];
+
+/// Refuses a mesh of `vertices` (welded) that `scheme` cannot hold within `limits`, before any
+/// large allocation; `limits` is [`WASM_VERTEX_LIMITS`] in wasm and empty natively.
+pub(super) fn check_size(scheme: &str, vertices: usize, limits: &[(&str, usize)]) -> Result<()> {
+    match limits.iter().find(|(s, _)| *s == scheme) {
+        Some(&(_, limit)) if vertices > limit => Err(MeshmarkError::TooLarge { vertices, limit }),
+        _ => Ok(()),
+    }
+}
+
+/// Admits a welded mesh of `vertices` for `scheme`: refused beyond the size limits, else its
+/// working memory is taken ahead ([`heap::reserve_for`]), so a refused mesh grows nothing.
+pub(super) fn admit(scheme: &str, vertices: usize) -> Result<()> {
+    check_size(scheme, vertices, size_limits())?;
+    heap::reserve_for(vertices);
+    Ok(())
+}
+
+pub(super) fn size_limits() -> &'static [(&'static str, usize)] {
+    if cfg!(target_arch = "wasm32") {
+        &WASM_VERTEX_LIMITS
+    } else {
+        &[]
+    }
+}
+
+/// The model a scheme needs: every harmonic for `classic`, the low band for `robust`.
+pub(super) fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
+    admit(scheme, mesh.vertex_count())?;
+    ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, harmonics_for(scheme)).finish(&mut |_, _| {})
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn meshes_beyond_the_wasm_limits_are_refused_before_any_work() {
+        assert!(check_size("robust", 1_500_000, &WASM_VERTEX_LIMITS).is_ok());
+        let e = check_size("robust", 5_000_000, &WASM_VERTEX_LIMITS).unwrap_err();
+        assert_eq!(e.code(), "TOO_LARGE");
+        assert!(e.to_string().contains("5000000 vertices"), "{e}");
+        assert!(check_size("classic", 300_000, &WASM_VERTEX_LIMITS).is_err());
+        // Natively nothing is refused.
+        assert!(check_size("robust", 50_000_000, size_limits()).is_ok());
+    }
+}

@@ -1,0 +1,159 @@
+//! Embedding: a file or a mesh in, the marked file(s) or positions out, with the distortion
+//! measured and, for quantized glTF positions, the mark read back from what was written.
+
+use super::admit::{model_for, scheme_name};
+use super::{extract_mesh, EmbedOptions, EmbedReport, ExtractOptions, QuantizationCheck};
+use crate::error::{MeshmarkError, Result};
+use crate::io;
+use crate::mesh::metrics;
+use crate::mesh::{RawMesh, WeldedMesh};
+use crate::schemes::classic;
+use crate::schemes::key::Key;
+use crate::schemes::payload;
+use crate::schemes::robust;
+use crate::spectral::Model;
+
+/// The default name of a marked copy of `name`: `<stem>.marked.<ext>`, without folders.
+pub fn marked_name(name: &str) -> String {
+    let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    match base.rsplit_once('.') {
+        Some((s, e)) => format!("{s}.marked.{e}"),
+        None => format!("{base}.marked"),
+    }
+}
+
+/// Embeds a mark in a file; returns the new file's bytes (same format) and a report. A `.gltf`
+/// with external buffers needs [`embed_files`].
+pub fn embed_file(name: &str, bytes: &[u8], opts: &EmbedOptions) -> Result<(Vec<u8>, EmbedReport)> {
+    let (mut files, report) = embed_files(name, bytes, &[], &marked_name(name), opts)?;
+    if files.len() > 1 {
+        return Err(MeshmarkError::InvalidArgument(
+            "this glTF keeps its buffers in separate files; the output is several files (embed_files)".into(),
+        ));
+    }
+    Ok((files.remove(0).bytes, report))
+}
+
+/// Embeds a mark in a main file read with its `siblings` (a `.gltf`'s external buffers) and
+/// returns the output files: the main one named `output_name` first, then each rewritten
+/// buffer (see [`io::Document::write_files`]).
+pub fn embed_files(
+    name: &str,
+    bytes: &[u8],
+    siblings: &[(String, Vec<u8>)],
+    output_name: &str,
+    opts: &EmbedOptions,
+) -> Result<(Vec<io::OutputFile>, EmbedReport)> {
+    let doc = io::read_set(name, bytes, siblings)?;
+    let (positions, report) = embed_mesh(doc.mesh(), opts)?;
+    write_marked(&doc, siblings, &positions, report, output_name, opts)
+}
+
+/// Writes a marked document's files and completes the report: the format, sparse-accessor
+/// vertices that could not move, and for quantized glTF positions what reading the written
+/// file back finds.
+pub(super) fn write_marked(
+    doc: &io::Document,
+    siblings: &[(String, Vec<u8>)],
+    positions: &[[f64; 3]],
+    mut report: EmbedReport,
+    output_name: &str,
+    opts: &EmbedOptions,
+) -> Result<(Vec<io::OutputFile>, EmbedReport)> {
+    report.format = doc.kind().name().to_string();
+    let files = doc.write_files(positions, output_name)?;
+    let fixed = doc.gltf().map_or(0, |g| g.fixed_vertices());
+    if fixed > 0 {
+        report.warnings.push(format!(
+            "{fixed} vertices come from a sparse accessor's implicit zeros and have no bytes to rewrite; they were left in place, which weakens the mark"
+        ));
+    }
+    if let Some(bits) = doc.gltf().and_then(|g| g.quantized_bits()) {
+        // Rounding to the stored integer grid can erase displacements smaller than one step:
+        // read the written file back, blind and against the input, and say what survived.
+        let mut set: Vec<(String, Vec<u8>)> = files[1..].iter().map(|f| (f.name.clone(), f.bytes.clone())).collect();
+        set.extend(siblings.iter().cloned());
+        let written = io::read_set(output_name, &files[0].bytes, &set)?;
+        let xo = ExtractOptions {
+            key: opts.key.clone(),
+            original: None,
+            message: Some(opts.message.clone()),
+            scheme: opts.scheme.clone(),
+        };
+        let blind = extract_mesh(written.mesh(), None, &xo)?;
+        let informed = extract_mesh(written.mesh(), Some(doc.mesh()), &xo)?;
+        let check = QuantizationCheck {
+            bits,
+            blind_bit_errors: blind.bit_errors.unwrap_or(64),
+            informed_bit_errors: informed.bit_errors.unwrap_or(64),
+            informed_detected: informed.detected,
+        };
+        if check.blind_bit_errors > 0 || check.informed_bit_errors > 0 || !check.informed_detected {
+            report.warnings.push(format!(
+                "positions are stored quantized ({bits}-bit, KHR_mesh_quantization) and the rounding weakens the mark: \
+                 read back from the output, {} of 64 bits are wrong blind and {} against the original; \
+                 a higher --strength (or float positions) makes it survive",
+                check.blind_bit_errors, check.informed_bit_errors
+            ));
+        }
+        report.quantization = Some(check);
+    }
+    Ok((files, report))
+}
+
+/// Embeds a mark in a mesh; returns new positions for every raw vertex (unreferenced ones
+/// unchanged) and a report (its `format` left empty).
+pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
+    let scheme = scheme_name(opts.scheme.as_deref())?;
+    let payload = payload::parse_message(&opts.message)?;
+    let welded = WeldedMesh::weld(raw)?;
+    let model = model_for(scheme, welded)?;
+    embed_model(&model, scheme, &raw.positions, payload, opts)
+}
+
+/// Marks an already built `model` (of the mesh whose raw positions are `raw_positions`) with
+/// `payload`; the part of an embed that depends on key and message.
+pub(super) fn embed_model(
+    model: &Model,
+    scheme: &str,
+    raw_positions: &[[f64; 3]],
+    payload: u64,
+    opts: &EmbedOptions,
+) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
+    let key = Key::from_passphrase(&opts.key);
+    let (strength, positions, capacity) = match scheme {
+        "classic" => {
+            let strength = match opts.strength {
+                Some(s) => s,
+                None => classic::default_strength(model)?,
+            };
+            let m = classic::embed(model, &key, payload, strength)?;
+            (strength, m.positions, m.capacity)
+        }
+        _ => {
+            let strength = opts.strength.unwrap_or(robust::params::DEFAULT_STRENGTH);
+            let m = robust::embed(model, &key, payload, strength)?;
+            (strength, m.positions, m.capacity)
+        }
+    };
+    let mesh = &model.mesh;
+    let d = metrics::distortion(&mesh.positions, &positions, &mesh.triangles, &model.adjacency, mesh.bbox_diagonal());
+    let out = mesh.unweld(raw_positions, &positions);
+    let report = EmbedReport {
+        scheme: scheme.to_string(),
+        strength,
+        capacity,
+        patches: model.bases.len(),
+        vertices: raw_positions.len(),
+        welded_vertices: mesh.vertex_count(),
+        faces: mesh.triangles.len(),
+        payload: payload::payload_hex(payload),
+        mrms_percent: d.mrms_percent,
+        hausdorff_percent: d.hausdorff_percent,
+        max_displacement_percent: d.max_displacement_percent,
+        format: String::new(),
+        warnings: Vec::new(),
+        quantization: None,
+    };
+    Ok((out, report))
+}

@@ -1,0 +1,195 @@
+//! A mesh prepared once for many operations (a shop's per-buyer copies, a batch of suspects
+//! against one original, workers solving the bases): the pipeline's stateful entry point.
+
+use super::admit::{admit, harmonics_for, scheme_name};
+use super::embed::{embed_model, write_marked};
+use super::extract::{prepare_suspect_against, PreparedSuspect, SuspectEvidence};
+use super::{read_prepared, EmbedOptions, EmbedReport, ExtractOptions, ExtractReport, Progress};
+use crate::error::{MeshmarkError, Result};
+use crate::io;
+use crate::mesh::{RawMesh, WeldedMesh};
+use crate::schemes::payload;
+use crate::spectral::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
+
+/// A mesh prepared once for many operations: read, welded and partitioned, with its patch bases
+/// computed here ([`Prepared::model`]) or installed from workers ([`Prepared::plan`]). A shop
+/// marks one copy per buyer from it ([`Prepared::embed_files`]): only the key- and
+/// message-dependent part runs per copy. As an original it reads any number of suspects
+/// ([`Prepared::extract_against`]); as a suspect it is read blind ([`Prepared::extract_blind`]).
+pub struct Prepared {
+    scheme: &'static str,
+    name: String,
+    doc: Option<io::Document>,
+    raw: Option<RawMesh>,
+    siblings: Vec<(String, Vec<u8>)>,
+    plan: Option<ModelPlan>,
+    model: Option<Model>,
+}
+
+impl Prepared {
+    /// Reads a file (with a `.gltf`'s `siblings`) and partitions it for `scheme` (`None`: default).
+    pub fn from_file(
+        name: &str,
+        bytes: &[u8],
+        siblings: &[(String, Vec<u8>)],
+        scheme: Option<&str>,
+    ) -> Result<Prepared> {
+        let doc = io::read_set(name, bytes, siblings)?;
+        let mut p = Prepared::build(doc.mesh(), scheme)?;
+        p.doc = Some(doc);
+        p.name = name.to_string();
+        p.siblings = siblings.to_vec();
+        Ok(p)
+    }
+
+    /// Partitions a mesh given as arrays for `scheme` (`None`: default).
+    pub fn from_mesh(raw: RawMesh, scheme: Option<&str>) -> Result<Prepared> {
+        raw.validate()?;
+        let mut p = Prepared::build(&raw, scheme)?;
+        p.raw = Some(raw);
+        Ok(p)
+    }
+
+    fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
+        let scheme = scheme_name(scheme)?;
+        let welded = WeldedMesh::weld(raw)?;
+        admit(scheme, welded.vertex_count())?;
+        let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics_for(scheme));
+        Ok(Prepared {
+            scheme,
+            name: String::new(),
+            doc: None,
+            raw: None,
+            siblings: Vec::new(),
+            plan: Some(plan),
+            model: None,
+        })
+    }
+
+    /// The file's name (empty for arrays).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The scheme this mesh was prepared for.
+    pub fn scheme(&self) -> &'static str {
+        self.scheme
+    }
+
+    /// The mesh as read (file order).
+    pub fn raw(&self) -> &RawMesh {
+        match (&self.doc, &self.raw) {
+            (Some(d), _) => d.mesh(),
+            (None, Some(r)) => r,
+            (None, None) => unreachable!("a prepared mesh has a document or arrays"),
+        }
+    }
+
+    /// The welded mesh.
+    pub fn welded(&self) -> &WeldedMesh {
+        match (&self.model, &self.plan) {
+            (Some(m), _) => &m.mesh,
+            (None, Some(p)) => p.mesh(),
+            (None, None) => unreachable!("a prepared mesh has a plan or a model"),
+        }
+    }
+
+    /// The plan whose patch jobs workers may solve, until the model is finished.
+    pub fn plan(&mut self) -> Option<&mut ModelPlan> {
+        self.plan.as_mut()
+    }
+
+    /// Number of patches.
+    pub fn patch_count(&self) -> usize {
+        match (&self.model, &self.plan) {
+            (Some(m), _) => m.bases.len(),
+            (_, Some(p)) => p.patch_count(),
+            _ => 0,
+        }
+    }
+
+    /// The finished model, computing the bases still missing (reported as phase "spectra").
+    pub fn model(&mut self, progress: Progress) -> Result<&Model> {
+        if let Some(plan) = self.plan.take() {
+            self.model = Some(plan.finish(&mut |d, t| progress("spectra", d, t))?);
+        }
+        Ok(self.model.as_ref().expect("the plan became the model"))
+    }
+
+    fn check_scheme(&self, scheme: &Option<String>) -> Result<()> {
+        match scheme.as_deref() {
+            Some(s) if scheme_name(Some(s))? != self.scheme => Err(MeshmarkError::InvalidArgument(format!(
+                "this mesh was prepared for the {} scheme, not {s}",
+                self.scheme
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// Marks a copy: new positions for every raw vertex and the report (its `format` empty).
+    pub fn embed_positions(&mut self, opts: &EmbedOptions, progress: Progress) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
+        self.check_scheme(&opts.scheme)?;
+        let payload = payload::parse_message(&opts.message)?;
+        let scheme = self.scheme;
+        self.model(progress)?;
+        progress("mark", 0, 1);
+        let model = self.model.as_ref().expect("finished above");
+        let out = embed_model(model, scheme, self.raw().positions.as_slice(), payload, opts)?;
+        progress("mark", 1, 1);
+        Ok(out)
+    }
+
+    /// Marks a copy of the prepared file and writes it in its own format (see [`embed_files`]).
+    pub fn embed_files(
+        &mut self,
+        opts: &EmbedOptions,
+        output_name: &str,
+        progress: Progress,
+    ) -> Result<(Vec<io::OutputFile>, EmbedReport)> {
+        if self.doc.is_none() {
+            return Err(MeshmarkError::InvalidArgument(
+                "this mesh was prepared from arrays, not a file; use embed_positions".into(),
+            ));
+        }
+        let (positions, report) = self.embed_positions(opts, progress)?;
+        progress("write", 0, 1);
+        let doc = self.doc.as_ref().expect("checked above");
+        let out = write_marked(doc, &self.siblings, &positions, report, output_name, opts)?;
+        progress("write", 1, 1);
+        Ok(out)
+    }
+
+    /// Reads this mesh as a suspect, blind.
+    pub fn extract_blind(&mut self, opts: &ExtractOptions, progress: Progress) -> Result<ExtractReport> {
+        self.check_scheme(&opts.scheme)?;
+        let scheme = self.scheme;
+        self.model(progress)?;
+        // Lent to the reader and taken back, not cloned: a model holds every patch's basis.
+        let model = self.model.take().expect("finished above");
+        let prepared = PreparedSuspect { scheme, evidence: SuspectEvidence::Blind(Box::new(model)) };
+        let report = read_prepared(&prepared, None, opts);
+        if let SuspectEvidence::Blind(model) = prepared.evidence {
+            self.model = Some(*model);
+        }
+        report
+    }
+
+    /// Reads `suspect` against this mesh as the original (informed).
+    pub fn extract_against(
+        &mut self,
+        suspect: &RawMesh,
+        opts: &ExtractOptions,
+        progress: Progress,
+    ) -> Result<ExtractReport> {
+        self.check_scheme(&opts.scheme)?;
+        let scheme = self.scheme;
+        // Registration and resampling need only the welded original, so they run before its
+        // bases are computed: their scratch memory is freed first and reused by the bases,
+        // which keeps the peak down on big meshes.
+        progress("registration", 0, 1);
+        let prepared = prepare_suspect_against(suspect, Some(self.welded()), scheme)?;
+        progress("registration", 1, 1);
+        let model = self.model(progress)?;
+        read_prepared(&prepared, Some(model), opts)
+    }
+}
