@@ -23,7 +23,7 @@ export const LAYERS = {
     verify: ['error', 'numeric', 'mesh', 'spectral', 'schemes'],
     attack: ['error', 'numeric', 'mesh', 'io'],
     pipeline: ['error', 'numeric', 'mesh', 'io', 'spectral', 'schemes', 'verify', 'attack'],
-    wasm: ['error', 'mesh', 'io', 'spectral', 'attack', 'pipeline'],
+    wasm: ['error', 'mesh', 'io', 'spectral', 'schemes', 'attack', 'pipeline'],
   },
   web: {
     wasm: [],

@@ -3,14 +3,16 @@
 //! and resample) and the keyed read that becomes the report.
 
 use super::admit::{admit, model_for, scheme_name};
-use super::{ExtractOptions, ExtractReport};
+use super::{ExtractOptions, ExtractReport, SoftReport, TransformReport};
 use crate::error::{MeshmarkError, Result};
 use crate::io;
 use crate::mesh::{RawMesh, WeldedMesh};
+use crate::numeric::similarity::Similarity;
 use crate::schemes::classic;
 use crate::schemes::key::Key;
 use crate::schemes::payload::{self, PAYLOAD_BITS};
 use crate::schemes::robust::{self, blind};
+use crate::schemes::trace::Evidence;
 use crate::spectral::Model;
 use crate::verify::{correspond, resample};
 
@@ -22,6 +24,7 @@ struct Reading {
     carriers: usize,
     erased_bits: usize,
     evidence: &'static str,
+    soft: Option<SoftReport>,
 }
 
 /// Reads a mark from a suspect file, optionally against the original (`opts.original`).
@@ -83,8 +86,9 @@ pub(super) enum SuspectEvidence {
     /// Classic informed: the suspect's vertex nearest each original vertex.
     Corresponded(Vec<[f64; 3]>),
     /// Robust informed: positions resampled onto the original's vertices, which ones were found,
-    /// and the registration's residual (% of diagonal), overlap and erased vertices.
-    Resampled { positions: Vec<[f64; 3]>, found: Vec<bool>, registration: (f64, f64, usize) },
+    /// the registration's residual (% of diagonal), overlap and erased vertices, and the
+    /// similarity it found.
+    Resampled { positions: Vec<[f64; 3]>, found: Vec<bool>, registration: (f64, f64, usize, Similarity) },
 }
 
 /// Does the key-independent part of an extraction (see [`PreparedSuspect`]).
@@ -111,7 +115,7 @@ pub(super) fn prepare_suspect_against(
             SuspectEvidence::Resampled {
                 positions: resampled.positions,
                 found: resampled.found,
-                registration: (reg.rms_percent, reg.overlap, resampled.erasures),
+                registration: (reg.rms_percent, reg.overlap, resampled.erasures, reg.transform),
             }
         }
         (_, None) => SuspectEvidence::Blind(Box::new(model_for(scheme, suspect)?)),
@@ -143,6 +147,7 @@ pub fn read_prepared(
                 carriers: soft.carriers,
                 erased_bits: soft.erased_bits,
                 evidence: "informed",
+                soft: Some(SoftReport { layer: "informed".into(), values: soft.normalized(), weight: 1.0 }),
             }
         }
         (SuspectEvidence::Blind(model), _) if prepared.scheme == "classic" => {
@@ -151,13 +156,19 @@ pub fn read_prepared(
         }
         (SuspectEvidence::Blind(model), _) => {
             let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions);
+            let values = read.soft();
+            // The candidate is tested at the reading the decoder chose, which was picked among
+            // several: the bound pays that choice's prior weight.
+            let candidate =
+                |m: u64| (Evidence::Uncoded(values.clone()).ln_p_unmarked(m) - read.prior_weight.ln()).min(0.0);
             Reading {
                 payload: read.payload,
                 ln_p,
-                ln_p_message: expected.map(|m| match_ln_p(m, read.payload)),
+                ln_p_message: expected.map(candidate),
                 carriers: read.features,
                 erased_bits: 0,
                 evidence: "blind",
+                soft: Some(SoftReport { layer: "blind".into(), values, weight: read.prior_weight }),
             }
         }
         (_, None) => {
@@ -168,13 +179,15 @@ pub fn read_prepared(
     };
     let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
     let p_value = r.ln_p.exp().max(f64::MIN_POSITIVE);
+    let message_found = r.ln_p_message.map(|l| l < payload::DETECTION_P.ln());
     Ok(ExtractReport {
         payload: payload::payload_hex(r.payload),
         message: payload::payload_text(r.payload),
-        detected: r.ln_p < payload::DETECTION_P.ln(),
+        detected: r.ln_p < payload::DETECTION_P.ln() || message_found == Some(true),
         p_value,
         bit_errors,
         message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
+        message_found,
         evidence: r.evidence.to_string(),
         scheme: prepared.scheme.to_string(),
         carriers: r.carriers,
@@ -183,6 +196,8 @@ pub fn read_prepared(
         registration_rms_percent: registration.map(|r| r.0),
         overlap: registration.map(|r| r.1),
         erased_vertices: registration.map(|r| r.2),
+        transform: registration.map(|r| TransformReport::from(&r.3)),
+        soft: r.soft,
     })
 }
 
@@ -202,5 +217,34 @@ fn classic_reading(read: classic::ClassicRead, expected: Option<u64>, evidence: 
         carriers: read.tally.total() as usize,
         erased_bits: erased,
         evidence,
+        soft: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_informed_report_carries_the_transform_that_takes_the_suspect_home() {
+        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
+        let original = io::read("cow.obj", &std::fs::read(path).unwrap()).unwrap().mesh().clone();
+        let (c, s) = (0.6_f64.cos(), 0.6_f64.sin());
+        let moved: Vec<[f64; 3]> = original
+            .positions
+            .iter()
+            .map(|p| [2.0 * (c * p[0] - s * p[1]) + 5.0, 2.0 * (s * p[0] + c * p[1]) - 1.0, 2.0 * p[2] + 0.5])
+            .collect();
+        let suspect = RawMesh { positions: moved.clone(), triangles: original.triangles.clone() };
+        let opts = ExtractOptions { key: "k".into(), ..Default::default() };
+        let report = extract_mesh(&suspect, Some(&original), &opts).unwrap();
+        let m = report.transform.expect("an informed read reports its transform").matrix;
+        let diag = WeldedMesh::weld(&original).unwrap().bbox_diagonal();
+        for (q, p) in moved.iter().zip(&original.positions) {
+            let back = [0, 1, 2].map(|r| m[r] * q[0] + m[4 + r] * q[1] + m[8 + r] * q[2] + m[12 + r]);
+            let d = (0..3).map(|i| (back[i] - p[i]).powi(2)).sum::<f64>().sqrt();
+            assert!(d < 1e-4 * diag, "vertex off by {d}");
+        }
+        assert!(extract_mesh(&suspect, None, &opts).unwrap().transform.is_none());
     }
 }

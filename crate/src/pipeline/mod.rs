@@ -14,6 +14,7 @@ mod options;
 mod prepared;
 pub mod profile;
 mod report;
+mod trace;
 
 pub use admit::{load, DEFAULT_SCHEME, WASM_VERTEX_LIMITS};
 pub use embed::{embed_file, embed_files, embed_mesh, marked_name};
@@ -23,4 +24,5 @@ pub use extract::{
 };
 pub use options::{EmbedOptions, ExtractOptions, Progress};
 pub use prepared::Prepared;
-pub use report::{EmbedReport, ExtractReport, QuantizationCheck};
+pub use report::{EmbedReport, ExtractReport, QuantizationCheck, SoftReport, TransformReport};
+pub use trace::{trace, trace_evidence, Recipient, RecipientResult, TraceReport, FALSE_ACCUSATION};

@@ -1,7 +1,11 @@
 //! What the pipeline answers: the embed and extraction reports, with the field names the CLI's
 //! JSON and the library's objects use.
 
-use serde::Serialize;
+use crate::numeric::similarity::Similarity;
+use crate::schemes::code::CODED_BITS;
+use crate::schemes::payload::PAYLOAD_BITS;
+use crate::schemes::trace::Evidence;
+use serde::{Deserialize, Serialize};
 
 /// What an embed did, with the names the CLI's JSON uses.
 #[derive(Debug, Clone, Serialize)]
@@ -67,9 +71,15 @@ pub struct ExtractReport {
     /// Bits that differ from `--message`, when given.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bit_errors: Option<u32>,
-    /// Chance of at least this many matching bits by luck, when a message is given.
+    /// When a message is given: a bound on the chance that a file without this key's mark of
+    /// that message (unmarked, or marked under another key) scores as high against its codeword.
+    /// A candidate test on the soft evidence, so it holds where the 64 bits cannot be decoded.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub message_p_value: Option<f64>,
+    /// When a message is given: whether its mark is present (`messagePValue` at most the
+    /// detection level). `detected` is then true too, even if the payload read is not it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message_found: Option<bool>,
     /// "blind" (suspect alone) or "informed" (against the original).
     pub evidence: String,
     /// Scheme used.
@@ -90,4 +100,74 @@ pub struct ExtractReport {
     /// Informed: original vertices with no suspect surface near them.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub erased_vertices: Option<usize>,
+    /// Informed: the similarity registration found, taking suspect coordinates onto the
+    /// original's (what a viewer draws the two superimposed with).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transform: Option<TransformReport>,
+    /// The robust scheme's soft evidence, for testing candidates (recipients) against it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub soft: Option<SoftReport>,
+}
+
+/// The soft evidence of a robust read: one value per transmitted bit, positive where it reads 1
+/// (see [`crate::schemes::trace::Evidence`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SoftReport {
+    /// "informed" (the codeword's coded bits) or "blind" (the 64 payload bits).
+    pub layer: String,
+    /// The soft values.
+    pub values: Vec<f64>,
+    /// Blind: the prior weight of the reading's quantizer level and unsmoothing (see
+    /// `BlindRead::prior_weight`); 1 for informed evidence.
+    pub weight: f64,
+}
+
+impl SoftReport {
+    /// The evidence, checked: as many values as the layer sends bits, all finite.
+    pub fn evidence(&self) -> crate::error::Result<Evidence> {
+        let bad = |m: String| crate::error::MeshmarkError::InvalidArgument(format!("soft evidence: {m}"));
+        if self.values.iter().any(|v| !v.is_finite()) {
+            return Err(bad("a value is not finite".into()));
+        }
+        match (self.layer.as_str(), self.values.len()) {
+            ("informed", n) if n == CODED_BITS => Ok(Evidence::Coded(self.values.clone())),
+            ("blind", n) if n == PAYLOAD_BITS => Ok(Evidence::Uncoded(self.values.clone())),
+            (layer, n) => Err(bad(format!("{n} values for layer '{layer}'"))),
+        }
+    }
+}
+
+/// A similarity `x ↦ scale · rotation · x + translation`, in the forms a caller needs: the parts,
+/// and the 4×4 matrix in column-major order (as three.js `Matrix4.fromArray` and glTF take it).
+#[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct TransformReport {
+    /// Uniform scale factor.
+    pub scale: f64,
+    /// Rotation matrix, row-major.
+    pub rotation: [f64; 9],
+    /// Translation.
+    pub translation: [f64; 3],
+    /// `scale · rotation` and `translation` as a 4×4 matrix, column-major.
+    pub matrix: [f64; 16],
+}
+
+impl From<&Similarity> for TransformReport {
+    fn from(t: &Similarity) -> TransformReport {
+        let r = t.rotation;
+        let mut matrix = [0.0; 16];
+        for col in 0..3 {
+            for row in 0..3 {
+                matrix[col * 4 + row] = t.scale * r[row][col];
+            }
+            matrix[12 + col] = t.translation[col];
+        }
+        matrix[15] = 1.0;
+        TransformReport {
+            scale: t.scale,
+            rotation: [r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2]],
+            translation: t.translation,
+            matrix,
+        }
+    }
 }

@@ -9,8 +9,9 @@ use crate::schemes::payload::{bit, PAYLOAD_BITS};
 /// Generator polynomials (octal 133, 145, 175): the rate-1/3, K = 7 code of largest free distance (15).
 const GENERATORS: [u32; 3] = [0o133, 0o145, 0o175];
 /// Memory of the encoder (constraint length − 1): the zero tail's length.
-const MEMORY: usize = 6;
-const STATES: usize = 1 << MEMORY;
+pub(crate) const MEMORY: usize = 6;
+/// Encoder states.
+pub(crate) const STATES: usize = 1 << MEMORY;
 
 /// Coded bits per payload: (64 + 6 tail) × 3.
 pub const CODED_BITS: usize = (PAYLOAD_BITS + MEMORY) * GENERATORS.len();
@@ -30,7 +31,7 @@ pub fn encode(payload: u64) -> Vec<bool> {
 
 /// One encoder step from `state` with input `u`: the next state and the three output bits. The
 /// register holds the newest input in its top bit.
-fn step(state: usize, u: bool) -> (usize, [bool; 3]) {
+pub(crate) fn step(state: usize, u: bool) -> (usize, [bool; 3]) {
     let reg = ((u as usize) << MEMORY) | state;
     let outputs = GENERATORS.map(|g| (reg as u32 & g).count_ones() % 2 == 1);
     (reg >> 1, outputs)

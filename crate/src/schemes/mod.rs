@@ -11,3 +11,4 @@ pub mod code;
 pub mod key;
 pub mod payload;
 pub mod robust;
+pub mod trace;

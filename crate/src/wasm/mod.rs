@@ -3,7 +3,7 @@
 //! error becomes a JS exception "[CODE] message", never a trap.
 //!
 //! May use: `pipeline`, and for the tools beside it `attack`, `spectral` (a worker's patch job),
-//! `io`, `mesh`, `error`. Nothing in the core uses this.
+//! `schemes` (a recipient's payload), `io`, `mesh`, `error`. Nothing in the core uses this.
 
 mod arrays;
 mod boundary;
@@ -11,6 +11,7 @@ mod files;
 mod outputs;
 mod prepared;
 mod tools;
+mod trace;
 
 pub use arrays::{embed_mesh, extract_mesh, solve_patch_job};
 pub use boundary::ProgressCallback;
@@ -18,3 +19,4 @@ pub use files::{embed_file, extract_file};
 pub use outputs::{FileOutput, MeshOutput};
 pub use prepared::PreparedModel;
 pub use tools::{attack_file, attack_suite, profile_file, version};
+pub use trace::{recipient_message, trace_recipients};

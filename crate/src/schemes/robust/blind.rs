@@ -205,9 +205,21 @@ pub struct BlindRead {
     pub offsets: Vec<f64>,
     /// Features read.
     pub features: usize,
+    /// The prior weight of the quantizer level and unsmoothing this reading was taken at, among
+    /// all the reader tried: a bound on one candidate at the chosen reading pays `1 / weight`.
+    pub prior_weight: f64,
 }
 
 impl BlindRead {
+    /// The soft value of each payload bit, positive towards the lattice of a 1: `±(1 − offset)`.
+    pub fn soft(&self) -> Vec<f64> {
+        self.offsets
+            .iter()
+            .enumerate()
+            .map(|(b, &o)| if crate::schemes::payload::bit(self.payload, b) { 1.0 - o } else { o - 1.0 })
+            .collect()
+    }
+
     /// `ln` of an upper bound on the chance that an unmarked mesh or a wrong key lands this close
     /// to the lattices: with a uniformly random dither each offset is uniform on [0, 1] and
     /// independent, so by Chernoff `P(Σ offsets ≤ s) ≤ min_θ e^{θs} ((1 − e^{−θ})/θ)^64`.
@@ -270,8 +282,9 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
                 }
                 offsets.push(4.0 * d0.min(d1) / delta);
             }
-            let r = BlindRead { payload: value, offsets, features: bits.iter().map(|f| f.len()).sum() };
-            let lp = r.ln_p_value() - (level_weight(level) * smooth_weight(ti)).ln();
+            let prior_weight = level_weight(level) * smooth_weight(ti);
+            let r = BlindRead { payload: value, offsets, features: bits.iter().map(|f| f.len()).sum(), prior_weight };
+            let lp = r.ln_p_value() - prior_weight.ln();
             if best.as_ref().is_none_or(|b| lp < b.2) {
                 best = Some((r, level, lp.min(0.0)));
             }

@@ -105,8 +105,9 @@ impl SoftRead {
         code::decode(&self.z).0
     }
 
-    /// Each bit's correlation over its null standard deviation (0 for an erased bit).
-    fn normalized(&self) -> Vec<f64> {
+    /// Each bit's correlation over its null standard deviation (0 for an erased bit): the soft
+    /// evidence candidate tests score codewords against.
+    pub fn normalized(&self) -> Vec<f64> {
         self.z.iter().zip(&self.bit_variance).map(|(z, v)| if *v > 0.0 { z / v.sqrt() } else { 0.0 }).collect()
     }
 
