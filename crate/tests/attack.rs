@@ -1,4 +1,4 @@
-//! The attack suite: counts, invariants and determinism of every attack (DESIGN.md §4): the
+//! The attack suite: counts, invariants and determinism of every attack (docs/attacks.md): the
 //! simplifier hits its target, keeps the mesh manifold and flips no face; quantization lands on
 //! the grid; smoothing holds the boundary; Loop subdivision keeps a closed mesh closed.
 

@@ -1,4 +1,4 @@
-//! The attack suite of DESIGN.md §4 (Wang et al. 2010 benchmark, plus cropping): one entry point,
+//! The attack suite (Wang et al. 2010 benchmark, plus cropping; defined in docs/attacks.md): one entry point,
 //! [`apply`], by name and level, every attack deterministic given a seed. This file owns the
 //! dispatcher, the standard levels, the seeded random source and the edge topology the attacks share.
 //!
@@ -9,6 +9,7 @@
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::{RawMesh, WeldedMesh};
 
+pub mod collude;
 pub mod crop;
 pub mod file;
 pub mod noise;
@@ -30,7 +31,7 @@ pub struct AttackSpec {
     pub unit: &'static str,
 }
 
-/// Every attack with its standard levels (DESIGN.md §4), in benchmark order.
+/// Every attack with its standard levels (docs/attacks.md), in benchmark order.
 pub const STANDARD: &[AttackSpec] = &[
     AttackSpec { name: "reorder", levels: &[0.0], unit: "" },
     AttackSpec { name: "similarity", levels: &[0.0], unit: "" },
