@@ -1,0 +1,250 @@
+//! Extraction: a suspect (file or mesh) read blind or against the original, in two steps so a
+//! batch can share the first: the key-independent preparation (weld and decompose, or register
+//! and resample) and the keyed read that becomes the report.
+
+use super::admit::{admit, model_for, scheme_name};
+use super::{ExtractOptions, ExtractReport, SoftReport, TransformReport};
+use crate::error::{MeshmarkError, Result};
+use crate::io;
+use crate::mesh::{RawMesh, WeldedMesh};
+use crate::numeric::similarity::Similarity;
+use crate::schemes::classic;
+use crate::schemes::key::Key;
+use crate::schemes::payload::{self, PAYLOAD_BITS};
+use crate::schemes::robust::{self, blind};
+use crate::schemes::trace::Evidence;
+use crate::spectral::Model;
+use crate::verify::{correspond, resample};
+
+/// What a scheme's reader found, before it becomes a report.
+struct Reading {
+    payload: u64,
+    ln_p: f64,
+    ln_p_message: Option<f64>,
+    carriers: usize,
+    erased_bits: usize,
+    evidence: &'static str,
+    soft: Option<SoftReport>,
+}
+
+/// Reads a mark from a suspect file, optionally against the original (`opts.original`).
+pub fn extract_file(name: &str, bytes: &[u8], opts: &ExtractOptions) -> Result<ExtractReport> {
+    extract_files(name, bytes, &[], &[], opts)
+}
+
+/// [`extract_file`] for files with siblings: `siblings` are the suspect's referenced files,
+/// `original_siblings` those of `opts.original`.
+pub fn extract_files(
+    name: &str,
+    bytes: &[u8],
+    siblings: &[(String, Vec<u8>)],
+    original_siblings: &[(String, Vec<u8>)],
+    opts: &ExtractOptions,
+) -> Result<ExtractReport> {
+    let suspect = io::read_set(name, bytes, siblings)?;
+    let original = match &opts.original {
+        Some((oname, obytes)) => Some(io::read_set(oname, obytes, original_siblings)?),
+        None => None,
+    };
+    extract_mesh(suspect.mesh(), original.as_ref().map(|d| d.mesh()), opts)
+}
+
+/// Reads a mark from a suspect mesh, optionally against the original mesh (`opts.original` is
+/// not read here: the caller passes the mesh).
+pub fn extract_mesh(suspect: &RawMesh, original: Option<&RawMesh>, opts: &ExtractOptions) -> Result<ExtractReport> {
+    let scheme = scheme_name(opts.scheme.as_deref())?;
+    let original = match original {
+        Some(raw) => Some(prepare_original(raw, Some(scheme))?),
+        None => None,
+    };
+    extract_prepared(suspect, original.as_ref(), opts)
+}
+
+/// The original prepared once for many informed extractions with `scheme` (batch verification,
+/// benchmarks): its welded mesh, patches and bases.
+pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
+    model_for(scheme_name(scheme)?, WeldedMesh::weld(raw)?)
+}
+
+/// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
+pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &ExtractOptions) -> Result<ExtractReport> {
+    let prepared = prepare_suspect(suspect, original, opts.scheme.as_deref())?;
+    read_prepared(&prepared, original, opts)
+}
+
+/// A suspect with everything that does not depend on the key done: welded and decomposed (blind)
+/// or registered and resampled onto the original (informed). [`read_prepared`] then reads it
+/// under any number of keys, as the false-positive measurement does.
+pub struct PreparedSuspect {
+    pub(super) scheme: &'static str,
+    pub(super) evidence: SuspectEvidence,
+}
+
+pub(super) enum SuspectEvidence {
+    /// The suspect's own model, for a blind read.
+    Blind(Box<Model>),
+    /// Classic informed: the suspect's vertex nearest each original vertex.
+    Corresponded(Vec<[f64; 3]>),
+    /// Robust informed: positions resampled onto the original's vertices, which ones were found,
+    /// the registration's residual (% of diagonal), overlap and erased vertices, and the
+    /// similarity it found.
+    Resampled { positions: Vec<[f64; 3]>, found: Vec<bool>, registration: (f64, f64, usize, Similarity) },
+}
+
+/// Does the key-independent part of an extraction (see [`PreparedSuspect`]).
+pub fn prepare_suspect(suspect: &RawMesh, original: Option<&Model>, scheme: Option<&str>) -> Result<PreparedSuspect> {
+    prepare_suspect_against(suspect, original.map(|m| &m.mesh), scheme_name(scheme)?)
+}
+
+/// [`prepare_suspect`] against the original's welded mesh alone (its bases are not needed).
+pub(super) fn prepare_suspect_against(
+    suspect: &RawMesh,
+    original: Option<&WeldedMesh>,
+    scheme: &'static str,
+) -> Result<PreparedSuspect> {
+    let suspect = WeldedMesh::weld(suspect)?;
+    let evidence = match (scheme, original) {
+        ("classic", Some(mesh)) => {
+            SuspectEvidence::Corresponded(correspond::nearest_vertices(&mesh.positions, &suspect.positions))
+        }
+        (_, Some(mesh)) => {
+            admit(scheme, suspect.vertex_count())?;
+            let suspect_raw = RawMesh { positions: suspect.positions, triangles: suspect.triangles };
+            let (reg, resampled) =
+                resample::register_and_resample(mesh, &suspect_raw, &resample::ResampleOptions::default())?;
+            SuspectEvidence::Resampled {
+                positions: resampled.positions,
+                found: resampled.found,
+                registration: (reg.rms_percent, reg.overlap, resampled.erasures, reg.transform),
+            }
+        }
+        (_, None) => SuspectEvidence::Blind(Box::new(model_for(scheme, suspect)?)),
+    };
+    Ok(PreparedSuspect { scheme, evidence })
+}
+
+/// Reads a prepared suspect under `opts.key` (and `opts.message`); `original` must be the model
+/// the suspect was prepared against, if any. `opts.original` and `opts.scheme` are not used.
+pub fn read_prepared(
+    prepared: &PreparedSuspect,
+    original: Option<&Model>,
+    opts: &ExtractOptions,
+) -> Result<ExtractReport> {
+    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let key = Key::from_passphrase(&opts.key);
+    let mut registration = None;
+    let r = match (&prepared.evidence, original) {
+        (SuspectEvidence::Corresponded(mapped), Some(model)) => {
+            classic_reading(classic::extract(model, mapped, &key, true, None), expected, "informed")
+        }
+        (SuspectEvidence::Resampled { positions, found, registration: reg }, Some(model)) => {
+            registration = Some(*reg);
+            let soft = robust::informed::read(model, &key, positions, found);
+            Reading {
+                payload: soft.payload(),
+                ln_p: soft.ln_p_value(),
+                ln_p_message: expected.map(|m| soft.ln_p_value_for(m)),
+                carriers: soft.carriers,
+                erased_bits: soft.erased_bits,
+                evidence: "informed",
+                soft: Some(SoftReport { layer: "informed".into(), values: soft.normalized(), weight: 1.0 }),
+            }
+        }
+        (SuspectEvidence::Blind(model), _) if prepared.scheme == "classic" => {
+            let positions = model.mesh.positions.clone();
+            classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
+        }
+        (SuspectEvidence::Blind(model), _) => {
+            let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions);
+            let values = read.soft();
+            // The candidate is tested at the reading the decoder chose, which was picked among
+            // several: the bound pays that choice's prior weight.
+            let candidate =
+                |m: u64| (Evidence::Uncoded(values.clone()).ln_p_unmarked(m) - read.prior_weight.ln()).min(0.0);
+            Reading {
+                payload: read.payload,
+                ln_p,
+                ln_p_message: expected.map(candidate),
+                carriers: read.features,
+                erased_bits: 0,
+                evidence: "blind",
+                soft: Some(SoftReport { layer: "blind".into(), values, weight: read.prior_weight }),
+            }
+        }
+        (_, None) => {
+            return Err(MeshmarkError::InvalidArgument(
+                "this suspect was prepared against an original; pass the same original to read it".into(),
+            ))
+        }
+    };
+    let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
+    let p_value = r.ln_p.exp().max(f64::MIN_POSITIVE);
+    let message_found = r.ln_p_message.map(|l| l < payload::DETECTION_P.ln());
+    Ok(ExtractReport {
+        payload: payload::payload_hex(r.payload),
+        message: payload::payload_text(r.payload),
+        detected: r.ln_p < payload::DETECTION_P.ln() || message_found == Some(true),
+        p_value,
+        bit_errors,
+        message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
+        message_found,
+        evidence: r.evidence.to_string(),
+        scheme: prepared.scheme.to_string(),
+        carriers: r.carriers,
+        erased_bits: r.erased_bits,
+        log10_p_value: r.ln_p / std::f64::consts::LN_10,
+        registration_rms_percent: registration.map(|r| r.0),
+        overlap: registration.map(|r| r.1),
+        erased_vertices: registration.map(|r| r.2),
+        transform: registration.map(|r| TransformReport::from(&r.3)),
+        soft: r.soft,
+    })
+}
+
+/// `ln P(at least this many of 64 fair coin bits match the message)`.
+fn match_ln_p(message: u64, read: u64) -> f64 {
+    let matches = PAYLOAD_BITS as u64 - (message ^ read).count_ones() as u64;
+    payload::binomial_tail_half(PAYLOAD_BITS as u64, matches).max(f64::MIN_POSITIVE).ln()
+}
+
+fn classic_reading(read: classic::ClassicRead, expected: Option<u64>, evidence: &'static str) -> Reading {
+    let (bits, erased) = read.tally.decide();
+    let value = payload::from_bits(&bits);
+    Reading {
+        payload: value,
+        ln_p: read.p_value.max(f64::MIN_POSITIVE).ln(),
+        ln_p_message: expected.map(|m| match_ln_p(m, value)),
+        carriers: read.tally.total() as usize,
+        erased_bits: erased,
+        evidence,
+        soft: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_informed_report_carries_the_transform_that_takes_the_suspect_home() {
+        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
+        let original = io::read("cow.obj", &std::fs::read(path).unwrap()).unwrap().mesh().clone();
+        let (c, s) = (0.6_f64.cos(), 0.6_f64.sin());
+        let moved: Vec<[f64; 3]> = original
+            .positions
+            .iter()
+            .map(|p| [2.0 * (c * p[0] - s * p[1]) + 5.0, 2.0 * (s * p[0] + c * p[1]) - 1.0, 2.0 * p[2] + 0.5])
+            .collect();
+        let suspect = RawMesh { positions: moved.clone(), triangles: original.triangles.clone() };
+        let opts = ExtractOptions { key: "k".into(), ..Default::default() };
+        let report = extract_mesh(&suspect, Some(&original), &opts).unwrap();
+        let m = report.transform.expect("an informed read reports its transform").matrix;
+        let diag = WeldedMesh::weld(&original).unwrap().bbox_diagonal();
+        for (q, p) in moved.iter().zip(&original.positions) {
+            let back = [0, 1, 2].map(|r| m[r] * q[0] + m[4 + r] * q[1] + m[8 + r] * q[2] + m[12 + r]);
+            let d = (0..3).map(|i| (back[i] - p[i]).powi(2)).sum::<f64>().sqrt();
+            assert!(d < 1e-4 * diag, "vertex off by {d}");
+        }
+        assert!(extract_mesh(&suspect, None, &opts).unwrap().transform.is_none());
+    }
+}
