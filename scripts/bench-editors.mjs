@@ -50,7 +50,12 @@ async function readBack(extractFile, bytes, name, original) {
   const read = async (options) => {
     try {
       const r = await extractFile(bytes, name, { key: KEY, message: MESSAGE, ...options });
-      return { bitErrors: r.bitErrors, detected: r.detected, pValue: r.pValue, carriers: r.carriers };
+      return {
+        bitErrors: r.bitErrors,
+        detected: r.detected,
+        pValue: r.pValue,
+        carriers: r.carriers,
+      };
     } catch (e) {
       return { error: `${e.code ?? ''} ${e.message}`.trim() };
     }
@@ -84,10 +89,20 @@ async function main() {
         rows.push({ asset: asset.name, ...row });
         console.log(`  ${row.case.padEnd(44)} ${cell(row)}`);
       };
-      add({ tool: 'none', case: 'untouched', ok: true, seconds: 0, ...(await readBack(extractFile, bytes, name, original)) });
+      add({
+        tool: 'none',
+        case: 'untouched',
+        ok: true,
+        seconds: 0,
+        ...(await readBack(extractFile, bytes, name, original)),
+      });
       for await (const out of editorOutputs(marked, { dir, tools, only })) {
         if (out.skipped || !out.ok) add(out);
-        else add({ ...out, ...(await readBack(extractFile, readFileSync(out.file), basename(out.file), original)) });
+        else
+          add({
+            ...out,
+            ...(await readBack(extractFile, readFileSync(out.file), basename(out.file), original)),
+          });
       }
     }
   } finally {

@@ -74,9 +74,13 @@ export function ensureBlender() {
  */
 export function runBlender(blender, input, cases) {
   return new Promise((resolve, reject) => {
-    const child = spawn(blender.python, [script, '--input', input, '--cases', JSON.stringify(cases)], {
-      stdio: ['ignore', 'pipe', 'pipe'],
-    });
+    const child = spawn(
+      blender.python,
+      [script, '--input', input, '--cases', JSON.stringify(cases)],
+      {
+        stdio: ['ignore', 'pipe', 'pipe'],
+      },
+    );
     const results = new Map();
     let out = '';
     let err = '';
@@ -92,7 +96,10 @@ export function runBlender(blender, input, cases) {
       // A crash mid-way leaves the remaining cases without a line: say why.
       for (const c of cases)
         if (!results.has(c.id))
-          results.set(c.id, { ok: false, error: `Blender exited ${code}: ${err.trim().split('\n').pop()}` });
+          results.set(c.id, {
+            ok: false,
+            error: `Blender exited ${code}: ${err.trim().split('\n').pop()}`,
+          });
       resolve(results);
     });
   });

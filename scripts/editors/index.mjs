@@ -70,7 +70,8 @@ export async function* editorOutputs(marked, { dir, tools = TOOLS, only }) {
     if (tool === 'blender') {
       const jobs = cases.map((c) => ({ ...c, output: join(dir, `${slug(c.id)}.${c.format}`) }));
       const results = await runBlender(handle, marked, jobs);
-      for (const job of jobs) yield { tool, case: job.id, file: job.output, ...results.get(job.id) };
+      for (const job of jobs)
+        yield { tool, case: job.id, file: job.output, ...results.get(job.id) };
     } else {
       for (const c of cases) {
         const file = join(dir, `${slug(c.id)}.glb`);

@@ -66,7 +66,9 @@ export function runTool(path, args) {
     child.on('close', (code) => {
       const seconds = (performance.now() - start) / 1000;
       const last = err.trim().split('\n').pop() ?? '';
-      resolve(code === 0 ? { ok: true, seconds } : { ok: false, seconds, error: `exit ${code}: ${last}` });
+      resolve(
+        code === 0 ? { ok: true, seconds } : { ok: false, seconds, error: `exit ${code}: ${last}` },
+      );
     });
   });
 }

@@ -28,14 +28,19 @@ export function table(rows) {
   const grid = [['case', ...assets]];
   for (const c of cases) grid.push([c, ...assets.map((a) => cell(at.get(`${a}\n${c}`)))]);
   const widths = grid[0].map((_, k) => Math.max(...grid.map((line) => line[k].length)));
-  const lines = grid.map((line) => line.map((s, k) => s.padEnd(widths[k])).join(' | ').trimEnd());
+  const lines = grid.map((line) =>
+    line
+      .map((s, k) => s.padEnd(widths[k]))
+      .join(' | ')
+      .trimEnd(),
+  );
   lines.splice(1, 0, widths.map((w) => '-'.repeat(w)).join('-|-'));
   return lines;
 }
 
 export const legend = [
   'Each cell: blind / informed bit errors of the 64-bit message (* = mark not detected,',
-  'err = the read threw), then the tool\'s seconds. ✗ marks a cell where either read is not',
+  "err = the read threw), then the tool's seconds. ✗ marks a cell where either read is not",
   'exact (detected with 0 bit errors). "untouched" is the marked file itself.',
 ];
 
