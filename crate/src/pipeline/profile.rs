@@ -23,7 +23,10 @@ pub struct Phase {
 /// Laps a clock whenever the phase the pipeline reports changes.
 struct Timer<'a> {
     clock: &'a mut dyn FnMut() -> f64,
+    /// When the last phase was closed.
     last: f64,
+    /// When the pipeline last reported.
+    reported: f64,
     current: Option<String>,
     phases: Vec<Phase>,
 }
@@ -39,6 +42,7 @@ impl Timer<'_> {
 
     /// A progress report: a new phase name closes the one before.
     fn report(&mut self, operation: &'static str, phase: &str) {
+        self.reported = (self.clock)();
         match self.current.take() {
             Some(running) if running != phase => {
                 self.lap(operation, &running);
@@ -50,10 +54,13 @@ impl Timer<'_> {
         }
     }
 
-    /// Ends an operation: the running phase is closed, and what ran after it is `tail`.
+    /// Ends an operation: the running phase is closed at its last report, and what ran after
+    /// that is `tail`.
     fn finish(&mut self, operation: &'static str, tail: &str) {
         if let Some(running) = self.current.take() {
-            self.lap(operation, &running);
+            let seconds = (self.reported - self.last).max(0.0);
+            self.phases.push(Phase { operation, phase: running, seconds });
+            self.last = self.reported.max(self.last);
         }
         self.lap(operation, tail);
     }
@@ -65,7 +72,7 @@ pub fn profile(name: &str, bytes: &[u8], clock: &mut dyn FnMut() -> f64) -> Resu
     let message = "hex:0123456789abcdef";
     let key = "meshmark profile";
     let start = clock();
-    let mut t = Timer { clock, last: start, current: None, phases: Vec::new() };
+    let mut t = Timer { clock, last: start, reported: start, current: None, phases: Vec::new() };
 
     let mut original = Prepared::from_file(name, bytes, &[], None)?;
     t.lap("embed", "prepare");
