@@ -1,12 +1,12 @@
 // Marking and reading a mesh given as typed arrays (positions x, y, z per vertex; indices three
 // per triangle, or none for a triangle soup): the wrappers over the core's embedMesh/extractMesh.
 
+import { markOptions, optionalString, readOptions } from './check.js';
 import { guard, MeshmarkError } from './errors.js';
-import { optionalNumber, optionalString, parseReport, requireString } from './check.js';
-import type { EmbedReport } from './embed.js';
-import type { ExtractReport } from './extract.js';
 import { loadCore } from './loader.js';
 import { coreProgress, type OnProgress } from './progress.js';
+import type { EmbedReport, ExtractReport } from './reports.js';
+import { coreReport, takePositions } from './results.js';
 
 /** Vertex positions, x, y, z per vertex. */
 export type PositionArray = Float32Array | Float64Array;
@@ -121,23 +121,17 @@ export async function embedPositions<P extends PositionArray>(
   options: EmbedPositionsOptions,
 ): Promise<EmbedPositionsResult<P>> {
   const mesh = coreMesh('positions', positions, indices);
-  const key = requireString('key', options.key);
-  const message = requireString('message', options.message);
-  const strength = optionalNumber('strength', options.strength);
+  const { key, message, strength } = markOptions(options);
   const scheme = optionalString('scheme', options.scheme);
   const progress = coreProgress(options.onProgress);
   const core = await loadCore();
-  const out = guard(() =>
-    core.embedMesh(mesh.positions, mesh.indices, key, message, strength, scheme, progress),
+  const { positions: marked, report } = takePositions(
+    guard(() =>
+      core.embedMesh(mesh.positions, mesh.indices, key, message, strength, scheme, progress),
+    ),
   );
-  try {
-    const report = parseReport<EmbedReport>(guard(() => out.report));
-    const marked = guard(() => out.takePositions());
-    const result = (positions instanceof Float32Array ? Float32Array.from(marked) : marked) as P;
-    return { positions: result, report };
-  } finally {
-    out.free();
-  }
+  const result = (positions instanceof Float32Array ? Float32Array.from(marked) : marked) as P;
+  return { positions: result, report };
 }
 
 /**
@@ -166,12 +160,11 @@ export async function extractPositions(
     options.original === undefined
       ? undefined
       : coreMesh('original.positions', options.original.positions, options.original.indices);
-  const key = requireString('key', options.key);
-  const message = optionalString('message', options.message);
+  const { key, message } = readOptions(options);
   const scheme = optionalString('scheme', options.scheme);
   const progress = coreProgress(options.onProgress);
   const core = await loadCore();
-  const json = guard(() =>
+  return coreReport<ExtractReport>(() =>
     core.extractMesh(
       mesh.positions,
       mesh.indices,
@@ -183,5 +176,4 @@ export async function extractPositions(
       progress,
     ),
   );
-  return parseReport<ExtractReport>(json);
 }

@@ -1,16 +1,10 @@
 // Attacking a mesh file with the core's attack suite (the benchmark of DESIGN.md §4): how the
 // app's robustness report and `meshmark attack` damage a marked copy before reading it back.
 
-import { guard } from './errors.js';
-import {
-  optionalNumber,
-  optionalString,
-  parseReport,
-  requireBytes,
-  requireString,
-} from './check.js';
+import { checkFile, optionalNumber, optionalString, requireString } from './check.js';
+import { guard, MeshmarkError } from './errors.js';
 import { loadCore } from './loader.js';
-import { MeshmarkError } from './errors.js';
+import { coreReport, parseReport } from './results.js';
 
 /** Which attack, how hard, and with which randomness. */
 export interface AttackOptions {
@@ -86,8 +80,7 @@ export async function attackFile(
   name: string,
   options: AttackOptions,
 ): Promise<AttackResult> {
-  requireBytes('bytes', bytes);
-  requireString('name', name);
+  checkFile(bytes, name);
   const attack = requireString('attack', options.attack);
   const level = optionalNumber('level', options.level);
   if (level === undefined)
@@ -118,5 +111,5 @@ export async function attackFile(
  */
 export async function attackSuite(): Promise<AttackSpec[]> {
   const core = await loadCore();
-  return parseReport<AttackSpec[]>(guard(() => core.attackSuite()));
+  return coreReport<AttackSpec[]>(() => core.attackSuite());
 }

@@ -33,14 +33,32 @@ export function optionalNumber(what: string, value: unknown): number | undefined
   return value;
 }
 
-/** Parses a report the core returned as JSON; a malformed one is a bug, not bad input. */
-export function parseReport<T>(json: string): T {
-  try {
-    return JSON.parse(json) as T;
-  } catch {
-    throw new MeshmarkError(
-      'INTERNAL',
-      `the core returned a malformed report: ${json.slice(0, 80)}`,
-    );
-  }
+/** Throws unless `bytes` is a Uint8Array and `name` a string (`prefix` names whose: `original.`). */
+export function checkFile(bytes: unknown, name: unknown, prefix = ''): void {
+  requireBytes(`${prefix}bytes`, bytes);
+  requireString(`${prefix}name`, name);
+}
+
+/** The checked passphrase, message and strength of a call that marks. */
+export function markOptions(options: { key: unknown; message: unknown; strength?: unknown }): {
+  key: string;
+  message: string;
+  strength?: number;
+} {
+  return {
+    key: requireString('key', options.key),
+    message: requireString('message', options.message),
+    strength: optionalNumber('strength', options.strength),
+  };
+}
+
+/** The checked passphrase and expected message of a call that reads. */
+export function readOptions(options: { key: unknown; message?: unknown }): {
+  key: string;
+  message?: string;
+} {
+  return {
+    key: requireString('key', options.key),
+    message: optionalString('message', options.message),
+  };
 }

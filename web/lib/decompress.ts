@@ -1,8 +1,9 @@
 // Compressed glTF (KHR_draco_mesh_compression, EXT_meshopt_compression) decoded into plain glTF
-// with glTF-Transform before the core sees it: the core reads raw accessors only. Loaded on
-// demand, so callers that never meet a compressed file never load the decoders.
+// with glTF-Transform before the core sees it: the core reads raw accessors only, so every input
+// (embed, extract, prepare; suspect and original alike) passes through plainInput first.
 
-import type { MeshFile } from './extract.js';
+import { gltfIO, isBinary, readDocument, writeSameKind } from './gltf-io.js';
+import type { MeshFile } from './mesh-file.js';
 
 /** The compression extensions this module decodes. */
 export const COMPRESSION_EXTENSIONS = ['KHR_draco_mesh_compression', 'EXT_meshopt_compression'];
@@ -45,14 +46,6 @@ export function compressionOf(bytes: Uint8Array, name: string): string[] {
   }
 }
 
-function toBase64(bytes: Uint8Array): string {
-  let text = '';
-  for (let i = 0; i < bytes.length; i += 0x8000) {
-    text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
-  }
-  return btoa(text);
-}
-
 /**
  * Decodes a Draco- or meshopt-compressed `.glb` or `.gltf` (with its sibling files) into an
  * uncompressed file of the same kind; a `.gltf` comes back with its buffers as data URIs.
@@ -68,13 +61,7 @@ export async function decompressGltf(
   siblings: readonly MeshFile[],
 ): Promise<Decompressed> {
   const io = await gltfIO(false);
-  const binary = isBinary(bytes, name);
-  const doc = binary
-    ? await io.readBinary(bytes)
-    : await io.readJSON({
-        json: JSON.parse(new TextDecoder().decode(bytes)) as never,
-        resources: Object.fromEntries(siblings.map((s) => [s.name, new Uint8Array(s.bytes)])),
-      });
+  const doc = await readDocument(io, bytes, name, siblings);
   const extensions: string[] = [];
   for (const ext of doc.getRoot().listExtensionsUsed()) {
     if (COMPRESSION_EXTENSIONS.includes(ext.extensionName)) {
@@ -82,54 +69,25 @@ export async function decompressGltf(
       ext.dispose(); // without it the writer would compress again
     }
   }
-  return { bytes: await writeSameKind(io, doc, binary), extensions };
+  return { bytes: await writeSameKind(io, doc, isBinary(bytes, name)), extensions };
 }
 
-/** Whether the file is a GLB (by name or magic) rather than a `.gltf` text. */
-export function isBinary(bytes: Uint8Array, name: string): boolean {
-  return (
-    name.toLowerCase().endsWith('.glb') || new TextDecoder().decode(bytes.subarray(0, 4)) === 'glTF'
-  );
-}
-
-/** glTF-Transform's reader/writer with every extension and the decoders (and, when asked, encoders). */
-export async function gltfIO(encoders: boolean): Promise<import('@gltf-transform/core').WebIO> {
-  const [{ WebIO }, { ALL_EXTENSIONS }, draco, { MeshoptDecoder, MeshoptEncoder }] =
-    await Promise.all([
-      import('@gltf-transform/core'),
-      import('@gltf-transform/extensions'),
-      import('draco3dgltf'),
-      import('meshoptimizer'),
-    ]);
-  await MeshoptDecoder.ready;
-  const io = new WebIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
-    'draco3d.decoder': await draco.default.createDecoderModule(),
-    'meshopt.decoder': MeshoptDecoder,
-  });
-  if (encoders) {
-    await MeshoptEncoder.ready;
-    io.registerDependencies({
-      'draco3d.encoder': await draco.default.createEncoderModule(),
-      'meshopt.encoder': MeshoptEncoder,
-    });
-  }
-  return io;
-}
-
-/** Writes `doc` as a GLB, or as a `.gltf` with its buffers embedded as data URIs. */
-export async function writeSameKind(
-  io: import('@gltf-transform/core').WebIO,
-  doc: import('@gltf-transform/core').Document,
-  binary: boolean,
-): Promise<Uint8Array> {
-  if (binary) return io.writeBinary(doc);
-  const { Format } = await import('@gltf-transform/core');
-  const { json, resources } = await io.writeJSON(doc, { format: Format.GLTF });
-  for (const buffer of json.buffers ?? []) {
-    const data = buffer.uri === undefined ? undefined : resources[buffer.uri];
-    if (data !== undefined) {
-      buffer.uri = `data:application/octet-stream;base64,${toBase64(data)}`;
-    }
-  }
-  return new TextEncoder().encode(JSON.stringify(json));
+/**
+ * `file` as the core reads it: a Draco- or meshopt-compressed glTF decoded (its buffers are then
+ * inside, so it has no siblings), other files as they are; `warnings` holds what an embed of it
+ * must say about the decoding.
+ *
+ * @example
+ * ```ts
+ * const { file, warnings } = await plainInput({ bytes, name: 'duck.glb' });
+ * ```
+ */
+export async function plainInput(input: MeshFile): Promise<{ file: MeshFile; warnings: string[] }> {
+  const compressed = compressionOf(input.bytes, input.name);
+  if (compressed.length === 0) return { file: input, warnings: [] };
+  const bytes = (await decompressGltf(input.bytes, input.name, input.siblings ?? [])).bytes;
+  const warning =
+    `the input was compressed (${compressed.join(', ')}); it was decoded and the marked file ` +
+    'is written uncompressed (re-compressing would move the positions again and weaken the mark)';
+  return { file: { bytes, name: input.name }, warnings: [warning] };
 }

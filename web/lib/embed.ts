@@ -1,15 +1,15 @@
-// Marking a mesh file: the typed wrapper over the core's embedFile, which owns the wasm object's
-// free() so callers only ever see plain bytes and a report.
+// Marking a mesh file: the typed wrapper over the core's embedFile, with a compressed glTF input
+// decoded first and the output re-compressed on request; callers see plain bytes and a report.
 
+import { checkFile, markOptions, optionalString } from './check.js';
+import { plainInput } from './decompress.js';
 import { guard, MeshmarkError } from './errors.js';
-import { plainInput, takeOutputs } from './outputs.js';
-import { extractFile } from './extract.js';
-import { compressGltf, type Recompression } from './recompress.js';
-import type { MeshFile } from './extract.js';
-import { packFiles } from './siblings.js';
-import { optionalNumber, optionalString, requireBytes, requireString } from './check.js';
 import { loadCore } from './loader.js';
+import { packFiles, type MeshFile } from './mesh-file.js';
 import { coreProgress, type OnProgress } from './progress.js';
+import { recompressOutput, type Recompression } from './recompress.js';
+import type { EmbedReport } from './reports.js';
+import { takeOutputs } from './results.js';
 
 /** What to embed and how. */
 export interface EmbedOptions {
@@ -40,50 +40,6 @@ export interface EmbedOptions {
    * most of the time), `"mark"` and `"write"`.
    */
   onProgress?: OnProgress;
-}
-
-/** For quantized glTF positions: the mark as read back from the written file. */
-export interface QuantizationCheck {
-  /** Bits per stored coordinate. */
-  bits: number;
-  /** Payload bits read wrong from the output alone. */
-  blindBitErrors: number;
-  /** Payload bits read wrong from the output against the input. */
-  informedBitErrors: number;
-  /** Whether the informed reading still detects the mark. */
-  informedDetected: boolean;
-}
-
-/** What an embed did (field names as in the CLI's JSON). */
-export interface EmbedReport {
-  /** Scheme used. */
-  scheme: string;
-  /** Strength used. */
-  strength: number;
-  /** Carriers used. */
-  capacity: number;
-  /** Patches the mesh was split into. */
-  patches: number;
-  /** Vertices in the file. */
-  vertices: number;
-  /** Vertices after welding coincident positions: the ones the computation sees. */
-  weldedVertices: number;
-  /** Triangles after welding. */
-  faces: number;
-  /** The 64-bit payload embedded, 16 lowercase hex digits. */
-  payload: string;
-  /** Root mean square vertex displacement, % of the bounding-box diagonal. */
-  mrmsPercent: number;
-  /** Symmetric Hausdorff distance between input and output, % of the diagonal. */
-  hausdorffPercent: number;
-  /** Largest vertex displacement, % of the diagonal. */
-  maxDisplacementPercent: number;
-  /** File format of input and output, e.g. "OBJ". */
-  format: string;
-  /** What the user should know about the output (decoded compression, weakening quantization). */
-  warnings: string[];
-  /** Present when glTF positions are stored quantized (`KHR_mesh_quantization`). */
-  quantization?: QuantizationCheck;
 }
 
 /** A marked file and what marking it did. */
@@ -124,11 +80,8 @@ export async function embedFile(
   name: string,
   options: EmbedOptions,
 ): Promise<EmbedResult> {
-  requireBytes('bytes', bytes);
-  requireString('name', name);
-  const key = requireString('key', options.key);
-  const message = requireString('message', options.message);
-  const strength = optionalNumber('strength', options.strength);
+  checkFile(bytes, name);
+  const { key, message, strength } = markOptions(options);
   const scheme = optionalString('scheme', options.scheme);
   const outputName = optionalString('outputName', options.outputName);
   const progress = coreProgress(options.onProgress);
@@ -154,32 +107,12 @@ export async function embedFile(
   const main = files[0];
   if (main === undefined) throw new MeshmarkError('INTERNAL', 'the core returned no file');
   if (options.recompress !== undefined) {
-    if (files.length !== 1 || !/\.(glb|gltf)$/i.test(main.name)) {
-      throw new MeshmarkError(
-        'INVALID_ARGUMENT',
-        're-compression needs a glTF output held in one file (a .glb, or a .gltf with its buffers inside)',
-      );
-    }
-    main.bytes = await compressGltf(main.bytes, main.name, options.recompress);
-    report.warnings.push(
-      await recompressionCheck(main, options, { bytes, name, siblings: options.siblings }),
-    );
+    await recompressOutput(files, report, options.recompress, {
+      key,
+      message,
+      scheme,
+      original: { bytes, name, siblings: options.siblings },
+    });
   }
   return { bytes: main.bytes, files, report };
-}
-
-/** Reads the mark back from the re-compressed output and says how it fared. */
-async function recompressionCheck(
-  output: MeshFile,
-  options: EmbedOptions,
-  original: MeshFile,
-): Promise<string> {
-  const read = { key: options.key, message: options.message, scheme: options.scheme };
-  const blind = await extractFile(output.bytes, output.name, read);
-  const informed = await extractFile(output.bytes, output.name, { ...read, original });
-  const how = options.recompress === 'draco' ? 'Draco (16-bit positions)' : 'meshopt';
-  const errors = `${blind.bitErrors ?? 64} bit errors read alone, ${informed.bitErrors ?? 64} against the original`;
-  return blind.bitErrors === 0 && informed.bitErrors === 0
-    ? `re-compressed with ${how}; the mark reads back exactly (${errors})`
-    : `re-compressed with ${how}, which weakened the mark: ${errors}${informed.detected ? '' : ', not detected'}; keep the uncompressed file for the strongest mark`;
 }

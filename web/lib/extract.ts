@@ -1,20 +1,13 @@
 // Reading a mark back: the typed wrapper over the core's extractFile, blind (suspect alone) or
 // informed (against the original), with the verdict as a typed report.
 
-import { guard } from './errors.js';
-import { plainInput } from './outputs.js';
-import { packFiles } from './siblings.js';
-import { optionalString, parseReport, requireBytes, requireString } from './check.js';
+import { checkFile, optionalString, readOptions } from './check.js';
+import { plainInput } from './decompress.js';
 import { loadCore } from './loader.js';
+import { packFiles, type MeshFile } from './mesh-file.js';
 import { coreProgress, type OnProgress } from './progress.js';
-
-/** A mesh file in memory: its bytes and its name (the extension tells the format). */
-export interface MeshFile {
-  bytes: Uint8Array;
-  name: string;
-  /** Files this one refers to (a `.gltf`'s external buffers), for the original in extraction. */
-  siblings?: MeshFile[];
-}
+import type { ExtractReport } from './reports.js';
+import { coreReport } from './results.js';
 
 /** How to look for a mark. */
 export interface ExtractOptions {
@@ -34,41 +27,6 @@ export interface ExtractOptions {
    * `"mark"`.
    */
   onProgress?: OnProgress;
-}
-
-/** What an extraction found (field names as in the CLI's JSON). */
-export interface ExtractReport {
-  /** The payload read, 16 lowercase hex digits. */
-  payload: string;
-  /** The payload as text, when it is text. */
-  message: string | null;
-  /** Whether a mark made with this key is present. */
-  detected: boolean;
-  /** Chance that an unmarked mesh, or a wrong key, scores at least this high. */
-  pValue: number;
-  /** Bits that differ from `options.message`, when it was given. */
-  bitErrors?: number;
-  /** Chance of at least this many matching bits by luck, when a message was given. */
-  messagePValue?: number;
-  /** "blind" (suspect alone) or "informed" (against the original). */
-  evidence: 'blind' | 'informed';
-  /** Scheme used. */
-  scheme: string;
-  /** Carriers that voted. */
-  carriers: number;
-  /** Bits with no surviving carrier: payload bits (classic, robust blind) or coded bits of the 210-bit codeword (robust informed). */
-  erasedBits: number;
-  /**
-   * `log10` of `pValue`, which stays meaningful where `pValue` itself underflows to 0. The core
-   * always sends it; optional so that reports written by hand (tests, fixtures) still type-check.
-   */
-  log10PValue?: number;
-  /** Informed: RMS distance of the registered suspect to the original, % of the diagonal. */
-  registrationRmsPercent?: number;
-  /** Informed: share of the suspect that overlaps the original after registration. */
-  overlap?: number;
-  /** Informed: original vertices with no suspect surface near them. */
-  erasedVertices?: number;
 }
 
 /**
@@ -93,23 +51,18 @@ export async function extractFile(
   name: string,
   options: ExtractOptions,
 ): Promise<ExtractReport> {
-  requireBytes('bytes', bytes);
-  requireString('name', name);
-  const key = requireString('key', options.key);
-  const message = optionalString('message', options.message);
+  checkFile(bytes, name);
+  const { key, message } = readOptions(options);
   const scheme = optionalString('scheme', options.scheme);
   const original = options.original;
   const progress = coreProgress(options.onProgress);
-  if (original !== undefined) {
-    requireBytes('original.bytes', original.bytes);
-    requireString('original.name', original.name);
-  }
+  if (original !== undefined) checkFile(original.bytes, original.name, 'original.');
   const core = await loadCore();
   // Compressed glTF is decoded first (the core reads raw accessors only), suspect and
   // original alike, the way embedding decoded it.
   const s = (await plainInput({ bytes, name, siblings: options.siblings })).file;
   const o = original === undefined ? undefined : (await plainInput(original)).file;
-  const json = guard(() =>
+  return coreReport<ExtractReport>(() =>
     core.extractFile(
       s.bytes,
       s.name,
@@ -123,5 +76,4 @@ export async function extractFile(
       progress,
     ),
   );
-  return parseReport<ExtractReport>(json);
 }

@@ -2,16 +2,18 @@
 // core runs locally; no mesh is sent anywhere), at three levels: files, typed arrays and three.js
 // geometry, plus a prepared mesh for many copies. Re-exports the typed wrappers.
 
+export type { EmbedReport, ExtractReport, QuantizationCheck } from './reports.js';
+export type { MeshFile } from './mesh-file.js';
+export { embedFile } from './embed.js';
+export type { EmbedOptions, EmbedResult } from './embed.js';
+export { extractFile } from './extract.js';
+export type { ExtractOptions } from './extract.js';
 export { attackFile, attackSuite } from './attack.js';
 export type { AttackOptions, AttackReport, AttackResult, AttackSpec } from './attack.js';
-export { embedFile } from './embed.js';
-export { compressGltf } from './recompress.js';
-export type { Recompression } from './recompress.js';
-export type { EmbedOptions, EmbedReport, EmbedResult, QuantizationCheck } from './embed.js';
 export { compressionOf, decompressGltf } from './decompress.js';
 export type { Decompressed } from './decompress.js';
-export { extractFile } from './extract.js';
-export type { ExtractOptions, ExtractReport, MeshFile } from './extract.js';
+export { compressGltf } from './recompress.js';
+export type { Recompression } from './recompress.js';
 export { MeshmarkError, toMeshmarkError } from './errors.js';
 export type { CoreErrorCode, ErrorCode } from './errors.js';
 export { ready, wasmMemoryBytes } from './loader.js';

@@ -2,22 +2,17 @@
 // spectral work done once, or many suspects read against it as the original. The typed class
 // over the core's PreparedModel; it owns the wasm object until dispose().
 
-import { guard, MeshmarkError } from './errors.js';
-import { coreMesh, type IndexArray, type PositionArray } from './arrays.js';
-import {
-  optionalNumber,
-  optionalString,
-  parseReport,
-  requireBytes,
-  requireString,
-} from './check.js';
-import { plainInput, takeOutputs } from './outputs.js';
-import type { EmbedReport, EmbedResult } from './embed.js';
-import type { ExtractReport, MeshFile } from './extract.js';
-import { loadCore } from './loader.js';
 import type { PreparedModel } from '../wasm/meshmark.js';
+import { coreMesh, type IndexArray, type PositionArray } from './arrays.js';
+import { checkFile, markOptions, optionalString, readOptions } from './check.js';
+import { plainInput } from './decompress.js';
+import type { EmbedResult } from './embed.js';
+import { guard, MeshmarkError } from './errors.js';
+import { loadCore } from './loader.js';
+import { packFiles, type MeshFile } from './mesh-file.js';
 import { coreProgress, type OnProgress } from './progress.js';
-import { packFiles } from './siblings.js';
+import type { EmbedReport, ExtractReport } from './reports.js';
+import { coreReport, takeOutputs, takePositions } from './results.js';
 
 /** How to prepare a file. */
 export interface PrepareOptions {
@@ -111,9 +106,7 @@ export class PreparedMesh {
    * ```
    */
   embedFile(options: PreparedEmbedOptions): EmbedResult {
-    const key = requireString('key', options.key);
-    const message = requireString('message', options.message);
-    const strength = optionalNumber('strength', options.strength);
+    const { key, message, strength } = markOptions(options);
     const outputName = optionalString('outputName', options.outputName);
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
@@ -135,18 +128,10 @@ export class PreparedMesh {
     positions: Float64Array;
     report: EmbedReport;
   } {
-    const key = requireString('key', options.key);
-    const message = requireString('message', options.message);
-    const strength = optionalNumber('strength', options.strength);
+    const { key, message, strength } = markOptions(options);
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
-    const out = guard(() => model.embedPositions(key, message, strength, progress));
-    try {
-      const report = parseReport<EmbedReport>(guard(() => out.report));
-      return { positions: guard(() => out.takePositions()), report };
-    } finally {
-      out.free();
-    }
+    return takePositions(guard(() => model.embedPositions(key, message, strength, progress)));
   }
 
   /**
@@ -163,16 +148,14 @@ export class PreparedMesh {
     name: string,
     options: PreparedExtractOptions,
   ): Promise<ExtractReport> {
-    requireBytes('bytes', bytes);
-    requireString('name', name);
-    const key = requireString('key', options.key);
-    const message = optionalString('message', options.message);
+    checkFile(bytes, name);
+    const { key, message } = readOptions(options);
     const progress = coreProgress(options.onProgress);
     const { file } = await plainInput({ bytes, name, siblings: options.siblings });
     const packed = packFiles('siblings', file.siblings);
     const model = this.#live();
-    return parseReport<ExtractReport>(
-      guard(() => model.extractFile(file.bytes, name, key, message, ...packed, progress)),
+    return coreReport<ExtractReport>(() =>
+      model.extractFile(file.bytes, name, key, message, ...packed, progress),
     );
   }
 
@@ -190,12 +173,11 @@ export class PreparedMesh {
     options: Omit<PreparedExtractOptions, 'siblings'>,
   ): ExtractReport {
     const mesh = coreMesh('positions', positions, indices);
-    const key = requireString('key', options.key);
-    const message = optionalString('message', options.message);
+    const { key, message } = readOptions(options);
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
-    return parseReport<ExtractReport>(
-      guard(() => model.extractMesh(mesh.positions, mesh.indices, key, message, progress)),
+    return coreReport<ExtractReport>(() =>
+      model.extractMesh(mesh.positions, mesh.indices, key, message, progress),
     );
   }
 
@@ -208,11 +190,10 @@ export class PreparedMesh {
    * ```
    */
   extractBlind(options: Omit<PreparedExtractOptions, 'siblings'>): ExtractReport {
-    const key = requireString('key', options.key);
-    const message = optionalString('message', options.message);
+    const { key, message } = readOptions(options);
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
-    return parseReport<ExtractReport>(guard(() => model.extractBlind(key, message, progress)));
+    return coreReport<ExtractReport>(() => model.extractBlind(key, message, progress));
   }
 
   /**
@@ -256,8 +237,7 @@ export async function prepareFile(
   name: string,
   options: PrepareOptions = {},
 ): Promise<PreparedMesh> {
-  requireBytes('bytes', bytes);
-  requireString('name', name);
+  checkFile(bytes, name);
   const scheme = optionalString('scheme', options.scheme);
   const { file, warnings } = await plainInput({ bytes, name, siblings: options.siblings });
   const packed = packFiles('siblings', file.siblings);

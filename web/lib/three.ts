@@ -5,10 +5,10 @@
 
 import type { BufferGeometry, Object3D } from 'three';
 import { embedPositions, extractPositions } from './arrays.js';
-import type { EmbedReport } from './embed.js';
 import { MeshmarkError } from './errors.js';
-import type { ExtractReport } from './extract.js';
 import type { OnProgress } from './progress.js';
+import { readBack } from './readback.js';
+import type { EmbedReport, ExtractReport } from './reports.js';
 import {
   cloneWith,
   integerBits,
@@ -121,18 +121,12 @@ export async function embedGeometry(
     // Integer storage rounds the marked positions: read the mark back from what was written,
     // as embedFile does for quantized glTF, so the caller knows whether it survived.
     const written = readScene('the marked geometry', writtenSource(source, geometries));
-    const read1 = { key: options.key, message: options.message, scheme: options.scheme };
-    const blind = await extractPositions(written.positions, written.indices, read1);
-    const informed = await extractPositions(written.positions, written.indices, {
-      ...read1,
-      original: { positions: read.positions, indices: read.indices },
-    });
-    report.quantization = {
-      bits: Math.min(...bits),
-      blindBitErrors: blind.bitErrors ?? 64,
-      informedBitErrors: informed.bitErrors ?? 64,
-      informedDetected: informed.detected,
-    };
+    const mark = { key: options.key, message: options.message, scheme: options.scheme };
+    const original = { positions: read.positions, indices: read.indices };
+    const back = await readBack((informed) =>
+      extractPositions(written.positions, written.indices, informed ? { ...mark, original } : mark),
+    );
+    report.quantization = { bits: Math.min(...bits), ...back };
     if (report.quantization.informedBitErrors > 0 || report.quantization.blindBitErrors > 0) {
       report.warnings.push(
         `positions are stored as ${report.quantization.bits}-bit integers and rounding weakened the mark ` +

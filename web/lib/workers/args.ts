@@ -1,38 +1,10 @@
-// Checks of a call's arguments on the caller's side (so a bad option fails before any worker
-// starts), the buffers a call may transfer, and the wasm source in a form workers can receive.
+// What a call hands its workers, prepared on the caller's side: arrays and sibling files checked
+// (so a bad option fails before any worker starts), the buffers it may transfer, and the wasm
+// source in a form workers can receive.
 
-import { optionalNumber, optionalString, requireBytes, requireString } from '../check.js';
 import { MeshmarkError } from '../errors.js';
-import type { MeshFile } from '../extract.js';
 import type { WasmSource } from '../loader.js';
-
-/** The checked options of a call that marks. */
-export function markArgs(options: {
-  key: unknown;
-  message: unknown;
-  strength?: unknown;
-  scheme?: unknown;
-}): { key: string; message: string; strength?: number; scheme?: string } {
-  return {
-    key: requireString('key', options.key),
-    message: requireString('message', options.message),
-    strength: optionalNumber('strength', options.strength),
-    scheme: optionalString('scheme', options.scheme),
-  };
-}
-
-/** The checked options of a call that reads. */
-export function readArgs(options: { key: unknown; message?: unknown; scheme?: unknown }): {
-  key: string;
-  message?: string;
-  scheme?: string;
-} {
-  return {
-    key: requireString('key', options.key),
-    message: optionalString('message', options.message),
-    scheme: optionalString('scheme', options.scheme),
-  };
-}
+import { checkFiles, type MeshFile } from '../mesh-file.js';
 
 /** Collects the buffers to transfer: only arrays that are the whole of their buffer. */
 export function collect(
@@ -64,14 +36,7 @@ export function requireArray<T extends Float64Array | Uint32Array>(
 
 /** Checks a list of sibling files' shape (the worker packs them). */
 export function siblingsOf(what: string, files: MeshFile[] | undefined): MeshFile[] | undefined {
-  if (files === undefined) return undefined;
-  if (!Array.isArray(files)) {
-    throw new MeshmarkError('INVALID_ARGUMENT', `${what} must be an array of { bytes, name }`);
-  }
-  return files.map((f, i) => ({
-    bytes: requireBytes(`${what}[${i}].bytes`, f.bytes),
-    name: requireString(`${what}[${i}].name`, f.name),
-  }));
+  return files === undefined ? undefined : checkFiles(what, files);
 }
 
 /**

@@ -1,7 +1,7 @@
 // Wall time of one embed and one informed extraction through a worker pool of each size asked,
 // for `npm run bench`: what sharing the patch bases over workers buys on this machine.
 
-import type { EmbedReport } from '../embed.js';
+import type { EmbedReport } from '../reports.js';
 import { createMeshmarkWorker, type MeshmarkWorkerOptions } from './index.js';
 
 /** One pool size's figures. */

@@ -2,14 +2,15 @@
 // Workers (browsers) or worker_threads (Node), so a viewer's main thread never blocks; with
 // several workers one operation's patch bases are solved in parallel, with the same bits.
 
-import { optionalString, requireBytes, requireString } from '../check.js';
-import type { EmbedOptions, EmbedReport, EmbedResult } from '../embed.js';
+import { checkFile, markOptions, optionalString, readOptions } from '../check.js';
+import type { EmbedOptions, EmbedResult } from '../embed.js';
 import { MeshmarkError } from '../errors.js';
-import type { ExtractOptions, ExtractReport } from '../extract.js';
+import type { ExtractOptions } from '../extract.js';
 import type { WasmSource } from '../loader.js';
-import { collect, markArgs, readArgs, requireArray, siblingsOf, wasmFor } from './args.js';
-import { Pool } from './pool.js';
 import { coreProgress, type OnProgress } from '../progress.js';
+import type { EmbedReport, ExtractReport } from '../reports.js';
+import { collect, requireArray, siblingsOf, wasmFor } from './args.js';
+import { Pool } from './pool.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
 
 /** How to start the workers. */
@@ -157,9 +158,9 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     workers: size,
 
     async embedFile(bytes, name, opts) {
-      requireBytes('bytes', bytes);
-      requireString('name', name);
-      const { key, message, strength, scheme } = markArgs(opts);
+      checkFile(bytes, name);
+      const { key, message, strength } = markOptions(opts);
+      const scheme = optionalString('scheme', opts.scheme);
       const outputName = optionalString('outputName', opts.outputName);
       const siblings = siblingsOf('siblings', opts.siblings);
       const transfer = collect(opts.transfer, [bytes, ...(siblings ?? []).map((f) => f.bytes)]);
@@ -197,9 +198,9 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     },
 
     async extractFile(bytes, name, opts) {
-      requireBytes('bytes', bytes);
-      requireString('name', name);
-      const { key, message, scheme } = readArgs(opts);
+      checkFile(bytes, name);
+      const { key, message } = readOptions(opts);
+      const scheme = optionalString('scheme', opts.scheme);
       const siblings = siblingsOf('siblings', opts.siblings);
       const original = opts.original;
       let result: ActionResult;
@@ -209,9 +210,10 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
         result = await run(source, scheme, { kind: 'extractBlind', key, message }, transfer, opts);
       } else {
         // Informed: the original is the prepared model (its bases are the spectral work).
+        checkFile(original.bytes, original.name, 'original.');
         const o = {
-          bytes: requireBytes('original.bytes', original.bytes),
-          name: requireString('original.name', original.name),
+          bytes: original.bytes,
+          name: original.name,
           siblings: siblingsOf('original.siblings', original.siblings),
         };
         const transfer = collect(opts.transfer, [
@@ -236,7 +238,8 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     async embedPositions(positions, indices, opts) {
       requireArray('positions', positions, Float64Array);
       requireArray('indices', indices, Uint32Array);
-      const { key, message, strength, scheme } = markArgs(opts);
+      const { key, message, strength } = markOptions(opts);
+      const scheme = optionalString('scheme', opts.scheme);
       const result = await run(
         { kind: 'mesh', positions, indices },
         scheme,
@@ -253,7 +256,8 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     async extractPositions(positions, indices, opts) {
       requireArray('positions', positions, Float64Array);
       requireArray('indices', indices, Uint32Array);
-      const { key, message, scheme } = readArgs(opts);
+      const { key, message } = readOptions(opts);
+      const scheme = optionalString('scheme', opts.scheme);
       const original = opts.original;
       let result: ActionResult;
       if (original === undefined) {

@@ -3,13 +3,12 @@
 // Runs inside the worker; the caller's side only ever sees plain buffers and reports.
 
 import type { PreparedModel } from '../../wasm/meshmark.js';
-import { plainInput, takeOutputs } from '../outputs.js';
-import type { EmbedReport } from '../embed.js';
+import { plainInput } from '../decompress.js';
 import { guard } from '../errors.js';
-import type { ExtractReport } from '../extract.js';
-import { parseReport } from '../check.js';
 import { loadCore } from '../loader.js';
-import { packFiles } from '../siblings.js';
+import { packFiles } from '../mesh-file.js';
+import type { ExtractReport } from '../reports.js';
+import { coreReport, takeOutputs, takePositions } from '../results.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
 
 /** The core's progress callback shape. */
@@ -76,16 +75,13 @@ async function act(
     case 'embedPositions': {
       const { key, message, strength } = action;
       const out = guard(() => model.embedPositions(key, message, strength, progress));
-      try {
-        const report = parseReport<EmbedReport>(guard(() => out.report));
-        return { kind: 'embedPositions', positions: guard(() => out.takePositions()), report };
-      } finally {
-        out.free();
-      }
+      return { kind: 'embedPositions', ...takePositions(out) };
     }
     case 'extractBlind': {
-      const json = guard(() => model.extractBlind(action.key, action.message, progress));
-      return { kind: 'extract', report: parseReport<ExtractReport>(json) };
+      const report = coreReport<ExtractReport>(() =>
+        model.extractBlind(action.key, action.message, progress),
+      );
+      return { kind: 'extract', report };
     }
     case 'extractFile': {
       const { file: s } = await plainInput({
@@ -93,7 +89,7 @@ async function act(
         name: action.name,
         siblings: action.siblings,
       });
-      const json = guard(() =>
+      const report = coreReport<ExtractReport>(() =>
         model.extractFile(
           s.bytes,
           s.name,
@@ -103,12 +99,14 @@ async function act(
           progress,
         ),
       );
-      return { kind: 'extract', report: parseReport<ExtractReport>(json) };
+      return { kind: 'extract', report };
     }
     case 'extractMesh': {
       const { positions, indices, key, message } = action;
-      const json = guard(() => model.extractMesh(positions, indices, key, message, progress));
-      return { kind: 'extract', report: parseReport<ExtractReport>(json) };
+      const report = coreReport<ExtractReport>(() =>
+        model.extractMesh(positions, indices, key, message, progress),
+      );
+      return { kind: 'extract', report };
     }
   }
 }

@@ -2,9 +2,9 @@
 // Workers) and Node (worker_threads). Every request carries an id; a worker answers each with
 // one `done` or `failed` reply, and may send `progress` and `jobs` messages for it before that.
 
-import type { EmbedReport } from '../embed.js';
-import type { ExtractReport, MeshFile } from '../extract.js';
 import type { WasmSource } from '../loader.js';
+import type { MeshFile } from '../mesh-file.js';
+import type { EmbedReport, ExtractReport } from '../reports.js';
 
 /** A mesh to prepare: a file (with its siblings) or flat arrays. */
 export type MeshSource =

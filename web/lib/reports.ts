@@ -1,0 +1,82 @@
+// The reports the core returns, as typed objects: what an embed did and what an extraction found
+// (field names as in the CLI's JSON). Every level of the library (files, arrays, three.js,
+// prepared meshes, workers) returns these same two shapes.
+
+/** For quantized glTF positions: the mark as read back from the written file. */
+export interface QuantizationCheck {
+  /** Bits per stored coordinate. */
+  bits: number;
+  /** Payload bits read wrong from the output alone. */
+  blindBitErrors: number;
+  /** Payload bits read wrong from the output against the input. */
+  informedBitErrors: number;
+  /** Whether the informed reading still detects the mark. */
+  informedDetected: boolean;
+}
+
+/** What an embed did (field names as in the CLI's JSON). */
+export interface EmbedReport {
+  /** Scheme used. */
+  scheme: string;
+  /** Strength used. */
+  strength: number;
+  /** Carriers used. */
+  capacity: number;
+  /** Patches the mesh was split into. */
+  patches: number;
+  /** Vertices in the file. */
+  vertices: number;
+  /** Vertices after welding coincident positions: the ones the computation sees. */
+  weldedVertices: number;
+  /** Triangles after welding. */
+  faces: number;
+  /** The 64-bit payload embedded, 16 lowercase hex digits. */
+  payload: string;
+  /** Root mean square vertex displacement, % of the bounding-box diagonal. */
+  mrmsPercent: number;
+  /** Symmetric Hausdorff distance between input and output, % of the diagonal. */
+  hausdorffPercent: number;
+  /** Largest vertex displacement, % of the diagonal. */
+  maxDisplacementPercent: number;
+  /** File format of input and output, e.g. "OBJ". */
+  format: string;
+  /** What the user should know about the output (decoded compression, weakening quantization). */
+  warnings: string[];
+  /** Present when glTF positions are stored quantized (`KHR_mesh_quantization`). */
+  quantization?: QuantizationCheck;
+}
+
+/** What an extraction found (field names as in the CLI's JSON). */
+export interface ExtractReport {
+  /** The payload read, 16 lowercase hex digits. */
+  payload: string;
+  /** The payload as text, when it is text. */
+  message: string | null;
+  /** Whether a mark made with this key is present. */
+  detected: boolean;
+  /** Chance that an unmarked mesh, or a wrong key, scores at least this high. */
+  pValue: number;
+  /** Bits that differ from `options.message`, when it was given. */
+  bitErrors?: number;
+  /** Chance of at least this many matching bits by luck, when a message was given. */
+  messagePValue?: number;
+  /** "blind" (suspect alone) or "informed" (against the original). */
+  evidence: 'blind' | 'informed';
+  /** Scheme used. */
+  scheme: string;
+  /** Carriers that voted. */
+  carriers: number;
+  /** Bits with no surviving carrier: payload bits (classic, robust blind) or coded bits of the 210-bit codeword (robust informed). */
+  erasedBits: number;
+  /**
+   * `log10` of `pValue`, which stays meaningful where `pValue` itself underflows to 0. The core
+   * always sends it; optional so that reports written by hand (tests, fixtures) still type-check.
+   */
+  log10PValue?: number;
+  /** Informed: RMS distance of the registered suspect to the original, % of the diagonal. */
+  registrationRmsPercent?: number;
+  /** Informed: share of the suspect that overlaps the original after registration. */
+  overlap?: number;
+  /** Informed: original vertices with no suspect surface near them. */
+  erasedVertices?: number;
+}
