@@ -5,6 +5,7 @@
 import init, * as core from '../wasm/meshmark.js';
 import type { InitOutput } from '../wasm/meshmark.js';
 import { MeshmarkError } from './errors.js';
+import { nodeBuiltin } from './node.js';
 
 /** The raw wasm-bindgen exports; the typed wrappers in this folder are the public API. */
 export type Core = typeof core;
@@ -15,20 +16,12 @@ export type WasmSource = URL | string | Response | BufferSource | WebAssembly.Mo
 // Written as `new URL(literal, import.meta.url)` so bundlers (Vite) see the asset and emit it.
 const defaultWasmUrl = new URL('../wasm/meshmark_bg.wasm', import.meta.url);
 
-interface NodeProcessLike {
-  versions?: { node?: string };
-  getBuiltinModule?(id: 'node:fs'): { readFileSync(path: URL): Uint8Array };
-}
-
-/** Node's fs, reached without an import so that browser bundles never see `node:` modules. */
-function nodeFs(): ReturnType<NonNullable<NodeProcessLike['getBuiltinModule']>> | undefined {
-  const proc = (globalThis as { process?: NodeProcessLike }).process;
-  return proc?.versions?.node !== undefined ? proc.getBuiltinModule?.('node:fs') : undefined;
-}
-
 function defaultSource(): WasmSource {
   // Node's fetch cannot read file: URLs, and wasm-bindgen's --target web init needs the bytes there.
-  const fs = defaultWasmUrl.protocol === 'file:' ? nodeFs() : undefined;
+  const fs =
+    defaultWasmUrl.protocol === 'file:'
+      ? nodeBuiltin<{ readFileSync(path: URL): Uint8Array }>('node:fs')
+      : undefined;
   return fs !== undefined ? fs.readFileSync(defaultWasmUrl) : defaultWasmUrl;
 }
 

@@ -7,12 +7,10 @@ import { plainInput } from '../decompress.js';
 import { guard } from '../errors.js';
 import { loadCore } from '../loader.js';
 import { packFiles } from '../mesh-file.js';
+import type { CoreProgress } from '../progress.js';
 import type { ExtractReport } from '../reports.js';
 import { coreReport, takeOutputs, takePositions } from '../results.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
-
-/** The core's progress callback shape. */
-export type Progress = (phase: string, done: number, total: number) => void;
 
 /** How a shared run hands its jobs out and gets the solved bases back. */
 export type ShareJobs = (jobs: Uint32Array[]) => Promise<{ patch: number; basis: Float64Array }[]>;
@@ -25,7 +23,7 @@ export async function run(
   source: MeshSource,
   scheme: string | undefined,
   action: Action,
-  progress: Progress,
+  progress: CoreProgress,
   share?: ShareJobs,
 ): Promise<ActionResult> {
   const core = await loadCore();
@@ -63,7 +61,7 @@ export async function run(
 async function act(
   model: PreparedModel,
   action: Action,
-  progress: Progress,
+  progress: CoreProgress,
   warnings: string[],
 ): Promise<ActionResult> {
   switch (action.kind) {

@@ -2,16 +2,13 @@
 // at a time (a coordinator worker prepares the mesh and the pool shares its patch jobs out over
 // every worker), forwards progress, and on abort or crash replaces the workers it had to stop.
 
-import type { ErrorCode } from '../errors.js';
-import { MeshmarkError } from '../errors.js';
+import { MeshmarkError, type ErrorCode } from '../errors.js';
+import type { CoreProgress } from '../progress.js';
 import type { Reply, Request } from './protocol.js';
 import { spawnWorker, type WorkerHandle } from './transport.js';
 
 /** The code a call rejects with when its AbortSignal fired (or the pool was terminated). */
 export const ABORTED: ErrorCode = 'ABORTED';
-
-/** Progress as the core reports it: a phase ("spectra", "mark", "write", "registration"). */
-export type ProgressCallback = (phase: string, done: number, total: number) => void;
 
 type Outgoing = Request extends infer R
   ? R extends { id: number }
@@ -22,7 +19,7 @@ type Outgoing = Request extends infer R
 interface Pending {
   resolve(result: unknown): void;
   reject(error: Error): void;
-  progress?: ProgressCallback;
+  progress?: CoreProgress;
   jobs?(jobs: Uint32Array[], run: number): void;
 }
 
@@ -88,7 +85,7 @@ export class Pool {
   call(
     request: Outgoing & { op: 'run' | 'embedWhole' },
     transfer: Transferable[],
-    progress: ProgressCallback | undefined,
+    progress: CoreProgress | undefined,
     signal: AbortSignal | undefined,
   ): Promise<unknown> {
     const turn = this.tail.then(() => {
@@ -103,7 +100,7 @@ export class Pool {
   private async operate(
     request: Outgoing & { op: 'run' | 'embedWhole' },
     transfer: Transferable[],
-    progress: ProgressCallback | undefined,
+    progress: CoreProgress | undefined,
     signal: AbortSignal | undefined,
   ): Promise<unknown> {
     const share = request.op === 'run' && this.slots.length > 1;
@@ -118,7 +115,7 @@ export class Pool {
     const onAbort = (): void => stopAll(aborted());
     signal?.addEventListener('abort', onAbort, { once: true });
     // A callback that throws fails its call (not the pool's message handler).
-    const report: ProgressCallback = (phase, done, total) => {
+    const report: CoreProgress = (phase, done, total) => {
       try {
         progress?.(phase, done, total);
       } catch (e) {
@@ -151,7 +148,7 @@ export class Pool {
   /** Solves every non-empty job, two in flight per worker so none waits on a round trip. */
   private async solveAll(
     jobs: Uint32Array[],
-    progress: ProgressCallback,
+    progress: CoreProgress,
     stopped: () => boolean,
   ): Promise<{ patch: number; basis: Float64Array }[]> {
     const todo = jobs.flatMap((job, patch) => (job.length > 0 ? [{ job, patch }] : []));

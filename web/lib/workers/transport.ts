@@ -2,6 +2,7 @@
 // browsers (written as `new Worker(new URL('./worker.js', import.meta.url), ...)` so bundlers
 // such as Vite find and bundle it) and a worker_threads Worker in Node.
 
+import { nodeBuiltin } from '../node.js';
 import { postOrCopy } from './post.js';
 import type { Reply, Request } from './protocol.js';
 
@@ -30,19 +31,6 @@ interface NodeWorker {
   terminate(): Promise<number>;
 }
 
-interface NodeProcessLike {
-  versions?: { node?: string };
-  getBuiltinModule?(id: 'node:worker_threads'): { Worker: new (url: URL) => NodeWorker };
-}
-
-/** worker_threads, reached without an import so that browser bundles never see `node:` modules. */
-function nodeWorkerThreads(): { Worker: new (url: URL) => NodeWorker } | undefined {
-  const proc = (globalThis as { process?: NodeProcessLike }).process;
-  return proc?.versions?.node !== undefined
-    ? proc.getBuiltinModule?.('node:worker_threads')
-    : undefined;
-}
-
 const NODE_SCRIPT = './worker.js';
 
 /**
@@ -55,7 +43,7 @@ const NODE_SCRIPT = './worker.js';
  * ```
  */
 export function spawnWorker(url: URL | undefined, events: WorkerEvents): WorkerHandle {
-  const threads = nodeWorkerThreads();
+  const threads = nodeBuiltin<{ Worker: new (url: URL) => NodeWorker }>('node:worker_threads');
   if (threads !== undefined) {
     // Not a literal `new URL('./worker.js', ...)`: bundlers would copy the script as a raw
     // asset for this branch, which browsers never take.

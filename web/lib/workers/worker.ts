@@ -4,7 +4,9 @@
 
 import { toMeshmarkError } from '../errors.js';
 import { ready } from '../loader.js';
-import { run, solve, type Progress } from './operations.js';
+import { nodeBuiltin } from '../node.js';
+import type { CoreProgress } from '../progress.js';
+import { run, solve } from './operations.js';
 import { postOrCopy } from './post.js';
 import type { Reply, Request } from './protocol.js';
 
@@ -19,23 +21,14 @@ interface NodePort {
   on(event: 'message', listener: (request: Request) => void): void;
 }
 
-interface NodeProcessLike {
-  versions?: { node?: string };
-  getBuiltinModule?(id: 'node:worker_threads'): { parentPort: NodePort | null };
-}
-
 interface WorkerScopeLike {
   postMessage(message: unknown, transfer: Transferable[]): void;
   addEventListener(type: 'message', listener: (event: MessageEvent<Request>) => void): void;
 }
 
-/** worker_threads' parentPort in Node (reached without an import, as loader.ts does), else self. */
+/** worker_threads' parentPort in Node, else the Web Worker's own scope. */
 function port(): Port {
-  const proc = (globalThis as { process?: NodeProcessLike }).process;
-  const parent =
-    proc?.versions?.node !== undefined
-      ? proc.getBuiltinModule?.('node:worker_threads').parentPort
-      : undefined;
+  const parent = nodeBuiltin<{ parentPort: NodePort | null }>('node:worker_threads')?.parentPort;
   const send: (reply: Reply, transfer: Transferable[]) => void = parent
     ? (reply, transfer) => parent.postMessage(reply, transfer as never)
     : (reply, transfer) => (globalThis as unknown as WorkerScopeLike).postMessage(reply, transfer);
@@ -54,7 +47,7 @@ const parent = port();
 const waitingBases = new Map<number, (bases: { patch: number; basis: Float64Array }[]) => void>();
 
 /** Forwards core progress, at most one message per percent of each phase. */
-function progressFor(id: number): Progress {
+function progressFor(id: number): CoreProgress {
   let last = '';
   return (phase, done, total) => {
     const step = `${phase}:${total > 0 ? Math.floor((done * 100) / total) : done}`;
