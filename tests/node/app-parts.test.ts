@@ -1,6 +1,6 @@
 // The app's pure parts, in Node: strength wording, file sets, the OBJ reader and STL welding of
 // the display worker, displacement, the heat-map scale, the robustness plan and plot, and the
-// verification report.
+// verdict figures.
 
 import { describe, expect, it } from 'vitest';
 import type { ExtractReport } from '../../web/lib/index.js';
@@ -12,7 +12,6 @@ import { describePlot, plotSvg, survival } from '../../web/app/plot.js';
 import { defaultPlan, planLevels, remaining } from '../../web/app/robustness.js';
 import { strengthWords } from '../../web/app/strength.js';
 import { figures } from '../../web/app/words.js';
-import { reportHtml, reportName, sha256, verificationReport } from '../../web/app/verify-report.js';
 
 const file = (name: string) => new File([new Uint8Array([1])], name);
 
@@ -156,49 +155,5 @@ describe('the verdict figures', () => {
     expect(rows.get('Registration error')).toBe('0.0063 % of the diagonal');
     expect(rows.get('Overlap with the original')).toBe('100 %');
     expect(rows.get('Bit errors')).toBe('enter the expected owner text to count them');
-  });
-});
-
-describe('the verification report', () => {
-  it('hashes with SHA-256 and records everything but the passphrase', async () => {
-    expect(await sha256(new TextEncoder().encode('abc'))).toBe(
-      'ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad',
-    );
-    const result = { detected: true, evidence: 'blind', scheme: 'robust' } as ExtractReport;
-    const report = verificationReport({
-      suspect: { name: 's.obj', bytes: 3, sha256: 'x' },
-      coreVersion: '0.1.0',
-      verdict: { found: true, headline: 'h', detail: 'd' },
-      result,
-      now: new Date(0),
-    });
-    expect(report.createdAt).toBe('1970-01-01T00:00:00.000Z');
-    expect(report.parameters).toEqual({
-      evidence: 'blind',
-      scheme: 'robust',
-      passphrase: 'given, not recorded',
-    });
-    expect(reportName('found.online.obj')).toBe('found.online.verification.json');
-    expect(reportName('a.obj', 'html')).toBe('a.verification.html');
-  });
-
-  it('writes an HTML page with every text escaped and nothing to load', () => {
-    const html = reportHtml(
-      verificationReport({
-        suspect: { name: '<img src=x>.obj', bytes: 3, sha256: 'ab12' },
-        coreVersion: '0.1.0',
-        verdict: { found: false, headline: '<script>alert(1)</script>', detail: 'd' },
-        result: {
-          detected: false,
-          evidence: 'blind',
-          scheme: 'robust',
-          pValue: 0.5,
-        } as ExtractReport,
-      }),
-    );
-    expect(html).toContain('&lt;script&gt;alert(1)&lt;/script&gt;');
-    expect(html).not.toMatch(/<script|<img|<link|<iframe/);
-    expect(html).toContain('&lt;img src=x&gt;.obj');
-    expect(html).toContain('ab12');
   });
 });

@@ -1,6 +1,7 @@
 // The Verify section: a suspect (and optionally the original) plus the passphrase, the verdict in
 // plain words with its figures, the overlay (overlay.ts), and the downloadable verification report.
 
+import { hashedFile, reportName, reportText, verificationReport } from '../common/report.js';
 import type { ExtractReport } from '../lib/index.js';
 import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
@@ -8,7 +9,6 @@ import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
 import { setupOverlay, transformOf } from './overlay.js';
 import { Task } from './task.js';
-import { hashedFile, reportHtml, reportName, verificationReport } from './verify-report.js';
 import { figures, verdict } from './words.js';
 
 /** What the rest of the page can do with the Verify section. */
@@ -157,26 +157,20 @@ export function setupVerify(): VerifySection {
     makeReport = async (format) => {
       const { version } = await core.send<'version'>({ op: 'version' });
       const record = verificationReport({
-        suspect: await hashedFile(name, bytes),
-        original:
-          originalSet !== undefined && originalBytes !== undefined
-            ? await hashedFile(originalSet.main.name, originalBytes)
-            : undefined,
+        tool: 'meshmark browser app',
+        files: {
+          suspect: await hashedFile(name, bytes),
+          ...(originalSet !== undefined && originalBytes !== undefined
+            ? { original: await hashedFile(originalSet.main.name, originalBytes) }
+            : {}),
+        },
         expectedMessage: expected === '' ? undefined : expected,
         coreVersion: version,
         verdict: words,
         result: report,
       });
-      if (format === 'html') {
-        download(reportHtml(record), reportName(name, 'html'), ui.reportLink, 'text/html');
-      } else {
-        download(
-          `${JSON.stringify(record, null, 2)}\n`,
-          reportName(name),
-          ui.reportLink,
-          'application/json',
-        );
-      }
+      const type = format === 'html' ? 'text/html' : 'application/json';
+      download(reportText(record, format), reportName(name, format), ui.reportLink, type);
     };
     // The overlay already shows these files; only a registration from the core would change it.
     if (transformOf(report) !== undefined) void overlay(report);

@@ -2,8 +2,9 @@
 // unlikely a false alarm is, file sizes, and the name of a marked file. Pure functions, so the
 // wording is tested in Node.
 
-import type { ExtractReport } from '../lib/index.js';
 import { percent, probability } from '../common/numbers.js';
+import type { Verdict } from '../common/report.js';
+import type { ExtractReport } from '../lib/index.js';
 
 /** "spot.obj" -> "spot.marked.obj"; a name without an extension just gets ".marked". */
 export function markedName(name: string): string {
@@ -27,14 +28,7 @@ export function chance(p: number): string {
   return `1 in 10^${Math.floor(Math.log10(odds))}`;
 }
 
-/** The headline and the explanation shown after a verification. */
-export interface Verdict {
-  found: boolean;
-  headline: string;
-  detail: string;
-}
-
-/** Turns an extraction report into the words the Verify section shows. */
+/** Turns an extraction report into the words the Verify section shows (and its report records). */
 export function verdict(report: ExtractReport): Verdict {
   const against = report.evidence === 'informed' ? ', compared against the original' : '';
   if (report.detected) {

@@ -3,15 +3,19 @@
 // or nothing; a summary in words or (with --json) one JSON line listing the copies.
 
 import { basename, dirname, join } from 'node:path';
-import { coreVersion, ready, type EmbedReport } from '../lib/index.js';
-import { copyFileName } from '../lib/batch.js';
-import { prepareFile } from '../lib/prepared.js';
-import type { Recipient } from '../lib/recipients.js';
+import { percent, seconds } from '../common/numbers.js';
+import { sha256 } from '../common/report.js';
+import {
+  copyFileName,
+  coreVersion,
+  prepareFile,
+  ready,
+  type EmbedReport,
+  type Recipient,
+} from '../lib/index.js';
 import { blame, CliError } from './failure.js';
 import { readInput, readRecipients, readSiblings, samePath, StagedFiles } from './files.js';
 import { ProgressBar } from './progress.js';
-import { sha256 } from './report.js';
-import { percent, seconds } from '../common/numbers.js';
 import type { BatchArgs } from './usage.js';
 
 /** The manifest's name inside --out-dir. */
@@ -118,7 +122,7 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
           const path = join(args.outDir, f.name);
           guardInputs(path);
           await staged.add(path, f.bytes, { mkdir: true });
-          written.push({ file: f.name, sha256: sha256(f.bytes), bytes: f.bytes.byteLength });
+          written.push({ file: f.name, sha256: await sha256(f.bytes), bytes: f.bytes.byteLength });
         }
         copies.push({
           id: r.id,
@@ -140,8 +144,8 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
       tool: 'meshmark command line',
       coreVersion: await coreVersion(),
       createdAt: new Date().toISOString(),
-      input: { name: basename(args.input), bytes: input.byteLength, sha256: sha256(input) },
-      recipients: { name: basename(args.recipients), sha256: sha256(csvBytes) },
+      input: { name: basename(args.input), bytes: input.byteLength, sha256: await sha256(input) },
+      recipients: { name: basename(args.recipients), sha256: await sha256(csvBytes) },
       scheme: first!.scheme,
       strength: first!.strength,
       passphrase: 'given, not recorded',

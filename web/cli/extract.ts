@@ -3,20 +3,22 @@
 // a verdict in plain words or (with --json) one JSON line with the report and the time taken.
 
 import { basename, dirname, join } from 'node:path';
+import { probability, seconds } from '../common/numbers.js';
+import { hashedFile, reportText, verificationReport, type CheckResult } from '../common/report.js';
 import {
   coreVersion,
   extractFile,
+  matchRecipient,
   ready,
   type ExtractReport,
   type MeshFile,
+  type Recipient,
 } from '../lib/index.js';
-import { matchRecipient, type Recipient } from '../lib/recipients.js';
 import { blame } from './failure.js';
 import { readInput, readRecipients, readSiblings, samePath, writeOutputs } from './files.js';
-import { probability, seconds } from '../common/numbers.js';
-import { hashedFile, reportHtml, verificationReport, type CheckResult } from './report.js';
-import { UsageError, type ExtractArgs } from './usage.js';
 import { ProgressBar } from './progress.js';
+import { UsageError, type ExtractArgs } from './usage.js';
+import { verdict } from './verdict.js';
 
 function verdictLine(report: ExtractReport): string {
   const how = `p-value ${probability(report.pValue)}, ${report.evidence}`;
@@ -95,28 +97,31 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
   const elapsed = (performance.now() - started) / 1000;
 
   if (report !== undefined) {
-    const buffers = [
+    const buffers = await Promise.all([
       ...siblings.map((s) => hashedFile(join(dirname(args.suspect), s.name), s.bytes)),
       ...(original?.siblings ?? []).map((s) =>
         hashedFile(join(dirname(args.original ?? ''), s.name), s.bytes),
       ),
-    ];
+    ]);
     const record = verificationReport({
+      tool: 'meshmark command line',
       files: {
-        suspect: hashedFile(args.suspect, suspect),
+        suspect: await hashedFile(args.suspect, suspect),
         ...(original && args.original
-          ? { original: hashedFile(args.original, original.bytes) }
+          ? { original: await hashedFile(args.original, original.bytes) }
           : {}),
         ...(buffers.length > 0 ? { buffers } : {}),
-        ...(list && args.recipients ? { recipients: hashedFile(args.recipients, list.bytes) } : {}),
+        ...(list && args.recipients
+          ? { recipients: await hashedFile(args.recipients, list.bytes) }
+          : {}),
       },
       expectedMessage: args.message,
       coreVersion: await coreVersion(),
+      verdict: verdict(result),
       result,
     });
-    const text = report.toLowerCase().endsWith('.html')
-      ? reportHtml(record)
-      : `${JSON.stringify(record, null, 2)}\n`;
+    const format = report.toLowerCase().endsWith('.html') ? 'html' : 'json';
+    const text = reportText(record, format);
     await writeOutputs([{ path: report, bytes: new TextEncoder().encode(text) }]);
   }
 

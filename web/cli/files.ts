@@ -4,8 +4,7 @@
 import { randomBytes } from 'node:crypto';
 import { mkdir, readFile, rename, rm, rmdir, writeFile } from 'node:fs/promises';
 import { basename, dirname, join, resolve } from 'node:path';
-import type { MeshFile } from '../lib/index.js';
-import { parseRecipients, type Recipient } from '../lib/recipients.js';
+import { parseRecipients, type MeshFile, type Recipient } from '../lib/index.js';
 import { blame, CliError } from './failure.js';
 
 /** Plain words for the errno codes a user can cause by naming the wrong path. */

@@ -1,7 +1,7 @@
 // The progress bar of long runs, on stderr and only when stderr is a terminal, so that scripts
 // (which pipe stderr) see exactly the lines they always did. Rendering is a pure function.
 
-import type { Progress } from '../lib/progress.js';
+import type { Progress } from '../lib/index.js';
 
 /** What the bar shows: the core's current phase and, in batch mode, the copies done. */
 export interface ProgressState {

@@ -1,18 +1,15 @@
-// The verification report `meshmark extract --report` writes: SHA-256 of every file checked, the
-// parameters (never the passphrase), the full result, the verdict in words and a timestamp, as
-// JSON or a self-contained HTML page. Same JSON shape as the browser app's report (web/app/
-// verify-report.ts), which Node cannot import from dist; the CLI adds buffers and recipients.
+// The verification report a user attaches to a takedown request, one builder for the command line
+// (`meshmark extract --report`) and the browser app (Download the report): SHA-256 of every file
+// checked, the parameters (never the passphrase), the full result, the verdict in words and a
+// timestamp, as JSON or as a self-contained HTML page with the JSON inside.
 
-import { createHash } from 'node:crypto';
-import type { ExtractReport } from '../lib/index.js';
-import type { RecipientMatch } from '../lib/recipients.js';
-import { probability } from '../common/numbers.js';
+import type { ExtractReport, RecipientMatch } from '../lib/index.js';
 
 /** A file as the report identifies it. */
 export interface HashedFile {
   name: string;
   bytes: number;
-  /** Lower-case hex SHA-256 of the file's bytes. */
+  /** Lower-case hex SHA-256, or a note when the browser offers no crypto.subtle. */
   sha256: string;
 }
 
@@ -23,11 +20,12 @@ export interface Verdict {
   detail: string;
 }
 
-/** The extraction result as the CLI's JSON gives it: the core's report plus the match. */
+/** The extraction result as the report records it: the core's report, plus the recipient match. */
 export type CheckResult = ExtractReport & Partial<RecipientMatch>;
 
 /** Everything the report says. */
 export interface VerificationReport {
+  /** Which front wrote it: "meshmark command line" or "meshmark browser app". */
   tool: string;
   coreVersion: string;
   createdAt: string;
@@ -49,73 +47,32 @@ export interface VerificationReport {
   result: CheckResult;
 }
 
+/** SHA-256 of `bytes` as hex (WebCrypto: Node and browsers; a page has it on https and localhost only). */
+export async function sha256(bytes: Uint8Array): Promise<string> {
+  if (globalThis.crypto?.subtle === undefined) {
+    return 'unavailable: the page is not served from a secure origin';
+  }
+  const digest = await crypto.subtle.digest('SHA-256', bytes as Uint8Array<ArrayBuffer>);
+  return [...new Uint8Array(digest)].map((b) => b.toString(16).padStart(2, '0')).join('');
+}
+
 /** Identifies a file for the report. */
-export function hashedFile(name: string, bytes: Uint8Array): HashedFile {
-  return { name, bytes: bytes.byteLength, sha256: sha256(bytes) };
-}
-
-/** Lower-case hex SHA-256. */
-export function sha256(bytes: Uint8Array): string {
-  return createHash('sha256').update(bytes).digest('hex');
-}
-
-/** The verdict of an extraction (and, given recipients, of the match) in plain words. */
-export function verdict(result: CheckResult): Verdict {
-  const against = result.evidence === 'informed' ? ', compared against the original' : '';
-  const chance = `An unmarked model would look this marked with a chance of ${probability(result.pValue)}.`;
-  if (!result.detected) {
-    const closest =
-      result.closestRecipient === undefined || result.closestRecipient === null
-        ? ''
-        : ` The payload read is no recipient's: the closest, ${result.closestRecipient}, differs in ${result.recipientBitErrors} of 64 bits.`;
-    return {
-      found: false,
-      headline: 'No mark made with this passphrase was found.',
-      detail: `The model reads like an unmarked one${against}. ${chance}${closest}`,
-    };
-  }
-  const what =
-    result.message !== null ? `the message “${result.message}”` : `the payload ${result.payload}`;
-  const base = `The mark was made with this passphrase${against} and carries ${what}. ${chance}`;
-  if (result.recipientCount === undefined) {
-    return { found: true, headline: `Marked: this model carries ${what}.`, detail: base };
-  }
-  const of = `${result.recipientCount} recipient${result.recipientCount === 1 ? '' : 's'}`;
-  const near =
-    `a payload unrelated to all ${of} would come this close to one of them with a chance of ` +
-    `${probability(result.recipientPValue ?? 1)}`;
-  const next =
-    result.runnerUp === null || result.runnerUp === undefined
-      ? ''
-      : ` The next closest, ${result.runnerUp}, differs in ${result.runnerUpBitErrors} bits.`;
-  if (result.recipient !== null && result.recipient !== undefined) {
-    return {
-      found: true,
-      headline: `Marked: this is the copy made for ${result.recipient}.`,
-      detail:
-        `${base} It differs from ${result.recipient}'s payload in ${result.recipientBitErrors} of ` +
-        `64 bits; ${near}.${next}`,
-    };
-  }
-  return {
-    found: true,
-    headline: `Marked, but not conclusively as any of the ${of}' copies.`,
-    detail:
-      `${base} The closest recipient, ${result.closestRecipient ?? 'none'}, differs in ` +
-      `${result.recipientBitErrors} of 64 bits; ${near}.${next}`,
-  };
+export async function hashedFile(name: string, bytes: Uint8Array): Promise<HashedFile> {
+  return { name, bytes: bytes.byteLength, sha256: await sha256(bytes) };
 }
 
 /** Assembles the report; `now` is injectable so the output is testable. */
 export function verificationReport(input: {
+  tool: string;
   files: VerificationReport['files'];
   expectedMessage?: string;
   coreVersion: string;
+  verdict: Verdict;
   result: CheckResult;
   now?: Date;
 }): VerificationReport {
   return {
-    tool: 'meshmark command line',
+    tool: input.tool,
     coreVersion: input.coreVersion,
     createdAt: (input.now ?? new Date()).toISOString(),
     files: input.files,
@@ -125,9 +82,20 @@ export function verificationReport(input: {
       ...(input.expectedMessage !== undefined ? { expectedMessage: input.expectedMessage } : {}),
       passphrase: 'given, not recorded',
     },
-    verdict: verdict(input.result),
+    verdict: input.verdict,
     result: input.result,
   };
+}
+
+/** "suspect.obj" -> "suspect.verification.json" (or ".html"). */
+export function reportName(suspect: string, format: 'json' | 'html' = 'json'): string {
+  const dot = suspect.lastIndexOf('.');
+  return `${dot > 0 ? suspect.slice(0, dot) : suspect}.verification.${format}`;
+}
+
+/** The report as a file's text: indented JSON, or the HTML page. */
+export function reportText(report: VerificationReport, format: 'json' | 'html'): string {
+  return format === 'html' ? reportHtml(report) : `${JSON.stringify(report, null, 2)}\n`;
 }
 
 function escapeHtml(text: string): string {
@@ -149,7 +117,7 @@ export function reportHtml(report: VerificationReport): string {
   const r = report.result;
   const rows: [string, string][] = [];
   const file = (role: string, f: HashedFile): void => {
-    rows.push([`${role}`, `${f.name} (${f.bytes} bytes)`], [`${role} SHA-256`, f.sha256]);
+    rows.push([role, `${f.name} (${f.bytes} bytes)`], [`${role} SHA-256`, f.sha256]);
   };
   file('Suspect', report.files.suspect);
   if (report.files.original) file('Original', report.files.original);
