@@ -2,19 +2,16 @@
 // write OUTPUT atomically, then print a summary or (with --json) one JSON line with the report.
 
 import { basename } from 'node:path';
-import { attackFile, ready } from '../lib/index.js';
 import { seconds } from '../common/numbers.js';
-import { blame } from './failure.js';
+import { attackFile } from '../lib/index.js';
 import { readInput, writeOutputs } from './files.js';
+import { timed } from './timed.js';
 import type { AttackArgs } from './usage.js';
 
 /** Runs `meshmark attack`; `print` receives each line for stdout. */
 export async function runAttack(args: AttackArgs, print: (line: string) => void): Promise<void> {
   const input = await readInput(args.input);
-  await ready();
-  const started = performance.now();
-  const { bytes, report } = await blame(
-    args.input,
+  const [{ bytes, report }, elapsed] = await timed(args.input, () =>
     attackFile(input, basename(args.input), {
       attack: args.attack,
       level: args.level,
@@ -22,7 +19,6 @@ export async function runAttack(args: AttackArgs, print: (line: string) => void)
       outputName: basename(args.output),
     }),
   );
-  const elapsed = (performance.now() - started) / 1000;
   await writeOutputs([{ path: args.output, bytes }]);
   if (args.json) {
     print(JSON.stringify({ ...report, seconds: elapsed, input: args.input, output: args.output }));

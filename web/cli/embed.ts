@@ -2,12 +2,11 @@
 // summary or (with --json) one JSON line with the report, the time taken and the paths.
 
 import { basename, dirname, extname, join } from 'node:path';
-import { embedFile, ready } from '../lib/index.js';
-import { blame } from './failure.js';
-import { readInput, readSiblings, samePath, writeOutputs } from './files.js';
 import { percent, seconds } from '../common/numbers.js';
+import { embedFile } from '../lib/index.js';
+import { readInput, readSiblings, samePath, writeOutputs } from './files.js';
+import { timed } from './timed.js';
 import { UsageError, type EmbedArgs } from './usage.js';
-import { ProgressBar } from './progress.js';
 
 const MESH_EXTENSIONS = new Set(['.obj', '.ply', '.off', '.stl', '.glb', '.gltf']);
 
@@ -31,11 +30,7 @@ export async function runEmbed(args: EmbedArgs, print: (line: string) => void): 
   }
   const input = await readInput(args.input);
   const siblings = await readSiblings(args.input, input);
-  await ready(); // load the wasm outside the timed part; a failure here is a bug (exit 2)
-  const started = performance.now();
-  const bar = ProgressBar.forStderr();
-  const { files, report } = await blame(
-    args.input,
+  const [{ files, report }, elapsed] = await timed(args.input, (onProgress) =>
     embedFile(input, basename(args.input), {
       key: args.key,
       message: args.message,
@@ -44,10 +39,9 @@ export async function runEmbed(args: EmbedArgs, print: (line: string) => void): 
       scheme: args.scheme,
       siblings,
       outputName: basename(args.output),
-      onProgress: bar?.phase,
+      onProgress,
     }),
-  ).finally(() => bar?.clear());
-  const elapsed = (performance.now() - started) / 1000;
+  );
   // Rewritten buffers of a .gltf go beside the output, under the names its URIs now give.
   const outputs = files.map((f, i) => ({
     path: i === 0 ? args.output : join(dirname(args.output), f.name),

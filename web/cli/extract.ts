@@ -9,14 +9,12 @@ import {
   coreVersion,
   extractFile,
   matchRecipient,
-  ready,
   type ExtractReport,
   type MeshFile,
   type Recipient,
 } from '../lib/index.js';
-import { blame } from './failure.js';
 import { readInput, readRecipients, readSiblings, samePath, writeOutputs } from './files.js';
-import { ProgressBar } from './progress.js';
+import { timed } from './timed.js';
 import { UsageError, type ExtractArgs } from './usage.js';
 import { verdict } from './verdict.js';
 
@@ -76,25 +74,20 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
     args.original === undefined
       ? args.suspect
       : `${args.suspect} (against original ${args.original})`;
-  await ready(); // outside the timed part
-  const started = performance.now();
-  const bar = ProgressBar.forStderr();
-  const found = await blame(
-    label,
+  const [found, elapsed] = await timed(label, (onProgress) =>
     extractFile(suspect, basename(args.suspect), {
       key: args.key,
       original,
       message: args.message,
       scheme: args.scheme,
       siblings,
-      onProgress: bar?.phase,
+      onProgress,
     }),
-  ).finally(() => bar?.clear());
+  );
   const result: CheckResult =
     list === undefined
       ? found
       : { ...found, ...matchRecipient(found.payload, found.detected, list.recipients) };
-  const elapsed = (performance.now() - started) / 1000;
 
   if (report !== undefined) {
     const buffers = await Promise.all([
