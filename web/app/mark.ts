@@ -62,13 +62,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     extraDownloads: byId('mark-extra-downloads', HTMLElement),
     warnings: byId('mark-warnings', HTMLElement),
   };
-  const task = new Task(new CoreClient(), {
-    status: byId('mark-status', HTMLElement),
-    progress: byId('mark-progress', HTMLProgressElement),
-    elapsed: byId('mark-elapsed', HTMLElement),
-    cancel: byId('mark-cancel', HTMLButtonElement),
-    error: byId('mark-error', HTMLElement),
-  });
+  const task = new Task(new CoreClient(), 'mark');
   const viewer = createViewer(ui.canvas, ui.note);
   ui.frame.addEventListener('click', () => viewer?.frame());
   let chosen: ModelSet | undefined;

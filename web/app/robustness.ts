@@ -92,13 +92,7 @@ export function setupRobustness(): (marked: Marked) => void {
     download: byId('robust-download', HTMLAnchorElement),
   };
   const core = new CoreClient();
-  const task = new Task(core, {
-    status: byId('robust-status', HTMLElement),
-    progress: byId('robust-progress', HTMLProgressElement),
-    elapsed: byId('robust-elapsed', HTMLElement),
-    cancel: byId('robust-cancel', HTMLButtonElement),
-    error: byId('robust-error', HTMLElement),
-  });
+  const task = new Task(core, 'robust');
   let suite: AttackSpec[] = [];
   let target: Marked | undefined;
 

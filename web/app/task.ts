@@ -1,18 +1,61 @@
 // One running operation as the page shows it: a status line (aria-live), a progress bar
-// (indeterminate, or step i of n), elapsed time, a Cancel button, and the error box. Each section
-// owns one Task, so a long robustness run does not block marking or verifying.
+// (indeterminate, or step i of n), elapsed time, a Cancel button, and the error box, made here
+// the same for every section. Each section owns one Task, so a long robustness run does not block
+// marking or verifying.
 
-import { MeshmarkError } from '../lib/index.js';
 import { failureText } from '../common/messages.js';
+import { MeshmarkError } from '../lib/index.js';
 import { Cancelled, type CoreClient } from './core-client.js';
+import { byId } from './dom.js';
 
-/** The elements a task drives; all exist in the page. */
+/** The elements a task drives. */
 export interface TaskElements {
   status: HTMLElement;
   progress: HTMLProgressElement;
   elapsed: HTMLElement;
   cancel: HTMLButtonElement;
   error: HTMLElement;
+}
+
+function element<K extends keyof HTMLElementTagNameMap>(
+  tag: K,
+  attributes: Record<string, string>,
+  text = '',
+): HTMLElementTagNameMap[K] {
+  const made = document.createElement(tag);
+  for (const [name, value] of Object.entries(attributes)) made.setAttribute(name, value);
+  made.textContent = text;
+  return made;
+}
+
+/**
+ * Makes section `prefix`'s task elements, the same in every section: the status line (a live
+ * region), progress bar, elapsed time and Cancel button inside the page's empty
+ * `#PREFIX-task`, and the error box (an alert) right after it; ids `PREFIX-status`,
+ * `-progress`, `-elapsed`, `-cancel` and `-error`.
+ */
+export function taskElements(prefix: string): TaskElements {
+  const slot = byId(`${prefix}-task`, HTMLDivElement);
+  const id = (part: string): string => `${prefix}-${part}`;
+  const ui = {
+    status: element('p', {
+      class: 'status',
+      id: id('status'),
+      role: 'status',
+      'aria-live': 'polite',
+    }),
+    progress: element('progress', { id: id('progress'), 'aria-label': 'Progress', hidden: '' }),
+    elapsed: element('span', { class: 'elapsed', id: id('elapsed') }),
+    cancel: element(
+      'button',
+      { type: 'button', class: 'secondary', id: id('cancel'), hidden: '' },
+      'Cancel',
+    ),
+    error: element('p', { class: 'error', id: id('error'), role: 'alert', hidden: '' }),
+  };
+  slot.replaceChildren(ui.status, ui.progress, ui.elapsed, ui.cancel);
+  slot.after(ui.error);
+  return ui;
 }
 
 /** The error line for a failed operation on the file(s) named by `label`. */
@@ -25,12 +68,15 @@ export function failure(label: string, error: unknown): string {
 export class Task {
   private started = 0;
   private timer: number | undefined;
+  private readonly ui: TaskElements;
 
+  /** The task of section `prefix` (`mark`, `verify`, `robust`): see {@link taskElements}. */
   constructor(
     readonly core: CoreClient,
-    private readonly ui: TaskElements,
+    prefix: string,
   ) {
-    ui.cancel.addEventListener('click', () => core.cancel());
+    this.ui = taskElements(prefix);
+    this.ui.cancel.addEventListener('click', () => core.cancel());
   }
 
   /** Shows `message` in the error box, or hides the box when `message` is undefined. */

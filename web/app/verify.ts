@@ -45,13 +45,7 @@ export function setupVerify(): VerifySection {
     alignLabel: byId('verify-align-label', HTMLLabelElement),
   };
   const core = new CoreClient();
-  const task = new Task(core, {
-    status: byId('verify-status', HTMLElement),
-    progress: byId('verify-progress', HTMLProgressElement),
-    elapsed: byId('verify-elapsed', HTMLElement),
-    cancel: byId('verify-cancel', HTMLButtonElement),
-    error: byId('verify-error', HTMLElement),
-  });
+  const task = new Task(core, 'verify');
   const draw = setupOverlay(ui);
   const overlay = (report?: ExtractReport) => draw(suspect, original, report);
   let suspect: ModelSet | undefined;
