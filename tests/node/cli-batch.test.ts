@@ -16,6 +16,30 @@ const dir = mkdtempSync(join(tmpdir(), 'meshmark-batch-'));
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 const key = 'shop passphrase';
 
+/** `embed INPUT --key KEY --recipients CSV --out-dir OUT`, then `more`. */
+const batchArgs = (input: string, csv: string, out: string, ...more: string[]): string[] => [
+  'embed',
+  input,
+  '--key',
+  key,
+  '--recipients',
+  csv,
+  '--out-dir',
+  out,
+  ...more,
+];
+
+/** `extract SUSPECT --key KEY --recipients CSV`, then `more`. */
+const namingArgs = (suspect: string, csv: string, ...more: string[]): string[] => [
+  'extract',
+  suspect,
+  '--key',
+  key,
+  '--recipients',
+  csv,
+  ...more,
+];
+
 const sha256 = (bytes: Uint8Array): string => createHash('sha256').update(bytes).digest('hex');
 const hex = (text: string): string => Buffer.from(text).toString('hex').padEnd(16, '0');
 
@@ -50,17 +74,7 @@ describe('embed --recipients on cow.obj', () => {
 
   beforeAll(async () => {
     writeFileSync(csv, CSV);
-    const run = await meshmarkOk(
-      'embed',
-      fixture('cow.obj'),
-      '--key',
-      key,
-      '--recipients',
-      csv,
-      '--out-dir',
-      out,
-      '--json',
-    );
+    const run = await meshmarkOk(...batchArgs(fixture('cow.obj'), csv, out, '--json'));
     batch = lastJson(run);
     stderr = run.stderr;
   });
@@ -108,9 +122,7 @@ describe('embed --recipients on cow.obj', () => {
       ['Bob "B" Smith', ['--original', fixture('cow.obj')]],
     ] as const) {
       const suspect = join(out, EXPECTED[id]!.file);
-      const x = lastJson(
-        await meshmarkOk('extract', suspect, '--key', key, ...extra, '--recipients', csv, '--json'),
-      );
+      const x = lastJson(await meshmarkOk(...namingArgs(suspect, csv, ...extra, '--json')));
       expect(x).toMatchObject({
         recipient: id,
         closestRecipient: id,
@@ -121,7 +133,7 @@ describe('embed --recipients on cow.obj', () => {
       });
       expect(x.recipientPValue as number).toBeLessThan(1e-6);
       expect(x.runnerUpBitErrors as number).toBeGreaterThan(10);
-      const words = await meshmarkOk('extract', suspect, '--key', key, '--recipients', csv);
+      const words = await meshmarkOk(...namingArgs(suspect, csv));
       expect(words.stdout).toContain(`recipient: ${id} (0 of 64 bits differ`);
     }
   });
@@ -137,33 +149,14 @@ describe('embed --recipients on cow.obj', () => {
       expect(x).toMatchObject({ detected: false, recipient: null, recipientConclusive: false });
       expect(typeof x.closestRecipient).toBe('string');
     }
-    const words = await meshmarkOk(
-      'extract',
-      fixture('cow.obj'),
-      '--key',
-      key,
-      '--recipients',
-      csv,
-    );
+    const words = await meshmarkOk(...namingArgs(fixture('cow.obj'), csv));
     expect(words.stdout).toMatch(/recipient: none of the 4 in .*buyers\.csv conclusively/);
   });
 
   it('--report writes a JSON verification report with the hashes, never the passphrase', async () => {
     const suspect = join(out, EXPECTED.dave!.file);
     const report = join(dir, 'dave.verification.json');
-    const x = lastJson(
-      await meshmarkOk(
-        'extract',
-        suspect,
-        '--key',
-        key,
-        '--recipients',
-        csv,
-        '--report',
-        report,
-        '--json',
-      ),
-    );
+    const x = lastJson(await meshmarkOk(...namingArgs(suspect, csv, '--report', report, '--json')));
     expect(x.reportFile).toBe(report);
     const text = readFileSync(report, 'utf8');
     expect(text).not.toContain(key);
@@ -242,16 +235,7 @@ describe('a bad recipients list', () => {
       const csv = join(dir, `bad-${what.replace(/ /g, '-')}.csv`);
       writeFileSync(csv, text);
       const out = join(dir, `never-${what.replace(/ /g, '-')}`);
-      const run = await meshmark(
-        'embed',
-        fixture('cow.obj'),
-        '--key',
-        key,
-        '--recipients',
-        csv,
-        '--out-dir',
-        out,
-      );
+      const run = await meshmark(...batchArgs(fixture('cow.obj'), csv, out));
       expect(run.code).toBe(1);
       const line = run.stderr.trim();
       expect(line.startsWith(`meshmark: ${csv}: `)).toBe(true);
@@ -259,7 +243,7 @@ describe('a bad recipients list', () => {
       expect(existsSync(out)).toBe(false);
       if (what === 'ids with the same file name') return; // a rule of file names, not of lists
       // extract reads the list with the same rules
-      const x = await meshmark('extract', fixture('cow.obj'), '--key', key, '--recipients', csv);
+      const x = await meshmark(...namingArgs(fixture('cow.obj'), csv));
       expect(x.code).toBe(1);
       expect(x.stderr.trim()).toMatch(pattern);
     },
@@ -270,16 +254,7 @@ describe('a bad recipients list', () => {
     writeFileSync(csv, 'id\nann\nben\ncat\n');
     const out = join(dir, 'half');
     mkdirSync(join(out, 'cow.cat.obj'), { recursive: true }); // a folder where cat's copy goes
-    const run = await meshmark(
-      'embed',
-      fixture('cow.obj'),
-      '--key',
-      key,
-      '--recipients',
-      csv,
-      '--out-dir',
-      out,
-    );
+    const run = await meshmark(...batchArgs(fixture('cow.obj'), csv, out));
     expect(run.code).toBe(1);
     expect(run.stderr.trim()).toMatch(/cow\.cat\.obj: cannot write: /);
     expect(readdirSync(out)).toEqual(['cow.cat.obj']); // as it was
@@ -298,7 +273,7 @@ describe('a bad recipients list', () => {
       expect(run.code).toBe(1);
       expect(run.stderr).toMatch(pattern);
     }
-    const x = await meshmark('extract', input, '--key', key, '--recipients', csv, '--message', 'x');
+    const x = await meshmark(...namingArgs(input, csv, '--message', 'x'));
     expect(x.stderr).toMatch(/--recipients and --message exclude each other/);
   });
 
@@ -315,28 +290,9 @@ describe('embed --recipients on glTF', () => {
 
   it('Duck.glb: each copy is a GLB that reads back as its recipient', async () => {
     const out = join(dir, 'ducks');
-    await meshmarkOk(
-      'embed',
-      fixture('Duck.glb'),
-      '--key',
-      key,
-      '--recipients',
-      csv,
-      '--out-dir',
-      out,
-    );
+    await meshmarkOk(...batchArgs(fixture('Duck.glb'), csv, out));
     expect(readdirSync(out).sort()).toEqual(['Duck.ann.glb', 'Duck.ben.glb', 'recipients.json']);
-    const x = lastJson(
-      await meshmarkOk(
-        'extract',
-        join(out, 'Duck.ben.glb'),
-        '--key',
-        key,
-        '--recipients',
-        csv,
-        '--json',
-      ),
-    );
+    const x = lastJson(await meshmarkOk(...namingArgs(join(out, 'Duck.ben.glb'), csv, '--json')));
     expect(x).toMatchObject({ recipient: 'ben', payload: hex('ben') });
   });
 
@@ -347,19 +303,7 @@ describe('embed --recipients on glTF', () => {
     writeFileSync(join(src, 'duck.gltf'), gltf);
     writeFileSync(join(src, 'duck.bin'), bin);
     const out = join(dir, 'gltf-out');
-    const b = lastJson(
-      await meshmarkOk(
-        'embed',
-        join(src, 'duck.gltf'),
-        '--key',
-        key,
-        '--recipients',
-        csv,
-        '--out-dir',
-        out,
-        '--json',
-      ),
-    );
+    const b = lastJson(await meshmarkOk(...batchArgs(join(src, 'duck.gltf'), csv, out, '--json')));
     expect(readdirSync(out).sort()).toEqual([
       'duck.ann.bin',
       'duck.ann.gltf',
@@ -371,17 +315,7 @@ describe('embed --recipients on glTF', () => {
       join(out, 'duck.ben.gltf'),
       join(out, 'duck.ben.bin'),
     ]);
-    const x = lastJson(
-      await meshmarkOk(
-        'extract',
-        join(out, 'duck.ann.gltf'),
-        '--key',
-        key,
-        '--recipients',
-        csv,
-        '--json',
-      ),
-    );
+    const x = lastJson(await meshmarkOk(...namingArgs(join(out, 'duck.ann.gltf'), csv, '--json')));
     expect(x).toMatchObject({ recipient: 'ann', payload: hex('ann') });
   });
 });

@@ -22,6 +22,22 @@ const dir = mkdtempSync(join(tmpdir(), 'meshmark-gltf-'));
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 const key = 'gltf passphrase';
 
+/**
+ * Checks that `output`, marked from the GLB `input`, kept its BIN chunk's length, has no
+ * validator issue `input` did not have, and reads back against `input` as `message`.
+ */
+async function expectMarkedInPlace(input: string, output: string, message: string): Promise<void> {
+  const before = readFileSync(input);
+  const after = readFileSync(output);
+  // The JSON chunk may grow by the padding of longer min/max numbers; the BIN chunk may not.
+  expect(glbChunks(after).bin.length).toBe(glbChunks(before).bin.length);
+  expect(await validationIssues(after, output)).toEqual(await validationIssues(before, input));
+  const informed = lastJson(
+    await meshmarkOk('extract', output, '--key', key, '--original', input, '--json'),
+  );
+  expect(informed).toMatchObject({ message, detected: true, evidence: 'informed' });
+}
+
 describe.each(['Duck.glb', 'CesiumMilkTruck.glb'])('%s', (name) => {
   const input = fixture(name);
   const output = join(dir, `marked-${name}`);
@@ -29,16 +45,7 @@ describe.each(['Duck.glb', 'CesiumMilkTruck.glb'])('%s', (name) => {
   it('is marked with only positions changed, stays valid and reads back', async () => {
     const embedded = await embedJson(input, output, key, 'glb-ok');
     expect(embedded).toMatchObject({ format: 'GLB', warnings: [] });
-    const before = readFileSync(input);
-    const after = readFileSync(output);
-    // The JSON chunk may grow by the padding of longer min/max numbers; the BIN chunk may not.
-    expect(glbChunks(after).bin.length).toBe(glbChunks(before).bin.length);
-    expect(await validationIssues(after, output)).toEqual(await validationIssues(before, input));
-
-    const informed = lastJson(
-      await meshmarkOk('extract', output, '--key', key, '--original', input, '--json'),
-    );
-    expect(informed).toMatchObject({ message: 'glb-ok', detected: true, evidence: 'informed' });
+    await expectMarkedInPlace(input, output, 'glb-ok');
     if (name === 'Duck.glb') {
       const blind = lastJson(await meshmarkOk('extract', output, '--key', key, '--json'));
       expect(blind).toMatchObject({ message: 'glb-ok', detected: true, evidence: 'blind' });
@@ -204,28 +211,10 @@ describe.each(['quantized', 'sparse'] as const)('%s POSITION (built from the Duc
     const input = join(dir, `duck-${variant}.glb`);
     const output = join(dir, `duck-${variant}.marked.glb`);
     writeFileSync(input, await restored(readFileSync(fixture('Duck.glb')), variant));
-    const embedded = lastJson(
-      await meshmarkOk(
-        'embed',
-        input,
-        output,
-        '--key',
-        key,
-        '--message',
-        variant.slice(0, 8),
-        '--json',
-      ),
-    );
+    const embedded = await embedJson(input, output, key, variant.slice(0, 8));
     if (variant === 'quantized') {
       expect(embedded.quantization).toMatchObject({ bits: 16, informedBitErrors: 0 });
     }
-    const before = readFileSync(input);
-    const after = readFileSync(output);
-    expect(glbChunks(after).bin.length).toBe(glbChunks(before).bin.length);
-    expect(await validationIssues(after, output)).toEqual(await validationIssues(before, input));
-    const found = lastJson(
-      await meshmarkOk('extract', output, '--key', key, '--original', input, '--json'),
-    );
-    expect(found).toMatchObject({ message: variant.slice(0, 8), detected: true });
+    await expectMarkedInPlace(input, output, variant.slice(0, 8));
   });
 });
