@@ -93,7 +93,7 @@ export function plyBytes({ positions, triangles }) {
  *
  * @example
  * ```js
- * const big = subdividedMesh('../shared/meshes/spot.obj', 19); // 1,057,010 vertices
+ * const big = subdividedMesh('tests/fixtures/meshes/spot.obj', 19); // 1,057,010 vertices
  * ```
  */
 export function subdividedMesh(source, n) {

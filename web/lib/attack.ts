@@ -1,5 +1,6 @@
-// Attacking a mesh file with the core's attack suite (the benchmark of DESIGN.md §4): how the
-// app's robustness report and `meshmark attack` damage a marked copy before reading it back.
+// Attacking a mesh file with the core's attack suite (the robustness benchmark of
+// docs/attacks.md): how the app's robustness report and `meshmark attack` damage a marked copy
+// before reading it back.
 
 import { checkFile, optionalNumber, optionalString, requireString } from './check.js';
 import { guard, MeshmarkError } from './errors.js';
