@@ -10,9 +10,10 @@ import { basename, join } from 'node:path';
 import type { Download, Page } from 'playwright-core';
 import { preview, type PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { attackFile, extractFile } from '../../web/lib/index.js';
+import { attackFile, extractFile, type ExtractReport, type MeshFile } from '../../web/lib/index.js';
 import { foreignRequests, type Browser } from '../helpers/browser.js';
 import { readObj, toOff, toPly, toStl } from '../helpers/convert.js';
+import { glbToGltf } from '../helpers/gltf.js';
 import { appDir, fixture, outputDir, root } from '../helpers/paths.js';
 import { openPage } from '../helpers/test-page.js';
 
@@ -87,14 +88,35 @@ async function drop(selector: string, paths: string[]): Promise<void> {
   await page.dispatchEvent(selector, 'drop', { dataTransfer: transfer });
 }
 
-/** Splits a .glb into a .gltf (JSON) that refers to an external `binName`, and that .bin. */
-function glbToGltf(glb: Buffer, binName: string): { gltf: Buffer; bin: Buffer } {
-  const jsonLength = glb.readUInt32LE(12);
-  const json = JSON.parse(glb.subarray(20, 20 + jsonLength).toString('utf8'));
-  const binStart = 20 + jsonLength;
-  const bin = glb.subarray(binStart + 8, binStart + 8 + glb.readUInt32LE(binStart));
-  json.buffers[0].uri = binName;
-  return { gltf: Buffer.from(JSON.stringify(json)), bin };
+/** Clicks `selector` and waits for the download it starts. */
+async function downloadOn(selector: string): Promise<Download> {
+  const downloading = page.waitForEvent('download');
+  await page.click(selector);
+  return downloading;
+}
+
+/** Saves `download` into test-output under its own name; returns the path. */
+async function save(download: Download): Promise<string> {
+  const path = join(outputDir(), download.suggestedFilename());
+  await download.saveAs(path);
+  return path;
+}
+
+/** Reads the mark in a saved file with the Node library, as a user's own check would. */
+function readMark(path: string, siblings?: MeshFile[]): Promise<ExtractReport> {
+  return extractFile(new Uint8Array(readFileSync(path)), basename(path), {
+    key: KEY,
+    message: MESSAGE,
+    ...(siblings !== undefined ? { siblings } : {}),
+  });
+}
+
+/** A file for page.setInputFiles. */
+function asFile(
+  name: string,
+  bytes: Uint8Array,
+): { name: string; mimeType: string; buffer: Buffer } {
+  return { name, mimeType: 'application/octet-stream', buffer: Buffer.from(bytes) };
 }
 
 /** Presses Mark and waits for the download, failing with the page's error if it shows one. */
@@ -138,8 +160,7 @@ describe('the app', () => {
     await page.fill('#mark-key', KEY);
     const download = await markAndDownload();
     expect(download.suggestedFilename()).toBe('spot.marked.obj');
-    marked = join(outputDir(), 'spot.marked.obj');
-    await download.saveAs(marked);
+    marked = await save(download);
 
     expect(await page.textContent('#r-capacity')).toMatch(/\d+ carriers in \d+ patches/);
     expect(await page.textContent('#r-mrms')).toMatch(/%/);
@@ -147,11 +168,11 @@ describe('the app', () => {
     expect(await page.textContent('#r-time')).toMatch(/\d s$/);
     await screenshot('2-marked', '#mark');
 
-    const report = await extractFile(new Uint8Array(readFileSync(marked)), 'spot.marked.obj', {
-      key: KEY,
+    expect(await readMark(marked)).toMatchObject({
+      detected: true,
       message: MESSAGE,
+      bitErrors: 0,
     });
-    expect(report).toMatchObject({ detected: true, message: MESSAGE, bitErrors: 0 });
   });
 
   it('compares original and marked side by side, by swipe and as a heat-map', async () => {
@@ -203,9 +224,8 @@ describe('the app', () => {
     expect(await plot.count()).toBe(1);
     expect(await plot.locator('circle').count()).toBe(2);
     expect(await plot.getAttribute('aria-label')).toMatch(/bit errors 0 at 0\.05/);
-    const downloading = page.waitForEvent('download');
-    await page.click('#robust-download');
-    const results = JSON.parse(readFileSync(await (await downloading).path(), 'utf8'));
+    const download = await downloadOn('#robust-download');
+    const results = JSON.parse(readFileSync(await download.path(), 'utf8'));
     expect(results).toMatchObject({ model: 'spot.marked.obj', complete: true });
     expect(results.steps.map((s: { level: number }) => s.level)).toEqual([0.05, 0.3]);
     expect(results.steps[0].informed).toMatchObject({ detected: true, bitErrors: 0 });
@@ -249,13 +269,9 @@ describe('the app', () => {
     expect(await page.textContent('#verify-view-note')).toMatch(/over the original/);
     await screenshot('7-verified', '#verify');
 
-    const downloading = page.waitForEvent('download');
-    await page.click('#verify-report-button');
-    const download = await downloading;
+    const download = await downloadOn('#verify-report-button');
     expect(download.suggestedFilename()).toBe('spot.marked.verification.json');
-    const path = join(outputDir(), download.suggestedFilename());
-    await download.saveAs(path);
-    const report = JSON.parse(readFileSync(path, 'utf8'));
+    const report = JSON.parse(readFileSync(await save(download), 'utf8'));
     const sha = (file: string) => createHash('sha256').update(readFileSync(file)).digest('hex');
     expect(report.files.suspect).toMatchObject({ name: 'spot.marked.obj', sha256: sha(marked) });
     expect(report.files.original).toMatchObject({
@@ -267,13 +283,9 @@ describe('the app', () => {
     expect(Date.parse(report.createdAt)).toBeGreaterThan(0);
     expect(JSON.stringify(report)).not.toContain(KEY);
 
-    const htmlDownloading = page.waitForEvent('download');
-    await page.click('#verify-report-html');
-    const html = await htmlDownloading;
+    const html = await downloadOn('#verify-report-html');
     expect(html.suggestedFilename()).toBe('spot.marked.verification.html');
-    const htmlPath = join(outputDir(), html.suggestedFilename());
-    await html.saveAs(htmlPath);
-    const text = readFileSync(htmlPath, 'utf8');
+    const text = readFileSync(await save(html), 'utf8');
     expect(text).toContain(sha(marked));
     expect(text).toContain('Marked: this model carries');
     expect(text).not.toMatch(/<script|src=|href=/);
@@ -322,13 +334,11 @@ describe('the app', () => {
     await expect.poll(() => page.textContent('#mark-view-note')).toMatch(/^cow\.obj: drag/);
     const download = await markAndDownload();
     expect(download.suggestedFilename()).toBe('cow.marked.obj');
-    const path = join(outputDir(), 'cow.marked.obj');
-    await download.saveAs(path);
-    const report = await extractFile(new Uint8Array(readFileSync(path)), 'cow.marked.obj', {
-      key: KEY,
+    expect(await readMark(await save(download))).toMatchObject({
+      detected: true,
       message: MESSAGE,
+      bitErrors: 0,
     });
-    expect(report).toMatchObject({ detected: true, message: MESSAGE, bitErrors: 0 });
 
     // "Verify this copy" puts the marked copy and its original into Verify.
     await page.click('#mark-to-verify');
@@ -365,11 +375,7 @@ describe('the app', () => {
       const main = files[0]!.name;
       await page.setInputFiles(
         '#mark-file',
-        files.map(({ name, bytes }) => ({
-          name,
-          mimeType: 'application/octet-stream',
-          buffer: Buffer.from(bytes),
-        })),
+        files.map(({ name, bytes }) => asFile(name, bytes)),
       );
       await expect.poll(() => page.textContent('#mark-view-note')).toContain(`${main}: drag`);
       // The frame is drawn on the next animation frame after the note changes.
@@ -386,11 +392,6 @@ describe('the app', () => {
 
     // A .gltf with an external .bin: alone it cannot be shown, and the page says what is missing.
     const { gltf, bin } = glbToGltf(readFileSync(fixture('BoxTextured.glb')), 'box.bin');
-    const asFile = (name: string, buffer: Buffer) => ({
-      name,
-      mimeType: 'application/octet-stream',
-      buffer,
-    });
     await page.setInputFiles('#mark-file', [asFile('box.gltf', gltf)]);
     await expect
       .poll(() => page.textContent('#mark-view-note'))
@@ -401,40 +402,18 @@ describe('the app', () => {
     expect(await page.textContent('#mark-file-name')).toContain('box.gltf + 1 more');
 
     // A PLY is marked and downloaded as PLY.
-    await page.setInputFiles('#mark-file', {
-      name: 'cow.ply',
-      mimeType: 'application/octet-stream',
-      buffer: Buffer.from(toPly(cow)),
-    });
+    await page.setInputFiles('#mark-file', asFile('cow.ply', toPly(cow)));
     const download = await markAndDownload();
     expect(download.suggestedFilename()).toBe('cow.marked.ply');
-    const path = join(outputDir(), 'cow.marked.ply');
-    await download.saveAs(path);
-    const report = await extractFile(new Uint8Array(readFileSync(path)), 'cow.marked.ply', {
-      key: KEY,
-      message: MESSAGE,
-    });
-    expect(report).toMatchObject({ detected: true, bitErrors: 0 });
+    expect(await readMark(await save(download))).toMatchObject({ detected: true, bitErrors: 0 });
   });
 
   it('marks a GLB and a .gltf with its .bin, downloading every file written', async () => {
-    const asFile = (name: string, buffer: Buffer) => ({
-      name,
-      mimeType: 'application/octet-stream',
-      buffer,
-    });
     await page.setInputFiles('#mark-file', fixture('Duck.glb'));
     await expect.poll(() => page.textContent('#mark-view-note')).toContain('Duck.glb: drag');
     const glb = await markAndDownload();
     expect(glb.suggestedFilename()).toBe('Duck.marked.glb');
-    const glbPath = join(outputDir(), 'Duck.marked.glb');
-    await glb.saveAs(glbPath);
-    expect(
-      await extractFile(new Uint8Array(readFileSync(glbPath)), 'Duck.marked.glb', {
-        key: KEY,
-        message: MESSAGE,
-      }),
-    ).toMatchObject({ detected: true, bitErrors: 0 });
+    expect(await readMark(await save(glb))).toMatchObject({ detected: true, bitErrors: 0 });
     await page.locator('#compare-body').waitFor({ state: 'visible' });
     await expect.poll(() => page.textContent('#compare-note')).toMatch(/Largest vertex/);
     // The robustness report attacks a GLB too (simplification writes a new GLB).
@@ -460,18 +439,14 @@ describe('the app', () => {
     await expect
       .poll(() => downloads.map((d) => d.suggestedFilename()).sort())
       .toEqual(['duck.marked.bin', 'duck.marked.gltf']);
-    const saved = new Map<string, Uint8Array>();
-    for (const d of downloads) {
-      const path = join(outputDir(), d.suggestedFilename());
-      await d.saveAs(path);
-      saved.set(d.suggestedFilename(), new Uint8Array(readFileSync(path)));
-    }
-    const report = await extractFile(saved.get('duck.marked.gltf')!, 'duck.marked.gltf', {
-      key: KEY,
-      message: MESSAGE,
-      siblings: [{ name: 'duck.marked.bin', bytes: saved.get('duck.marked.bin')! }],
+    const paths = new Map<string, string>();
+    for (const d of downloads) paths.set(d.suggestedFilename(), await save(d));
+    const markedBin = new Uint8Array(readFileSync(paths.get('duck.marked.bin')!));
+    const siblings = [{ name: 'duck.marked.bin', bytes: markedBin }];
+    expect(await readMark(paths.get('duck.marked.gltf')!, siblings)).toMatchObject({
+      detected: true,
+      bitErrors: 0,
     });
-    expect(report).toMatchObject({ detected: true, bitErrors: 0 });
     await screenshot('11-gltf-marked', '#mark');
   });
 

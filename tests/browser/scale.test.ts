@@ -11,9 +11,9 @@ import { subdividedMesh } from '../../scripts/subdivide.mjs';
 import { foreignRequests, type Browser } from '../helpers/browser.js';
 import { fixture, root } from '../helpers/paths.js';
 import { openPage, servePage } from '../helpers/test-page.js';
-import type { ScaleRun } from './scale-page/main.js';
+import type { ScaleRun } from './lib-page/scale.js';
 
-const pageDir = join(root, 'tests', 'browser', 'scale-page');
+const pageDir = join(root, 'tests', 'browser', 'lib-page');
 const MESH = 'spot-x361.ply';
 
 let server: PreviewServer;
@@ -22,7 +22,12 @@ let page: Page;
 let pageErrors: string[];
 
 beforeAll(async () => {
-  server = await servePage(pageDir, { [MESH]: subdividedMesh(fixture('spot.obj'), 19) }, 41780);
+  server = await servePage(
+    pageDir,
+    'scale-page',
+    { [MESH]: subdividedMesh(fixture('spot.obj'), 19) },
+    41780,
+  );
   ({ browser, page, pageErrors } = await openPage(server));
   await page.waitForFunction(() => 'meshmarkScale' in globalThis);
 }, 600_000);

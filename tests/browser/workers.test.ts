@@ -11,9 +11,9 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { foreignRequests, type Browser } from '../helpers/browser.js';
 import { fixture, root } from '../helpers/paths.js';
 import { openPage, servePage } from '../helpers/test-page.js';
-import type { WorkerCheck } from './workers-page/main.js';
+import type { WorkerCheck } from './lib-page/workers.js';
 
-const pageDir = join(root, 'tests', 'browser', 'workers-page');
+const pageDir = join(root, 'tests', 'browser', 'lib-page');
 const FIXTURES = ['cow.obj'];
 
 let server: PreviewServer;
@@ -26,7 +26,7 @@ beforeAll(async () => {
   if (!existsSync(builtWorker))
     throw new Error(`${builtWorker} is missing: run npm run build first`);
   const files = Object.fromEntries(FIXTURES.map((name) => [name, fixture(name)]));
-  server = await servePage(pageDir, files, 41760);
+  server = await servePage(pageDir, 'workers-page', files, 41760);
   ({ browser, page, pageErrors } = await openPage(server));
   await page.waitForFunction(() => 'meshmarkWorkerCheck' in globalThis);
 });

@@ -3,22 +3,24 @@
 // and any served site opened in a fresh Chromium that records the page's errors.
 
 import { copyFileSync } from 'node:fs';
-import { basename, join } from 'node:path';
+import { join } from 'node:path';
 import type { Page } from 'playwright-core';
 import { build, preview, type PreviewServer } from 'vite';
 import { launchChromium, type Browser } from './browser.js';
 import { outputDir } from './paths.js';
 
 /**
- * Builds `pageDir` into test-output, copies `files` (served name → source path) beside it and
+ * Builds `pageDir` into test-output/`name` (its own folder for each test, which may run beside
+ * another serving the same page), copies `files` (served name → source path) beside it and
  * serves it on `port` or the next free one.
  */
 export async function servePage(
   pageDir: string,
+  name: string,
   files: Record<string, string>,
   port: number,
 ): Promise<PreviewServer> {
-  const outDir = join(outputDir(), basename(pageDir));
+  const outDir = join(outputDir(), name);
   await build({
     configFile: false,
     root: pageDir,

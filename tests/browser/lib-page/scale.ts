@@ -1,9 +1,10 @@
-// The page tests/browser/scale.test.ts drives in Chromium: one embed and one informed read of a
+// What tests/browser/scale.test.ts drives in Chromium: one embed and one informed read of a
 // million-vertex mesh, on the page's own thread or through a worker pool, timed, with the phases
 // its progress events named.
 
 import { embedFile, extractFile, type Progress } from '../../../web/lib/index.js';
 import { createMeshmarkWorker } from '../../../web/lib/workers/index.js';
+import { served } from './served.js';
 
 /** What one run found; the test asserts on it and prints the times. */
 export interface ScaleRun {
@@ -14,12 +15,9 @@ export interface ScaleRun {
   phases: string[];
 }
 
-async function fetched(name: string): Promise<Uint8Array> {
-  return new Uint8Array(await (await fetch(`./${name}`)).arrayBuffer());
-}
-
-async function run(name: string, workers: number): Promise<ScaleRun> {
-  const input = await fetched(name);
+/** Marks and reads back the served mesh `name`, on the page's thread (0 workers) or a pool. */
+export async function meshmarkScale(name: string, workers: number): Promise<ScaleRun> {
+  const input = await served(name);
   const phases: string[] = [];
   const onProgress = ({ phase }: Progress): void => {
     if (!phases.includes(phase)) phases.push(phase);
@@ -49,5 +47,3 @@ async function run(name: string, workers: number): Promise<ScaleRun> {
     pool?.terminate();
   }
 }
-
-(globalThis as unknown as { meshmarkScale: typeof run }).meshmarkScale = run;

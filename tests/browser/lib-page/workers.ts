@@ -1,9 +1,10 @@
-// The page tests/browser/workers.test.ts drives in Chromium: marks and reads a fixture through a
+// What tests/browser/workers.test.ts drives in Chromium: marks and reads a fixture through a
 // worker pool (bundled by Vite from the built package) and on the page's own thread, and says
 // whether the two agree, how often the page's timer ran meanwhile, and how an abort went.
 
 import { embedFile, extractFile, MeshmarkError } from '../../../web/lib/index.js';
 import { createMeshmarkWorker } from '../../../web/lib/workers/index.js';
+import { served } from './served.js';
 
 /** What one check found; the test asserts on it. */
 export interface WorkerCheck {
@@ -22,17 +23,14 @@ export interface WorkerCheck {
 const KEY = 'worker key';
 const MESSAGE = 'buyer42';
 
-async function fixture(name: string): Promise<Uint8Array> {
-  return new Uint8Array(await (await fetch(`./${name}`)).arrayBuffer());
-}
-
 const same = (a: Uint8Array, b: Uint8Array): boolean =>
   a.length === b.length && a.every((v, i) => v === b[i]);
 
-async function check(name: string, workers: number): Promise<WorkerCheck> {
+/** Compares the served fixture `name` marked and read through a pool with the page thread's. */
+export async function meshmarkWorkerCheck(name: string, workers: number): Promise<WorkerCheck> {
   const options = { key: KEY, message: MESSAGE };
-  const ref = await embedFile(await fixture(name), name, options);
-  const original = { bytes: await fixture(name), name };
+  const ref = await embedFile(await served(name), name, options);
+  const original = { bytes: await served(name), name };
   const refInformed = await extractFile(ref.bytes, name, { ...options, original });
   const refBlind = await extractFile(ref.bytes, name, options);
 
@@ -41,20 +39,20 @@ async function check(name: string, workers: number): Promise<WorkerCheck> {
     let ticks = 0;
     const timer = setInterval(() => ticks++, 10);
     const phases = new Set<string>();
-    const marked = await pool.embedFile(await fixture(name), name, {
+    const marked = await pool.embedFile(await served(name), name, {
       ...options,
       onProgress: ({ phase }) => phases.add(phase),
     });
     clearInterval(timer);
     const informed = await pool.extractFile(marked.bytes.slice(), name, {
       ...options,
-      original: { bytes: await fixture(name), name },
+      original: { bytes: await served(name), name },
     });
     const blind = await pool.extractFile(marked.bytes.slice(), name, options);
 
     const abort = new AbortController();
     const abortedCode = await pool
-      .embedFile(await fixture(name), name, {
+      .embedFile(await served(name), name, {
         ...options,
         signal: abort.signal,
         onProgress: ({ phase, done }) => {
@@ -65,7 +63,7 @@ async function check(name: string, workers: number): Promise<WorkerCheck> {
         () => 'not aborted',
         (e: unknown) => (e instanceof MeshmarkError ? e.code : String(e)),
       );
-    const again = await pool.embedFile(await fixture(name), name, options);
+    const again = await pool.embedFile(await served(name), name, options);
 
     return {
       identical: same(marked.bytes, ref.bytes),
@@ -82,5 +80,3 @@ async function check(name: string, workers: number): Promise<WorkerCheck> {
     pool.terminate();
   }
 }
-
-(globalThis as unknown as { meshmarkWorkerCheck: typeof check }).meshmarkWorkerCheck = check;
