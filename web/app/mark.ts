@@ -4,7 +4,6 @@
 
 import type { EmbedReport, MeshFile } from '../lib/index.js';
 import { percent, seconds } from '../common/numbers.js';
-import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
@@ -12,6 +11,7 @@ import { localBox, vertexCount } from './geometry.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { DEFAULT_STRENGTH_INDEX, STRENGTHS, strengthWords } from './strength.js';
 import { Task } from './task.js';
+import { viewElements } from './view.js';
 import { createViewer } from './viewer.js';
 import { fileSize, markedName } from './words.js';
 
@@ -55,14 +55,15 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     button: byId('mark-button', HTMLButtonElement),
     report: byId('mark-report', HTMLElement),
     download: byId('mark-download', HTMLAnchorElement),
-    canvas: byId('mark-canvas', HTMLCanvasElement),
-    frame: byId('mark-frame', HTMLButtonElement),
-    note: byId('mark-view-note', HTMLElement),
     toVerify: byId('mark-to-verify', HTMLButtonElement),
     extraDownloads: byId('mark-extra-downloads', HTMLElement),
     warnings: byId('mark-warnings', HTMLElement),
+    ...viewElements(
+      'mark',
+      '3D view of the model: drag to turn, scroll or + and - to zoom, arrow keys to pan, f to frame',
+    ),
   };
-  const task = new Task(new CoreClient(), 'mark');
+  const task = new Task('mark');
   const viewer = createViewer(ui.canvas, ui.note);
   ui.frame.addEventListener('click', () => viewer?.frame());
   let chosen: ModelSet | undefined;

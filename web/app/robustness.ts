@@ -4,7 +4,7 @@
 // two would take more than a minute (big meshes).
 
 import type { AttackSpec, ExtractReport } from '../lib/index.js';
-import { Cancelled, CoreClient } from './core-client.js';
+import { Cancelled } from './core-client.js';
 import { byId } from './dom.js';
 import { download } from './drop.js';
 import type { Marked } from './mark.js';
@@ -91,8 +91,8 @@ export function setupRobustness(): (marked: Marked) => void {
     plots: byId('robust-plots', HTMLElement),
     download: byId('robust-download', HTMLAnchorElement),
   };
-  const core = new CoreClient();
-  const task = new Task(core, 'robust');
+  const task = new Task('robust');
+  const { core } = task;
   let suite: AttackSpec[] = [];
   let target: Marked | undefined;
 

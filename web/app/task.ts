@@ -5,8 +5,8 @@
 
 import { failureText } from '../common/messages.js';
 import { MeshmarkError } from '../lib/index.js';
-import { Cancelled, type CoreClient } from './core-client.js';
-import { byId } from './dom.js';
+import { Cancelled, CoreClient } from './core-client.js';
+import { byId, element } from './dom.js';
 
 /** The elements a task drives. */
 export interface TaskElements {
@@ -15,17 +15,6 @@ export interface TaskElements {
   elapsed: HTMLElement;
   cancel: HTMLButtonElement;
   error: HTMLElement;
-}
-
-function element<K extends keyof HTMLElementTagNameMap>(
-  tag: K,
-  attributes: Record<string, string>,
-  text = '',
-): HTMLElementTagNameMap[K] {
-  const made = document.createElement(tag);
-  for (const [name, value] of Object.entries(attributes)) made.setAttribute(name, value);
-  made.textContent = text;
-  return made;
 }
 
 /**
@@ -70,10 +59,13 @@ export class Task {
   private timer: number | undefined;
   private readonly ui: TaskElements;
 
-  /** The task of section `prefix` (`mark`, `verify`, `robust`): see {@link taskElements}. */
+  /**
+   * The task of section `prefix` (`mark`, `verify`, `robust`: see {@link taskElements}), with
+   * its own core worker `core`.
+   */
   constructor(
-    readonly core: CoreClient,
     prefix: string,
+    readonly core: CoreClient = new CoreClient(),
   ) {
     this.ui = taskElements(prefix);
     this.ui.cancel.addEventListener('click', () => core.cancel());

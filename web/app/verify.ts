@@ -3,12 +3,12 @@
 
 import { hashedFile, reportName, reportText, verificationReport } from '../common/report.js';
 import type { ExtractReport } from '../lib/index.js';
-import { CoreClient } from './core-client.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
 import { setupOverlay, transformOf } from './overlay.js';
 import { Task } from './task.js';
+import { viewElements } from './view.js';
 import { figures, verdict } from './words.js';
 
 /** What the rest of the page can do with the Verify section. */
@@ -38,14 +38,16 @@ export function setupVerify(): VerifySection {
     reportButton: byId('verify-report-button', HTMLButtonElement),
     reportHtml: byId('verify-report-html', HTMLButtonElement),
     reportLink: byId('verify-report-link', HTMLAnchorElement),
-    canvas: byId('verify-canvas', HTMLCanvasElement),
-    frame: byId('verify-frame', HTMLButtonElement),
-    note: byId('verify-view-note', HTMLElement),
     align: byId('verify-align', HTMLInputElement),
     alignLabel: byId('verify-align-label', HTMLLabelElement),
+    ...viewElements(
+      'verify',
+      '3D overlay of the suspect copy on the original',
+      'The suspect appears here.',
+    ),
   };
-  const core = new CoreClient();
-  const task = new Task(core, 'verify');
+  const task = new Task('verify');
+  const { core } = task;
   const draw = setupOverlay(ui);
   const overlay = (report?: ExtractReport) => draw(suspect, original, report);
   let suspect: ModelSet | undefined;
