@@ -3,17 +3,14 @@
 // Runs inside the worker; the caller's side only ever sees plain buffers and reports.
 
 import type { PreparedModel } from '../../wasm/meshmark.js';
-import { plainInput, takeOutputs } from '../outputs.js';
-import type { EmbedReport } from '../embed.js';
+import { plainInput } from '../decompress.js';
 import { guard } from '../errors.js';
-import type { ExtractReport } from '../extract.js';
-import { parseReport } from '../check.js';
 import { loadCore } from '../loader.js';
-import { packFiles } from '../siblings.js';
+import { packFiles } from '../mesh-file.js';
+import type { CoreProgress } from '../progress.js';
+import type { ExtractReport } from '../reports.js';
+import { coreReport, takeOutputs, takePositions } from '../results.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
-
-/** The core's progress callback shape. */
-export type Progress = (phase: string, done: number, total: number) => void;
 
 /** How a shared run hands its jobs out and gets the solved bases back. */
 export type ShareJobs = (jobs: Uint32Array[]) => Promise<{ patch: number; basis: Float64Array }[]>;
@@ -26,7 +23,7 @@ export async function run(
   source: MeshSource,
   scheme: string | undefined,
   action: Action,
-  progress: Progress,
+  progress: CoreProgress,
   share?: ShareJobs,
 ): Promise<ActionResult> {
   const core = await loadCore();
@@ -64,7 +61,7 @@ export async function run(
 async function act(
   model: PreparedModel,
   action: Action,
-  progress: Progress,
+  progress: CoreProgress,
   warnings: string[],
 ): Promise<ActionResult> {
   switch (action.kind) {
@@ -76,16 +73,13 @@ async function act(
     case 'embedPositions': {
       const { key, message, strength } = action;
       const out = guard(() => model.embedPositions(key, message, strength, progress));
-      try {
-        const report = parseReport<EmbedReport>(guard(() => out.report));
-        return { kind: 'embedPositions', positions: guard(() => out.takePositions()), report };
-      } finally {
-        out.free();
-      }
+      return { kind: 'embedPositions', ...takePositions(out) };
     }
     case 'extractBlind': {
-      const json = guard(() => model.extractBlind(action.key, action.message, progress));
-      return { kind: 'extract', report: parseReport<ExtractReport>(json) };
+      const report = coreReport<ExtractReport>(() =>
+        model.extractBlind(action.key, action.message, progress),
+      );
+      return { kind: 'extract', report };
     }
     case 'extractFile': {
       const { file: s } = await plainInput({
@@ -93,7 +87,7 @@ async function act(
         name: action.name,
         siblings: action.siblings,
       });
-      const json = guard(() =>
+      const report = coreReport<ExtractReport>(() =>
         model.extractFile(
           s.bytes,
           s.name,
@@ -103,12 +97,14 @@ async function act(
           progress,
         ),
       );
-      return { kind: 'extract', report: parseReport<ExtractReport>(json) };
+      return { kind: 'extract', report };
     }
     case 'extractMesh': {
       const { positions, indices, key, message } = action;
-      const json = guard(() => model.extractMesh(positions, indices, key, message, progress));
-      return { kind: 'extract', report: parseReport<ExtractReport>(json) };
+      const report = coreReport<ExtractReport>(() =>
+        model.extractMesh(positions, indices, key, message, progress),
+      );
+      return { kind: 'extract', report };
     }
   }
 }
