@@ -300,8 +300,10 @@ describe('the app', () => {
     const path = join(outputDir(), 'spot.posed.obj');
     writeFileSync(path, posed.bytes);
     expect(await verify(path, KEY, fixture('spot.obj'))).toContain(MESSAGE);
-    // The page's own fit brings the moved copy back onto the original.
-    await expect.poll(() => page.textContent('#verify-view-note')).toMatch(/approximate fit/);
+    // The transform the core's registration found brings the moved copy back onto the original.
+    await expect
+      .poll(() => page.textContent('#verify-view-note'))
+      .toMatch(/registered by the check/);
     const note = (await page.textContent('#verify-view-note')) ?? '';
     expect(Number(/residual ([\d.e+-]+) %/.exec(note)?.[1])).toBeLessThan(1);
     await screenshot('8-posed-overlay', '#verify');

@@ -1,9 +1,7 @@
 // The page's side of the display worker: one shared worker, started on first use, that turns a
-// plain mesh file into a three.js geometry and fits the overlay's registration, so neither runs on
-// the main thread.
+// plain mesh file into a three.js geometry, so the parsing does not run on the main thread.
 
 import { BufferAttribute, BufferGeometry } from 'three';
-import type { Alignment } from './align.js';
 import type { DisplayReply, DisplayRequest } from './display-worker.js';
 import { modelExtension } from './files.js';
 
@@ -38,13 +36,7 @@ function start(): Worker {
   return w;
 }
 
-type Body = DisplayRequest extends infer R
-  ? R extends { id: number }
-    ? Omit<R, 'id'>
-    : never
-  : never;
-
-function ask(request: Body, transfer: ArrayBuffer[]): Promise<Success> {
+function ask(request: Omit<DisplayRequest, 'id'>, transfer: ArrayBuffer[]): Promise<Success> {
   worker ??= start();
   const w = worker;
   const id = nextId++;
@@ -58,7 +50,6 @@ function ask(request: Body, transfer: ArrayBuffer[]): Promise<Success> {
 export async function parseInWorker(name: string, bytes: Uint8Array): Promise<BufferGeometry> {
   const copy = bytes.slice();
   const reply = await ask({ op: 'parse', name, bytes: copy }, [copy.buffer]);
-  if (!('mesh' in reply)) throw new Error('the display worker answered out of turn');
   const { position, index, normal, color } = reply.mesh;
   const geometry = new BufferGeometry();
   geometry.setAttribute('position', new BufferAttribute(position, 3));
@@ -66,14 +57,4 @@ export async function parseInWorker(name: string, bytes: Uint8Array): Promise<Bu
   if (normal !== undefined) geometry.setAttribute('normal', new BufferAttribute(normal, 3));
   if (color !== undefined) geometry.setAttribute('color', new BufferAttribute(color, 3));
   return geometry;
-}
-
-/** Fits the suspect's point sample onto the original's in the display worker. */
-export async function alignInWorker(
-  suspect: Float32Array,
-  original: Float32Array,
-): Promise<Alignment> {
-  const reply = await ask({ op: 'align', suspect, original }, []);
-  if (!('alignment' in reply)) throw new Error('the display worker answered out of turn');
-  return reply.alignment;
 }

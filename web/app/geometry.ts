@@ -83,27 +83,6 @@ export function finitePositions(object: Object3D): boolean {
 }
 
 /**
- * About `n` vertices of `object`, spread evenly over all its meshes, in world coordinates (what
- * the viewer draws), as a flat xyz array.
- */
-export function worldSamples(object: Object3D, n: number): Float32Array {
-  object.updateMatrixWorld(true);
-  const meshes = meshesOf(object);
-  const total = meshes.reduce((sum, mesh) => sum + mesh.geometry.getAttribute('position').count, 0);
-  const stride = Math.max(1, Math.ceil(total / n));
-  const out: number[] = [];
-  const v = new Vector3();
-  for (const mesh of meshes) {
-    const position = mesh.geometry.getAttribute('position');
-    for (let i = 0; i < position.count; i += stride) {
-      v.fromBufferAttribute(position, i).applyMatrix4(mesh.matrixWorld);
-      out.push(v.x, v.y, v.z);
-    }
-  }
-  return new Float32Array(out);
-}
-
-/**
  * Vertices of every mesh under `object`, as stored (seam copies counted).
  *
  * @example

@@ -1,14 +1,12 @@
-// The Verify section's picture: the suspect drawn over the original, moved by the core's
-// registration when it reports one, else by the page's own approximate fit (display worker),
-// with a switch back to the files as they are.
+// The Verify section's picture: the suspect drawn over the original, moved by the transform the
+// core's registration found (the informed report's `transform`) once the check has run, with a
+// switch back to the files as they are.
 
-import { Box3, Group, Matrix4, MeshStandardMaterial, type Object3D } from 'three';
+import { Group, Matrix4, MeshStandardMaterial, type Object3D } from 'three';
 import type { ExtractReport } from '../lib/index.js';
 import { percent } from '../common/numbers.js';
-import type { Similarity } from './align.js';
-import { alignInWorker } from './display-client.js';
 import { readBytes, type ModelSet } from './files.js';
-import { meshesOf, worldSamples } from './geometry.js';
+import { meshesOf } from './geometry.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { createViewer } from './viewer.js';
 
@@ -31,27 +29,13 @@ function paint(object: Object3D, color: number, opacity: number): void {
 }
 
 /**
- * The registration transform if the core reports one: 16 numbers, row-major, mapping suspect
- * coordinates onto the original's. Today's core reports only the registration's RMS and overlap.
+ * The registration's transform as a three.js matrix, when the report has one (an informed read):
+ * it maps suspect coordinates onto the original's.
  */
 export function transformOf(report: ExtractReport): Matrix4 | undefined {
-  const t = (report as { transform?: unknown }).transform;
-  if (!Array.isArray(t) || t.length !== 16 || !t.every((x) => typeof x === 'number')) {
-    return undefined;
-  }
-  return new Matrix4().set(...(t as Parameters<Matrix4['set']>));
-}
-
-/** `x -> s R x + t` as a three.js matrix. */
-function similarityMatrix({ s, r, t }: Similarity): Matrix4 {
-  const m = r.map((x) => x * s);
-  // prettier-ignore
-  return new Matrix4().set(
-    m[0]!, m[1]!, m[2]!, t[0],
-    m[3]!, m[4]!, m[5]!, t[1],
-    m[6]!, m[7]!, m[8]!, t[2],
-    0, 0, 0, 1,
-  );
+  const matrix = report.transform?.matrix;
+  if (matrix?.length !== 16) return undefined;
+  return new Matrix4().fromArray(matrix);
 }
 
 /** The elements the overlay drives. */
@@ -105,21 +89,20 @@ export function setupOverlay(
       const holder = new Group();
       holder.matrixAutoUpdate = false;
       holder.add(s.object);
-      const fromCore = report !== undefined ? transformOf(report) : undefined;
-      let fitted = fromCore;
-      let words = 'registered by the check';
-      if (fitted === undefined) {
-        ui.note.textContent = 'Aligning the suspect onto the original…';
-        const fit = await alignInWorker(worldSamples(s.object, 600), worldSamples(o.object, 6000));
-        if (mine !== generation) return;
-        fitted = similarityMatrix(fit.transform);
-        const box = new Box3().setFromObject(o.object);
-        const residual = (fit.rms / Math.max(1e-12, box.max.distanceTo(box.min))) * 100;
-        words =
-          `aligned by this page's approximate fit (residual ${percent(residual)} of the ` +
-          'diagonal), since the core does not report the transform its own check found';
+      const aligned = report !== undefined ? transformOf(report) : undefined;
+      if (aligned === undefined) {
+        // Nothing to move it by until the check has registered one onto the other.
+        ui.note.textContent =
+          'Suspect (orange) over the original (translucent blue), as they are in their files; ' +
+          'Verify registers one onto the other.';
+        viewer?.show([o.object, holder]);
+        return;
       }
-      const aligned = fitted;
+      const rms = report?.registrationRmsPercent;
+      const words =
+        rms !== undefined
+          ? `registered by the check (residual ${percent(rms)} of the diagonal)`
+          : 'registered by the check';
       placeSuspect = () => {
         holder.matrix.copy(ui.align.checked ? aligned : new Matrix4());
         holder.matrixWorldNeedsUpdate = true;

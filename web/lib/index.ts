@@ -2,7 +2,12 @@
 // core runs locally; no mesh is sent anywhere), at three levels: files, typed arrays and three.js
 // geometry, plus a prepared mesh for many copies. Re-exports the typed wrappers.
 
-export type { EmbedReport, ExtractReport, QuantizationCheck } from './reports.js';
+export type {
+  EmbedReport,
+  ExtractReport,
+  QuantizationCheck,
+  RegistrationTransform,
+} from './reports.js';
 export type { MeshFile } from './mesh-file.js';
 export { embedFile } from './embed.js';
 export type { EmbedOptions, EmbedResult } from './embed.js';

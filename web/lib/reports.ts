@@ -46,6 +46,21 @@ export interface EmbedReport {
   quantization?: QuantizationCheck;
 }
 
+/**
+ * The similarity an informed read's registration found, mapping the suspect's coordinates onto
+ * the original's: `x -> scale * rotation * x + translation`.
+ */
+export interface RegistrationTransform {
+  /** Uniform scale factor. */
+  scale: number;
+  /** Rotation, 3x3 row-major. */
+  rotation: number[];
+  /** Translation, after scaling and rotating. */
+  translation: number[];
+  /** The whole transform as a 4x4 matrix, column-major (three.js `Matrix4.fromArray` order). */
+  matrix: number[];
+}
+
 /** What an extraction found (field names as in the CLI's JSON). */
 export interface ExtractReport {
   /** The payload read, 16 lowercase hex digits. */
@@ -79,4 +94,6 @@ export interface ExtractReport {
   overlap?: number;
   /** Informed: original vertices with no suspect surface near them. */
   erasedVertices?: number;
+  /** Informed: the registration's transform of the suspect onto the original. */
+  transform?: RegistrationTransform;
 }
