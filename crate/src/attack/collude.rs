@@ -5,6 +5,7 @@
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
+use crate::numeric::minmax::bounds;
 use crate::numeric::random::Stream;
 
 /// How copies are combined.
@@ -91,18 +92,6 @@ pub fn collude(copies: &[&RawMesh], how: Combine, seed: u64) -> Result<RawMesh> 
         }
     };
     Ok(RawMesh { positions, triangles: first.triangles.clone() })
-}
-
-fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
-    (lo, hi)
 }
 
 #[cfg(test)]
