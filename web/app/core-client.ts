@@ -95,12 +95,14 @@ export class CoreClient {
   /**
    * Looks for a mark; `bytes` and the original's bytes are transferred to the worker. `siblings`
    * are the files the suspect and the original refer to (a .gltf's buffers), copied.
+   * `recipients`, a recipients list's text (CSV or batch manifest), is traced against the read.
    */
   extract(
     bytes: Uint8Array,
     name: string,
     options: ExtractOptions,
     siblings: { suspect: MeshFile[]; original: MeshFile[] } = { suspect: [], original: [] },
+    recipients?: string,
   ): Promise<Results['extract']> {
     const transfer = [bytes.buffer as ArrayBuffer];
     if (options.original !== undefined) transfer.push(options.original.bytes.buffer as ArrayBuffer);
@@ -112,6 +114,7 @@ export class CoreClient {
         options,
         siblings: siblings.suspect,
         originalSiblings: siblings.original,
+        recipients,
       },
       transfer,
     );

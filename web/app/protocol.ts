@@ -11,6 +11,7 @@ import type {
   ExtractOptions,
   ExtractReport,
   MeshFile,
+  TraceReport,
 } from '../lib/index.js';
 
 /** A request to a core worker; `id` pairs it with its reply. */
@@ -33,6 +34,8 @@ export type WorkerRequest =
       /** Files the suspect and the original refer to (a .gltf's .bin buffers). */
       siblings: MeshFile[];
       originalSiblings: MeshFile[];
+      /** A recipients list (CSV or batch manifest text) to trace against the read. */
+      recipients?: string;
     }
   | { id: number; op: 'version' }
   | { id: number; op: 'suite' }
@@ -58,7 +61,8 @@ export interface AttackRead {
 export interface Results {
   /** `extra`: files written besides the main one (a .gltf's rewritten buffers). */
   embed: { bytes: Uint8Array; extra: MeshFile[]; report: EmbedReport; seconds: number };
-  extract: { report: ExtractReport; seconds: number };
+  /** `trace`: with a recipients list, who of it the copy names. */
+  extract: { report: ExtractReport; trace?: TraceReport; seconds: number };
   version: { version: string };
   suite: { suite: AttackSpec[] };
   attackRead: {

@@ -1,7 +1,14 @@
-// The Verify section: a suspect (and optionally the original) plus the passphrase, the verdict in
-// plain words with its figures, the overlay (overlay.ts), and the downloadable verification report.
+// The Verify section: a suspect (and optionally the original and a recipients list) plus the
+// passphrase, the verdict in plain words with its figures (who leaked the copy, when a list is
+// given), the overlay (overlay.ts), and the downloadable verification report.
 
-import { hashedFile, reportName, reportText, verificationReport } from '../common/report.js';
+import {
+  hashedFile,
+  reportName,
+  reportText,
+  verificationReport,
+  type CheckResult,
+} from '../common/report.js';
 import type { ExtractReport } from '../lib/index.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
@@ -28,6 +35,10 @@ export function setupVerify(): VerifySection {
     original: byId('original-file', HTMLInputElement),
     originalName: byId('original-file-name', HTMLSpanElement),
     originalClear: byId('original-clear', HTMLButtonElement),
+    recipientsDrop: byId('recipients-drop', HTMLLabelElement),
+    recipientsFile: byId('recipients-file', HTMLInputElement),
+    recipientsName: byId('recipients-file-name', HTMLSpanElement),
+    recipientsClear: byId('recipients-clear', HTMLButtonElement),
     key: byId('verify-key', HTMLInputElement),
     message: byId('verify-message', HTMLInputElement),
     button: byId('verify-button', HTMLButtonElement),
@@ -52,6 +63,8 @@ export function setupVerify(): VerifySection {
   const overlay = (report?: ExtractReport) => draw(suspect, original, report);
   let suspect: ModelSet | undefined;
   let original: ModelSet | undefined;
+  /** The recipients list dropped: traced by the worker (CSV or batch manifest text). */
+  let recipients: { name: string; bytes: Uint8Array; text: string } | undefined;
   let makeReport: ((format: 'json' | 'html') => Promise<void>) | undefined;
 
   function setSuspect(set: ModelSet): void {
@@ -95,6 +108,29 @@ export function setupVerify(): VerifySection {
     void overlay();
   });
 
+  function setRecipients(list: typeof recipients): void {
+    recipients = list;
+    if (list === undefined) ui.recipientsFile.value = '';
+    ui.recipientsName.textContent = list?.name ?? 'No recipients list';
+    ui.recipientsClear.hidden = list === undefined;
+  }
+  fileSlot(ui.recipientsDrop, ui.recipientsFile, (files) => {
+    const file = files[0]!;
+    void readBytes(file).then(
+      (bytes) => {
+        try {
+          const text = new TextDecoder('utf-8', { fatal: true }).decode(bytes);
+          setRecipients({ name: file.name, bytes, text });
+          task.showError();
+        } catch {
+          task.showError(`${file.name} is not UTF-8 text: save the recipients list as UTF-8.`);
+        }
+      },
+      (error: unknown) => task.showError(`${file.name} could not be read: ${String(error)}`),
+    );
+  });
+  ui.recipientsClear.addEventListener('click', () => setRecipients(undefined));
+
   ui.form.addEventListener('submit', (event) => {
     event.preventDefault();
     if (suspect !== undefined && !task.busy) void check(suspect, original);
@@ -116,25 +152,35 @@ export function setupVerify(): VerifySection {
       suspect: await siblingsOf(file),
       original: originalSet !== undefined ? await siblingsOf(originalSet) : [],
     };
-    const result = await task.run(label, `Looking for a mark in ${name}…`, () =>
-      core.extract(
-        bytes.slice(),
-        name,
-        {
-          key,
-          message: expected === '' ? undefined : expected,
-          original:
-            originalSet === undefined || originalBytes === undefined
-              ? undefined
-              : { bytes: originalBytes.slice(), name: originalSet.main.name },
-        },
-        siblings,
-      ),
+    const list = recipients;
+    const doing =
+      list === undefined
+        ? `Looking for a mark in ${name}…`
+        : `Looking for a mark in ${name} and tracing ${list.name}…`;
+    const result = await task.run(
+      list === undefined ? label : `${label} (or ${list.name})`,
+      doing,
+      () =>
+        core.extract(
+          bytes.slice(),
+          name,
+          {
+            key,
+            message: expected === '' ? undefined : expected,
+            original:
+              originalSet === undefined || originalBytes === undefined
+                ? undefined
+                : { bytes: originalBytes.slice(), name: originalSet.main.name },
+          },
+          siblings,
+          list?.text,
+        ),
     );
     ui.button.disabled = false;
     if (result === undefined) return;
-    const { report } = result;
-    const words = verdict(report);
+    const report: CheckResult =
+      result.trace === undefined ? result.report : { ...result.report, trace: result.trace };
+    const words = verdict(report, expected === '' ? undefined : expected);
     ui.headline.textContent = words.headline;
     ui.detail.textContent = words.detail;
     ui.figures.replaceChildren(
@@ -158,6 +204,9 @@ export function setupVerify(): VerifySection {
           suspect: await hashedFile(name, bytes),
           ...(originalSet !== undefined && originalBytes !== undefined
             ? { original: await hashedFile(originalSet.main.name, originalBytes) }
+            : {}),
+          ...(list !== undefined && report.trace !== undefined
+            ? { recipients: await hashedFile(list.name, list.bytes) }
             : {}),
         },
         expectedMessage: expected === '' ? undefined : expected,

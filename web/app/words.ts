@@ -3,7 +3,8 @@
 // wording is tested in Node.
 
 import { percent, probability } from '../common/numbers.js';
-import type { Verdict } from '../common/report.js';
+import type { CheckResult, Verdict } from '../common/report.js';
+import { listWords, traceWords } from '../common/tracing.js';
 import type { ExtractReport } from '../lib/index.js';
 
 /** "spot.obj" -> "spot.marked.obj"; a name without an extension just gets ".marked". */
@@ -28,9 +29,38 @@ export function chance(p: number): string {
   return `1 in 10^${Math.floor(Math.log10(odds))}`;
 }
 
-/** Turns an extraction report into the words the Verify section shows (and its report records). */
-export function verdict(report: ExtractReport): Verdict {
+/**
+ * Turns an extraction report into the words the Verify section shows (and its report records):
+ * with a recipients list traced, who leaked the copy; with the expected owner text, whether its
+ * mark is present (even where its bits could not all be read).
+ */
+export function verdict(report: CheckResult, expected?: string): Verdict {
   const against = report.evidence === 'informed' ? ', compared against the original' : '';
+  if (report.trace !== undefined) {
+    const words = traceWords(report.trace, report.detected, chance);
+    return {
+      found: words.named || report.detected,
+      headline: words.headline,
+      detail: words.detail,
+    };
+  }
+  if (
+    report.detected &&
+    report.messageFound === true &&
+    expected !== undefined &&
+    expected !== ''
+  ) {
+    return {
+      found: true,
+      headline: `Marked: the owner's mark “${expected}” is in this model.`,
+      detail:
+        `The mark was made with this passphrase${against}` +
+        (report.bitErrors === 0
+          ? '; every bit of it reads back. '
+          : `; ${report.bitErrors} of its 64 bits read wrong, but the mark as a whole is unmistakable. `) +
+        `A model without this mark would match it this well with a chance of ${chance(report.messagePValue ?? 1)}.`,
+    };
+  }
   if (report.detected) {
     const what =
       report.message !== null ? `the message “${report.message}”` : `the payload ${report.payload}`;
@@ -55,7 +85,7 @@ export function verdict(report: ExtractReport): Verdict {
 }
 
 /** The figures under the verdict, as term/definition pairs. */
-export function figures(report: ExtractReport, expected: string): [string, string][] {
+export function figures(report: CheckResult, expected: string): [string, string][] {
   const rows: [string, string][] = [
     [
       'Read',
@@ -88,6 +118,26 @@ export function figures(report: ExtractReport, expected: string): [string, strin
   }
   if (extra.overlap !== undefined) {
     rows.push(['Overlap with the original', `${Math.round(extra.overlap * 100)} %`]);
+  }
+  const t = report.trace;
+  if (t !== undefined) {
+    rows.push([
+      'Buyers named',
+      t.named.length === 0
+        ? `none of the ${t.recipients} on the list`
+        : `${listWords(t.named)} (of ${t.recipients} on the list)`,
+    ]);
+    for (const r of t.results.filter((x) => x.named || x === t.results[0])) {
+      rows.push([
+        r.named ? `Evidence against ${r.id}` : `Strongest candidate, ${r.id}`,
+        `score ${r.score.toPrecision(3)}, chance if innocent ${chance(r.pValue)} ` +
+          `(p = ${probability(r.pValue)}; over the list ${probability(r.listPValue)})`,
+      ]);
+    }
+    rows.push([
+      'Chance of naming an innocent',
+      `at most ${probability(t.falseAccusationBound)} over the whole list`,
+    ]);
   }
   return rows;
 }

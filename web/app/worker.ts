@@ -8,8 +8,10 @@ import {
   coreVersion,
   embedFile,
   extractFile,
+  parseRecipients,
   ready,
   toMeshmarkError,
+  traceReport,
 } from '../lib/index.js';
 import type { Results, WorkerReply, WorkerRequest } from './protocol.js';
 
@@ -45,7 +47,12 @@ async function run(request: WorkerRequest): Promise<Results[keyof Results]> {
           ? { original: { ...original, siblings: originalSiblings } }
           : {}),
       });
-      return { report, seconds: took() };
+      if (request.recipients === undefined) return { report, seconds: took() };
+      // The list is read here, with the key: an older manifest's derived payloads need it.
+      const key = request.options.key;
+      const recipients = await parseRecipients(request.recipients, { key });
+      const trace = await traceReport(report, recipients, { key });
+      return { report, trace, seconds: took() };
     }
     case 'version':
       return { version: await coreVersion() };

@@ -1,6 +1,7 @@
-// `meshmark embed INPUT --recipients CSV --out-dir DIR`: one marked copy per recipient, the input
-// prepared once (web/lib/batch.ts), every copy and the manifest DIR/recipients.json written all
-// or nothing; a summary in words or (with --json) one JSON line listing the copies.
+// `meshmark embed INPUT --recipients CSV --out-dir DIR`: one marked copy per recipient (the payload
+// derived from the passphrase and the id, or the CSV's message), the input prepared once
+// (web/lib/batch.ts), every copy and the manifest DIR/recipients.json (each entry's payloadKind
+// saying which) written all or nothing; a summary in words or (with --json) one JSON line.
 
 import { basename, dirname, join } from 'node:path';
 import { percent, seconds } from '../common/numbers.js';
@@ -10,7 +11,9 @@ import {
   coreVersion,
   prepareFile,
   ready,
+  recipientMessage,
   type EmbedReport,
+  type PayloadKind,
   type Recipient,
 } from '../lib/index.js';
 import { blame, CliError } from './failure.js';
@@ -25,8 +28,11 @@ export const MANIFEST = 'recipients.json';
 interface Copy {
   id: string;
   line: number;
+  /** The message the copy was marked with (`hex:` + the payload when derived). */
   message: string;
   payload: string;
+  /** How the payload was made: derived from the passphrase and the id, or the CSV's message. */
+  payloadKind: PayloadKind;
   /** The main file, relative to the manifest's folder. */
   file: string;
   sha256: string;
@@ -103,12 +109,13 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
     try {
       for (const [i, r] of recipients.entries()) {
         bar?.copies(i, recipients.length);
+        const message = await recipientMessage(args.key, r);
         const { files, report } = await blame(
           `${args.input} (the copy for '${r.id}', ${args.recipients} line ${r.line})`,
           Promise.resolve().then(() =>
             prepared.embedFile({
               key: args.key,
-              message: r.message,
+              message,
               strength: args.strength,
               outputName: names[i],
               onProgress: bar?.phase,
@@ -127,8 +134,9 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
         copies.push({
           id: r.id,
           line: r.line,
-          message: r.message,
+          message,
           payload: report.payload,
+          payloadKind: r.message === undefined ? 'derived' : 'message',
           ...written[0]!,
           files: written,
           mrmsPercent: report.mrmsPercent,

@@ -1,18 +1,23 @@
-// `meshmark extract`: read SUSPECT (and --original), look for the mark in the wasm core, name the
-// recipient whose copy it is (--recipients), write a verification report (--report), then print
-// a verdict in plain words or (with --json) one JSON line with the report and the time taken.
+// `meshmark extract`: read SUSPECT (and --original), look for the mark in the wasm core, trace a
+// recipients list (--recipients, a CSV or a batch manifest: who leaked the copy, by the core's
+// candidate tests), write a verification report (--report), then print a verdict in plain words or
+// (with --json) one JSON line with the report, its `trace` and the time taken.
 
 import { basename, dirname, join } from 'node:path';
 import { probability, seconds } from '../common/numbers.js';
 import { hashedFile, reportText, verificationReport, type CheckResult } from '../common/report.js';
+import { listWords, recipientCount } from '../common/tracing.js';
 import {
   coreVersion,
   extractFile,
-  matchRecipient,
+  traceReport,
   type ExtractReport,
   type MeshFile,
   type Recipient,
+  type RecipientTrace,
+  type TraceReport,
 } from '../lib/index.js';
+import { blame } from './failure.js';
 import { readInput, readRecipients, readSiblings, samePath, writeOutputs } from './files.js';
 import { timed } from './timed.js';
 import { UsageError, type ExtractArgs } from './usage.js';
@@ -23,28 +28,34 @@ function verdictLine(report: ExtractReport): string {
   return report.detected ? `mark found (${how})` : `no mark found for this key (${how})`;
 }
 
-/** The lines about which recipient's copy this is. */
-function recipientLines(result: CheckResult, list: string): string[] {
-  const n = result.recipientCount ?? 0;
-  const bits = (errors: number | null | undefined): string => `${errors} of 64 bits differ`;
-  const chance =
-    `chance that an unrelated payload comes this close to one of the ${n}: ` +
-    probability(result.recipientPValue ?? 1);
-  const next =
-    result.runnerUp === null || result.runnerUp === undefined
-      ? []
-      : [`  next closest: ${result.runnerUp} (${bits(result.runnerUpBitErrors)})`];
-  if (result.recipient !== null && result.recipient !== undefined) {
-    return [
-      `  recipient: ${result.recipient} (${bits(result.recipientBitErrors)}; ${chance})`,
-      ...next,
-    ];
+/** The lines naming who leaked the copy, in words, never anyone not in `trace.named`. */
+function traceLines(trace: TraceReport, list: string): string[] {
+  const n = recipientCount(trace.recipients);
+  const bound = probability(trace.falseAccusationBound);
+  const figures = (r: RecipientTrace): string =>
+    `p-value ${probability(r.pValue)}, ${probability(r.listPValue)} over the ${n}`;
+  const named = trace.results.filter((r) => r.named);
+  const lines: string[] = [];
+  if (named.length === 1) {
+    lines.push(`  leaked by ${named[0]!.id} (${figures(named[0]!)} in ${list})`);
+  } else if (named.length > 1) {
+    lines.push(`  combined copies of ${listWords(named.map((r) => r.id))}:`);
+    for (const r of named) lines.push(`    ${r.id} (${figures(r)})`);
+  } else {
+    const best = trace.results[0];
+    lines.push(
+      `  no recipient of the ${n} in ${list} can be named` +
+        (best === undefined ? '' : ` (strongest: ${best.id}, ${figures(best)})`),
+    );
   }
-  return [
-    `  recipient: none of the ${n} in ${list} conclusively` +
-      ` (closest ${result.closestRecipient}, ${bits(result.recipientBitErrors)}; ${chance})`,
-    ...next,
-  ];
+  lines.push(
+    `  innocents named: chance at most ${bound} over the list (${trace.evidence} evidence)`,
+  );
+  for (const r of trace.results) {
+    if (r.note !== undefined) lines.push(`  not named: ${r.id}: ${r.note}`);
+  }
+  for (const w of trace.warnings) lines.push(`  warning: ${w}`);
+  return lines;
 }
 
 /** Runs `meshmark extract`; `print` receives each line for stdout. */
@@ -68,7 +79,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
   }
   // Read before the (long) extraction, so a bad list fails at once.
   let list: { recipients: Recipient[]; bytes: Uint8Array } | undefined;
-  if (args.recipients !== undefined) list = await readRecipients(args.recipients);
+  if (args.recipients !== undefined) list = await readRecipients(args.recipients, args.key);
   // The core does not say which of the two files a parse error is in, so both are named.
   const label =
     args.original === undefined
@@ -85,9 +96,15 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
     }),
   );
   const result: CheckResult =
-    list === undefined
+    list === undefined || args.recipients === undefined
       ? found
-      : { ...found, ...matchRecipient(found.payload, found.detected, list.recipients) };
+      : {
+          ...found,
+          trace: await blame(
+            args.recipients,
+            traceReport(found, list.recipients, { key: args.key }),
+          ),
+        };
 
   if (report !== undefined) {
     const buffers = await Promise.all([
@@ -110,7 +127,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
       },
       expectedMessage: args.message,
       coreVersion: await coreVersion(),
-      verdict: verdict(result),
+      verdict: verdict(result, args.message),
       result,
     });
     const format = report.toLowerCase().endsWith('.html') ? 'html' : 'json';
@@ -139,8 +156,16 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
   if (found.bitErrors !== undefined) {
     print(`  ${found.bitErrors} of 64 bits differ from --message`);
   }
-  if (args.recipients !== undefined) {
-    for (const line of recipientLines(result, args.recipients)) print(line);
+  if (found.messageFound !== undefined && args.message !== undefined) {
+    const p = `p-value ${probability(found.messagePValue ?? 1)}`;
+    print(
+      found.messageFound
+        ? `  the mark of ${JSON.stringify(args.message)} is present (${p}, bit errors or not)`
+        : `  the mark of ${JSON.stringify(args.message)} is not shown to be present (${p})`,
+    );
+  }
+  if (result.trace !== undefined && args.recipients !== undefined) {
+    for (const line of traceLines(result.trace, args.recipients)) print(line);
   }
   if (report !== undefined) print(`  report written to ${report}`);
 }

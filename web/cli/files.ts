@@ -32,9 +32,13 @@ export async function readInput(path: string): Promise<Uint8Array> {
   }
 }
 
-/** Reads and checks a recipients CSV; its problems are CliErrors naming `path` and the line. */
+/**
+ * Reads and checks a recipients list, a CSV or a batch's manifest (`key` tells an old manifest's
+ * derived payloads from own messages); its problems are CliErrors naming `path` and the line.
+ */
 export async function readRecipients(
   path: string,
+  key?: string,
 ): Promise<{ recipients: Recipient[]; bytes: Uint8Array }> {
   const bytes = await readInput(path);
   let text: string;
@@ -43,7 +47,7 @@ export async function readRecipients(
   } catch {
     throw new CliError(`${path}: is not UTF-8 text (save the CSV as UTF-8)`);
   }
-  return { recipients: await blame(path, parseRecipients(text)), bytes };
+  return { recipients: await blame(path, parseRecipients(text, { key })), bytes };
 }
 
 /**

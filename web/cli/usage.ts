@@ -10,7 +10,7 @@ export const MAIN_HELP = `meshmark: invisible watermarks for 3D meshes, made and
 Usage:
   meshmark embed INPUT OUTPUT --key SECRET --message MSG [--strength S] [--scheme NAME] [--json]
   meshmark embed INPUT --key SECRET --recipients CSV --out-dir DIR [--strength S] [--json]
-  meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG | --recipients CSV]
+  meshmark extract SUSPECT --key SECRET [--original FILE] [--message MSG | --recipients LIST]
                    [--report FILE] [--scheme NAME] [--json]
   meshmark attack NAME LEVEL INPUT OUTPUT [--seed N] [--json]
   meshmark --help | --version
@@ -27,14 +27,17 @@ Hides MSG in the geometry of INPUT under the passphrase SECRET and writes OUTPUT
 With --recipients, writes one marked copy per recipient into DIR instead, reading INPUT and
 doing its spectral work once: DIR/<INPUT stem>.<id>.<ext> (ids made safe as file names:
 letters, digits, . _ - kept, anything else _), plus DIR/recipients.json, the manifest (id,
-file, payload, SHA-256 of each file, distortion). All copies are written or none is.
+file, payload and payloadKind, SHA-256 of each file, distortion). All copies are written or
+none is.
 
   --key SECRET      passphrase; the same one is needed to find the mark
   --message MSG     up to 8 bytes of text, or hex: followed by 16 hex digits
   --recipients CSV  a CSV file with a header row naming an 'id' column and optionally a
                     'message' column (quotes, CRLF and a BOM are fine). Each copy's
-                    payload: its message if given, else the id if it is a valid
-                    message, else hex: and the first 8 bytes of SHA-256 of the id
+                    payload is derived from SECRET and the id (a keyed hash: any two
+                    buyers' marks differ in about half their bits, so combined
+                    copies name their buyers, never a third); a 'message' cell gives
+                    that copy its own message instead (payloadKind "message")
   --out-dir DIR     where the copies go (created if missing); needs --recipients
   --strength S      scheme strength (default: the scheme's own)
   --recompress M    re-compress a glTF output: meshopt (lossless on positions) or
@@ -55,18 +58,22 @@ Looks for a mark made with SECRET in SUSPECT and says whether it is there.
   --key SECRET      passphrase the mark was made with
   --original FILE   the unmarked original: informed extraction, which survives
                     remeshing, simplification, cropping and a change of pose
-  --message MSG     the message expected; the report counts bitErrors
-  --recipients CSV  the recipients list the copies were made from (see 'meshmark embed
-                    --help'): names whose copy SUSPECT is, with the bits that differ
-                    and a p-value over all recipients; conclusive when the mark is
-                    detected and that p-value is below 1e-6
+  --message MSG     the message expected: tests its mark on what was read
+                    (messageFound, messagePValue; found even where bits read
+                    wrong) and counts bitErrors
+  --recipients LIST the recipients CSV the copies were made from, or the batch's
+                    recipients.json manifest: tests every recipient's mark against
+                    what was read and names who leaked SUSPECT (several: combined
+                    copies), each with a p-value and the bound over the list; a
+                    recipient is named only when that bound is at most 1e-6, so the
+                    chance of naming any innocent is at most 1e-6
   --report FILE     also write a verification report: SHA-256 of each file, the
                     parameters (never the passphrase), the result, the verdict and a
                     timestamp; JSON, or an HTML page if FILE ends in .html
   --scheme NAME     marking scheme (default: the core's default scheme)
   --json            print the report as one JSON line (payload, message,
-                    detected, pValue, bitErrors, recipient, recipientBitErrors,
-                    recipientPValue, ...)
+                    detected, pValue, bitErrors, messageFound, ...; with
+                    --recipients, trace: named, results, falseAccusationBound)
   -h, --help        show this help`;
 
 export const ATTACK_HELP = `Usage: meshmark attack NAME LEVEL INPUT OUTPUT [options]

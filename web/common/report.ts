@@ -3,7 +3,8 @@
 // checked, the parameters (never the passphrase), the full result, the verdict in words and a
 // timestamp, as JSON or as a self-contained HTML page with the JSON inside.
 
-import type { ExtractReport, RecipientMatch } from '../lib/index.js';
+import type { ExtractReport, TraceReport } from '../lib/index.js';
+import { traceRows } from './tracing.js';
 
 /** A file as the report identifies it. */
 export interface HashedFile {
@@ -20,8 +21,8 @@ export interface Verdict {
   detail: string;
 }
 
-/** The extraction result as the report records it: the core's report, plus the recipient match. */
-export type CheckResult = ExtractReport & Partial<RecipientMatch>;
+/** The extraction result as the report records it: the core's report, plus a recipients trace. */
+export type CheckResult = ExtractReport & { trace?: TraceReport };
 
 /** Everything the report says. */
 export interface VerificationReport {
@@ -34,7 +35,7 @@ export interface VerificationReport {
     original?: HashedFile;
     /** External buffers of a `.gltf` suspect or original. */
     buffers?: HashedFile[];
-    /** The recipients list compared against. */
+    /** The recipients list traced (CSV or batch manifest). */
     recipients?: HashedFile;
   };
   parameters: {
@@ -132,33 +133,52 @@ export function reportHtml(report: VerificationReport): string {
   );
   if (r.bitErrors !== undefined)
     rows.push(['Bit errors against the message', `${r.bitErrors} of 64`]);
-  if (r.recipientCount !== undefined) {
+  if (r.messageFound !== undefined) {
+    rows.push([
+      'Mark of the expected message',
+      `${r.messageFound ? 'present' : 'not shown'} (p-value ${r.messagePValue})`,
+    ]);
+  }
+  const t = r.trace;
+  if (t !== undefined) {
     rows.push(
-      ['Recipient', r.recipient ?? 'none conclusively'],
-      [
-        'Closest recipient',
-        `${r.closestRecipient ?? 'none'} (${r.recipientBitErrors} of 64 bits differ)`,
-      ],
-      ['Chance of coming this close to one of the recipients', String(r.recipientPValue)],
+      ['Recipients traced', `${t.recipients} (${t.evidence} evidence)`],
+      ['Named', t.named.length === 0 ? 'nobody' : t.named.join(', ')],
+      ['Bound on naming any innocent on the list', String(t.falseAccusationBound)],
     );
+    for (const w of t.warnings) rows.push(['Warning', w]);
   }
   rows.push(['meshmark core', report.coreVersion]);
   const table = rows
     .map(([k, v]) => `<tr><th scope="row">${escapeHtml(k)}</th><td>${escapeHtml(v)}</td></tr>`)
     .join('\n');
+  const cells = (tag: string, row: string[]): string =>
+    `<tr>${row.map((c) => `<${tag}>${escapeHtml(c)}</${tag}>`).join('')}</tr>`;
+  const traced =
+    t === undefined
+      ? ''
+      : `<h2>Every recipient, most certain first</h2>
+<p>p-value: a bound on the chance that this recipient, if innocent, scores this high; over the list: that times the ${t.recipients} recipients. Named when it is at most ${escapeHtml(String(t.falseAccusationBound))}.</p>
+<table class="trace">
+${cells('th', ['Recipient', 'Score', 'p-value', 'Over the list', 'Verdict'])}
+${traceRows(t)
+  .map((row) => cells('td', row))
+  .join('\n')}
+</table>
+`;
   const colour = report.verdict.found ? '#1f8a4c' : '#b3261e';
   return `<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
 <title>meshmark verification: ${escapeHtml(report.files.suspect.name)}</title>
 <style>body{font-family:system-ui,sans-serif;max-width:48rem;margin:2rem auto;padding:0 1rem;line-height:1.45}
 th{text-align:left;font-weight:500;padding:.2rem 1rem .2rem 0;vertical-align:top}td{overflow-wrap:anywhere}
-.verdict{border-left:4px solid ${colour};padding-left:.8rem}pre{white-space:pre-wrap;font-size:.8rem}</style></head>
+.verdict{border-left:4px solid ${colour};padding-left:.8rem}.trace td,.trace th{padding:.1rem .8rem .1rem 0;text-align:left}pre{white-space:pre-wrap;font-size:.8rem}</style></head>
 <body><h1>meshmark verification report</h1>
 <div class="verdict"><p><strong>${escapeHtml(report.verdict.headline)}</strong></p><p>${escapeHtml(report.verdict.detail)}</p></div>
 <table>
 ${table}
 </table>
-<h2>Machine-readable record</h2><pre>${escapeHtml(JSON.stringify(report, null, 2))}</pre>
+${traced}<h2>Machine-readable record</h2><pre>${escapeHtml(JSON.stringify(report, null, 2))}</pre>
 </body></html>
 `;
 }

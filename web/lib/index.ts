@@ -1,8 +1,15 @@
 // meshmark's npm API: mark a mesh and find the mark again, entirely in this process (the wasm
 // core runs locally; no mesh is sent anywhere), at three levels: files, typed arrays and three.js
-// geometry, plus a prepared mesh for many copies. Re-exports the typed wrappers.
+// geometry, plus a prepared mesh for many copies, and tracing which recipients of a list a copy
+// names. Re-exports the typed wrappers.
 
-export type { EmbedReport, ExtractReport, QuantizationCheck } from './reports.js';
+export type {
+  EmbedReport,
+  ExtractReport,
+  QuantizationCheck,
+  SoftEvidence,
+  TransformReport,
+} from './reports.js';
 export type { MeshFile } from './mesh-file.js';
 export { embedFile } from './embed.js';
 export type { EmbedOptions, EmbedResult } from './embed.js';
@@ -37,17 +44,24 @@ export type {
   NormalsMode,
 } from './three.js';
 export { PreparedMesh, prepareFile, prepareMesh } from './prepared.js';
-export type { PrepareOptions, PreparedEmbedOptions, PreparedExtractOptions } from './prepared.js';
+export type {
+  PrepareOptions,
+  PreparedEmbedOptions,
+  PreparedExtractOptions,
+  PreparedMarkOptions,
+} from './prepared.js';
 export type { OnProgress, Progress } from './progress.js';
 export { copyFileName, safeFileId } from './batch.js';
-export {
-  matchRecipient,
-  messagePayload,
-  parseRecipients,
-  recipientMessage,
-  RECIPIENT_P,
-} from './recipients.js';
-export type { Recipient, RecipientMatch } from './recipients.js';
+export { messagePayload, parseManifest, parseRecipients, recipientMessage } from './recipients.js';
+export type { PayloadKind, Recipient } from './recipients.js';
+export { FALSE_ACCUSATION, traceFile, traceReport } from './trace.js';
+export type {
+  RecipientTrace,
+  TracedReport,
+  TraceFileOptions,
+  TraceOptions,
+  TraceReport,
+} from './trace.js';
 export { createMeshmarkWorker } from './workers/index.js';
 export type {
   MeshArrays,

@@ -8,9 +8,10 @@ import { checkFile, markOptions, optionalString, readOptions } from './check.js'
 import { plainInput } from './decompress.js';
 import type { EmbedResult } from './embed.js';
 import { guard, MeshmarkError } from './errors.js';
-import { loadCore } from './loader.js';
+import { loadCore, type Core } from './loader.js';
 import { packFiles, type MeshFile } from './mesh-file.js';
 import { coreProgress, type OnProgress } from './progress.js';
+import { recipientMessageWith } from './recipients.js';
 import type { EmbedReport, ExtractReport } from './reports.js';
 import { coreReport, takeOutputs, takePositions } from './results.js';
 
@@ -22,10 +23,21 @@ export interface PrepareOptions {
   siblings?: MeshFile[];
 }
 
-/** One marked copy: what {@link embedFile} takes, less what preparing fixed. */
-export interface PreparedEmbedOptions {
+/**
+ * One marked copy: what {@link embedFile} takes, less what preparing fixed. Give `message`, or
+ * `recipient` for a recipient's copy: their own message if the recipient has one, else the
+ * payload derived from the passphrase and the id ({@link recipientMessage}), which is what
+ * tracing names collusion-safely.
+ */
+export type PreparedEmbedOptions = PreparedMarkOptions &
+  (
+    | { message: string; recipient?: undefined }
+    | { recipient: string | { id: string; message?: string }; message?: undefined }
+  );
+
+/** What every marked copy of a prepared mesh takes besides its message. */
+export interface PreparedMarkOptions {
   key: string;
-  message: string;
   strength?: number;
   /** Name of the main output file (default `<input stem>.marked.<ext>`). */
   outputName?: string;
@@ -52,11 +64,23 @@ type CoreModel = PreparedModel;
 export class PreparedMesh {
   #model: CoreModel | undefined;
   readonly #warnings: string[];
+  readonly #core: Core;
 
   /** @internal Use {@link prepareFile} or {@link prepareMesh}. */
-  constructor(model: CoreModel, warnings: string[]) {
+  constructor(model: CoreModel, warnings: string[], core: Core) {
     this.#model = model;
     this.#warnings = warnings;
+    this.#core = core;
+  }
+
+  /** The checked key, strength and message (a recipient's, when `recipient` is given). */
+  #mark(options: PreparedEmbedOptions): { key: string; message: string; strength?: number } {
+    if (options.recipient === undefined) return markOptions(options);
+    if (options.message !== undefined) {
+      throw new MeshmarkError('INVALID_ARGUMENT', 'give message or recipient, not both');
+    }
+    const { key, strength } = markOptions({ ...options, message: '' });
+    return { key, strength, message: recipientMessageWith(this.#core, key, options.recipient) };
   }
 
   #live(): CoreModel {
@@ -102,11 +126,12 @@ export class PreparedMesh {
    *
    * @example
    * ```ts
-   * const { bytes, report } = prepared.embedFile({ key, message: 'buyer42' });
+   * const { bytes, report } = prepared.embedFile({ key, message: 'owner' });
+   * const copy = prepared.embedFile({ key, recipient: 'buyer42' }); // the derived payload
    * ```
    */
   embedFile(options: PreparedEmbedOptions): EmbedResult {
-    const { key, message, strength } = markOptions(options);
+    const { key, message, strength } = this.#mark(options);
     const outputName = optionalString('outputName', options.outputName);
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
@@ -124,11 +149,11 @@ export class PreparedMesh {
    * const { positions } = prepared.embedPositions({ key, message: 'buyer42' });
    * ```
    */
-  embedPositions(options: Omit<PreparedEmbedOptions, 'outputName'>): {
+  embedPositions(options: PreparedEmbedOptions): {
     positions: Float64Array;
     report: EmbedReport;
   } {
-    const { key, message, strength } = markOptions(options);
+    const { key, message, strength } = this.#mark(options);
     const progress = coreProgress(options.onProgress);
     const model = this.#live();
     return takePositions(guard(() => model.embedPositions(key, message, strength, progress)));
@@ -224,7 +249,8 @@ export class PreparedMesh {
  * const prepared = await prepareFile(await readFile('duck.glb'), 'duck.glb');
  * try {
  *   for (const buyer of ['alice', 'bob', 'carol']) {
- *     const { bytes } = prepared.embedFile({ key: 'secret', message: buyer });
+ *     // Each copy carries the payload derived from the passphrase and the buyer's id.
+ *     const { bytes } = prepared.embedFile({ key: 'secret', recipient: buyer });
  *     await writeFile(`duck.${buyer}.glb`, bytes);
  *   }
  * } finally {
@@ -245,6 +271,7 @@ export async function prepareFile(
   return new PreparedMesh(
     guard(() => core.PreparedModel.fromFile(file.bytes, name, scheme, ...packed)),
     warnings,
+    core,
   );
 }
 
@@ -269,5 +296,6 @@ export async function prepareMesh(
   return new PreparedMesh(
     guard(() => core.PreparedModel.fromMesh(mesh.positions, mesh.indices, scheme)),
     [],
+    core,
   );
 }

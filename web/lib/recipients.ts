@@ -1,46 +1,30 @@
-// Recipients of marked copies: the CSV list a shop keeps (id, optional message), the one rule that
-// turns a recipient into the 64-bit payload of their copy, and naming which recipient a suspect's
-// payload belongs to, with a p-value that accounts for how many recipients there are.
+// Recipients of marked copies: the lists a shop keeps (the CSV it marks from, and the manifest a
+// batch writes), and the one rule that gives a recipient's copy its message: the payload derived
+// from the passphrase and the id (the core's recipientMessage), or the recipient's own message.
 
 import { MeshmarkError } from './errors.js';
+import { loadCore, type Core } from './loader.js';
 
 /** One recipient of a marked copy. */
 export interface Recipient {
-  /** The recipient's id, as given (cells are trimmed). */
+  /** The recipient's id, as given (CSV cells are trimmed). */
   id: string;
-  /** The message embedded in their copy: the `message` column, the id, or `hex:` + a digest. */
-  message: string;
-  /** The 64-bit payload of their copy, 16 lowercase hex digits. */
-  payload: string;
-  /** Line of the CSV file the recipient is on (1 = the header), or 0 when not read from a file. */
+  /**
+   * The recipient's own message, when their copy carries one instead of the payload derived
+   * from the id: the CSV's `message` cell, or a manifest entry from an older batch (whose
+   * payloads were the id as text or a digest of it). Undefined: the copy carries the derived
+   * payload ({@link recipientMessage}), which tracing tests collusion-safely.
+   */
+  message?: string;
+  /** Line of the CSV file the recipient is on (1 = the header), or 0 when not read from a CSV. */
   line: number;
 }
 
-/** Which recipient a suspect's payload belongs to (field names as in the CLI's JSON). */
-export interface RecipientMatch {
-  /** The recipient whose copy this is, when the match is conclusive; otherwise null. */
-  recipient: string | null;
-  /** The closest recipient, conclusive or not (null for an empty list). */
-  closestRecipient: string | null;
-  /** Bits of the payload read that differ from the closest recipient's payload. */
-  recipientBitErrors: number;
-  /**
-   * Chance that a payload unrelated to every recipient comes this close to one of them: the
-   * union bound N · P[at most `recipientBitErrors` of 64 fair coin flips differ], at most 1.
-   */
-  recipientPValue: number;
-  /** Whether the mark was detected and `recipientPValue` is below {@link RECIPIENT_P}. */
-  recipientConclusive: boolean;
-  /** The second closest recipient (null with fewer than two). */
-  runnerUp: string | null;
-  /** Bits that differ from the runner-up's payload (null with fewer than two recipients). */
-  runnerUpBitErrors: number | null;
-  /** How many recipients were compared. */
-  recipientCount: number;
-}
-
-/** A match is conclusive below this p-value: the core's own detection threshold. */
-export const RECIPIENT_P = 1e-6;
+/**
+ * How a manifest entry's payload was made: `'derived'` from the passphrase and the id (batches
+ * from this version on, unless the CSV gave a message), `'message'` the recipient's own message.
+ */
+export type PayloadKind = 'derived' | 'message';
 
 const encoder = new TextEncoder();
 
@@ -71,33 +55,50 @@ export function messagePayload(message: string): string | undefined {
   return hex(padded);
 }
 
+/** The checked own message of a recipient, or undefined for an empty or missing one. */
+export function ownMessage(message: string | undefined): string | undefined {
+  if (message === undefined || message === '') return undefined;
+  if (messagePayload(message) === undefined) {
+    throw new MeshmarkError(
+      'INVALID_ARGUMENT',
+      `the message '${message}' must be 1 to 8 UTF-8 bytes of text, or hex: and 16 hex digits`,
+    );
+  }
+  return message;
+}
+
+/** {@link recipientMessage} on a loaded core (for callers that already hold one). */
+export function recipientMessageWith(
+  core: Core,
+  key: string,
+  recipient: string | { id: string; message?: string },
+): string {
+  const { id, message } = typeof recipient === 'string' ? { id: recipient } : recipient;
+  if (typeof key !== 'string') throw new MeshmarkError('INVALID_ARGUMENT', 'key must be a string');
+  if (typeof id !== 'string' || id === '') {
+    throw new MeshmarkError('INVALID_ARGUMENT', 'the recipient id is empty');
+  }
+  return ownMessage(message) ?? core.recipientMessage(key, id);
+}
+
 /**
- * The message embedded in a recipient's copy. The rule, the same when marking and when naming a
- * recipient: `message` when given (it must be a valid message); else the id itself when it is
- * one (at most 8 UTF-8 bytes, or `hex:` + 16 hex digits); else `hex:` + the first 8 bytes of
- * the SHA-256 of the id's UTF-8 bytes.
+ * The message to mark a recipient's copy with, the same rule when marking and when tracing: the
+ * recipient's own `message` when given (it must be a valid message), else the payload derived
+ * from the passphrase and the id, `hex:` + 16 hex digits (a keyed hash of the id: any two
+ * recipients' codewords differ in about half their coded bits, so copies combined by several
+ * buyers do not read as a third buyer's, and nobody without the passphrase can compute one).
  *
  * @example
  * ```ts
- * await recipientMessage('bob'); // 'bob'
- * await recipientMessage('alice@example.com'); // 'hex:' + first 16 hex digits of sha256
- * await recipientMessage('order 1234', 'o1234'); // 'o1234'
+ * await recipientMessage('shop secret', 'alice@example.com'); // 'hex:' + 16 hex digits
+ * await recipientMessage('shop secret', { id: 'order 1234', message: 'o1234' }); // 'o1234'
  * ```
  */
-export async function recipientMessage(id: string, message?: string): Promise<string> {
-  if (message !== undefined && message !== '') {
-    if (messagePayload(message) === undefined) {
-      throw new MeshmarkError(
-        'INVALID_ARGUMENT',
-        `the message '${message}' must be 1 to 8 UTF-8 bytes of text, or hex: and 16 hex digits`,
-      );
-    }
-    return message;
-  }
-  if (id === '') throw new MeshmarkError('INVALID_ARGUMENT', 'the recipient id is empty');
-  if (messagePayload(id) !== undefined) return id;
-  const digest = await globalThis.crypto.subtle.digest('SHA-256', encoder.encode(id));
-  return `hex:${hex(new Uint8Array(digest, 0, 8))}`;
+export async function recipientMessage(
+  key: string,
+  recipient: string | { id: string; message?: string },
+): Promise<string> {
+  return recipientMessageWith(await loadCore(), key, recipient);
 }
 
 /** Splits CSV text into rows of cells with the line each row starts on (RFC 4180 quoting). */
@@ -161,24 +162,33 @@ function csvRows(text: string): { cells: string[]; line: number }[] {
 }
 
 /**
- * Reads a recipients CSV: a header row with an `id` column and optionally a `message` column
- * (other columns are ignored; names are case-insensitive), then one recipient a row. Cells may
- * be quoted (`"a, b"`, `""` for a quote); unquoted cells are trimmed; CRLF line ends, a UTF-8
- * BOM and blank lines are fine. Each recipient's payload follows {@link recipientMessage}. An
- * empty id, a bad message, a repeated id or two recipients with the same payload throw a
- * `PARSE` {@link MeshmarkError} whose message starts with the line (`line 4: ...`).
+ * Reads a recipients list: a CSV, or the manifest (`recipients.json`) a batch wrote, told apart
+ * by the text (a manifest is a JSON object). A CSV has a header row with an `id` column and
+ * optionally a `message` column (other columns are ignored; names are case-insensitive), then
+ * one recipient a row; a non-empty `message` cell is that recipient's own message, otherwise
+ * their copy carries the payload derived from the id. Cells may be quoted (`"a, b"`, `""` for a
+ * quote); unquoted cells are trimmed; CRLF line ends, a UTF-8 BOM and blank lines are fine. An
+ * empty id, a bad message, a repeated id or two own messages with the same payload throw a
+ * `PARSE` {@link MeshmarkError} whose message starts with the line (`line 4: ...`). Manifests:
+ * see {@link parseManifest} (`options.key` is passed on to it).
  *
  * @example
  * ```ts
  * const recipients = await parseRecipients('id,message\nalice,\nbob,hex:00000000000000b0\n');
- * recipients[1]; // { id: 'bob', message: 'hex:00000000000000b0', payload: '00000000000000b0', line: 3 }
+ * recipients[0]; // { id: 'alice', line: 2 } (derived payload)
+ * recipients[1]; // { id: 'bob', message: 'hex:00000000000000b0', line: 3 }
  * ```
  */
-export async function parseRecipients(text: string): Promise<Recipient[]> {
+export async function parseRecipients(
+  text: string,
+  options: { key?: string } = {},
+): Promise<Recipient[]> {
   if (typeof text !== 'string') {
     throw new MeshmarkError('INVALID_ARGUMENT', 'the recipients list must be a string');
   }
-  const rows = csvRows(text.startsWith('\uFEFF') ? text.slice(1) : text);
+  const plain = text.startsWith('\uFEFF') ? text.slice(1) : text;
+  if (plain.trimStart().startsWith('{')) return parseManifest(plain, options);
+  const rows = csvRows(plain);
   const header = rows.shift();
   if (header === undefined) throw new MeshmarkError('PARSE', 'no header row and no recipients');
   const names = header.cells.map((c) => c.toLowerCase());
@@ -190,95 +200,116 @@ export async function parseRecipients(text: string): Promise<Recipient[]> {
       `line ${header.line}: the header row has no 'id' column (it has ${header.cells.map((c) => `'${c}'`).join(', ')})`,
     );
   }
-  const byId = new Map<string, number>();
-  const byPayload = new Map<string, Recipient>();
-  const recipients: Recipient[] = [];
+  const list = new RecipientList();
   for (const { cells, line } of rows) {
-    const id = cells[idColumn] ?? '';
     const given = messageColumn < 0 ? undefined : cells[messageColumn];
-    if (id === '') throw new MeshmarkError('PARSE', `line ${line}: the id is empty`);
-    const first = byId.get(id);
+    list.add(cells[idColumn] ?? '', given, line, `line ${line}: `, `on line `);
+  }
+  if (list.recipients.length === 0) {
+    throw new MeshmarkError('PARSE', 'no recipients after the header');
+  }
+  return list.recipients;
+}
+
+/** Recipients gathered one by one, with the checks every list gets. */
+class RecipientList {
+  readonly recipients: Recipient[] = [];
+  readonly #where = new Map<string, string>(); // id -> where it was
+  readonly #payloads = new Map<string, { id: string; where: string }>(); // own messages
+
+  add(id: string, given: string | undefined, line: number, at: string, onWhere: string): void {
+    const where = at.replace(/: $/, '').replace(/^line /, '');
+    if (id === '') throw new MeshmarkError('PARSE', `${at}the id is empty`);
+    const first = this.#where.get(id);
     if (first !== undefined) {
-      throw new MeshmarkError('PARSE', `line ${line}: the id '${id}' is already on line ${first}`);
+      throw new MeshmarkError('PARSE', `${at}the id '${id}' is already ${onWhere}${first}`);
     }
-    byId.set(id, line);
-    let message: string;
+    this.#where.set(id, where);
+    let message: string | undefined;
     try {
-      message = await recipientMessage(id, given);
+      message = ownMessage(given);
     } catch (e) {
-      throw new MeshmarkError('PARSE', `line ${line}: ${(e as Error).message}`);
+      throw new MeshmarkError('PARSE', `${at}${(e as Error).message}`);
     }
-    const recipient = { id, message, payload: messagePayload(message)!, line };
-    const same = byPayload.get(recipient.payload);
-    if (same !== undefined) {
-      throw new MeshmarkError(
-        'PARSE',
-        `line ${line}: '${id}' would get the same payload (${recipient.payload}) as '${same.id}' on line ${same.line}`,
-      );
+    if (message !== undefined) {
+      const payload = messagePayload(message)!;
+      const same = this.#payloads.get(payload);
+      if (same !== undefined) {
+        throw new MeshmarkError(
+          'PARSE',
+          `${at}'${id}' would get the same payload (${payload}) as '${same.id}' ${onWhere}${same.where}`,
+        );
+      }
+      this.#payloads.set(payload, { id, where });
     }
-    byPayload.set(recipient.payload, recipient);
-    recipients.push(recipient);
+    this.recipients.push(message === undefined ? { id, line } : { id, message, line });
   }
-  if (recipients.length === 0) throw new MeshmarkError('PARSE', 'no recipients after the header');
-  return recipients;
 }
 
-function bitErrors(a: string, b: string): number {
-  let x = BigInt(`0x${a}`) ^ BigInt(`0x${b}`);
-  let n = 0;
-  for (; x > 0n; x &= x - 1n) n++;
-  return n;
-}
-
-/** P[at most `errors` of 64 fair bits differ] = sum_{k <= errors} C(64, k) / 2^64. */
-function closeByChance(errors: number): number {
-  let term = 2 ** -64; // C(64, 0) / 2^64
-  let sum = 0;
-  for (let k = 0; k <= errors; k++) {
-    sum += term;
-    term *= (64 - k) / (k + 1);
-  }
-  return Math.min(1, sum);
+/** A manifest entry as far as tracing reads it. */
+interface ManifestCopy {
+  id?: unknown;
+  message?: unknown;
+  payload?: unknown;
+  payloadKind?: unknown;
 }
 
 /**
- * Compares the payload read from a suspect with every recipient's payload and names the
- * closest. The match is conclusive when the mark was `detected` and the chance that an
- * unrelated payload comes as close to one of the N recipients (union bound over N of the
- * binomial tail) is below {@link RECIPIENT_P}, and no other recipient is as close.
+ * Reads the manifest (`recipients.json`) a batch wrote as a recipients list. Each entry of
+ * `copies` says how its payload was made in `payloadKind` (written from this version on):
+ * `'derived'` gives the recipient by id alone, `'message'` with its own message (`hex:` + the
+ * recorded payload). Entries without `payloadKind` come from older batches, whose payloads were
+ * the id as text, a digest of it, or a CSV message: they are read as own messages, unless
+ * `options.key` is given and the payload is the one derived from the id under it. So copies of
+ * old batches are still traced as what they carry (own messages are named only when read
+ * exactly: see the trace report's warnings).
  *
  * @example
  * ```ts
- * const report = await extractFile(bytes, 'suspect.obj', { key });
- * const match = matchRecipient(report.payload, report.detected, recipients);
- * if (match.recipient !== null) console.log(`${match.recipient}'s copy (p = ${match.recipientPValue})`);
+ * const list = await parseManifest(await readFile('copies/recipients.json', 'utf8'));
  * ```
  */
-export function matchRecipient(
-  payload: string,
-  detected: boolean,
-  recipients: readonly Recipient[],
-): RecipientMatch {
-  if (!/^[0-9a-f]{16}$/.test(payload)) {
-    throw new MeshmarkError('INVALID_ARGUMENT', `payload must be 16 lowercase hex digits`);
+export async function parseManifest(
+  text: string,
+  options: { key?: string } = {},
+): Promise<Recipient[]> {
+  let manifest: { copies?: unknown };
+  try {
+    manifest = JSON.parse(text.startsWith('\uFEFF') ? text.slice(1) : text) as { copies?: unknown };
+  } catch (e) {
+    throw new MeshmarkError('PARSE', `not a batch manifest: ${(e as Error).message}`);
   }
-  const ranked = recipients
-    .map((r) => ({ id: r.id, errors: bitErrors(payload, r.payload) }))
-    .sort((a, b) => a.errors - b.errors);
-  const best = ranked[0];
-  const next = ranked[1];
-  const errors = best?.errors ?? 64;
-  const pValue = Math.min(1, recipients.length * closeByChance(errors));
-  const conclusive =
-    best !== undefined && detected && pValue < RECIPIENT_P && (next?.errors ?? 65) > errors;
-  return {
-    recipient: conclusive ? best.id : null,
-    closestRecipient: best?.id ?? null,
-    recipientBitErrors: errors,
-    recipientPValue: pValue,
-    recipientConclusive: conclusive,
-    runnerUp: next?.id ?? null,
-    runnerUpBitErrors: next?.errors ?? null,
-    recipientCount: recipients.length,
-  };
+  if (manifest === null || typeof manifest !== 'object' || !Array.isArray(manifest.copies)) {
+    throw new MeshmarkError('PARSE', "not a batch manifest: it has no 'copies' list");
+  }
+  const copies = manifest.copies as ManifestCopy[];
+  const key = options.key;
+  const core =
+    key !== undefined && copies.some((c) => c?.payloadKind === undefined)
+      ? await loadCore()
+      : undefined;
+  const list = new RecipientList();
+  for (const [i, c] of copies.entries()) {
+    const at = `copies[${i}]: `;
+    if (c === null || typeof c !== 'object' || typeof c.id !== 'string') {
+      throw new MeshmarkError('PARSE', `${at}an entry without an id`);
+    }
+    const payload = typeof c.payload === 'string' ? c.payload.toLowerCase() : undefined;
+    if (payload === undefined || !/^[0-9a-f]{16}$/.test(payload)) {
+      throw new MeshmarkError('PARSE', `${at}'${c.id}' has no payload of 16 hex digits`);
+    }
+    let kind = c.payloadKind;
+    if (kind === undefined) {
+      const derived =
+        core !== undefined && c.id !== '' ? core.recipientMessage(key!, c.id).slice(4) : undefined;
+      kind = derived === payload ? 'derived' : 'message';
+    }
+    if (kind !== 'derived' && kind !== 'message') {
+      throw new MeshmarkError('PARSE', `${at}unknown payloadKind ${JSON.stringify(kind)}`);
+    }
+    list.add(c.id, kind === 'derived' ? undefined : `hex:${payload}`, 0, at, 'at ');
+  }
+  if (list.recipients.length === 0)
+    throw new MeshmarkError('PARSE', 'the manifest lists no copies');
+  return list.recipients;
 }

@@ -58,8 +58,17 @@ export interface ExtractReport {
   pValue: number;
   /** Bits that differ from `options.message`, when it was given. */
   bitErrors?: number;
-  /** Chance of at least this many matching bits by luck, when a message was given. */
+  /**
+   * When a message was given: a bound on the chance that a file without this key's mark of that
+   * message (unmarked, or marked under another key) scores as high against its codeword. A
+   * candidate test on the soft evidence, so it holds where the 64 bits cannot be decoded.
+   */
   messagePValue?: number;
+  /**
+   * When a message was given: whether its mark is present (`messagePValue` at most 1e-6).
+   * `detected` is then true as well, even when the payload read differs from the message.
+   */
+  messageFound?: boolean;
   /** "blind" (suspect alone) or "informed" (against the original). */
   evidence: 'blind' | 'informed';
   /** Scheme used. */
@@ -79,4 +88,27 @@ export interface ExtractReport {
   overlap?: number;
   /** Informed: original vertices with no suspect surface near them. */
   erasedVertices?: number;
+  /** Informed: the similarity registration found, taking suspect coordinates onto the original's. */
+  transform?: TransformReport;
+  /** The robust scheme's soft evidence, which tracing tests recipients against. */
+  soft?: SoftEvidence;
+}
+
+/** A similarity `x -> scale * rotation * x + translation`. */
+export interface TransformReport {
+  scale: number;
+  /** Rotation matrix, row-major. */
+  rotation: number[];
+  translation: number[];
+  /** `scale * rotation` and `translation` as a 4x4 matrix, column-major (three.js `fromArray`). */
+  matrix: number[];
+}
+
+/** One soft value per transmitted bit of a robust read, positive where it reads 1. */
+export interface SoftEvidence {
+  /** "informed": the 210 coded bits; "blind": the 64 payload bits. */
+  layer: 'informed' | 'blind';
+  values: number[];
+  /** Blind: the prior weight of the reading's quantizer level; 1 for informed evidence. */
+  weight: number;
 }

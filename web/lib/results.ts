@@ -2,7 +2,7 @@
 // bug, not bad input), an embed's files with the warnings of the input's decoding put first, and
 // marked positions; each wasm result object is freed once read.
 
-import type { EmbedOutput, MeshOutput } from '../wasm/meshmark.js';
+import type { FileOutput, MeshOutput } from '../wasm/meshmark.js';
 import { guard, MeshmarkError } from './errors.js';
 import type { MeshFile } from './mesh-file.js';
 import type { EmbedReport } from './reports.js';
@@ -47,7 +47,7 @@ export function coreReport<T>(call: () => string): T {
  * ```
  */
 export function takeOutputs(
-  out: EmbedOutput,
+  out: FileOutput,
   warnings: readonly string[],
 ): { files: MeshFile[]; report: EmbedReport } {
   try {

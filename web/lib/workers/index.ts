@@ -11,7 +11,9 @@ import { coreProgress, type OnProgress } from '../progress.js';
 import type { EmbedReport, ExtractReport } from '../reports.js';
 import { collect, requireArray, siblingsOf, wasmFor } from './args.js';
 import { Pool } from './pool.js';
-import type { Action, ActionResult, MeshSource } from './protocol.js';
+import type { TracedReport, TraceFileOptions } from '../trace.js';
+import { traceRequest } from '../trace.js';
+import type { Action, ActionResult, MeshSource, TraceRequest } from './protocol.js';
 
 /** How to start the workers. */
 export interface MeshmarkWorkerOptions {
@@ -88,6 +90,16 @@ export interface MeshmarkWorker {
     name: string,
     options: ExtractOptions & WorkerCallOptions,
   ): Promise<ExtractReport>;
+  /**
+   * As the library's `traceFile`, in the pool: reads the suspect (informed when
+   * `options.original` is given) and traces `options.recipients` against the read, in the
+   * worker; the extraction report with its `trace`.
+   */
+  traceFile(
+    bytes: Uint8Array,
+    name: string,
+    options: TraceFileOptions & WorkerCallOptions,
+  ): Promise<TracedReport>;
   /** Marks a mesh given as arrays; returns its new positions. */
   embedPositions(
     positions: Float64Array,
@@ -154,6 +166,57 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
       call.signal,
     )) as ActionResult;
 
+  /** An extraction of a file in the pool, blind or informed, tracing `trace` when given. */
+  const readFile = async (
+    bytes: Uint8Array,
+    name: string,
+    opts: ExtractOptions & WorkerCallOptions,
+    trace?: TraceRequest,
+  ): Promise<Extract<ActionResult, { kind: 'extract' }>> => {
+    checkFile(bytes, name);
+    const { key, message } = readOptions(opts);
+    const scheme = optionalString('scheme', opts.scheme);
+    const siblings = siblingsOf('siblings', opts.siblings);
+    const original = opts.original;
+    let result: ActionResult;
+    if (original === undefined) {
+      const transfer = collect(opts.transfer, [bytes, ...(siblings ?? []).map((f) => f.bytes)]);
+      const source: MeshSource = { kind: 'file', bytes, name, siblings };
+      result = await run(
+        source,
+        scheme,
+        { kind: 'extractBlind', key, message, trace },
+        transfer,
+        opts,
+      );
+    } else {
+      // Informed: the original is the prepared model (its bases are the spectral work).
+      checkFile(original.bytes, original.name, 'original.');
+      const o = {
+        bytes: original.bytes,
+        name: original.name,
+        siblings: siblingsOf('original.siblings', original.siblings),
+      };
+      const transfer = collect(opts.transfer, [
+        bytes,
+        o.bytes,
+        ...[...(siblings ?? []), ...(o.siblings ?? [])].map((f) => f.bytes),
+      ]);
+      const action: Action = {
+        kind: 'extractFile',
+        suspect: bytes,
+        name,
+        siblings,
+        key,
+        message,
+        trace,
+      };
+      result = await run({ kind: 'file', ...o }, scheme, action, transfer, opts);
+    }
+    if (result.kind !== 'extract') throw new MeshmarkError('INTERNAL', 'unexpected worker reply');
+    return result;
+  };
+
   return {
     workers: size,
 
@@ -198,41 +261,15 @@ export function createMeshmarkWorker(options: MeshmarkWorkerOptions = {}): Meshm
     },
 
     async extractFile(bytes, name, opts) {
-      checkFile(bytes, name);
-      const { key, message } = readOptions(opts);
-      const scheme = optionalString('scheme', opts.scheme);
-      const siblings = siblingsOf('siblings', opts.siblings);
-      const original = opts.original;
-      let result: ActionResult;
-      if (original === undefined) {
-        const transfer = collect(opts.transfer, [bytes, ...(siblings ?? []).map((f) => f.bytes)]);
-        const source: MeshSource = { kind: 'file', bytes, name, siblings };
-        result = await run(source, scheme, { kind: 'extractBlind', key, message }, transfer, opts);
-      } else {
-        // Informed: the original is the prepared model (its bases are the spectral work).
-        checkFile(original.bytes, original.name, 'original.');
-        const o = {
-          bytes: original.bytes,
-          name: original.name,
-          siblings: siblingsOf('original.siblings', original.siblings),
-        };
-        const transfer = collect(opts.transfer, [
-          bytes,
-          o.bytes,
-          ...[...(siblings ?? []), ...(o.siblings ?? [])].map((f) => f.bytes),
-        ]);
-        const action: Action = {
-          kind: 'extractFile',
-          suspect: bytes,
-          name,
-          siblings,
-          key,
-          message,
-        };
-        result = await run({ kind: 'file', ...o }, scheme, action, transfer, opts);
-      }
-      if (result.kind !== 'extract') throw new MeshmarkError('INTERNAL', 'unexpected worker reply');
-      return result.report;
+      return (await readFile(bytes, name, opts)).report;
+    },
+
+    async traceFile(bytes, name, opts) {
+      const trace = traceRequest(opts.recipients, opts.level);
+      const result = await readFile(bytes, name, opts, trace);
+      if (result.trace === undefined)
+        throw new MeshmarkError('INTERNAL', 'the worker did not trace');
+      return { ...result.report, trace: result.trace };
     },
 
     async embedPositions(positions, indices, opts) {

@@ -1,5 +1,6 @@
 // What a worker does with the core for one request: prepare the mesh (PreparedModel), let the
-// pool solve its patch jobs elsewhere if it shares them, install the bases, then mark or read.
+// pool solve its patch jobs elsewhere if it shares them, install the bases, then mark or read (and
+// trace a recipients list against the read, when asked).
 // Runs inside the worker; the caller's side only ever sees plain buffers and reports.
 
 import type { PreparedModel } from '../../wasm/meshmark.js';
@@ -10,6 +11,7 @@ import { packFiles } from '../mesh-file.js';
 import type { CoreProgress } from '../progress.js';
 import type { ExtractReport } from '../reports.js';
 import { coreReport, takeOutputs, takePositions } from '../results.js';
+import { traceWith } from '../trace.js';
 import type { Action, ActionResult, MeshSource } from './protocol.js';
 
 /** How a shared run hands its jobs out and gets the solved bases back. */
@@ -52,7 +54,15 @@ export async function run(
         guard(() => model.installBasis(patch, basis));
       }
     }
-    return await act(model, action, progress, warnings);
+    const result = await act(model, action, progress, warnings);
+    if (result.kind === 'extract' && 'trace' in action && action.trace !== undefined) {
+      const { recipients, level } = action.trace;
+      return {
+        ...result,
+        trace: traceWith(core, result.report, recipients, { key: action.key, level }),
+      };
+    }
+    return result;
   } finally {
     model.free();
   }

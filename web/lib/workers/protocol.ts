@@ -4,7 +4,15 @@
 
 import type { WasmSource } from '../loader.js';
 import type { MeshFile } from '../mesh-file.js';
+import type { Recipient } from '../recipients.js';
 import type { EmbedReport, ExtractReport } from '../reports.js';
+import type { TraceReport } from '../trace.js';
+
+/** A recipients list to trace against what an extraction read. */
+export interface TraceRequest {
+  recipients: Recipient[];
+  level?: number;
+}
 
 /** A mesh to prepare: a file (with its siblings) or flat arrays. */
 export type MeshSource =
@@ -21,7 +29,7 @@ export type Action =
       outputName?: string;
     }
   | { kind: 'embedPositions'; key: string; message: string; strength?: number }
-  | { kind: 'extractBlind'; key: string; message?: string }
+  | { kind: 'extractBlind'; key: string; message?: string; trace?: TraceRequest }
   | {
       kind: 'extractFile';
       suspect: Uint8Array;
@@ -29,6 +37,7 @@ export type Action =
       siblings?: MeshFile[];
       key: string;
       message?: string;
+      trace?: TraceRequest;
     }
   | {
       kind: 'extractMesh';
@@ -36,13 +45,14 @@ export type Action =
       indices: Uint32Array;
       key: string;
       message?: string;
+      trace?: TraceRequest;
     };
 
 /** What each action answers with. */
 export type ActionResult =
   | { kind: 'embedFile'; files: MeshFile[]; report: EmbedReport }
   | { kind: 'embedPositions'; positions: Float64Array; report: EmbedReport }
-  | { kind: 'extract'; report: ExtractReport };
+  | { kind: 'extract'; report: ExtractReport; trace?: TraceReport };
 
 /** Caller → worker. */
 export type Request =
