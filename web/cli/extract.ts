@@ -44,7 +44,7 @@ function traceLines(trace: TraceReport, list: string): string[] {
   } else {
     const best = trace.results[0];
     lines.push(
-      `  no recipient of the ${n} in ${list} can be named` +
+      `  none of the ${n} in ${list} can be named` +
         (best === undefined ? '' : ` (strongest: ${best.id}, ${figures(best)})`),
     );
   }
