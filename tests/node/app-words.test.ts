@@ -1,8 +1,9 @@
 // The app's wording, which users read instead of p-values: marked file names, chances in
-// everyday terms, and verdicts for found, not found and informed checks.
+// everyday terms, and verdicts for found, not found and informed checks, for a traced recipients
+// list (one leaker, colluders, nobody) and for the owner's mark found despite bit errors.
 
 import { describe, expect, it } from 'vitest';
-import type { ExtractReport } from '../../web/lib/index.js';
+import type { ExtractReport, RecipientTrace, TraceReport } from '../../web/lib/index.js';
 import { chance, fileSize, markedName, verdict } from '../../web/app/words.js';
 
 const report = (over: Partial<ExtractReport>): ExtractReport => ({
@@ -67,5 +68,60 @@ describe('verdict', () => {
     expect(none.detail).toContain('add it and try again');
     const informedNone = verdict(report({ detected: false, pValue: 0.4, evidence: 'informed' }));
     expect(informedNone.detail).not.toContain('add it');
+  });
+});
+
+describe('verdict with a recipients list or an expected message', () => {
+  const result = (id: string, named: boolean, pValue: number): RecipientTrace => ({
+    id,
+    payload: '0123456789abcdef',
+    derived: true,
+    score: named ? 40 : 2,
+    pValue,
+    log10PValue: Math.log10(pValue),
+    listPValue: Math.min(1, 50 * pValue),
+    named,
+  });
+  const traced = (results: RecipientTrace[]): TraceReport => ({
+    evidence: 'informed',
+    recipients: 50,
+    falseAccusationBound: 1e-6,
+    named: results.filter((r) => r.named).map((r) => r.id),
+    results,
+    warnings: [],
+  });
+
+  it('names one leaker, two colluders, or nobody, in plain words', () => {
+    const one = verdict({ ...report({}), trace: traced([result('buyer0123', true, 1e-20)]) });
+    expect(one).toMatchObject({ found: true, headline: 'This copy was leaked by buyer0123.' });
+    expect(one.detail).toContain('1 in 10^20');
+    const two = verdict({
+      ...report({}),
+      trace: traced([result('A', true, 1e-20), result('B', true, 1e-12), result('C', false, 0.2)]),
+    });
+    expect(two.headline).toBe('Combined copies of A and B.');
+    expect(two.detail).not.toContain('C:');
+    const none = verdict({
+      ...report({ detected: false }),
+      trace: traced([result('C', false, 0.2)]),
+    });
+    expect(none).toMatchObject({
+      found: false,
+      headline: 'No buyer on the list can be named (no mark made with this passphrase was found).',
+    });
+    const marked = verdict({ ...report({}), trace: traced([result('C', false, 0.01)]) });
+    expect(marked.found).toBe(true);
+    expect(marked.headline).toMatch(
+      /^No buyer on the list can be named \(the owner's mark is there/,
+    );
+  });
+
+  it("says the owner's mark is present when messageFound, even with bit errors", () => {
+    const v = verdict(
+      report({ message: 'bzyer4\u0012', bitErrors: 9, messageFound: true, messagePValue: 1e-9 }),
+      'buyer42',
+    );
+    expect(v.headline).toBe("Marked: the owner's mark “buyer42” is in this model.");
+    expect(v.detail).toContain('9 of its 64 bits read wrong');
   });
 });

@@ -1,6 +1,7 @@
 // Batch marking through the built CLI on real meshes: one copy per recipient of a CSV, each
-// reading back as its recipient's payload; extract --recipients naming the right copy (and
-// nobody for an unmarked mesh); --report files; CSV mistakes and write failures leaving nothing.
+// reading back as its recipient's payload (derived from the key and the id, or the CSV's message);
+// extract --recipients tracing the right copy from the CSV or the manifest (and nobody for an
+// unmarked mesh); --report files; CSV mistakes and write failures leaving nothing.
 
 import { createHash } from 'node:crypto';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
@@ -11,6 +12,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
 import { glbToGltf } from '../helpers/gltf.js';
 import { fixture } from '../helpers/paths.js';
+import { recipientMessage } from '../../web/lib/recipients.js';
 
 const dir = mkdtempSync(join(tmpdir(), 'meshmark-batch-'));
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
@@ -41,7 +43,6 @@ const namingArgs = (suspect: string, csv: string, ...more: string[]): string[] =
 ];
 
 const sha256 = (bytes: Uint8Array): string => createHash('sha256').update(bytes).digest('hex');
-const hex = (text: string): string => Buffer.from(text).toString('hex').padEnd(16, '0');
 
 /** A CSV with a BOM, CRLF line ends, a blank line, quotes and an extra column. */
 const CSV =
@@ -52,19 +53,21 @@ const CSV =
   'carol@example.com,,\r\n' +
   'dave,"dave, the fourth",hex:00000000000000D4\r\n';
 
-/** The payloads the documented rule gives, worked out here independently of the library. */
-const EXPECTED: Record<string, { payload: string; file: string }> = {
-  alice: { payload: hex('alice'), file: 'cow.alice.obj' },
-  'Bob "B" Smith': {
-    payload: sha256(Buffer.from('Bob "B" Smith')).slice(0, 16),
-    file: 'cow.Bob_B_Smith.obj',
-  },
-  'carol@example.com': {
-    payload: sha256(Buffer.from('carol@example.com')).slice(0, 16),
-    file: 'cow.carol_example.com.obj',
-  },
-  dave: { payload: '00000000000000d4', file: 'cow.dave.obj' },
+/**
+ * Each copy's file and payload: derived from the key and the id by the core (filled in from its
+ * recipientMessage before the tests), or the CSV's message.
+ */
+const EXPECTED: Record<string, { payload: string; payloadKind: string; file: string }> = {
+  alice: { payload: '', payloadKind: 'derived', file: 'cow.alice.obj' },
+  'Bob "B" Smith': { payload: '', payloadKind: 'derived', file: 'cow.Bob_B_Smith.obj' },
+  'carol@example.com': { payload: '', payloadKind: 'derived', file: 'cow.carol_example.com.obj' },
+  dave: { payload: '00000000000000d4', payloadKind: 'message', file: 'cow.dave.obj' },
 };
+beforeAll(async () => {
+  for (const [id, e] of Object.entries(EXPECTED)) {
+    if (e.payloadKind === 'derived') e.payload = (await recipientMessage(key, id)).slice(4);
+  }
+});
 
 describe('embed --recipients on cow.obj', () => {
   const csv = join(dir, 'buyers.csv');
@@ -116,25 +119,20 @@ describe('embed --recipients on cow.obj', () => {
     },
   );
 
-  it('extract --recipients names whose copy it is, blind and informed', async () => {
-    for (const [id, extra] of [
-      ['carol@example.com', []],
-      ['Bob "B" Smith', ['--original', fixture('cow.obj')]],
+  it('extract --recipients names whose copy it is, blind and informed, from CSV or manifest', async () => {
+    for (const [id, extra, list] of [
+      ['carol@example.com', [], csv],
+      ['Bob "B" Smith', ['--original', fixture('cow.obj')], join(out, 'recipients.json')],
+      ['dave', [], csv], // an own message, read exactly
     ] as const) {
       const suspect = join(out, EXPECTED[id]!.file);
-      const x = lastJson(await meshmarkOk(...namingArgs(suspect, csv, ...extra, '--json')));
-      expect(x).toMatchObject({
-        recipient: id,
-        closestRecipient: id,
-        recipientBitErrors: 0,
-        recipientConclusive: true,
-        recipientCount: 4,
-        recipientsFile: csv,
-      });
-      expect(x.recipientPValue as number).toBeLessThan(1e-6);
-      expect(x.runnerUpBitErrors as number).toBeGreaterThan(10);
-      const words = await meshmarkOk(...namingArgs(suspect, csv));
-      expect(words.stdout).toContain(`recipient: ${id} (0 of 64 bits differ`);
+      const x = lastJson(await meshmarkOk(...namingArgs(suspect, list, ...extra, '--json')));
+      expect(x).toMatchObject({ recipientsFile: list, trace: { named: [id], recipients: 4 } });
+      const best = (x.trace as { results: { id: string; listPValue: number }[] }).results[0]!;
+      expect(best.id).toBe(id);
+      expect(best.listPValue).toBeLessThan(1e-6);
+      const words = await meshmarkOk(...namingArgs(suspect, list, ...extra));
+      expect(words.stdout).toContain(`leaked by ${id} (p-value `);
     }
   });
 
@@ -146,11 +144,10 @@ describe('embed --recipients on cow.obj', () => {
       const x = lastJson(
         await meshmarkOk('extract', suspect, '--key', k, '--recipients', csv, '--json'),
       );
-      expect(x).toMatchObject({ detected: false, recipient: null, recipientConclusive: false });
-      expect(typeof x.closestRecipient).toBe('string');
+      expect(x).toMatchObject({ detected: false, trace: { named: [], recipients: 4 } });
     }
     const words = await meshmarkOk(...namingArgs(fixture('cow.obj'), csv));
-    expect(words.stdout).toMatch(/recipient: none of the 4 in .*buyers\.csv conclusively/);
+    expect(words.stdout).toMatch(/none of the 4 recipients in .*buyers\.csv can be named/);
   });
 
   it('--report writes a JSON verification report with the hashes, never the passphrase', async () => {
@@ -175,8 +172,8 @@ describe('embed --recipients on cow.obj', () => {
       passphrase: 'given, not recorded',
     });
     expect(r.verdict.found).toBe(true);
-    expect(r.verdict.headline).toBe('Marked: this is the copy made for dave.');
-    expect(r.result).toMatchObject({ payload: '00000000000000d4', recipient: 'dave' });
+    expect(r.verdict.headline).toBe('This copy was leaked by dave.');
+    expect(r.result).toMatchObject({ payload: '00000000000000d4', trace: { named: ['dave'] } });
     expect(readdirSync(dir).filter((f) => f.endsWith('.tmp'))).toEqual([]);
   });
 
@@ -205,9 +202,9 @@ describe('a bad recipients list', () => {
   const cases: [string, string, RegExp][] = [
     ['duplicate id', 'id\nalice\nbob\nalice\n', /: line 4: the id 'alice' is already on line 2$/],
     [
-      'ids with the same payload',
-      'id\nabc\nhex:6162630000000000\n',
-      /: line 3: 'hex:6162630000000000' would get the same payload .* as 'abc' on line 2$/,
+      'messages with the same payload',
+      'id,message\nabc,abc\nxyz,hex:6162630000000000\n',
+      /: line 3: 'xyz' would get the same payload .* as 'abc' on line 2$/,
     ],
     ['no id column', 'name,message\nalice,hi\n', /: line 1: the header row has no 'id' column/],
     [
@@ -279,7 +276,7 @@ describe('a bad recipients list', () => {
 
   it('the help texts describe batch mode, --recipients and --report', async () => {
     expect((await meshmarkOk('--help')).stdout).toMatch(/--recipients CSV --out-dir DIR/);
-    expect((await meshmarkOk('embed', '--help')).stdout).toMatch(/first 8 bytes of SHA-256/);
+    expect((await meshmarkOk('embed', '--help')).stdout).toMatch(/derived from SECRET and the id/);
     expect((await meshmarkOk('extract', '--help')).stdout).toMatch(/--report FILE/);
   });
 });
@@ -293,7 +290,7 @@ describe('embed --recipients on glTF', () => {
     await meshmarkOk(...batchArgs(fixture('Duck.glb'), csv, out));
     expect(readdirSync(out).sort()).toEqual(['Duck.ann.glb', 'Duck.ben.glb', 'recipients.json']);
     const x = lastJson(await meshmarkOk(...namingArgs(join(out, 'Duck.ben.glb'), csv, '--json')));
-    expect(x).toMatchObject({ recipient: 'ben', payload: hex('ben') });
+    expect(x).toMatchObject({ trace: { named: ['ben'] } });
   });
 
   it('a .gltf with an external .bin: each copy gets its own rewritten .bin', async () => {
@@ -316,6 +313,6 @@ describe('embed --recipients on glTF', () => {
       join(out, 'duck.ben.bin'),
     ]);
     const x = lastJson(await meshmarkOk(...namingArgs(join(out, 'duck.ann.gltf'), csv, '--json')));
-    expect(x).toMatchObject({ recipient: 'ann', payload: hex('ann') });
+    expect(x).toMatchObject({ trace: { named: ['ann'] } });
   });
 });

@@ -1,6 +1,6 @@
 // The verification report both fronts write (web/common/report.ts), in Node: SHA-256 through
 // WebCrypto, every parameter but the passphrase, the file names of the app's downloads, and an
-// HTML page with every text escaped and nothing to load.
+// HTML page with every text escaped, nothing to load, and every traced recipient's figures.
 
 import { describe, expect, it } from 'vitest';
 import {
@@ -64,10 +64,35 @@ describe('the verification report', () => {
           evidence: 'blind',
           scheme: 'robust',
           pValue: 0.5,
-          recipientCount: 3,
-          recipient: null,
-          closestRecipient: 'alice',
-          recipientBitErrors: 30,
+          trace: {
+            evidence: 'blind',
+            recipients: 2,
+            falseAccusationBound: 1e-6,
+            named: ['<b>alice</b>'],
+            results: [
+              {
+                id: '<b>alice</b>',
+                payload: '0123456789abcdef',
+                derived: true,
+                score: 60.5,
+                pValue: 1e-12,
+                log10PValue: -12,
+                listPValue: 2e-12,
+                named: true,
+              },
+              {
+                id: 'bob',
+                payload: 'fedcba9876543210',
+                derived: false,
+                score: 3.25,
+                pValue: 0.3,
+                log10PValue: -0.52,
+                listPValue: 0.6,
+                named: false,
+              },
+            ],
+            warnings: ['1 of 2 recipients carry a message of their own'],
+          },
         } as CheckResult,
       }),
     );
@@ -76,6 +101,16 @@ describe('the verification report', () => {
     expect(html).not.toMatch(/<script|<img|<link|<iframe/);
     expect(html).toContain('&lt;img src=x&gt;.obj');
     for (const hash of ['ab12', 'cd34', 'ef56']) expect(html).toContain(hash);
-    expect(html).toContain('alice (30 of 64 bits differ)');
+    // Every recipient in the table: id, score, p-value, over the list, verdict; and the bound.
+    expect(html).toContain(
+      '<tr><td>&lt;b&gt;alice&lt;/b&gt;</td><td>60.50</td><td>1e-12</td><td>2e-12</td><td>named</td></tr>',
+    );
+    expect(html).toContain(
+      '<tr><td>bob</td><td>3.250</td><td>0.3</td><td>0.6</td><td>not named</td></tr>',
+    );
+    expect(html).toContain(
+      '<th scope="row">Bound on naming any innocent on the list</th><td>0.000001</td>',
+    );
+    expect(html).toContain('carry a message of their own');
   });
 });

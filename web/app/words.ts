@@ -5,7 +5,6 @@
 import { percent, probability } from '../common/numbers.js';
 import type { CheckResult, Verdict } from '../common/report.js';
 import { listWords, traceWords } from '../common/tracing.js';
-import type { ExtractReport } from '../lib/index.js';
 
 /** "spot.obj" -> "spot.marked.obj"; a name without an extension just gets ".marked". */
 export function markedName(name: string): string {
