@@ -1,7 +1,8 @@
 // The built app in real Chromium: open with the sample, mark it and check the download with the
 // Node library; compare (side by side, swipe, heat-map) and a short robustness run render; verify
-// a marked and an unmarked suspect and download the report; drop a fixture mesh and mark it; bad
-// files are explained; the app reloads offline; no request goes to any other origin.
+// a marked and an unmarked suspect and download the report; trace a buyer's copy from a dropped
+// recipients list; drop a fixture mesh and mark it; bad files are explained; the app reloads
+// offline; no request goes to any other origin.
 // Screenshots of each main view go to test-output/.
 
 import { createHash } from 'node:crypto';
@@ -10,7 +11,13 @@ import { basename, join } from 'node:path';
 import type { Download, Page } from 'playwright-core';
 import { preview, type PreviewServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { attackFile, extractFile, type ExtractReport, type MeshFile } from '../../web/lib/index.js';
+import {
+  attackFile,
+  extractFile,
+  prepareFile,
+  type ExtractReport,
+  type MeshFile,
+} from '../../web/lib/index.js';
 import { foreignRequests, type Browser } from '../helpers/browser.js';
 import { readObj, toOff, toPly, toStl } from '../helpers/convert.js';
 import { glbToGltf } from '../helpers/gltf.js';
@@ -326,6 +333,50 @@ describe('the app', () => {
     expect(words).toContain('No mark made with this passphrase was found');
     expect(await page.textContent('#verdict-figures')).toMatch(/\d+ of 64 bits differ/);
     await screenshot('9-unmarked', '#verify');
+  });
+
+  it('names the buyer who leaked a copy from a dropped recipients list, and reports every one', async () => {
+    // Ten buyers' copies of cow.obj, marked by the Node library with their derived payloads.
+    const ids = Array.from({ length: 10 }, (_, i) => `buyer${i}`);
+    const cow = new Uint8Array(readFileSync(fixture('cow.obj')));
+    const prepared = await prepareFile(cow, 'cow.obj');
+    const leak = join(outputDir(), 'cow.buyer4.obj');
+    try {
+      writeFileSync(leak, prepared.embedFile({ key: KEY, recipient: 'buyer4' }).bytes);
+    } finally {
+      prepared.dispose();
+    }
+    const csv = join(outputDir(), 'buyers.csv');
+    writeFileSync(csv, `id\n${ids.join('\n')}\n`);
+    const expected = await page.inputValue('#verify-message');
+    await page.fill('#verify-message', '');
+    await drop('#recipients-drop', [csv]);
+    await expect.poll(() => page.textContent('#recipients-file-name')).toBe('buyers.csv');
+    const words = await verify(leak, KEY, fixture('cow.obj'));
+    expect(words).toContain('This copy was leaked by buyer4.');
+    expect(await page.textContent('#verdict-figures')).toContain('buyer4 (of 10 on the list)');
+    await screenshot('9b-traced', '#verify');
+
+    const report = JSON.parse(
+      readFileSync(await save(await downloadOn('#verify-report-button')), 'utf8'),
+    );
+    expect(report.files.recipients).toMatchObject({ name: 'buyers.csv' });
+    expect(report.result.trace).toMatchObject({ named: ['buyer4'], recipients: 10 });
+    expect(report.result.trace.results).toHaveLength(10);
+    const html = readFileSync(await save(await downloadOn('#verify-report-html')), 'utf8');
+    for (const id of ids) expect(html).toContain(`<td>${id}</td>`);
+
+    // Another buyer's list does not name anyone; without the list, the plain verdict is back.
+    writeFileSync(csv, 'id\nsomeone\nelse\n');
+    await page.setInputFiles('#recipients-file', csv);
+    expect(await verify(leak, KEY, fixture('cow.obj'))).toContain(
+      'No buyer on the list can be named',
+    );
+    await page.click('#recipients-clear');
+    expect(await page.textContent('#recipients-file-name')).toBe('No recipients list');
+    expect(await verify(leak, KEY, fixture('cow.obj'))).toContain('Marked: this model carries');
+    await page.click('#original-clear');
+    await page.fill('#verify-message', expected);
   });
 
   it('marks a dropped fixture mesh and downloads it with its own name', async () => {
