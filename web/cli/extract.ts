@@ -49,7 +49,7 @@ function traceLines(trace: TraceReport, list: string): string[] {
     );
   }
   lines.push(
-    `  innocents named: chance at most ${bound} over the list (${trace.evidence} evidence)`,
+    `  chance of naming an innocent: at most ${bound} over the list (${trace.evidence} evidence)`,
   );
   for (const r of trace.results) {
     if (r.note !== undefined) lines.push(`  not named: ${r.id}: ${r.note}`);
