@@ -245,12 +245,16 @@ describe('from Node', () => {
         consumer,
       ).stdout,
     );
-    expect(found).toMatchObject({ detected: true, message: 'bob', evidence: 'informed' });
-    // Each copy carries its own buyer: alice's copy read back does not say bob.
+    expect(found).toMatchObject({ detected: true, evidence: 'informed' });
+    // Each copy names its own buyer: the list the example wrote traces alice's copy to alice.
     const other = lastJson(
-      mustRun(cli, ['extract', 'out/cow.alice.obj', '--key', KEY, '--json'], consumer).stdout,
+      mustRun(
+        cli,
+        ['extract', 'out/cow.alice.obj', '--key', KEY, '--recipients', 'out/buyers.csv', '--json'],
+        consumer,
+      ).stdout,
     );
-    expect(other).toMatchObject({ detected: true, message: 'alice' });
+    expect(other).toMatchObject({ detected: true, trace: { named: ['alice'], recipients: 2 } });
   });
 });
 
