@@ -1,7 +1,8 @@
 // Tracing through the built CLI (issue 20): 50 buyers' copies of cow.obj marked by batch mode with
 // derived payloads; a leaked copy under noise is named, a vertex-wise mean of two copies names only
 // its colluders, an unmarked file and a wrong key name nobody, and an old-style manifest (the id
-// as text for payload, no payloadKind) still traces its buyer.
+// as text for payload, no payloadKind) still traces its buyer; and the owner's own mark is found
+// by the test of --message where its bits do not all read back.
 
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -206,5 +207,30 @@ describe('an old-style manifest', () => {
     const t = await trace(copy('buyer0042'), stripped);
     expect(t.named).toEqual(['buyer0042']);
     expect(t.results.every((r) => r.derived)).toBe(true);
+  });
+});
+
+describe("the owner's own mark", () => {
+  it('is reported present by the test of --message where its bits do not all read back', async () => {
+    const marked = join(dir, 'cow.owner.obj');
+    const noisy = join(dir, 'cow.owner.noisy.obj');
+    await meshmarkOk('embed', cow, marked, '--key', key, '--message', 'owner');
+    await meshmarkOk('attack', 'noise', '0.2', marked, noisy);
+    const args = ['extract', noisy, '--key', key, '--original', cow, '--message', 'owner'];
+    const x = lastJson(await meshmarkOk(...args, '--json'));
+    expect(x).toMatchObject({ messageFound: true, detected: true, evidence: 'informed' });
+    expect(x.bitErrors as number).toBeGreaterThan(0);
+    expect(x.messagePValue as number).toBeLessThan(1e-6);
+    const report = join(dir, 'owner.json');
+    const words = await meshmarkOk(...args, '--report', report);
+    expect(words.stdout).toMatch(/: mark of --message found \(p-value [0-9.e-]+, informed\)/);
+    expect(words.stdout).toMatch(
+      /the owner's mark "owner" is present .*, though \d+ of its 64 bits/,
+    );
+    const verdict = (JSON.parse(readFileSync(report, 'utf8')) as { verdict: object }).verdict;
+    expect(verdict).toMatchObject({
+      found: true,
+      headline: "Marked: the owner's mark “owner” is in this model.",
+    });
   });
 });

@@ -24,6 +24,11 @@ import { UsageError, type ExtractArgs } from './usage.js';
 import { verdict } from './verdict.js';
 
 function verdictLine(report: ExtractReport): string {
+  // Found by the test of --message: its bound is the one that counts (the undirected read's
+  // p-value can be large where the bits do not all decode).
+  if (report.messageFound === true) {
+    return `mark of --message found (p-value ${probability(report.messagePValue ?? 1)}, ${report.evidence})`;
+  }
   const how = `p-value ${probability(report.pValue)}, ${report.evidence}`;
   return report.detected ? `mark found (${how})` : `no mark found for this key (${how})`;
 }
@@ -150,17 +155,24 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
   }
   print(`${args.suspect}: ${verdictLine(found)} in ${seconds(elapsed)}`);
   if (found.detected) {
-    const text = found.message === null ? '' : `message ${JSON.stringify(found.message)}, `;
-    print(`  ${text}payload ${found.payload}`);
+    // A payload read with bit errors is not the message: it is shown in hex only.
+    const exact = found.bitErrors === undefined || found.bitErrors === 0;
+    const text =
+      found.message === null || !exact ? '' : `message ${JSON.stringify(found.message)}, `;
+    print(`  ${text}payload ${exact ? '' : 'read '}${found.payload}`);
   }
   if (found.bitErrors !== undefined) {
     print(`  ${found.bitErrors} of 64 bits differ from --message`);
   }
   if (found.messageFound !== undefined && args.message !== undefined) {
     const p = `p-value ${probability(found.messagePValue ?? 1)}`;
+    const wrong =
+      found.bitErrors !== undefined && found.bitErrors > 0
+        ? `, though ${found.bitErrors} of its 64 bits read wrong`
+        : '';
     print(
       found.messageFound
-        ? `  the mark of ${JSON.stringify(args.message)} is present (${p}, bit errors or not)`
+        ? `  the owner's mark ${JSON.stringify(args.message)} is present (${p})${wrong}`
         : `  the mark of ${JSON.stringify(args.message)} is not shown to be present (${p})`,
     );
   }

@@ -35,8 +35,7 @@ export function verdict(result: CheckResult, expected?: string): Verdict {
       headline: `Marked: the owner's mark “${expected}” is in this model.`,
       detail:
         `The mark was made with this passphrase${against}: ${decoded} (a model without this ` +
-        `mark scores this well against it with a chance of ${probability(result.messagePValue ?? 1)}). ` +
-        chance,
+        `mark scores this well against it with a chance of ${probability(result.messagePValue ?? 1)}).`,
     };
   }
   const what =
