@@ -270,6 +270,11 @@ describe('a bad recipients list', () => {
       expect(run.code).toBe(1);
       expect(run.stderr).toMatch(pattern);
     }
+    const manifest = join(dir, 'copies.json');
+    writeFileSync(manifest, '{"copies":[{"id":"ann","payload":"0123456789abcdef"}]}');
+    const again = await meshmark(...batchArgs(input, manifest, join(dir, 'never-manifest')));
+    expect(again.code).toBe(1);
+    expect(again.stderr).toMatch(/is a batch manifest; batch mode marks from the recipients CSV/);
     const x = await meshmark(...namingArgs(input, csv, '--message', 'x'));
     expect(x.stderr).toMatch(/--recipients and --message exclude each other/);
   });

@@ -69,6 +69,12 @@ export async function runBatch(args: BatchArgs, print: (line: string) => void): 
   const input = await readInput(args.input);
   const siblings = await readSiblings(args.input, input);
   const { recipients, bytes: csvBytes } = await readRecipients(args.recipients);
+  if (recipients.some((r) => r.line === 0)) {
+    // A manifest lists copies already made; new copies are made from the list a shop keeps.
+    throw new CliError(
+      `${args.recipients}: is a batch manifest; batch mode marks from the recipients CSV`,
+    );
+  }
   const names = outputNames(args.input, args.recipients, recipients);
   const inputs = [
     args.input,
