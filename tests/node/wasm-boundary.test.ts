@@ -115,7 +115,7 @@ describe('the module after errors', () => {
     });
     expect(found).toMatchObject({ detected: true, message: 'hi', bitErrors: 0, evidence: 'blind' });
 
-    // Repeated embeds must not grow wasm memory without bound: EmbedOutput is freed each time.
+    // Repeated embeds must not grow wasm memory without bound: FileOutput is freed each time.
     const after = wasmMemoryBytes();
     for (let i = 0; i < 3; i++) await embedFile(spot, 'spot.obj', options);
     expect(wasmMemoryBytes()).toBeLessThanOrEqual(after * 1.5);

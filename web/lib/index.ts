@@ -7,8 +7,8 @@ export type {
   EmbedReport,
   ExtractReport,
   QuantizationCheck,
+  RegistrationTransform,
   SoftEvidence,
-  TransformReport,
 } from './reports.js';
 export type { MeshFile } from './mesh-file.js';
 export { embedFile } from './embed.js';
