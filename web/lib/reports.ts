@@ -73,8 +73,17 @@ export interface ExtractReport {
   pValue: number;
   /** Bits that differ from `options.message`, when it was given. */
   bitErrors?: number;
-  /** Chance of at least this many matching bits by luck, when a message was given. */
+  /**
+   * When a message was given: a bound on the chance that a file without this key's mark of that
+   * message (unmarked, or marked under another key) scores as high against its codeword. A
+   * candidate test on the soft evidence, so it holds where the 64 bits cannot be decoded.
+   */
   messagePValue?: number;
+  /**
+   * When a message was given: whether its mark is present (`messagePValue` at most 1e-6).
+   * `detected` is then true as well, even when the payload read differs from the message.
+   */
+  messageFound?: boolean;
   /** "blind" (suspect alone) or "informed" (against the original). */
   evidence: 'blind' | 'informed';
   /** Scheme used. */
@@ -96,4 +105,15 @@ export interface ExtractReport {
   erasedVertices?: number;
   /** Informed: the registration's transform of the suspect onto the original. */
   transform?: RegistrationTransform;
+  /** The robust scheme's soft evidence, which tracing tests recipients against. */
+  soft?: SoftEvidence;
+}
+
+/** One soft value per transmitted bit of a robust read, positive where it reads 1. */
+export interface SoftEvidence {
+  /** "informed": the 210 coded bits; "blind": the 64 payload bits. */
+  layer: 'informed' | 'blind';
+  values: number[];
+  /** Blind: the prior weight of the reading's quantizer level; 1 for informed evidence. */
+  weight: number;
 }
