@@ -1,5 +1,5 @@
 // `npm test`: installs what is missing, builds, then runs every check: the crate's tests,
-// clippy and rustfmt, ESLint, Prettier, the TypeScript checks, and Vitest (Node tests and browser
+// clippy, rustfmt and rustdoc (no warnings), the layout rules (scripts/check-layout.mjs), ESLint, Prettier, the TypeScript checks, and Vitest (Node tests and browser
 // tests in Chromium). Every check runs even after a failure; any failure makes the exit non-zero.
 
 import { build } from './build.mjs';
@@ -13,6 +13,8 @@ const checks = [
   ['cargo test', 'cargo', ['test', '--release'], crateDir],
   ['cargo clippy', 'cargo', ['clippy', '--', '-D', 'warnings'], crateDir],
   ['cargo fmt', 'cargo', ['fmt', '--check'], crateDir],
+  ['cargo doc', 'cargo', ['doc', '--no-deps', '--lib'], crateDir, { RUSTDOCFLAGS: '-D warnings' }],
+  ['check:layout', 'node', ['scripts/check-layout.mjs']],
   ['eslint', bin('eslint'), ['.']],
   ['prettier', bin('prettier'), ['--check', '.']],
   ['tsc (app)', bin('tsc'), ['-p', 'web/app/tsconfig.json']],
@@ -22,9 +24,16 @@ const checks = [
 ];
 
 const failed = [];
-for (const [name, cmd, args, cwd] of checks) {
+for (const [name, cmd, args, cwd, env] of checks) {
   console.log(`\n=== ${name}`);
-  if (!run(cmd, args, cwd === undefined ? {} : { cwd })) failed.push(name);
+  if (
+    !run(cmd, args, {
+      ...(cwd === undefined ? {} : { cwd }),
+      ...(env === undefined ? {} : { env }),
+    })
+  ) {
+    failed.push(name);
+  }
 }
 console.log(
   `\nnpm test: ${failed.length === 0 ? 'all checks passed' : `failed: ${failed.join(', ')}`}`,

@@ -139,7 +139,7 @@ impl Prepared {
         Ok(out)
     }
 
-    /// Marks a copy of the prepared file and writes it in its own format (see [`embed_files`]).
+    /// Marks a copy of the prepared file and writes it in its own format (see [`embed_files`](super::embed_files)).
     pub fn embed_files(
         &mut self,
         opts: &EmbedOptions,

@@ -1,6 +1,6 @@
 //! The WebAssembly surface every JS front calls (app, library, CLI, workers): thin wrappers over
 //! [`crate::pipeline`]. Meshes and files cross as bytes or flat arrays, reports as JSON text; every
-//! error becomes a JS exception "[CODE] message", never a trap.
+//! error becomes a JS exception `"[CODE] message"`, never a trap.
 //!
 //! May use: `pipeline`, and for the tools beside it `attack`, `spectral` (a worker's patch job),
 //! `schemes` (a recipient's payload), `io`, `mesh`, `error`. Nothing in the core uses this.

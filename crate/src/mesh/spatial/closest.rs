@@ -12,7 +12,7 @@ pub(super) const LINE_EPS: f64 = 1e-9;
 /// misses it or runs within about 1e-12 rad of its plane. Möller–Trumbore without back-face
 /// culling, with a relative slack of 1e-9 on the barycentric coordinates so that a line through
 /// a shared edge or vertex hits at least one of the triangles there. This is the exact test
-/// [`TriangleBvh::line_nearest`] applies.
+/// [`TriangleBvh::line_nearest`](super::TriangleBvh::line_nearest) applies.
 pub fn line_triangle(o: [f64; 3], d: [f64; 3], a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> Option<f64> {
     line_triangle_n(o, d, dot(d, d).sqrt(), a, b, c)
 }

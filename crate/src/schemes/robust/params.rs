@@ -17,7 +17,7 @@ pub const HARMONICS: usize = 40;
 const CARRIERS_PER_BIT: usize = 16;
 
 /// Carrier band of a patch of `n` vertices in a mesh of `patches` patches: the lowest
-/// [`HARMONICS`], widened on small meshes so every bit gets about [`CARRIERS_PER_BIT`], and never
+/// [`HARMONICS`], widened on small meshes so every bit gets about `CARRIERS_PER_BIT` (16), and never
 /// more than a quarter of the patch's spectrum, which keeps the mark smooth.
 pub fn band(n: usize, patches: usize) -> usize {
     let want = (CARRIERS_PER_BIT * PAYLOAD_BITS).div_ceil(patches.max(1));

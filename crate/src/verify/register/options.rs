@@ -2,7 +2,7 @@
 
 use crate::numeric::similarity::Similarity;
 
-/// Tuning of [`Reference::register`]; the defaults suit meshes of a few hundred to a million
+/// Tuning of [`Reference::register`](super::Reference::register); the defaults suit meshes of a few hundred to a million
 /// vertices.
 #[derive(Debug, Clone)]
 pub struct RegisterOptions {
