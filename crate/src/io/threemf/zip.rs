@@ -309,15 +309,15 @@ impl Archive {
             let rec = rebase(e.central);
             if let Some(&(_, crc, csize, size)) = new_fields.iter().find(|f| f.0 == k) {
                 patch_u32(&mut out, rec + 16, crc);
-                patch_field(&mut out, rec, e.central_sizes[1], csize, |at| rebase(at));
-                patch_field(&mut out, rec, e.central_sizes[0], size, |at| rebase(at));
+                patch_field(&mut out, rec, e.central_sizes[1], csize, rebase);
+                patch_field(&mut out, rec, e.central_sizes[0], size, rebase);
             }
             let new_local = moved(e.local);
             if new_local != e.local {
                 if new_local > u32::MAX as u64 && matches!(e.central_offset, Field::Fixed(_)) {
                     return Err(err("the rewritten archive needs zip64 offsets its headers lack"));
                 }
-                patch_field(&mut out, rec, e.central_offset, new_local, |at| rebase(at));
+                patch_field(&mut out, rec, e.central_offset, new_local, rebase);
             }
         }
         let eocd = rebase(self.eocd);
