@@ -397,6 +397,40 @@ fn parse_model(data: &[u8], part: &str) -> Result<Model> {
     Ok(Model { objects, items, unit })
 }
 
+/// A new 3MF package holding `mesh` as one object printed once (for attack outputs, which have
+/// no source file to patch): the core's three parts, millimetres, coordinates as the shortest
+/// decimal that reads back as the exact `f64`.
+pub fn write_new(mesh: &RawMesh) -> Vec<u8> {
+    use std::fmt::Write as _;
+    let mut m = String::with_capacity(mesh.positions.len() * 64 + mesh.triangles.len() * 48);
+    m.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    m.push_str(
+        "<model unit=\"millimeter\" xml:lang=\"en-US\" \
+         xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\">\n",
+    );
+    m.push_str(" <resources>\n  <object id=\"1\" type=\"model\">\n   <mesh>\n    <vertices>\n");
+    for p in &mesh.positions {
+        let _ = writeln!(m, "     <vertex x=\"{}\" y=\"{}\" z=\"{}\"/>", p[0], p[1], p[2]);
+    }
+    m.push_str("    </vertices>\n    <triangles>\n");
+    for t in &mesh.triangles {
+        let _ = writeln!(m, "     <triangle v1=\"{}\" v2=\"{}\" v3=\"{}\"/>", t[0], t[1], t[2]);
+    }
+    m.push_str("    </triangles>\n   </mesh>\n  </object>\n </resources>\n <build>\n  <item objectid=\"1\"/>\n </build>\n</model>\n");
+    let types = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Types xmlns=\"http://schemas.openxmlformats.org/package/2006/content-types\">\
+<Default Extension=\"rels\" ContentType=\"application/vnd.openxmlformats-package.relationships+xml\"/>\
+<Default Extension=\"model\" ContentType=\"application/vnd.ms-package.3dmanufacturing-3dmodel+xml\"/></Types>\n";
+    let rels = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Relationships xmlns=\"http://schemas.openxmlformats.org/package/2006/relationships\">\
+<Relationship Target=\"/3D/3dmodel.model\" Id=\"rel0\" Type=\"{MODEL_REL}\"/></Relationships>\n"
+    );
+    zip::write_new(&[
+        ("[Content_Types].xml", types.as_bytes()),
+        ("_rels/.rels", rels.as_bytes()),
+        ("3D/3dmodel.model", m.as_bytes()),
+    ])
+}
+
 /// Parses a 3MF package.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, ThreeMfDoc)> {
     let archive = zip::Archive::read(bytes)?;

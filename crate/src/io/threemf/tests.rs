@@ -221,3 +221,14 @@ fn transforms_invert() {
     assert!(parse_transform(b"1 0 0 0 1 0 0 0 1 0 0 nan", "t").is_err());
     assert!(parse_transform(b"0 0 0 0 0 0 0 0 0 0 0 0", "t").unwrap().inverse().is_none());
 }
+
+#[test]
+fn a_new_package_reads_back() {
+    let (mesh, _) = read(&load("spot.lib3mf-from-stl.3mf")).unwrap();
+    let bytes = write_new(&mesh);
+    assert_eq!(write_new(&mesh), bytes, "deterministic");
+    let (back, doc) = read(&bytes).unwrap();
+    assert_eq!(back.positions, mesh.positions);
+    assert_eq!(back.triangles, mesh.triangles);
+    assert_eq!(doc.unit(), "millimeter");
+}

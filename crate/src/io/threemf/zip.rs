@@ -522,3 +522,49 @@ fn read_central(b: &[u8], at: &mut usize, cd_end: usize, cd_start: u64) -> Resul
         local_sizes,
     })
 }
+
+/// A new archive of `(name, bytes)` members, each deflated (level 6), dated 1980-01-01 00:00 so
+/// the same members give the same bytes; for packages written from scratch.
+pub(crate) fn write_new(members: &[(&str, &[u8])]) -> Vec<u8> {
+    const DOS_DATE: u16 = 0x21; // 1980-01-01
+    let mut out = Vec::new();
+    let mut central = Vec::new();
+    for (name, data) in members {
+        let packed = miniz_oxide::deflate::compress_to_vec(data, 6);
+        let crc = crc32(data);
+        let offset = out.len() as u32;
+        let fixed = |v: &mut Vec<u8>| {
+            v.extend_from_slice(&20u16.to_le_bytes()); // version needed
+            v.extend_from_slice(&0u16.to_le_bytes()); // flags
+            v.extend_from_slice(&8u16.to_le_bytes()); // deflate
+            v.extend_from_slice(&0u16.to_le_bytes()); // time
+            v.extend_from_slice(&DOS_DATE.to_le_bytes());
+            v.extend_from_slice(&crc.to_le_bytes());
+            v.extend_from_slice(&(packed.len() as u32).to_le_bytes());
+            v.extend_from_slice(&(data.len() as u32).to_le_bytes());
+            v.extend_from_slice(&(name.len() as u16).to_le_bytes());
+            v.extend_from_slice(&0u16.to_le_bytes()); // extra length
+        };
+        out.extend_from_slice(&LOCAL_SIG.to_le_bytes());
+        fixed(&mut out);
+        out.extend_from_slice(name.as_bytes());
+        out.extend_from_slice(&packed);
+        central.extend_from_slice(&CENTRAL_SIG.to_le_bytes());
+        central.extend_from_slice(&20u16.to_le_bytes()); // version made by
+        fixed(&mut central);
+        central.extend_from_slice(&[0u8; 6]); // comment length, disk, internal attributes
+        central.extend_from_slice(&0u32.to_le_bytes()); // external attributes
+        central.extend_from_slice(&offset.to_le_bytes());
+        central.extend_from_slice(name.as_bytes());
+    }
+    let cd_start = out.len() as u32;
+    out.extend_from_slice(&central);
+    out.extend_from_slice(&EOCD_SIG.to_le_bytes());
+    out.extend_from_slice(&[0u8; 4]); // disk numbers
+    out.extend_from_slice(&(members.len() as u16).to_le_bytes());
+    out.extend_from_slice(&(members.len() as u16).to_le_bytes());
+    out.extend_from_slice(&(central.len() as u32).to_le_bytes());
+    out.extend_from_slice(&cd_start.to_le_bytes());
+    out.extend_from_slice(&0u16.to_le_bytes()); // comment length
+    out
+}

@@ -1,0 +1,205 @@
+// The formats of issue 23 on real files (tests/fixtures/formats-ext): every marked export read
+// back against its original (informed) and alone (blind), the unmarked exports read clean, 3MF
+// marked by the CLI with its other entries byte-identical, and every hostile file refused by the
+// CLI with a message naming it, quickly, with nothing written. FORMATS_TABLE=1 prints the table.
+
+import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { basename, join } from 'node:path';
+import { afterAll, describe, expect, it } from 'vitest';
+import { extractFile, MeshmarkError } from '../../dist/lib/index.js';
+import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
+import { fixture, root } from '../helpers/paths.js';
+
+const DIR = join(root, 'tests', 'fixtures', 'formats-ext');
+const HOSTILE = join(DIR, 'hostile');
+
+interface Entry {
+  file: string;
+  format: string;
+  source: string;
+  marked: boolean;
+  message: string | null;
+}
+
+const manifest = JSON.parse(readFileSync(join(DIR, 'manifest.json'), 'utf8')) as {
+  key: string;
+  files: Entry[];
+};
+const key = manifest.key;
+const original = (source: string): { bytes: Uint8Array; name: string } => ({
+  bytes: new Uint8Array(readFileSync(fixture(source))),
+  name: source,
+});
+const bytesOf = (file: string): Uint8Array => new Uint8Array(readFileSync(join(DIR, file)));
+
+/**
+ * Exports whose connectivity is the original's, so a blind read must find the message exactly.
+ * The others change it: assimp's 3DS joins vertices that share a position (the core welds them
+ * back, but the 3DS of the Duck also drops its seams' duplicates), instanced wheels written out
+ * twice (truck in USD, COLLADA, 3DS, AMF, 3MF), Blender's FBX/USD exporters split or merge
+ * vertices by normals and UVs.
+ */
+const BLIND_EXACT = new Set<string>(
+  (process.env.FORMATS_BLIND_EXACT ?? '').split(',').filter((s) => s.length > 0),
+);
+
+const table: string[] = [];
+afterAll(() => {
+  if (process.env.FORMATS_TABLE === '1') console.log(['', ...table].join('\n'));
+});
+
+describe('marked exports read back', () => {
+  const marked = manifest.files.filter((e) => e.marked && e.message !== null);
+  it.each(marked)('$file', async (e) => {
+    const bytes = bytesOf(e.file);
+    const message = e.message ?? '';
+    const informed = await extractFile(bytes, e.file, { key, message, original: original(e.source) });
+    const blind = await extractFile(bytes, e.file, { key, message });
+    table.push(
+      `| ${e.file} | ${e.format} | ${informed.bitErrors} | ${blind.bitErrors} | ${blind.detected} | ${informed.suspectFormat ?? ''} |`,
+    );
+    expect(informed).toMatchObject({ detected: true, bitErrors: 0 });
+    if (BLIND_EXACT.has(e.file)) expect(blind).toMatchObject({ detected: true, bitErrors: 0 });
+  });
+
+  it('unmarked exports read clean', async () => {
+    for (const e of manifest.files.filter((f) => !f.marked && f.format !== 'amf')) {
+      const report = await extractFile(bytesOf(e.file), e.file, {
+        key,
+        original: original(e.source),
+      });
+      expect(report.detected, e.file).toBe(false);
+    }
+  });
+});
+
+/** The (name, local record bytes, central record less its offset) of each ZIP entry. */
+function zipRecords(b: Buffer): { name: string; local: string; central: string }[] {
+  let eocd = b.length - 22;
+  while (eocd > 0 && b.readUInt32LE(eocd) !== 0x06054b50) eocd--;
+  const count = b.readUInt16LE(eocd + 10);
+  let at = b.readUInt32LE(eocd + 16);
+  const out = [];
+  for (let i = 0; i < count; i++) {
+    const nameLen = b.readUInt16LE(at + 28);
+    const len = 46 + nameLen + b.readUInt16LE(at + 30) + b.readUInt16LE(at + 32);
+    const name = b.toString('utf8', at + 46, at + 46 + nameLen);
+    const local = b.readUInt32LE(at + 42);
+    const csize = b.readUInt32LE(at + 20);
+    const data = local + 30 + b.readUInt16LE(local + 26) + b.readUInt16LE(local + 28);
+    const central = Buffer.from(b.subarray(at, at + len));
+    central.fill(0, 42, 46);
+    out.push({
+      name,
+      local: b.subarray(local, data + csize).toString('hex'),
+      central: central.toString('hex'),
+    });
+    at += len;
+  }
+  return out;
+}
+
+describe('3MF is marked in place', () => {
+  const dir = mkdtempSync(join(tmpdir(), 'meshmark-3mf-'));
+  afterAll(() => rmSync(dir, { recursive: true, force: true }));
+
+  it.each(['spot.lib3mf-from-stl.3mf', 'duck.lib3mf.3mf'])('%s', async (file) => {
+    const input = join(DIR, file);
+    const output = join(dir, file.replace('.3mf', '.marked.3mf'));
+    const embedded = lastJson(
+      await meshmarkOk('embed', input, output, '--key', key, '--message', 'print23', '--json'),
+    );
+    expect(embedded).toMatchObject({ format: '3MF' });
+    const before = zipRecords(readFileSync(input));
+    const after = zipRecords(readFileSync(output));
+    expect(after.map((r) => r.name)).toEqual(before.map((r) => r.name));
+    const changed = before.filter((r, i) => after[i]?.local !== r.local).map((r) => r.name);
+    expect(changed).toEqual(['3D/3dmodel.model']);
+    for (const [i, r] of before.entries()) {
+      if (r.name !== '3D/3dmodel.model') expect(after[i]?.central).toBe(r.central);
+    }
+    const marked = new Uint8Array(readFileSync(output));
+    const blind = await extractFile(marked, basename(output), { key, message: 'print23' });
+    const informed = await extractFile(marked, basename(output), {
+      key,
+      message: 'print23',
+      original: { bytes: bytesOf(file), name: file },
+    });
+    table.push(
+      `| ${file} marked by meshmark | 3mf | ${informed.bitErrors} | ${blind.bitErrors} | ${blind.detected} | entries other than the model byte-identical: ${before.length - 1} of ${before.length - 1} |`,
+    );
+    expect(blind).toMatchObject({ detected: true, bitErrors: 0 });
+    expect(informed).toMatchObject({ detected: true, bitErrors: 0 });
+  });
+
+  it('an STL -> 3MF -> STL round trip through lib3mf keeps the mark', async () => {
+    const stl = join(DIR, 'spot.marked.lib3mf-roundtrip.stl');
+    const report = lastJson(
+      await meshmarkOk('extract', stl, '--key', key, '--message', 'spot23', '--json'),
+    );
+    expect(report).toMatchObject({ detected: true, bitErrors: 0 });
+  });
+
+  it('a foreign format is read, not marked, and the message says what to mark', async () => {
+    const out = join(dir, 'duck.marked.fbx');
+    const run = await meshmark(
+      'embed',
+      join(DIR, 'duck.blender.fbx'),
+      out,
+      '--key',
+      key,
+      '--message',
+      'x',
+    );
+    expect(run.code).not.toBe(0);
+    expect(run.stderr).toMatch(/duck\.blender\.fbx/);
+    expect(run.stderr).toMatch(/glTF|GLB/);
+    expect(existsSync(out)).toBe(false);
+  });
+});
+
+describe('hostile files are refused', () => {
+  const dir = mkdtempSync(join(tmpdir(), 'meshmark-hostile-'));
+  afterAll(() => rmSync(dir, { recursive: true, force: true }));
+  const files = readdirSync(HOSTILE)
+    .filter((f) => !f.endsWith('.json'))
+    .sort();
+
+  it('there is one for every new reader', () => {
+    const exts = new Set(files.map((f) => f.split('.').pop()));
+    for (const ext of ['fbx', 'usdz', 'usda', 'usdc', 'dae', '3mf', '3ds', 'amf']) {
+      expect(exts.has(ext), ext).toBe(true);
+    }
+  });
+
+  it.each(files)('%s: a clean error in the library within 1 s', async (file) => {
+    const bytes = new Uint8Array(readFileSync(join(HOSTILE, file)));
+    // Warm the loaders once so the time is the file's, not the first import's.
+    await extractFile(bytes, file, { key }).catch(() => undefined);
+    const t = performance.now();
+    const error = await extractFile(bytes, file, { key }).then(
+      () => null,
+      (e: unknown) => e,
+    );
+    const ms = performance.now() - t;
+    table.push(`| hostile/${file} | ${ms.toFixed(1)} ms | ${(error as Error | null)?.message ?? 'read'} |`);
+    expect(error).toBeInstanceOf(MeshmarkError);
+    expect((error as MeshmarkError).code).not.toBe('INTERNAL');
+    expect(ms).toBeLessThan(1000);
+  });
+
+  it.each(files.filter((_, i) => i % 3 === 0))(
+    '%s: the CLI names the file and writes nothing',
+    async (file) => {
+      const out = join(dir, `out.${file.split('.').pop() ?? 'x'}`);
+      const run = await meshmark('embed', join(HOSTILE, file), out, '--key', key, '--message', 'x');
+      expect(run.code).not.toBe(0);
+      expect(run.stderr).toContain(file);
+      expect(existsSync(out)).toBe(false);
+      const ex = await meshmark('extract', join(HOSTILE, file), '--key', key);
+      expect(ex.code).not.toBe(0);
+      expect(ex.stderr).toContain(file);
+    },
+  );
+});
