@@ -88,7 +88,7 @@ impl fmt::Display for MeshmarkError {
         match self {
             UnknownFormat { hint } => write!(
                 f,
-                "unknown mesh format ({hint}); meshmark reads OBJ, PLY, OFF, STL, glTF and GLB"
+                "unknown mesh format ({hint}); meshmark reads OBJ, PLY, OFF, STL, glTF, GLB and 3MF (and, in the JavaScript fronts, FBX, USD, COLLADA, 3DS and AMF)"
             ),
             Parse { format, detail } => write!(f, "not a valid {format} file: {detail}"),
             CountTooLarge { format, what, declared, possible } => write!(

@@ -3,7 +3,7 @@
 
 use super::gltf::{self, OutputFile};
 use super::kind::{detect, FormatKind};
-use super::{obj, off, ply, stl};
+use super::{obj, off, ply, stl, threemf};
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::RawMesh;
 
@@ -22,6 +22,7 @@ enum Inner {
     Off(off::OffDoc),
     Stl(stl::StlDoc),
     Gltf(gltf::GltfDoc),
+    ThreeMf(threemf::ThreeMfDoc),
 }
 
 /// Reads a file's bytes; `name` decides the format (by extension, else by content) and appears
@@ -58,6 +59,10 @@ pub fn read_set(name: &str, bytes: &[u8], siblings: &[(String, Vec<u8>)]) -> Res
         FormatKind::Glb | FormatKind::Gltf => {
             let (m, d) = gltf::read(bytes, kind == FormatKind::Glb, siblings)?;
             (m, Inner::Gltf(d))
+        }
+        FormatKind::ThreeMf => {
+            let (m, d) = threemf::read(bytes)?;
+            (m, Inner::ThreeMf(d))
         }
     };
     Ok(Document { kind, mesh, inner })
@@ -119,6 +124,7 @@ impl Document {
             Inner::Off(d) => d.write(original, positions),
             Inner::Stl(d) => d.write(original, positions),
             Inner::Gltf(d) => return d.write_files(original, positions, main_name),
+            Inner::ThreeMf(d) => d.write(original, positions)?,
         };
         Ok(vec![OutputFile { name: main_name.to_string(), bytes }])
     }

@@ -19,6 +19,7 @@ pub fn write_new(kind: FormatKind, mesh: &RawMesh) -> Vec<u8> {
         FormatKind::Stl => stl(mesh),
         FormatKind::Glb => super::gltf::new_glb(mesh),
         FormatKind::Gltf => super::gltf::new_gltf(mesh),
+        FormatKind::ThreeMf => super::threemf::write_new(mesh),
     }
 }
 
@@ -102,9 +103,15 @@ mod tests {
     #[test]
     fn every_format_reads_back_the_mesh() {
         let mesh = tet();
-        for kind in
-            [FormatKind::Obj, FormatKind::Off, FormatKind::Ply, FormatKind::Stl, FormatKind::Glb, FormatKind::Gltf]
-        {
+        for kind in [
+            FormatKind::Obj,
+            FormatKind::Off,
+            FormatKind::Ply,
+            FormatKind::Stl,
+            FormatKind::Glb,
+            FormatKind::Gltf,
+            FormatKind::ThreeMf,
+        ] {
             let bytes = write_new(kind, &mesh);
             let doc = super::super::read(&format!("t.{}", kind.extension()), &bytes).unwrap();
             assert_eq!(doc.kind(), kind);

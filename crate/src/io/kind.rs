@@ -1,7 +1,7 @@
 //! Which format a file is: the formats meshmark reads and writes, told from the file name's
 //! extension, else from the first bytes.
 
-use super::{common, obj, off, stl};
+use super::{common, obj, off, stl, threemf};
 use crate::error::{MeshmarkError, Result};
 
 /// The formats meshmark reads and writes.
@@ -19,6 +19,8 @@ pub enum FormatKind {
     Glb,
     /// glTF 2.0 JSON (`.gltf`), buffers embedded as data URIs or in sibling files.
     Gltf,
+    /// 3MF package (`.3mf`): a ZIP whose model part lists the meshes the build prints.
+    ThreeMf,
 }
 
 impl FormatKind {
@@ -31,6 +33,7 @@ impl FormatKind {
             FormatKind::Stl => "STL",
             FormatKind::Glb => "GLB",
             FormatKind::Gltf => "glTF",
+            FormatKind::ThreeMf => "3MF",
         }
     }
 
@@ -43,12 +46,14 @@ impl FormatKind {
             FormatKind::Stl => "stl",
             FormatKind::Glb => "glb",
             FormatKind::Gltf => "gltf",
+            FormatKind::ThreeMf => "3mf",
         }
     }
 }
 
 /// Tells the format from the file name's extension (`.obj`, `.ply`, `.off`, `.stl`, `.glb`,
-/// `.gltf`, any case); when the name does not say, from the content: the `glTF` or `ply` magic,
+/// `.gltf`, `.3mf`, any case); when the name does not say, from the content: the `glTF` or `ply` magic,
+/// a ZIP naming a `.model` part (3MF),
 /// a JSON object with an `asset`, an `OFF` keyword, a binary STL's exact size or an ASCII
 /// `solid`, OBJ statements.
 pub fn detect(name: &str, bytes: &[u8]) -> Result<FormatKind> {
@@ -61,6 +66,7 @@ pub fn detect(name: &str, bytes: &[u8]) -> Result<FormatKind> {
         "stl" => return Ok(FormatKind::Stl),
         "glb" => return Ok(FormatKind::Glb),
         "gltf" => return Ok(FormatKind::Gltf),
+        "3mf" => return Ok(FormatKind::ThreeMf),
         _ => {}
     }
     if let Some(kind) = sniff(bytes) {
@@ -79,6 +85,9 @@ pub fn detect(name: &str, bytes: &[u8]) -> Result<FormatKind> {
 fn sniff(bytes: &[u8]) -> Option<FormatKind> {
     if bytes.starts_with(b"glTF") {
         return Some(FormatKind::Glb);
+    }
+    if threemf::sniff(bytes) {
+        return Some(FormatKind::ThreeMf);
     }
     let head = &bytes[common::bom_len(bytes)..bytes.len().min(1 << 12)];
     if head.iter().find(|c| !c.is_ascii_whitespace()) == Some(&b'{') && head.windows(7).any(|w| w == b"\"asset\"") {

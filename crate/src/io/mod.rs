@@ -14,6 +14,7 @@ pub mod obj;
 pub mod off;
 pub mod ply;
 pub mod stl;
+pub mod threemf;
 
 #[cfg(test)]
 pub(crate) mod fixtures;
