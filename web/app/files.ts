@@ -15,7 +15,23 @@ export interface ModelSet {
 }
 
 /** Extensions of files that are a model by themselves, best first when several are dropped. */
-export const MODEL_EXTENSIONS = ['gltf', 'glb', 'obj', 'ply', 'off', 'stl'] as const;
+export const MODEL_EXTENSIONS = [
+  'gltf',
+  'glb',
+  'obj',
+  'ply',
+  'off',
+  'stl',
+  '3mf',
+  'fbx',
+  'usdz',
+  'usda',
+  'usdc',
+  'usd',
+  'dae',
+  '3ds',
+  'amf',
+] as const;
 /** One of {@link MODEL_EXTENSIONS}. */
 export type ModelExtension = (typeof MODEL_EXTENSIONS)[number];
 

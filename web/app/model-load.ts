@@ -149,6 +149,25 @@ async function build(
     }
     case 'obj':
       return buildObj(new TextDecoder().decode(bytes), resources, manager);
+    case '3mf': {
+      // three's 3MF loader applies build and component transforms as the core does.
+      const { ThreeMFLoader } = await import('three/examples/jsm/loaders/3MFLoader.js');
+      return new ThreeMFLoader(manager).parse(arrayBuffer(bytes));
+    }
+    case 'fbx':
+    case 'usdz':
+    case 'usda':
+    case 'usdc':
+    case 'usd':
+    case 'dae':
+    case '3ds':
+    case 'amf': {
+      // The library's reader (the one the core's input comes from): every mesh in world space,
+      // as a PLY the display worker shows; materials and textures are not shown.
+      const { readForeign } = await import('../lib/index.js');
+      const { file } = await readForeign({ bytes, name });
+      return meshOf(await parseInWorker(file.name, file.bytes));
+    }
     default:
       throw new Error('not a model file the viewer knows');
   }

@@ -8,7 +8,7 @@ import { readInput, readSiblings, samePath, writeOutputs } from './files.js';
 import { timed } from './timed.js';
 import { UsageError, type EmbedArgs } from './usage.js';
 
-const MESH_EXTENSIONS = new Set(['.obj', '.ply', '.off', '.stl', '.glb', '.gltf']);
+const MESH_EXTENSIONS = new Set(['.obj', '.ply', '.off', '.stl', '.glb', '.gltf', '.3mf']);
 
 /** The output is written in the input's format; a mesh extension that says otherwise would lie. */
 function checkOutputName(input: string, output: string): void {

@@ -15,7 +15,9 @@ Usage:
   meshmark attack NAME LEVEL INPUT OUTPUT [--seed N] [--json]
   meshmark --help | --version
 
-Meshes: .obj, .ply, .off, .stl, .glb, .gltf; the output is written in the input's format.
+Meshes: .obj, .ply, .off, .stl, .glb, .gltf, .3mf are read and marked; the output is written
+in the input's format. .fbx, .usdz, .usda, .usdc, .usd, .dae, .3ds and .amf are read (as a
+suspect or an original) but not marked: mark the model as glTF/GLB, OBJ or 3MF and export that.
 A .gltf's external buffers are read from its folder; rewritten ones are written beside
 OUTPUT as <OUTPUT stem>.bin.
 Run 'meshmark embed --help', 'meshmark extract --help' or 'meshmark attack --help' for details.`;
