@@ -34,15 +34,14 @@ const original = (source: string): { bytes: Uint8Array; name: string } => ({
 const bytesOf = (file: string): Uint8Array => new Uint8Array(readFileSync(join(DIR, file)));
 
 /**
- * Exports whose connectivity is the original's, so a blind read must find the message exactly.
- * The others change it: assimp's 3DS joins vertices that share a position (the core welds them
- * back, but the 3DS of the Duck also drops its seams' duplicates), instanced wheels written out
- * twice (truck in USD, COLLADA, 3DS, AMF, 3MF), Blender's FBX/USD exporters split or merge
- * vertices by normals and UVs.
+ * Exports that keep the original's connectivity, so a blind read must find the message exactly:
+ * every Duck and Spot export (assimp's 3DS joins vertices that share a position, which the core
+ * welds anyway). The truck's do not: its wheel mesh is one geometry used twice in the GLB, which
+ * the core reads once; USD, COLLADA, 3DS, AMF and 3MF write both copies out, and Blender's FBX
+ * keeps the instance but lists the other wheel first, so the blind read sees another mesh. Its
+ * informed reads find the message exactly.
  */
-const BLIND_EXACT = new Set<string>(
-  (process.env.FORMATS_BLIND_EXACT ?? '').split(',').filter((s) => s.length > 0),
-);
+const blindExact = (file: string): boolean => !file.startsWith('truck.');
 
 const table: string[] = [];
 afterAll(() => {
@@ -54,13 +53,17 @@ describe('marked exports read back', () => {
   it.each(marked)('$file', async (e) => {
     const bytes = bytesOf(e.file);
     const message = e.message ?? '';
-    const informed = await extractFile(bytes, e.file, { key, message, original: original(e.source) });
+    const informed = await extractFile(bytes, e.file, {
+      key,
+      message,
+      original: original(e.source),
+    });
     const blind = await extractFile(bytes, e.file, { key, message });
     table.push(
-      `| ${e.file} | ${e.format} | ${informed.bitErrors} | ${blind.bitErrors} | ${blind.detected} | ${informed.suspectFormat ?? ''} |`,
+      `| ${e.file} | ${e.format} | ${informed.bitErrors} | ${blind.bitErrors} | ${blind.detected} | ${informed.format ?? ''} |`,
     );
     expect(informed).toMatchObject({ detected: true, bitErrors: 0 });
-    if (BLIND_EXACT.has(e.file)) expect(blind).toMatchObject({ detected: true, bitErrors: 0 });
+    if (blindExact(e.file)) expect(blind).toMatchObject({ detected: true, bitErrors: 0 });
   });
 
   it('unmarked exports read clean', async () => {
@@ -74,25 +77,50 @@ describe('marked exports read back', () => {
   });
 });
 
-/** The (name, local record bytes, central record less its offset) of each ZIP entry. */
+/**
+ * The (name, local record bytes, central record with its local offset zeroed) of each ZIP
+ * entry; zip64 sizes and offsets (lib3mf writes them) read from their extra fields.
+ */
 function zipRecords(b: Buffer): { name: string; local: string; central: string }[] {
   let eocd = b.length - 22;
   while (eocd > 0 && b.readUInt32LE(eocd) !== 0x06054b50) eocd--;
-  const count = b.readUInt16LE(eocd + 10);
+  let count = b.readUInt16LE(eocd + 10);
   let at = b.readUInt32LE(eocd + 16);
+  if (at === 0xffffffff || count === 0xffff) {
+    const rec = Number(b.readBigUInt64LE(eocd - 20 + 8));
+    count = Number(b.readBigUInt64LE(rec + 32));
+    at = Number(b.readBigUInt64LE(rec + 48));
+  }
   const out = [];
   for (let i = 0; i < count; i++) {
     const nameLen = b.readUInt16LE(at + 28);
-    const len = 46 + nameLen + b.readUInt16LE(at + 30) + b.readUInt16LE(at + 32);
+    const extraLen = b.readUInt16LE(at + 30);
+    const len = 46 + nameLen + extraLen + b.readUInt16LE(at + 32);
     const name = b.toString('utf8', at + 46, at + 46 + nameLen);
-    const local = b.readUInt32LE(at + 42);
-    const csize = b.readUInt32LE(at + 20);
-    const data = local + 30 + b.readUInt16LE(local + 26) + b.readUInt16LE(local + 28);
     const central = Buffer.from(b.subarray(at, at + len));
-    central.fill(0, 42, 46);
+    // (value, where it is in `central`) for size, compressed size, local offset
+    const fields = [24, 20, 42].map((o) => ({ value: b.readUInt32LE(at + o), where: o, width: 4 }));
+    let x = 46 + nameLen;
+    while (x + 4 <= 46 + nameLen + extraLen) {
+      const id = central.readUInt16LE(x);
+      const size = central.readUInt16LE(x + 2);
+      if (id === 1) {
+        let k = x + 4;
+        for (const f of fields) {
+          if (f.value !== 0xffffffff) continue;
+          Object.assign(f, { value: Number(central.readBigUInt64LE(k)), where: k, width: 8 });
+          k += 8;
+        }
+      }
+      x += 4 + size;
+    }
+    const [, csize, local] = fields as [unknown, (typeof fields)[0], (typeof fields)[0]];
+    central.fill(0, local.where, local.where + local.width);
+    const data =
+      local.value + 30 + b.readUInt16LE(local.value + 26) + b.readUInt16LE(local.value + 28);
     out.push({
       name,
-      local: b.subarray(local, data + csize).toString('hex'),
+      local: b.subarray(local.value, data + csize.value).toString('hex'),
       central: central.toString('hex'),
     });
     at += len;
@@ -183,7 +211,9 @@ describe('hostile files are refused', () => {
       (e: unknown) => e,
     );
     const ms = performance.now() - t;
-    table.push(`| hostile/${file} | ${ms.toFixed(1)} ms | ${(error as Error | null)?.message ?? 'read'} |`);
+    table.push(
+      `| hostile/${file} | ${ms.toFixed(1)} ms | ${(error as Error | null)?.message ?? 'read'} |`,
+    );
     expect(error).toBeInstanceOf(MeshmarkError);
     expect((error as MeshmarkError).code).not.toBe('INTERNAL');
     expect(ms).toBeLessThan(1000);

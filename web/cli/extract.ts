@@ -154,6 +154,7 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
     return;
   }
   print(`${args.suspect}: ${verdictLine(found)} in ${seconds(elapsed)}`);
+  if (found.format !== undefined) print(`  read as ${found.format}`);
   if (found.detected) {
     // A payload read with bit errors is not the message: it is shown in hex only.
     const exact = found.bitErrors === undefined || found.bitErrors === 0;

@@ -3,6 +3,7 @@
 // (embed, extract, prepare; suspect and original alike) passes through plainInput first.
 
 import { gltfIO, isBinary, readDocument, writeSameKind } from './gltf-io.js';
+import { foreignFormat, readForeign, type ForeignFormat } from './formats/index.js';
 import type { MeshFile } from './mesh-file.js';
 
 /** The compression extensions this module decodes. */
@@ -74,15 +75,21 @@ export async function decompressGltf(
 
 /**
  * `file` as the core reads it: a Draco- or meshopt-compressed glTF decoded (its buffers are then
- * inside, so it has no siblings), other files as they are; `warnings` holds what an embed of it
- * must say about the decoding.
+ * inside, so it has no siblings), a file in a format the core does not read (FBX, USD, COLLADA,
+ * 3DS, AMF) read by three.js into a PLY, with `foreign` naming its format (such a file can be
+ * read, not marked), other files as they are; `warnings` holds what an embed of it must say
+ * about the decoding.
  *
  * @example
  * ```ts
  * const { file, warnings } = await plainInput({ bytes, name: 'duck.glb' });
  * ```
  */
-export async function plainInput(input: MeshFile): Promise<{ file: MeshFile; warnings: string[] }> {
+export async function plainInput(
+  input: MeshFile,
+): Promise<{ file: MeshFile; warnings: string[]; foreign?: ForeignFormat }> {
+  const foreign = foreignFormat(input.name, input.bytes);
+  if (foreign !== null) return { file: (await readForeign(input)).file, warnings: [], foreign };
   const compressed = compressionOf(input.bytes, input.name);
   if (compressed.length === 0) return { file: input, warnings: [] };
   const bytes = (await decompressGltf(input.bytes, input.name, input.siblings ?? [])).bytes;

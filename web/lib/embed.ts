@@ -3,6 +3,7 @@
 
 import { checkFile, markOptions, optionalString } from './check.js';
 import { plainInput } from './decompress.js';
+import { notMarkable } from './formats/index.js';
 import { guard, MeshmarkError } from './errors.js';
 import { loadCore } from './loader.js';
 import { packFiles, type MeshFile } from './mesh-file.js';
@@ -86,6 +87,7 @@ export async function embedFile(
   const outputName = optionalString('outputName', options.outputName);
   const progress = coreProgress(options.onProgress);
   const plain = await plainInput({ bytes, name, siblings: options.siblings });
+  if (plain.foreign !== undefined) throw notMarkable(plain.foreign);
   const packed = packFiles('siblings', plain.file.siblings);
   const core = await loadCore();
   const { files, report } = takeOutputs(

@@ -19,10 +19,11 @@ export type CoreErrorCode =
 
 /**
  * A core code, `INTERNAL` for a failure that is a bug in meshmark rather than a problem with
- * the input (a trap in the wasm, an unparseable report), or `ABORTED` for a worker call whose
- * AbortSignal fired (or whose pool was terminated).
+ * the input (a trap in the wasm, an unparseable report), `ABORTED` for a worker call whose
+ * AbortSignal fired (or whose pool was terminated), or `READ_ONLY_FORMAT` for marking a file in
+ * a format meshmark reads but does not write (FBX, USD, COLLADA, 3DS, AMF).
  */
-export type ErrorCode = CoreErrorCode | 'INTERNAL' | 'ABORTED';
+export type ErrorCode = CoreErrorCode | 'INTERNAL' | 'ABORTED' | 'READ_ONLY_FORMAT';
 
 const CORE_CODES: ReadonlySet<string> = new Set<CoreErrorCode>([
   'UNKNOWN_FORMAT',

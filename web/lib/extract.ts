@@ -3,6 +3,7 @@
 
 import { checkFile, optionalString, readOptions } from './check.js';
 import { plainInput } from './decompress.js';
+import { withFormat } from './formats/index.js';
 import { loadCore } from './loader.js';
 import { packFiles, type MeshFile } from './mesh-file.js';
 import { coreProgress, type OnProgress } from './progress.js';
@@ -62,7 +63,7 @@ export async function extractFile(
   // original alike, the way embedding decoded it.
   const s = (await plainInput({ bytes, name, siblings: options.siblings })).file;
   const o = original === undefined ? undefined : (await plainInput(original)).file;
-  return coreReport<ExtractReport>(() =>
+  const report = coreReport<ExtractReport>(() =>
     core.extractFile(
       s.bytes,
       s.name,
@@ -76,4 +77,5 @@ export async function extractFile(
       progress,
     ),
   );
+  return withFormat(report, bytes, name);
 }

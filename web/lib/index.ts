@@ -18,6 +18,14 @@ export type { ExtractOptions } from './extract.js';
 export { attackFile, attackSuite } from './attack.js';
 export type { AttackOptions, AttackReport, AttackResult, AttackSpec } from './attack.js';
 export { compressionOf, decompressGltf } from './decompress.js';
+export {
+  ALL_EXTENSIONS,
+  FOREIGN_EXTENSIONS,
+  foreignFormat,
+  formatName,
+  readForeign,
+} from './formats/index.js';
+export type { ForeignFormat, ForeignMesh } from './formats/index.js';
 export type { Decompressed } from './decompress.js';
 export { compressGltf } from './recompress.js';
 export type { Recompression } from './recompress.js';

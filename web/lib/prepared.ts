@@ -6,6 +6,7 @@ import type { PreparedModel } from '../wasm/meshmark.js';
 import { coreMesh, type IndexArray, type PositionArray } from './arrays.js';
 import { checkFile, markOptions, optionalString, readOptions } from './check.js';
 import { plainInput } from './decompress.js';
+import { notMarkable, withFormat, type ForeignFormat } from './formats/index.js';
 import type { EmbedResult } from './embed.js';
 import { guard, MeshmarkError } from './errors.js';
 import { loadCore, type Core } from './loader.js';
@@ -65,9 +66,11 @@ export class PreparedMesh {
   #model: CoreModel | undefined;
   readonly #warnings: string[];
   readonly #core: Core;
+  readonly #foreign: ForeignFormat | undefined;
 
   /** @internal Use {@link prepareFile} or {@link prepareMesh}. */
-  constructor(model: CoreModel, warnings: string[], core: Core) {
+  constructor(model: CoreModel, warnings: string[], core: Core, foreign?: ForeignFormat) {
+    this.#foreign = foreign;
     this.#model = model;
     this.#warnings = warnings;
     this.#core = core;
@@ -134,6 +137,8 @@ export class PreparedMesh {
     const { key, message, strength } = this.#mark(options);
     const outputName = optionalString('outputName', options.outputName);
     const progress = coreProgress(options.onProgress);
+    // Read from FBX, USD, COLLADA, 3DS or AMF: there is no file of that format to write.
+    if (this.#foreign !== undefined) throw notMarkable(this.#foreign);
     const model = this.#live();
     const out = guard(() => model.embedFile(key, message, strength, outputName, progress));
     const { files, report } = takeOutputs(out, this.#warnings);
@@ -179,9 +184,10 @@ export class PreparedMesh {
     const { file } = await plainInput({ bytes, name, siblings: options.siblings });
     const packed = packFiles('siblings', file.siblings);
     const model = this.#live();
-    return coreReport<ExtractReport>(() =>
+    const report = coreReport<ExtractReport>(() =>
       model.extractFile(file.bytes, name, key, message, ...packed, progress),
     );
+    return withFormat(report, bytes, name);
   }
 
   /**
@@ -265,13 +271,18 @@ export async function prepareFile(
 ): Promise<PreparedMesh> {
   checkFile(bytes, name);
   const scheme = optionalString('scheme', options.scheme);
-  const { file, warnings } = await plainInput({ bytes, name, siblings: options.siblings });
+  const { file, warnings, foreign } = await plainInput({
+    bytes,
+    name,
+    siblings: options.siblings,
+  });
   const packed = packFiles('siblings', file.siblings);
   const core = await loadCore();
   return new PreparedMesh(
-    guard(() => core.PreparedModel.fromFile(file.bytes, name, scheme, ...packed)),
+    guard(() => core.PreparedModel.fromFile(file.bytes, file.name, scheme, ...packed)),
     warnings,
     core,
+    foreign,
   );
 }
 

@@ -86,6 +86,11 @@ export interface ExtractReport {
   messageFound?: boolean;
   /** "blind" (suspect alone) or "informed" (against the original). */
   evidence: 'blind' | 'informed';
+  /**
+   * The format the suspect came in (`OBJ`, `GLB`, `3MF`, `FBX`, `USDZ`, ...), when its name or
+   * content tells; set by the library, not the core.
+   */
+  format?: string;
   /** Scheme used. */
   scheme: string;
   /** Carriers that voted. */

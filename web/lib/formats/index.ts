@@ -3,7 +3,8 @@
 // skipped), every mesh placed in world space, and handed to the core as a binary PLY.
 
 import { MeshmarkError } from '../errors.js';
-import type { MeshFile } from '../extract.js';
+import type { MeshFile } from '../mesh-file.js';
+import type { ExtractReport } from '../reports.js';
 import { readScene } from '../three-scene.js';
 import {
   check3ds,
@@ -367,4 +368,59 @@ export async function readForeign(input: MeshFile): Promise<ForeignMesh> {
     meshes: parts.length,
     notes: [...notes],
   };
+}
+
+const CORE_FORMATS: Record<string, string> = {
+  obj: 'OBJ',
+  ply: 'PLY',
+  off: 'OFF',
+  stl: 'STL',
+  glb: 'GLB',
+  gltf: 'glTF',
+  '3mf': '3MF',
+};
+
+/**
+ * The name of the format a file came in, for reports: a {@link ForeignFormat}, else the core
+ * format its extension names (`OBJ`, `GLB`, `3MF`, ...); undefined when neither says.
+ *
+ * @example
+ * ```ts
+ * formatName('found.usdz', bytes); // 'USDZ'
+ * formatName('found.obj', bytes); // 'OBJ'
+ * ```
+ */
+export function formatName(name: string, bytes: Uint8Array): string | undefined {
+  return foreignFormat(name, bytes) ?? CORE_FORMATS[name.toLowerCase().split('.').pop() ?? ''];
+}
+
+/**
+ * The error for marking a file that is read but not written: it names the formats to mark
+ * instead.
+ *
+ * @example
+ * ```ts
+ * throw notMarkable('FBX');
+ * ```
+ */
+export function notMarkable(format: ForeignFormat): MeshmarkError {
+  return new MeshmarkError(
+    'READ_ONLY_FORMAT',
+    `${format} files are read (as a suspect or an original) but not marked: meshmark writes ` +
+      `only the formats it can change in place (glTF/GLB, OBJ, PLY, OFF, STL, 3MF). Mark the ` +
+      `model in one of those, then export it to ${format}`,
+  );
+}
+
+/**
+ * `report` with the suspect's format named (see {@link formatName}), for every front's reports.
+ *
+ * @example
+ * ```ts
+ * return withFormat(report, bytes, 'found.fbx'); // report.format === 'FBX'
+ * ```
+ */
+export function withFormat(report: ExtractReport, bytes: Uint8Array, name: string): ExtractReport {
+  const format = formatName(name, bytes);
+  return format === undefined ? report : { ...report, format };
 }

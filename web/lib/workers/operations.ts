@@ -5,6 +5,7 @@
 
 import type { PreparedModel } from '../../wasm/meshmark.js';
 import { plainInput } from '../decompress.js';
+import { notMarkable, withFormat } from '../formats/index.js';
 import { guard } from '../errors.js';
 import { loadCore } from '../loader.js';
 import { packFiles } from '../mesh-file.js';
@@ -33,6 +34,8 @@ export async function run(
   let model: PreparedModel;
   if (source.kind === 'file') {
     const plain = await plainInput(source);
+    if (plain.foreign !== undefined && action.kind === 'embedFile')
+      throw notMarkable(plain.foreign);
     const file = plain.file;
     warnings = plain.warnings;
     model = guard(() =>
@@ -54,7 +57,11 @@ export async function run(
         guard(() => model.installBasis(patch, basis));
       }
     }
-    const result = await act(model, action, progress, warnings);
+    let result = await act(model, action, progress, warnings);
+    // A blind read's suspect is the source: name the format it came in.
+    if (result.kind === 'extract' && action.kind === 'extractBlind' && source.kind === 'file') {
+      result = { ...result, report: withFormat(result.report, source.bytes, source.name) };
+    }
     if (result.kind === 'extract' && 'trace' in action && action.trace !== undefined) {
       const { recipients, level } = action.trace;
       return {
@@ -107,7 +114,7 @@ async function act(
           progress,
         ),
       );
-      return { kind: 'extract', report };
+      return { kind: 'extract', report: withFormat(report, action.suspect, action.name) };
     }
     case 'extractMesh': {
       const { positions, indices, key, message } = action;
