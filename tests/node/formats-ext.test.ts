@@ -8,6 +8,8 @@ import { tmpdir } from 'node:os';
 import { basename, join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
 import { extractFile, MeshmarkError } from '../../dist/lib/index.js';
+import { pathToFileURL } from 'node:url';
+import { createMeshmarkWorker } from '../../dist/lib/workers/index.js';
 import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
 import { fixture, root } from '../helpers/paths.js';
 
@@ -184,6 +186,39 @@ describe('3MF is marked in place', () => {
     expect(run.stderr).toMatch(/duck\.blender\.fbx/);
     expect(run.stderr).toMatch(/glTF|GLB/);
     expect(existsSync(out)).toBe(false);
+  });
+});
+
+describe('the worker API reads them too', () => {
+  it('an FBX, a USDZ and a COLLADA suspect against the GLB original, and refuses to mark one', async () => {
+    const workerUrl = pathToFileURL(join(root, 'dist', 'lib', 'workers', 'worker.js'));
+    const pool = createMeshmarkWorker({ workerUrl, workers: 1 });
+    try {
+      for (const file of [
+        'duck.marked.blender.fbx',
+        'duck.marked.blender.usdz',
+        'duck.marked.assimp.dae',
+      ]) {
+        const report = await pool.extractFile(bytesOf(file), file, {
+          key,
+          message: 'duck23',
+          original: original('Duck.glb'),
+        });
+        expect(report, file).toMatchObject({ detected: true, bitErrors: 0 });
+        expect(report.format).toBe(
+          file.endsWith('.dae') ? 'COLLADA' : file.endsWith('.usdz') ? 'USDZ' : 'FBX',
+        );
+      }
+      const refused = await pool
+        .embedFile(bytesOf('duck.blender.fbx'), 'duck.blender.fbx', { key, message: 'x' })
+        .then(
+          () => null,
+          (e: unknown) => e,
+        );
+      expect((refused as MeshmarkError).code).toBe('READ_ONLY_FORMAT');
+    } finally {
+      pool.terminate();
+    }
   });
 });
 
