@@ -53,6 +53,8 @@ describe('the app reads the new formats', () => {
     async (file) => {
       const words = await verify(join(DIR, file), fixture('Duck.glb'));
       expect(words).toContain('duck23');
+      const format = file.endsWith('.dae') ? 'COLLADA' : file.endsWith('.usdz') ? 'USDZ' : 'FBX';
+      expect(await page.textContent('#verdict-figures')).toContain(`Suspect read as${format}`);
     },
   );
 

@@ -111,6 +111,7 @@ export function figures(report: CheckResult, expected: string): [string, string]
     ],
     ['Carriers that voted', `${report.carriers} (bits with no vote: ${report.erasedBits})`],
   ];
+  if (report.format !== undefined) rows.splice(1, 0, ['Suspect read as', report.format]);
   const extra = report as { registrationRmsPercent?: number; overlap?: number };
   if (extra.registrationRmsPercent !== undefined) {
     rows.push(['Registration error', `${percent(extra.registrationRmsPercent)} of the diagonal`]);
