@@ -7,7 +7,7 @@ import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node
 import { tmpdir } from 'node:os';
 import { basename, join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { extractFile, MeshmarkError } from '../../dist/lib/index.js';
+import { extractFile, MeshmarkError, readForeign } from '../../dist/lib/index.js';
 import { pathToFileURL } from 'node:url';
 import { createMeshmarkWorker } from '../../dist/lib/workers/index.js';
 import { lastJson, meshmark, meshmarkOk } from '../helpers/cli.js';
@@ -219,6 +219,55 @@ describe('the worker API reads them too', () => {
     } finally {
       pool.terminate();
     }
+  });
+});
+
+describe('mutated files never crash or hang a reader', () => {
+  // One export per reader; truncations and byte flips, as the core's own mutation fuzz does.
+  const sources = [
+    'duck.marked.blender.fbx',
+    'duck.marked.assimp.ascii.fbx',
+    'duck.marked.blender.usdz',
+    'duck.marked.blender.usda',
+    'truck.marked.blender.usdc',
+    'duck.marked.assimp.dae',
+    'duck.marked.assimp.3ds',
+    'duck.marked.meshmark.amf',
+    'box.meshmark.amf',
+  ];
+  const runs = Number(process.env.FORMATS_FUZZ_RUNS ?? 24);
+  it.each(sources)('%s', async (file) => {
+    const bytes = bytesOf(file);
+    let seed = 0x9e3779b9;
+    const next = (): number => {
+      seed = (Math.imul(seed ^ (seed >>> 15), 0x2c1b3c6d) + 0x6d2b79f5) >>> 0;
+      return seed;
+    };
+    let slowest = 0;
+    for (let k = 0; k < runs; k++) {
+      const b =
+        k % 2 === 0
+          ? bytes.slice(0, Math.floor((bytes.length * (k + 1)) / (runs + 1)))
+          : bytes.slice();
+      if (k % 2 === 1) {
+        for (let f = 0; f < 8; f++) {
+          const at = next() % b.length;
+          b[at] = (b[at] ?? 0) ^ (1 + (next() % 255));
+        }
+      }
+      const t = performance.now();
+      const error = await readForeign({ bytes: b, name: file }).then(
+        () => null,
+        (e: unknown) => e,
+      );
+      slowest = Math.max(slowest, performance.now() - t);
+      if (error !== null) {
+        expect(error, `${file} mutation ${k}`).toBeInstanceOf(MeshmarkError);
+        expect((error as MeshmarkError).code).not.toBe('INTERNAL');
+      }
+    }
+    table.push(`| fuzz ${file} | ${runs} mutations | slowest ${slowest.toFixed(0)} ms |`);
+    expect(slowest).toBeLessThan(1000);
   });
 });
 
