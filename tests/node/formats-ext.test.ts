@@ -39,9 +39,9 @@ const bytesOf = (file: string): Uint8Array => new Uint8Array(readFileSync(join(D
  * Exports that keep the original's connectivity, so a blind read must find the message exactly:
  * every Duck and Spot export (assimp's 3DS joins vertices that share a position, which the core
  * welds anyway). The truck's do not: its wheel mesh is one geometry used twice in the GLB, which
- * the core reads once; USD, COLLADA, 3DS, AMF and 3MF write both copies out, and Blender's FBX
- * keeps the instance but lists the other wheel first, so the blind read sees another mesh. Its
- * informed reads find the message exactly.
+ * the core reads once; USD, COLLADA, 3DS, AMF and 3MF write both copies out. Blender's FBX keeps
+ * the instance (same welded vertex count) yet reads blind as unmarked, most likely because the
+ * wheel is placed by its other instance. Its informed reads find the message exactly.
  */
 const blindExact = (file: string): boolean => !file.startsWith('truck.');
 

@@ -179,7 +179,7 @@ async function quietly<T>(parse: () => T, notes: Set<string>): Promise<T> {
   const { ImageLoader } = await three();
   const proto = ImageLoader.prototype as unknown as { load: (...a: unknown[]) => unknown };
   const load = proto.load;
-  const { warn, log, error } = console;
+  const { warn, log, error, info, debug } = console;
   const note = (...a: unknown[]): void => {
     notes.add(a.map((x) => (x instanceof Error ? x.message : String(x))).join(' '));
   };
@@ -191,12 +191,14 @@ async function quietly<T>(parse: () => T, notes: Set<string>): Promise<T> {
   console.warn = note;
   console.log = note;
   console.error = note;
+  console.info = note;
+  console.debug = note;
   try {
     return parse();
   } finally {
     proto.load = load;
     if (noWindow) delete g.window;
-    Object.assign(console, { warn, log, error });
+    Object.assign(console, { warn, log, error, info, debug });
   }
 }
 
