@@ -179,11 +179,16 @@ pub fn read_prepared(
     };
     let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
     let p_value = r.ln_p.exp().max(f64::MIN_POSITIVE);
-    let message_found = r.ln_p_message.map(|l| l < payload::DETECTION_P.ln());
+    // The message's test passes at the detection level, unless the read itself decoded, with
+    // conviction, a different payload: then the file carries another mark under this key (a
+    // near message, such as another buyer's, would score well too).
+    let decoded = r.ln_p < payload::DETECTION_P.ln();
+    let message_found =
+        r.ln_p_message.map(|l| l < payload::DETECTION_P.ln() && !(decoded && expected != Some(r.payload)));
     Ok(ExtractReport {
         payload: payload::payload_hex(r.payload),
         message: payload::payload_text(r.payload),
-        detected: r.ln_p < payload::DETECTION_P.ln() || message_found == Some(true),
+        detected: decoded || message_found == Some(true),
         p_value,
         bit_errors,
         message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
@@ -246,5 +251,24 @@ mod tests {
             assert!(d < 1e-4 * diag, "vertex off by {d}");
         }
         assert!(extract_mesh(&suspect, None, &opts).unwrap().transform.is_none());
+    }
+
+    #[test]
+    fn a_near_message_is_not_found_where_another_one_decodes() {
+        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
+        let original = io::read("cow.obj", &std::fs::read(path).unwrap()).unwrap().mesh().clone();
+        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "buyer001".into(), ..Default::default() };
+        let (positions, _) = crate::pipeline::embed_mesh(&original, &embed).unwrap();
+        let marked = RawMesh { positions, triangles: original.triangles.clone() };
+        let read = |m: &str| {
+            let opts = ExtractOptions { key: "k".into(), message: Some(m.into()), ..Default::default() };
+            extract_mesh(&marked, Some(&original), &opts).unwrap()
+        };
+        assert_eq!(read("buyer001").message_found, Some(true));
+        // "buyer011" differs in one payload bit and scores high on this codeword, but the read
+        // decodes buyer001 with conviction.
+        let near = read("buyer011");
+        assert_eq!(near.message_found, Some(false));
+        assert_eq!(near.message.as_deref(), Some("buyer001"));
     }
 }
