@@ -147,7 +147,12 @@ pub fn read_prepared(
                 carriers: soft.carriers,
                 erased_bits: soft.erased_bits,
                 evidence: "informed",
-                soft: Some(SoftReport { layer: "informed".into(), values: soft.normalized(), weight: 1.0 }),
+                soft: Some(SoftReport {
+                    layer: "informed".into(),
+                    values: soft.normalized(),
+                    weight: 1.0,
+                    alternate: Vec::new(),
+                }),
             }
         }
         (SuspectEvidence::Blind(model), _) if prepared.scheme == "classic" => {
@@ -168,7 +173,12 @@ pub fn read_prepared(
                 carriers: read.features,
                 erased_bits: 0,
                 evidence: "blind",
-                soft: Some(SoftReport { layer: "blind".into(), values, weight: read.prior_weight }),
+                soft: Some(SoftReport {
+                    layer: "blind".into(),
+                    alternate: if read.default_soft == values { Vec::new() } else { read.default_soft.clone() },
+                    values,
+                    weight: read.prior_weight,
+                }),
             }
         }
         (_, None) => {

@@ -120,9 +120,24 @@ pub struct SoftReport {
     /// Blind: the prior weight of the reading's quantizer level and unsmoothing (see
     /// `BlindRead::prior_weight`); 1 for informed evidence.
     pub weight: f64,
+    /// Blind: the soft values at the default reading too, when the decoder chose another one
+    /// (tracing tests recipients at both and pays a factor of 2); empty otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub alternate: Vec<f64>,
 }
 
 impl SoftReport {
+    /// Every reading's evidence, checked: the chosen one first, then the default reading's
+    /// when it is another.
+    pub fn readings(&self) -> crate::error::Result<Vec<Evidence>> {
+        let mut out = vec![self.evidence()?];
+        if !self.alternate.is_empty() {
+            let alt = SoftReport { values: self.alternate.clone(), alternate: Vec::new(), ..self.clone() };
+            out.push(alt.evidence()?);
+        }
+        Ok(out)
+    }
+
     /// The evidence, checked: as many values as the layer sends bits, all finite.
     pub fn evidence(&self) -> crate::error::Result<Evidence> {
         let bad = |m: String| crate::error::MeshmarkError::InvalidArgument(format!("soft evidence: {m}"));

@@ -79,9 +79,9 @@ pub fn trace(report: &ExtractReport, key: &str, recipients: &[Recipient], level:
             report.scheme
         ))
     })?;
-    let evidence = soft.evidence()?;
+    let readings = soft.readings()?;
     let decoded = u64::from_str_radix(&report.payload, 16).unwrap_or(0);
-    trace_evidence(&evidence, &soft.layer, decoded, key, recipients, level)
+    trace_readings(&readings, &soft.layer, decoded, key, recipients, level)
 }
 
 /// [`trace`] on evidence already taken out of a report (`layer` names its read; `decoded` is the
@@ -94,6 +94,24 @@ pub fn trace_evidence(
     recipients: &[Recipient],
     level: Option<f64>,
 ) -> Result<TraceReport> {
+    trace_readings(std::slice::from_ref(evidence), layer, decoded, key, recipients, level)
+}
+
+/// [`trace_evidence`] over several readings of one read (the blind reader's chosen reading and its
+/// default one): a derived recipient's bound is the smallest over the readings times their
+/// number (a union bound, since each reading's bound holds on its own); own messages are tested
+/// on the first reading.
+pub fn trace_readings(
+    readings: &[Evidence],
+    layer: &str,
+    decoded: u64,
+    key: &str,
+    recipients: &[Recipient],
+    level: Option<f64>,
+) -> Result<TraceReport> {
+    let evidence = readings
+        .first()
+        .ok_or_else(|| MeshmarkError::InvalidArgument("no soft evidence to trace recipients with".into()))?;
     let level = level.unwrap_or(FALSE_ACCUSATION);
     if !(level > 0.0 && level < 1.0) {
         return Err(MeshmarkError::InvalidArgument(format!(
@@ -122,14 +140,24 @@ pub fn trace_evidence(
         .collect::<Result<_>>()?;
     let n = recipients.len() as f64;
     let ln_level = level.ln();
-    let innocent = evidence.innocent_table();
+    let tables: Vec<_> = readings.iter().map(|e| (e, e.innocent_table())).collect();
+    let ln_readings = (readings.len() as f64).ln();
     let own: Vec<u64> = payloads.iter().filter(|p| !p.1).map(|p| p.0).collect();
     let mut results: Vec<RecipientResult> = recipients
         .iter()
         .zip(&payloads)
         .map(|(r, &(payload, derived))| {
-            let score = evidence.score(payload);
-            let ln_p = if derived { innocent.ln_p(score) } else { evidence.ln_p_unmarked(payload) };
+            let (score, ln_p) = if derived {
+                tables
+                    .iter()
+                    .map(|(e, t)| {
+                        let score = e.score(payload);
+                        (score, (t.ln_p(score) + ln_readings).min(0.0))
+                    })
+                    .fold((0.0, 0.0), |best, x| if x.1 < best.1 { x } else { best })
+            } else {
+                (evidence.score(payload), evidence.ln_p_unmarked(payload))
+            };
             let ln_list = (ln_p + n.ln()).min(0.0);
             let passes = ln_list <= ln_level;
             let note = if passes && !derived { own_message_doubt(payload, decoded, &own) } else { None };

@@ -39,10 +39,8 @@ pub fn trace_recipients(report: &str, key: &str, recipients: &str, level: Option
             r.scheme
         )))
     })?;
-    let evidence = soft.evidence().map_err(js_err)?;
+    let readings = soft.readings().map_err(js_err)?;
     let decoded = u64::from_str_radix(&r.payload, 16).unwrap_or(0);
-    json(
-        &pipeline::trace_evidence(&evidence, &soft.layer, decoded, key, &list, level.filter(|l| !l.is_nan()))
-            .map_err(js_err)?,
-    )
+    let level = level.filter(|l| !l.is_nan());
+    json(&pipeline::trace_readings(&readings, &soft.layer, decoded, key, &list, level).map_err(js_err)?)
 }

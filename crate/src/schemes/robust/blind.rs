@@ -208,6 +208,11 @@ pub struct BlindRead {
     /// The prior weight of the quantizer level and unsmoothing this reading was taken at, among
     /// all the reader tried: a bound on one candidate at the chosen reading pays `1 / weight`.
     pub prior_weight: f64,
+    /// The soft values (see [`BlindRead::soft`]) at the default reading (the default strength's
+    /// level, no unsmoothing), whichever reading was chosen: where several copies were averaged
+    /// the bits they differ on sit between the lattices, and the choice can miss the reading
+    /// that holds the ones they share. Empty on a reading built by hand.
+    pub default_soft: Vec<f64>,
 }
 
 impl BlindRead {
@@ -263,6 +268,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let level_weight = |l: i32| if l == default_level { 0.5 } else { 0.5 / others };
     let smooth_weight = |i: usize| if i == 0 { 0.5 } else { 0.5 / (UNSMOOTH.len() - 1) as f64 };
     let mut best: Option<(BlindRead, i32, f64)> = None;
+    let mut default_soft = Vec::new();
     let coeffs = all_band_coefficients(model, positions);
     for (ti, &t) in UNSMOOTH.iter().enumerate() {
         let u = project(model, &bits, &coeffs, scale, t);
@@ -283,12 +289,23 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
                 offsets.push(4.0 * d0.min(d1) / delta);
             }
             let prior_weight = level_weight(level) * smooth_weight(ti);
-            let r = BlindRead { payload: value, offsets, features: bits.iter().map(|f| f.len()).sum(), prior_weight };
+            let r = BlindRead {
+                payload: value,
+                offsets,
+                features: bits.iter().map(|f| f.len()).sum(),
+                prior_weight,
+                default_soft: Vec::new(),
+            };
+            if ti == 0 && level == default_level {
+                default_soft = r.soft();
+            }
             let lp = r.ln_p_value() - prior_weight.ln();
             if best.as_ref().is_none_or(|b| lp < b.2) {
                 best = Some((r, level, lp.min(0.0)));
             }
         }
     }
-    best.expect("at least one level")
+    let mut best = best.expect("at least one level");
+    best.0.default_soft = default_soft;
+    best
 }
