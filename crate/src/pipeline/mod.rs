@@ -25,4 +25,4 @@ pub use extract::{
 pub use options::{EmbedOptions, ExtractOptions, Progress};
 pub use prepared::Prepared;
 pub use report::{EmbedReport, ExtractReport, QuantizationCheck, SoftReport, TransformReport};
-pub use trace::{trace, trace_evidence, trace_readings, Recipient, RecipientResult, TraceReport, FALSE_ACCUSATION};
+pub use trace::{trace, trace_readings, trace_soft, Recipient, RecipientResult, TraceReport, FALSE_ACCUSATION};

@@ -3,7 +3,7 @@
 //! bound, multiplied by the size of the list, is at most the false-accusation level: then the
 //! chance that any innocent of the list is named is at most that level, whatever the file holds.
 
-use super::ExtractReport;
+use super::{ExtractReport, SoftReport};
 use crate::error::{MeshmarkError, Result};
 use crate::schemes::key::Key;
 use crate::schemes::payload;
@@ -73,32 +73,31 @@ pub struct TraceReport {
 /// Tests every recipient of `recipients` against the soft evidence of `report` (read under
 /// `key`), naming those whose list bound is at most `level` (`None`: [`FALSE_ACCUSATION`]).
 pub fn trace(report: &ExtractReport, key: &str, recipients: &[Recipient], level: Option<f64>) -> Result<TraceReport> {
-    let soft = report.soft.as_ref().ok_or_else(|| {
-        MeshmarkError::InvalidArgument(format!(
-            "the {} scheme leaves no soft evidence to trace recipients with; use the robust scheme",
-            report.scheme
-        ))
-    })?;
-    let readings = soft.readings()?;
-    let decoded = u64::from_str_radix(&report.payload, 16).unwrap_or(0);
-    trace_readings(&readings, &soft.layer, decoded, key, recipients, level)
+    trace_soft(report.soft.as_ref(), &report.scheme, &report.payload, key, recipients, level)
 }
 
-/// [`trace`] on evidence already taken out of a report (`layer` names its read; `decoded` is the
-/// payload the read decoded).
-pub fn trace_evidence(
-    evidence: &Evidence,
-    layer: &str,
-    decoded: u64,
+/// [`trace`] on the parts of a report it needs (as the wasm boundary receives them): the soft
+/// evidence, if any, the scheme that read it and the payload it decoded (16 hex digits).
+pub fn trace_soft(
+    soft: Option<&SoftReport>,
+    scheme: &str,
+    payload: &str,
     key: &str,
     recipients: &[Recipient],
     level: Option<f64>,
 ) -> Result<TraceReport> {
-    trace_readings(std::slice::from_ref(evidence), layer, decoded, key, recipients, level)
+    let soft = soft.ok_or_else(|| {
+        MeshmarkError::InvalidArgument(format!(
+            "the {scheme} scheme leaves no soft evidence to trace recipients with; use the robust scheme"
+        ))
+    })?;
+    let decoded = u64::from_str_radix(payload, 16).unwrap_or(0);
+    trace_readings(&soft.readings()?, &soft.layer, decoded, key, recipients, level)
 }
 
-/// [`trace_evidence`] over several readings of one read (the blind reader's chosen reading and its
-/// default one): a derived recipient's bound is the smallest over the readings times their
+/// Tests every recipient against the evidence of one or more readings of a read (the blind
+/// reader's chosen reading and its default one; `layer` names the read, `decoded` is the payload
+/// it decoded): a derived recipient's bound is the smallest over the readings times their
 /// number (a union bound, since each reading's bound holds on its own); own messages are tested
 /// on the first reading.
 pub fn trace_readings(
@@ -237,7 +236,7 @@ mod tests {
         let list = ids(1000);
         let leaker = recipient_payload(&key, "buyer0123");
         let w: Vec<f64> = code::encode(leaker).iter().map(|&b| if b { 2.0 } else { -2.0 }).collect();
-        let t = trace_evidence(&Evidence::Coded(w), "informed", leaker, "shop", &list, None).unwrap();
+        let t = trace_readings(&[Evidence::Coded(w)], "informed", leaker, "shop", &list, None).unwrap();
         assert_eq!(t.named, vec!["buyer0123".to_string()]);
         assert_eq!(t.results[0].id, "buyer0123");
         assert!(t.results[1].list_p_value > 1e-3, "{:?}", t.results[1]);
@@ -245,7 +244,8 @@ mod tests {
 
     #[test]
     fn no_evidence_names_nobody() {
-        let t = trace_evidence(&Evidence::Coded(vec![0.0; CODED_BITS]), "informed", 0, "shop", &ids(50), None).unwrap();
+        let t =
+            trace_readings(&[Evidence::Coded(vec![0.0; CODED_BITS])], "informed", 0, "shop", &ids(50), None).unwrap();
         assert!(t.named.is_empty());
         assert!(t.results.iter().all(|r| r.list_p_value == 1.0));
     }
@@ -262,7 +262,7 @@ mod tests {
             .map(|(id, p)| Recipient { id: id.to_string(), message: Some(format!("hex:{}", payload::payload_hex(*p))) })
             .collect();
         let w: Vec<f64> = code::encode(c).iter().map(|&x| if x { 3.0 } else { -3.0 }).collect();
-        let t = trace_evidence(&Evidence::Coded(w), "informed", c, "shop", &list, None).unwrap();
+        let t = trace_readings(&[Evidence::Coded(w)], "informed", c, "shop", &list, None).unwrap();
         let rc = t.results.iter().find(|r| r.id == "c").unwrap();
         assert!(!rc.named && rc.note.as_deref().unwrap().contains("blend"), "{rc:?}");
         assert!(!t.warnings.is_empty());
@@ -270,11 +270,11 @@ mod tests {
 
     #[test]
     fn bad_lists_are_refused() {
-        let ev = Evidence::Coded(vec![0.0; CODED_BITS]);
-        assert!(trace_evidence(&ev, "informed", 0, "k", &[], None).is_err());
+        let ev = [Evidence::Coded(vec![0.0; CODED_BITS])];
+        assert!(trace_readings(&ev, "informed", 0, "k", &[], None).is_err());
         let twice = vec![Recipient { id: "x".into(), message: None }, Recipient { id: "x".into(), message: None }];
-        assert!(trace_evidence(&ev, "informed", 0, "k", &twice, None).unwrap_err().to_string().contains("twice"));
+        assert!(trace_readings(&ev, "informed", 0, "k", &twice, None).unwrap_err().to_string().contains("twice"));
         let bad = vec![Recipient { id: "x".into(), message: Some("much too long text".into()) }];
-        assert!(trace_evidence(&ev, "informed", 0, "k", &bad, None).is_err());
+        assert!(trace_readings(&ev, "informed", 0, "k", &bad, None).is_err());
     }
 }

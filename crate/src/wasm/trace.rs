@@ -33,14 +33,6 @@ pub fn trace_recipients(report: &str, key: &str, recipients: &str, level: Option
     let bad = |what: &str, e: serde_json::Error| js_err(MeshmarkError::InvalidArgument(format!("{what}: {e}")));
     let r: ReportEvidence = serde_json::from_str(report).map_err(|e| bad("extraction report", e))?;
     let list: Vec<Recipient> = serde_json::from_str(recipients).map_err(|e| bad("recipients", e))?;
-    let soft = r.soft.ok_or_else(|| {
-        js_err(MeshmarkError::InvalidArgument(format!(
-            "the {} scheme leaves no soft evidence to trace recipients with; use the robust scheme",
-            r.scheme
-        )))
-    })?;
-    let readings = soft.readings().map_err(js_err)?;
-    let decoded = u64::from_str_radix(&r.payload, 16).unwrap_or(0);
     let level = level.filter(|l| !l.is_nan());
-    json(&pipeline::trace_readings(&readings, &soft.layer, decoded, key, &list, level).map_err(js_err)?)
+    json(&pipeline::trace_soft(r.soft.as_ref(), &r.scheme, &r.payload, key, &list, level).map_err(js_err)?)
 }
