@@ -53,6 +53,11 @@ describe('verdict', () => {
     expect(v.detail).toContain('1 in 10^12');
   });
 
+  it('says which part of the file the mark was read in', () => {
+    const v = verdict(report({ part: 'LOD3spShape' }));
+    expect(v.detail).toContain('read in the file’s part “LOD3spShape”');
+  });
+
   it('falls back to the payload when the message is not text', () => {
     expect(verdict(report({ message: null })).headline).toContain('the payload 6275796572343200');
   });

@@ -34,7 +34,12 @@ export function chance(p: number): string {
  * mark is present (even where its bits could not all be read).
  */
 export function verdict(report: CheckResult, expected?: string): Verdict {
-  const against = report.evidence === 'informed' ? ', compared against the original' : '';
+  const against =
+    report.evidence === 'informed'
+      ? ', compared against the original'
+      : report.part !== undefined
+        ? `, read in the file’s part “${report.part}”`
+        : '';
   if (report.trace !== undefined) {
     const words = traceWords(report.trace, report.detected, chance);
     return {

@@ -26,10 +26,11 @@ import { verdict } from './verdict.js';
 function verdictLine(report: ExtractReport): string {
   // Found by the test of --message: its bound is the one that counts (the undirected read's
   // p-value can be large where the bits do not all decode).
+  const where = report.part === undefined ? '' : `, in part "${report.part}"`;
   if (report.messageFound === true) {
-    return `mark of --message found (p-value ${probability(report.messagePValue ?? 1)}, ${report.evidence})`;
+    return `mark of --message found (p-value ${probability(report.messagePValue ?? 1)}, ${report.evidence}${where})`;
   }
-  const how = `p-value ${probability(report.pValue)}, ${report.evidence}`;
+  const how = `p-value ${probability(report.pValue)}, ${report.evidence}${where}`;
   return report.detected ? `mark found (${how})` : `no mark found for this key (${how})`;
 }
 

@@ -127,6 +127,7 @@ export function reportHtml(report: VerificationReport): string {
   rows.push(
     ['Checked', report.createdAt],
     ['Read', r.evidence === 'informed' ? 'against the original (informed)' : 'blind'],
+    ...(r.part === undefined ? [] : [['Found in part', r.part] as [string, string]]),
     ['Scheme', r.scheme],
     ['Payload read', r.message === null ? r.payload : `${r.payload} (“${r.message}”)`],
     ['Chance that an unmarked model scores this well (p-value)', String(r.pValue)],

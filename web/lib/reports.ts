@@ -112,6 +112,11 @@ export interface ExtractReport {
   transform?: RegistrationTransform;
   /** The robust scheme's soft evidence, which tracing tests recipients against. */
   soft?: SoftEvidence;
+  /**
+   * A file with named parts (OBJ objects and groups, glTF meshes): the part the mark was found
+   * in, when it was one part rather than the whole file.
+   */
+  part?: string;
 }
 
 /** One soft value per transmitted bit of a robust read, positive where it reads 1. */

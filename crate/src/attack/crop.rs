@@ -28,23 +28,5 @@ pub fn crop_along(positions: &[[f64; 3]], triangles: &[[u32; 3]], dir: [f64; 3],
     if kept.is_empty() {
         return Err(MeshmarkError::NoFaces);
     }
-    Ok(compact(positions, &kept))
-}
-
-/// Drops vertices no face uses and renumbers the rest in their original order.
-pub(crate) fn compact(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> RawMesh {
-    let mut remap = vec![u32::MAX; positions.len()];
-    for t in triangles {
-        for &i in t {
-            remap[i as usize] = 0;
-        }
-    }
-    let mut out = Vec::new();
-    for (i, r) in remap.iter_mut().enumerate() {
-        if *r == 0 {
-            *r = out.len() as u32;
-            out.push(positions[i]);
-        }
-    }
-    RawMesh { positions: out, triangles: triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect() }
+    Ok(RawMesh::compact(positions, &kept))
 }

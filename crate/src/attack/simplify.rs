@@ -2,7 +2,6 @@
 //! keep the mesh manifold where it is (link condition, no pinching of two boundaries), never flip
 //! or flatten a face, and boundaries are held by perpendicular constraint planes.
 
-use super::crop::compact;
 use crate::error::Result;
 use crate::mesh::{face_normals, RawMesh, WeldedMesh};
 use crate::numeric::vec3::{cross, dot, sub};
@@ -49,7 +48,7 @@ pub fn simplify_tracked(positions: &[[f64; 3]], triangles: &[[u32; 3]], target_f
             origin.push(f as u32);
         }
     }
-    (compact(&s.pos, &kept), origin)
+    (RawMesh::compact(&s.pos, &kept), origin)
 }
 
 /// Symmetric 4×4 quadric as its 10 upper-triangle entries:

@@ -395,3 +395,35 @@ mod tests {
         assert_eq!(lx.next_line(&mut toks), None);
     }
 }
+
+/// A named part of a file's mesh: an OBJ object or group, a glTF mesh. Its triangles are ranges
+/// of the file's triangle list (an OBJ group may come back later in the file).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// The name the file gives it (`o`/`g` line, glTF mesh name), or one made from its number.
+    pub name: String,
+    /// Ranges of the mesh's triangles, in file order.
+    pub triangles: Vec<std::ops::Range<usize>>,
+}
+
+/// Parts from where each named run of triangles starts (`(name, first triangle)`, ascending),
+/// the triangle count closing the last: runs of one name are joined, empty parts dropped, and a
+/// file with fewer than two parts has none (the whole mesh is its only part).
+pub fn parts_from_starts(starts: &[(String, usize)], total: usize) -> Vec<Part> {
+    let mut parts: Vec<Part> = Vec::new();
+    for (i, (name, first)) in starts.iter().enumerate() {
+        let end = starts.get(i + 1).map_or(total, |s| s.1);
+        if end <= *first {
+            continue;
+        }
+        match parts.iter_mut().find(|p| p.name == *name) {
+            Some(p) => p.triangles.push(*first..end),
+            None => parts.push(Part { name: name.clone(), triangles: std::iter::once(*first..end).collect() }),
+        }
+    }
+    let covered: usize = parts.iter().flat_map(|p| p.triangles.iter().map(|r| r.len())).sum();
+    if parts.len() < 2 || covered == 0 {
+        return Vec::new();
+    }
+    parts
+}

@@ -74,6 +74,16 @@ impl Document {
         self.kind
     }
 
+    /// The file's named parts (OBJ objects and groups, glTF meshes) when it has two or more;
+    /// empty otherwise and for the other formats.
+    pub fn parts(&self) -> &[super::common::Part] {
+        match &self.inner {
+            Inner::Obj(d) => &d.parts,
+            Inner::Gltf(d) => &d.parts,
+            _ => &[],
+        }
+    }
+
     /// The mesh as the file lists it.
     pub fn mesh(&self) -> &RawMesh {
         &self.mesh

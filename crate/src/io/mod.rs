@@ -21,6 +21,7 @@ pub(crate) mod fixtures;
 #[cfg(test)]
 mod tests;
 
+pub use common::Part;
 pub use document::{read, read_set, Document};
 pub use gltf::OutputFile;
 pub use kind::{detect, FormatKind};

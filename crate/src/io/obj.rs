@@ -14,6 +14,8 @@ const FORMAT: &str = "OBJ";
 #[derive(Debug, Clone)]
 pub struct ObjDoc {
     bytes: Vec<u8>,
+    /// Its objects and groups (`o` and `g` lines), when there are two or more.
+    pub(crate) parts: Vec<crate::io::common::Part>,
     /// Byte ranges of the x, y and z tokens of each `v` line, in file order.
     coord_spans: Vec<[Span; 3]>,
 }
@@ -137,6 +139,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
     let mut toks: Vec<Span> = Vec::with_capacity(16);
     let mut poly: Vec<u32> = Vec::with_capacity(16);
     let mut face_no = 0usize;
+    let mut starts: Vec<(String, usize)> = Vec::new();
     let mut forward: Option<(usize, i64)> = None;
     let mut pos = bom_len(b);
     let mut line = 1usize;
@@ -177,6 +180,15 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
                 fan(&poly, &mut triangles);
                 face_no += 1;
             }
+            b"o" | b"g" => {
+                // Faces before the first name belong to a part of their own.
+                if starts.is_empty() && !triangles.is_empty() {
+                    starts.push(("(unnamed)".to_string(), 0));
+                }
+                let name: Vec<String> = toks[1..].iter().map(|t| show(&b[t.start..t.end])).collect();
+                let name = if name.is_empty() { "(unnamed)".to_string() } else { name.join(" ") };
+                starts.push((name, triangles.len()));
+            }
             _ => {}
         }
     }
@@ -198,7 +210,8 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
     positions.shrink_to_fit();
     triangles.shrink_to_fit();
     spans.shrink_to_fit();
-    Ok((RawMesh { positions, triangles }, ObjDoc { bytes: bytes.to_vec(), coord_spans: spans }))
+    let parts = crate::io::common::parts_from_starts(&starts, triangles.len());
+    Ok((RawMesh { positions, triangles }, ObjDoc { bytes: bytes.to_vec(), parts, coord_spans: spans }))
 }
 
 impl ObjDoc {

@@ -984,3 +984,21 @@ fn fuzz_mutations_do_not_panic_or_blow_up() {
     );
     assert!(count >= 1000, "only {count} inputs ran");
 }
+
+#[test]
+fn files_name_their_parts_obj_objects_and_groups_and_gltf_meshes() {
+    let root = format!("{}/../tests/fixtures", env!("CARGO_MANIFEST_DIR"));
+    let lantern = read("Lantern.glb", &std::fs::read(format!("{root}/assets/Lantern.glb")).unwrap()).unwrap();
+    let names: Vec<&str> = lantern.parts().iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names.len(), 3, "{names:?}");
+    let covered: usize = lantern.parts().iter().flat_map(|p| p.triangles.iter().map(|r| r.len())).sum();
+    assert_eq!(covered, lantern.mesh().triangles.len());
+    // One object, or none named: no parts.
+    let duck = read("Duck.glb", &std::fs::read(format!("{root}/meshes/Duck.glb")).unwrap()).unwrap();
+    assert!(duck.parts().is_empty());
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\ng a\nf 1 2 4\ng b\nf 1 3 4\ng a\nf 2 3 4\n";
+    let doc = read("t.obj", obj.as_bytes()).unwrap();
+    let parts: Vec<(&str, Vec<(usize, usize)>)> =
+        doc.parts().iter().map(|p| (p.name.as_str(), p.triangles.iter().map(|r| (r.start, r.end)).collect())).collect();
+    assert_eq!(parts, vec![("(unnamed)", vec![(0, 1)]), ("a", vec![(1, 2), (3, 4)]), ("b", vec![(2, 3)])]);
+}

@@ -33,6 +33,25 @@ impl RawMesh {
         Ok(())
     }
 
+    /// The mesh of `triangles` over `positions`, without the vertices no face uses; the rest keep
+    /// their order.
+    pub fn compact(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> RawMesh {
+        let mut remap = vec![u32::MAX; positions.len()];
+        for t in triangles {
+            for &i in t {
+                remap[i as usize] = 0;
+            }
+        }
+        let mut out = Vec::new();
+        for (i, r) in remap.iter_mut().enumerate() {
+            if *r == 0 {
+                *r = out.len() as u32;
+                out.push(positions[i]);
+            }
+        }
+        RawMesh { positions: out, triangles: triangles.iter().map(|t| t.map(|i| remap[i as usize])).collect() }
+    }
+
     /// A `w × h` grid of unit squares in the plane z = 0, each split into two triangles: the
     /// regular mesh whose vertices connectivity cannot tell apart, for tests and benchmarks.
     pub fn grid(w: usize, h: usize) -> RawMesh {

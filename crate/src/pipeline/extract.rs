@@ -46,7 +46,65 @@ pub fn extract_files(
         Some((oname, obytes)) => Some(io::read_set(oname, obytes, original_siblings)?),
         None => None,
     };
-    extract_mesh(suspect.mesh(), original.as_ref().map(|d| d.mesh()), opts)
+    let scheme = scheme_name(opts.scheme.as_deref())?;
+    let original = match original {
+        Some(doc) => Some(prepare_original(doc.mesh(), Some(scheme))?),
+        None => None,
+    };
+    let whole = extract_prepared(suspect.mesh(), original.as_ref(), opts)?;
+    best_of_parts(whole, suspect.mesh(), suspect.parts(), opts, |part| extract_prepared(part, original.as_ref(), opts))
+}
+
+/// A read of a file with named parts (OBJ objects and groups, glTF meshes): each part is read on
+/// its own (by `read`) as well as the whole (`whole`, its report), since a marked model packed
+/// beside others in one file keeps its own patches only when read alone, and registers onto the
+/// original only without the others. The most significant reading is reported, with the part it
+/// came from, and its p-values pay for the readings tried (a union bound).
+pub fn best_of_parts(
+    whole: ExtractReport,
+    raw: &RawMesh,
+    parts: &[io::Part],
+    opts: &ExtractOptions,
+    mut read: impl FnMut(&RawMesh) -> Result<ExtractReport>,
+) -> Result<ExtractReport> {
+    if parts.is_empty() {
+        return Ok(whole);
+    }
+    let mut readings = vec![whole];
+    for part in parts {
+        let triangles: Vec<[u32; 3]> =
+            part.triangles.iter().flat_map(|r| raw.triangles[r.clone()].iter().copied()).collect();
+        let sub = RawMesh::compact(&raw.positions, &triangles);
+        // A part too small or too flat for the scheme carries no mark of its own.
+        if let Ok(mut r) = read(&sub) {
+            r.part = Some(part.name.clone());
+            readings.push(r);
+        }
+    }
+    let n = readings.len() as f64;
+    let ln_n = n.ln();
+    let strength = |r: &ExtractReport| {
+        let message = r.message_p_value.map_or(0.0, |p| p.ln());
+        (r.log10_p_value * std::f64::consts::LN_10).min(message)
+    };
+    let best =
+        (0..readings.len()).min_by(|&a, &b| strength(&readings[a]).total_cmp(&strength(&readings[b]))).unwrap_or(0);
+    let mut r = readings.swap_remove(best);
+    let ln_p = (r.log10_p_value * std::f64::consts::LN_10 + ln_n).min(0.0);
+    r.log10_p_value = ln_p / std::f64::consts::LN_10;
+    r.p_value = ln_p.exp().max(f64::MIN_POSITIVE);
+    r.message_p_value = r.message_p_value.map(|p| (p * n).clamp(f64::MIN_POSITIVE, 1.0));
+    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let decoded = ln_p < payload::DETECTION_P.ln();
+    let read = u64::from_str_radix(&r.payload, 16).unwrap_or(0);
+    r.message_found = r.message_p_value.map(|p| p < payload::DETECTION_P && !(decoded && expected != Some(read)));
+    r.detected = decoded || r.message_found == Some(true);
+    // A part is named only where a mark was found in it: the best of several unmarked parts
+    // is not a place.
+    if !r.detected {
+        r.part = None;
+    }
+    Ok(r)
 }
 
 /// Reads a mark from a suspect mesh, optionally against the original mesh (`opts.original` is
@@ -213,6 +271,7 @@ pub fn read_prepared(
         erased_vertices: registration.map(|r| r.2),
         transform: registration.map(|r| TransformReport::from(&r.3)),
         soft: r.soft,
+        part: None,
     })
 }
 
@@ -280,5 +339,64 @@ mod tests {
         let near = read("buyer011");
         assert_eq!(near.message_found, Some(false));
         assert_eq!(near.message.as_deref(), Some("buyer001"));
+    }
+}
+
+#[cfg(test)]
+mod part_tests {
+    use super::*;
+
+    fn obj_text(objects: &[(&str, &RawMesh)]) -> String {
+        let mut s = String::new();
+        let mut base = 1;
+        for (name, m) in objects {
+            s += &format!("o {name}\n");
+            for p in &m.positions {
+                s += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+            }
+            for t in &m.triangles {
+                s += &format!("f {} {} {}\n", t[0] as usize + base, t[1] as usize + base, t[2] as usize + base);
+            }
+            base += m.positions.len();
+        }
+        s
+    }
+
+    fn fixture(name: &str) -> RawMesh {
+        let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
+        io::read(name, &std::fs::read(path).unwrap()).unwrap().mesh().clone()
+    }
+
+    #[test]
+    fn a_marked_object_beside_another_reads_blind_on_its_own() {
+        let fandisk = fixture("fandisk.obj");
+        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
+        let (positions, _) = crate::pipeline::embed_mesh(&fandisk, &embed).unwrap();
+        let marked = RawMesh { positions, triangles: fandisk.triangles.clone() };
+        // The other model sits apart, 3 times the size: together they make other patches.
+        let cow = fixture("cow.obj");
+        let other = RawMesh {
+            positions: cow.positions.iter().map(|p| [3.0 * p[0] + 10.0, 3.0 * p[1], 3.0 * p[2]]).collect(),
+            triangles: cow.triangles.clone(),
+        };
+        let scene = obj_text(&[("the other model", &other), ("marked", &marked)]);
+        let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
+        let doc = io::read("scene.obj", scene.as_bytes()).unwrap();
+        assert_eq!(doc.parts().len(), 2);
+        let report = extract_file("scene.obj", scene.as_bytes(), &opts).unwrap();
+        assert!(report.detected);
+        assert_eq!(report.bit_errors, Some(0));
+        assert_eq!(report.part.as_deref(), Some("marked"));
+        // Against the original, the marked part registers on its own.
+        let original = obj_text(&[("original", &fandisk)]);
+        let informed = ExtractOptions { original: Some(("fandisk.obj".into(), original.into_bytes())), ..opts.clone() };
+        let report = extract_file("scene.obj", scene.as_bytes(), &informed).unwrap();
+        assert_eq!((report.bit_errors, report.part.as_deref()), (Some(0), Some("marked")));
+        assert!(report.registration_rms_percent.unwrap() < 0.1);
+        // Unmarked, the same scene reports no mark.
+        let clean = obj_text(&[("the other model", &other), ("unmarked", &fandisk)]);
+        let report = extract_file("clean.obj", clean.as_bytes(), &opts).unwrap();
+        assert!(!report.detected);
+        assert_eq!(report.message_found, Some(false));
     }
 }

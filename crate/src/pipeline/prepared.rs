@@ -171,7 +171,12 @@ impl Prepared {
         if let SuspectEvidence::Blind(model) = prepared.evidence {
             self.model = Some(*model);
         }
-        report
+        match &self.doc {
+            Some(doc) => super::extract::best_of_parts(report?, doc.mesh(), doc.parts(), opts, |part| {
+                super::extract::extract_mesh(part, None, opts)
+            }),
+            None => report,
+        }
     }
 
     /// Reads `suspect` against this mesh as the original (informed).
@@ -191,5 +196,26 @@ impl Prepared {
         progress("registration", 1, 1);
         let model = self.model(progress)?;
         read_prepared(&prepared, Some(model), opts)
+    }
+
+    /// [`Prepared::extract_against`] for a suspect file: with named parts (OBJ objects and
+    /// groups, glTF meshes), each part is registered and read on its own as well (see
+    /// [`super::best_of_parts`]).
+    pub fn extract_against_file(
+        &mut self,
+        suspect: &io::Document,
+        opts: &ExtractOptions,
+        progress: Progress,
+    ) -> Result<ExtractReport> {
+        let whole = self.extract_against(suspect.mesh(), opts, progress)?;
+        if suspect.parts().is_empty() {
+            return Ok(whole);
+        }
+        let scheme = self.scheme;
+        let welded = self.welded().clone();
+        let model = self.model(progress)?;
+        super::extract::best_of_parts(whole, suspect.mesh(), suspect.parts(), opts, |part| {
+            read_prepared(&prepare_suspect_against(part, Some(&welded), scheme)?, Some(model), opts)
+        })
     }
 }

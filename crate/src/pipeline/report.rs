@@ -107,6 +107,10 @@ pub struct ExtractReport {
     /// The robust scheme's soft evidence, for testing candidates (recipients) against it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub soft: Option<SoftReport>,
+    /// A file with named parts (OBJ objects and groups, glTF meshes): the part the mark was found
+    /// in, when it was one part rather than the whole file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
 }
 
 /// The soft evidence of a robust read: one value per transmitted bit, positive where it reads 1

@@ -151,7 +151,7 @@ impl PreparedModel {
         let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
         let suspect = crate::io::read_set(name, bytes, &siblings).map_err(js_err)?;
         let opts = extract_options(key, message, self.inner.scheme());
-        json(&self.inner.extract_against(suspect.mesh(), &opts, &mut reporter(&progress)).map_err(js_err)?)
+        json(&self.inner.extract_against_file(&suspect, &opts, &mut reporter(&progress)).map_err(js_err)?)
     }
 
     /// Reads a suspect given as arrays against this mesh as the original.

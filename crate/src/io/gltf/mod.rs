@@ -65,6 +65,8 @@ pub struct GltfDoc {
     json_len: usize,
     buffers: Vec<Option<BufferData>>,
     targets: Vec<Target>,
+    /// Its meshes, when the scene shows two or more.
+    pub(crate) parts: Vec<crate::io::common::Part>,
 }
 
 /// Reads a `.glb` (`binary`) or `.gltf` file; `siblings` are the files its buffer URIs name.
@@ -99,6 +101,7 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
         instances = (0..root.meshes.len()).map(|m| (m, scene::IDENTITY)).collect();
     }
     struct Prim {
+        mesh: usize,
         position: usize,
         indices: Option<usize>,
         mode: u32,
@@ -119,7 +122,7 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
                 .as_u64()
                 .ok_or_else(|| err(format, format!("mesh {m} primitive {p}: POSITION is not an accessor index")))?
                 as usize;
-            prims.push(Prim { position, indices: prim.indices.map(|i| i as usize), mode, world: *world });
+            prims.push(Prim { mesh: *m, position, indices: prim.indices.map(|i| i as usize), mode, world: *world });
         }
     }
     let mut needed: HashSet<usize> = HashSet::new();
@@ -185,6 +188,7 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
         Ok(())
     };
     let mut indices: Vec<u32> = Vec::new();
+    let mut starts: Vec<(String, usize)> = Vec::new();
     let mut index_layouts: Vec<(usize, Layout)> = Vec::new();
     for p in &prims {
         if !seen_prims.insert((p.position, p.indices, p.mode)) {
@@ -241,6 +245,11 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
             }
         };
         let (first, count) = (targets[t].first, targets[t].layout.count);
+        let name =
+            root.meshes[p.mesh].name.clone().filter(|n| !n.is_empty()).unwrap_or_else(|| format!("mesh {}", p.mesh));
+        if starts.last().is_none_or(|s| s.0 != name) {
+            starts.push((name, triangles.len()));
+        }
         indices.clear();
         match p.indices {
             Some(ia) => {
@@ -290,7 +299,8 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
         return Err(err(format, "no triangle mesh in the scene (no primitive with POSITION in triangle mode)"));
     }
     check_no_shared_bytes(&targets, &index_layouts, &buffers, format)?;
-    let doc = GltfDoc { file: bytes.to_vec(), glb, json_at, json_len, buffers, targets };
+    let parts = crate::io::common::parts_from_starts(&starts, triangles.len());
+    let doc = GltfDoc { file: bytes.to_vec(), glb, json_at, json_len, buffers, targets, parts };
     Ok((RawMesh { positions, triangles }, doc))
 }
 

@@ -89,6 +89,8 @@ pub(crate) struct Buffer {
 pub(crate) struct Mesh {
     #[serde(default)]
     pub primitives: Vec<Primitive>,
+    #[serde(default)]
+    pub name: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
