@@ -43,20 +43,9 @@ fn place(mesh: &RawMesh, diagonal: f64, at: [f64; 3]) -> RawMesh {
 }
 
 /// The scene as one OBJ file, an `o` line per object.
-fn obj_text(objects: &[Object]) -> String {
-    let mut s = String::new();
-    let mut base = 1usize;
-    for (name, m) in objects {
-        s += &format!("o {name}\n");
-        for p in &m.positions {
-            s += &format!("v {} {} {}\n", p[0], p[1], p[2]);
-        }
-        for t in &m.triangles {
-            s += &format!("f {} {} {}\n", t[0] as usize + base, t[1] as usize + base, t[2] as usize + base);
-        }
-        base += m.positions.len();
-    }
-    s
+fn obj_text(objects: &[Object]) -> Vec<u8> {
+    let named: Vec<(&str, &RawMesh)> = objects.iter().map(|(n, m)| (n.as_str(), m)).collect();
+    meshmark::io::fresh::obj_objects(&named)
 }
 
 /// Applies `attack` to the scene: attacks that only move vertices run on the whole scene at once
@@ -175,13 +164,11 @@ fn main() {
                 let suspect = obj_text(&attacked(&objects, name, level, seed));
                 let vertices: usize = objects.iter().map(|o| o.1.positions.len()).sum();
                 let blind = ExtractOptions { key: key.clone(), message: Some(message.clone()), ..Default::default() };
-                let informed = ExtractOptions {
-                    original: Some(("original.obj".into(), original.clone().into_bytes())),
-                    ..blind.clone()
-                };
+                let informed =
+                    ExtractOptions { original: Some(("original.obj".into(), original.clone())), ..blind.clone() };
                 let t = Instant::now();
-                let b = extract_file("scene.obj", suspect.as_bytes(), &blind);
-                let i = extract_file("scene.obj", suspect.as_bytes(), &informed);
+                let b = extract_file("scene.obj", &suspect, &blind);
+                let i = extract_file("scene.obj", &suspect, &informed);
                 let secs = t.elapsed().as_secs_f64();
                 let cell = |r: &meshmark::error::Result<meshmark::pipeline::ExtractReport>| match r {
                     Ok(r) => (
@@ -200,7 +187,7 @@ fn main() {
                     let key = if k == 0 { key.clone() } else { format!("other-{k}-{:x}", rng.next_u64()) };
                     let opts = ExtractOptions { key, message: Some(message.clone()), ..Default::default() };
                     for o in [opts.clone(), ExtractOptions { original: informed.original.clone(), ..opts }] {
-                        if let Ok(r) = extract_file("clean.obj", clean_suspect.as_bytes(), &o) {
+                        if let Ok(r) = extract_file("clean.obj", &clean_suspect, &o) {
                             false_reads += 1;
                             false_finds += r.detected as usize;
                         }

@@ -26,13 +26,32 @@ pub fn write_new(kind: FormatKind, mesh: &RawMesh) -> Vec<u8> {
 fn obj(mesh: &RawMesh) -> Vec<u8> {
     let mut s = String::with_capacity(mesh.positions.len() * 40 + mesh.triangles.len() * 20);
     s.push_str("# written by meshmark\n");
+    obj_lines(&mut s, mesh, 1);
+    s.into_bytes()
+}
+
+/// A new OBJ file holding several meshes, an `o` object each (`(name, mesh)`): a scene whose
+/// parts a reader tells apart (see [`crate::io::Part`]).
+pub fn obj_objects(objects: &[(&str, &RawMesh)]) -> Vec<u8> {
+    let mut s = String::new();
+    s.push_str("# written by meshmark\n");
+    let mut base = 1;
+    for (name, mesh) in objects {
+        let _ = writeln!(s, "o {name}");
+        obj_lines(&mut s, mesh, base);
+        base += mesh.positions.len();
+    }
+    s.into_bytes()
+}
+
+/// The `v` and `f` lines of `mesh`, its vertex 0 numbered `base` (OBJ counts from 1).
+fn obj_lines(s: &mut String, mesh: &RawMesh, base: usize) {
     for p in &mesh.positions {
         let _ = writeln!(s, "v {} {} {}", p[0], p[1], p[2]);
     }
     for t in &mesh.triangles {
-        let _ = writeln!(s, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+        let _ = writeln!(s, "f {} {} {}", t[0] as usize + base, t[1] as usize + base, t[2] as usize + base);
     }
-    s.into_bytes()
 }
 
 fn off(mesh: &RawMesh) -> Vec<u8> {

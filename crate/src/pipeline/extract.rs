@@ -95,10 +95,8 @@ pub fn best_of_parts(
     r.p_value = ln_p.exp().max(f64::MIN_POSITIVE);
     r.message_p_value = r.message_p_value.map(|p| (p * n).clamp(f64::MIN_POSITIVE, 1.0));
     let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
-    let decoded = ln_p < payload::DETECTION_P.ln();
     let read = u64::from_str_radix(&r.payload, 16).unwrap_or(0);
-    r.message_found = r.message_p_value.map(|p| p < payload::DETECTION_P && !(decoded && expected != Some(read)));
-    r.detected = decoded || r.message_found == Some(true);
+    (r.detected, r.message_found) = verdict(ln_p, r.message_p_value.map(f64::ln), expected, read);
     // A part is named only where a mark was found in it: the best of several unmarked parts
     // is not a place.
     if !r.detected {
@@ -247,16 +245,11 @@ pub fn read_prepared(
     };
     let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
     let p_value = r.ln_p.exp().max(f64::MIN_POSITIVE);
-    // The message's test passes at the detection level, unless the read itself decoded, with
-    // conviction, a different payload: then the file carries another mark under this key (a
-    // near message, such as another buyer's, would score well too).
-    let decoded = r.ln_p < payload::DETECTION_P.ln();
-    let message_found =
-        r.ln_p_message.map(|l| l < payload::DETECTION_P.ln() && !(decoded && expected != Some(r.payload)));
+    let (detected, message_found) = verdict(r.ln_p, r.ln_p_message, expected, r.payload);
     Ok(ExtractReport {
         payload: payload::payload_hex(r.payload),
         message: payload::payload_text(r.payload),
-        detected: decoded || message_found == Some(true),
+        detected,
         p_value,
         bit_errors,
         message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
@@ -273,6 +266,17 @@ pub fn read_prepared(
         soft: r.soft,
         part: None,
     })
+}
+
+/// `detected` and `messageFound` from a reading's `ln` p-value and its message's candidate bound:
+/// the message's test passes at the detection level, unless the read itself decoded, with
+/// conviction, a different payload (`read`): then the file carries another mark under this key
+/// (a near message, such as another buyer's, would score well too).
+fn verdict(ln_p: f64, ln_p_message: Option<f64>, expected: Option<u64>, read: u64) -> (bool, Option<bool>) {
+    let level = payload::DETECTION_P.ln();
+    let decoded = ln_p < level;
+    let message_found = ln_p_message.map(|l| l < level && !(decoded && expected != Some(read)));
+    (decoded || message_found == Some(true), message_found)
 }
 
 /// `ln P(at least this many of 64 fair coin bits match the message)`.
@@ -346,20 +350,8 @@ mod tests {
 mod part_tests {
     use super::*;
 
-    fn obj_text(objects: &[(&str, &RawMesh)]) -> String {
-        let mut s = String::new();
-        let mut base = 1;
-        for (name, m) in objects {
-            s += &format!("o {name}\n");
-            for p in &m.positions {
-                s += &format!("v {} {} {}\n", p[0], p[1], p[2]);
-            }
-            for t in &m.triangles {
-                s += &format!("f {} {} {}\n", t[0] as usize + base, t[1] as usize + base, t[2] as usize + base);
-            }
-            base += m.positions.len();
-        }
-        s
+    fn obj_text(objects: &[(&str, &RawMesh)]) -> Vec<u8> {
+        io::fresh::obj_objects(objects)
     }
 
     fn fixture(name: &str) -> RawMesh {
@@ -381,21 +373,21 @@ mod part_tests {
         };
         let scene = obj_text(&[("the other model", &other), ("marked", &marked)]);
         let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
-        let doc = io::read("scene.obj", scene.as_bytes()).unwrap();
+        let doc = io::read("scene.obj", &scene).unwrap();
         assert_eq!(doc.parts().len(), 2);
-        let report = extract_file("scene.obj", scene.as_bytes(), &opts).unwrap();
+        let report = extract_file("scene.obj", &scene, &opts).unwrap();
         assert!(report.detected);
         assert_eq!(report.bit_errors, Some(0));
         assert_eq!(report.part.as_deref(), Some("marked"));
         // Against the original, the marked part registers on its own.
         let original = obj_text(&[("original", &fandisk)]);
-        let informed = ExtractOptions { original: Some(("fandisk.obj".into(), original.into_bytes())), ..opts.clone() };
-        let report = extract_file("scene.obj", scene.as_bytes(), &informed).unwrap();
+        let informed = ExtractOptions { original: Some(("fandisk.obj".into(), original)), ..opts.clone() };
+        let report = extract_file("scene.obj", &scene, &informed).unwrap();
         assert_eq!((report.bit_errors, report.part.as_deref()), (Some(0), Some("marked")));
         assert!(report.registration_rms_percent.unwrap() < 0.1);
         // Unmarked, the same scene reports no mark.
         let clean = obj_text(&[("the other model", &other), ("unmarked", &fandisk)]);
-        let report = extract_file("clean.obj", clean.as_bytes(), &opts).unwrap();
+        let report = extract_file("clean.obj", &clean, &opts).unwrap();
         assert!(!report.detected);
         assert_eq!(report.message_found, Some(false));
     }

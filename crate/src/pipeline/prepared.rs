@@ -212,10 +212,10 @@ impl Prepared {
             return Ok(whole);
         }
         let scheme = self.scheme;
-        let welded = self.welded().clone();
+        // The model holds the welded original the parts register onto.
         let model = self.model(progress)?;
         super::extract::best_of_parts(whole, suspect.mesh(), suspect.parts(), opts, |part| {
-            read_prepared(&prepare_suspect_against(part, Some(&welded), scheme)?, Some(model), opts)
+            read_prepared(&prepare_suspect_against(part, Some(&model.mesh), scheme)?, Some(model), opts)
         })
     }
 }
