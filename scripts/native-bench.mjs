@@ -10,12 +10,16 @@ const shared = join(root, '..', 'shared', 'meshes');
 
 /** Builds `binary` and runs it on `defaults` (file names) or the meshes the command line names. */
 export function runNativeBench(binary, defaults) {
+  process.exit(nativeBench(binary, defaults, process.argv.slice(2)) ? 0 : 1);
+}
+
+/** {@link runNativeBench} with the arguments given; true when the binary succeeded. */
+export function nativeBench(binary, defaults, args) {
   const dir = existsSync(shared) ? shared : join(root, 'tests', 'fixtures', 'meshes');
-  const args = process.argv.slice(2);
   const files = args.filter((a) => /\.(obj|ply|off|stl|glb|gltf)$/i.test(a));
   const flags = args.filter((a) => !files.includes(a));
   const meshes = files.length > 0 ? files : defaults.map((m) => join(dir, m));
-  if (!run('cargo', ['build', '--release', '--bin', binary], { cwd: crateDir })) process.exit(1);
+  if (!run('cargo', ['build', '--release', '--bin', binary], { cwd: crateDir })) return false;
   const targetDir = process.env.CARGO_TARGET_DIR ?? join(crateDir, 'target');
-  process.exit(run(join(targetDir, 'release', binary), [...flags, ...meshes]) ? 0 : 1);
+  return run(join(targetDir, 'release', binary), [...flags, ...meshes]);
 }

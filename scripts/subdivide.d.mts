@@ -6,6 +6,12 @@ export interface PlainMesh {
   triangles: number[][];
 }
 
+/** Reads the vertices and (fan-triangulated) faces of an OBJ file. */
+export function readObj(path: string): PlainMesh;
+
+/** The vertices and (fan-triangulated) faces of OBJ text. */
+export function parseObj(text: string): PlainMesh;
+
 /** Splits every triangle into n² (vertices on shared edges made once). */
 export function subdivide(mesh: PlainMesh, n: number): PlainMesh;
 

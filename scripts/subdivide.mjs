@@ -7,10 +7,15 @@ import { tmpdir } from 'node:os';
 import { basename, join } from 'node:path';
 
 /** Reads the vertices and (fan-triangulated) faces of an OBJ file. */
-function readObj(path) {
+export function readObj(path) {
+  return parseObj(readFileSync(path, 'utf8'));
+}
+
+/** The vertices and (fan-triangulated) faces of OBJ text. */
+export function parseObj(text) {
   const positions = [];
   const triangles = [];
-  for (const line of readFileSync(path, 'utf8').split('\n')) {
+  for (const line of text.split('\n')) {
     const parts = line.trim().split(/\s+/);
     if (parts[0] === 'v') positions.push(parts.slice(1, 4).map(Number));
     else if (parts[0] === 'f') {

@@ -319,6 +319,32 @@ describe('the app', () => {
     await page.check('#verify-align');
   });
 
+  it('finds the mark in a scene beside another model and lights where it is', async () => {
+    // The marked Spot as one object of an OBJ scene, a cow twice its size beside it as another.
+    const spot = readFileSync(marked, 'utf8');
+    const count = spot.split('\n').filter((l) => l.startsWith('v ')).length;
+    const cow = readFileSync(fixture('cow.obj'), 'utf8')
+      .split('\n')
+      .map((l) => {
+        const [tag, ...rest] = l.trim().split(/\s+/);
+        if (tag === 'v')
+          return `v ${0.2 * Number(rest[0]) + 2} ${0.2 * Number(rest[1])} ${0.2 * Number(rest[2])}`;
+        if (tag === 'f') return `f ${rest.map((i) => Number(i) + count).join(' ')}`;
+        return '';
+      });
+    const path = join(outputDir(), 'scene.obj');
+    writeFileSync(path, `o spot\n${spot}\no cow\n${cow.join('\n')}\n`);
+    const words = await verify(path, KEY, fixture('spot.obj'));
+    expect(words).toContain(MESSAGE);
+    expect(words).toContain('read in the file’s part “spot”');
+    await expect.poll(() => page.textContent('#verify-view-note')).toMatch(/lit orange/);
+    const note = (await page.textContent('#verify-view-note')) ?? '';
+    const share = Number(/lit orange \((\d+) % of the file’s vertices\)/.exec(note)?.[1]);
+    expect(share).toBeGreaterThan(30);
+    expect(share).toBeLessThan(95);
+    await screenshot('8b-scene-highlight', '#verify');
+  });
+
   it('finds no mark under a wrong passphrase, with or without the original', async () => {
     const informed = await verify(marked, 'not the passphrase');
     expect(informed).toContain('No mark made with this passphrase was found');

@@ -58,6 +58,26 @@ describe('verdict', () => {
     expect(v.detail).toContain('read in the file’s part “LOD3spShape”');
   });
 
+  it('names the other copies of the mark in the file', () => {
+    const copy = {
+      part: 'connected piece around (0, 0, 5)',
+      payload: '6275796572343300',
+      message: 'buyer43',
+      pValue: 1e-9,
+      log10PValue: -9,
+    };
+    const v = verdict(
+      report({ evidence: 'informed', part: 'connected piece around (4, 0, 0)', copies: [copy] }),
+    );
+    expect(v.detail).toContain(
+      'compared against the original, read in the file’s part “connected piece around (4, 0, 0)”',
+    );
+    expect(v.detail).toContain(
+      'mark in another place too: “connected piece around (0, 0, 5)” (“buyer43”).',
+    );
+    expect(verdict(report({})).detail).not.toContain('another place');
+  });
+
   it('falls back to the payload when the message is not text', () => {
     expect(verdict(report({ message: null })).headline).toContain('the payload 6275796572343200');
   });

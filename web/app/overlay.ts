@@ -1,8 +1,17 @@
 // The Verify section's picture: the suspect drawn over the original, moved by the transform the
 // core's registration found (the informed report's `transform`) once the check has run, with a
-// switch back to the files as they are.
+// switch back to the files as they are; in a bigger file, the place the mark was found in is lit
+// and the rest greyed.
 
-import { Group, Matrix4, MeshStandardMaterial, type Object3D } from 'three';
+import {
+  Box3,
+  Float32BufferAttribute,
+  Group,
+  Matrix4,
+  MeshStandardMaterial,
+  Vector3,
+  type Object3D,
+} from 'three';
 import type { ExtractReport } from '../lib/index.js';
 import { percent } from '../common/numbers.js';
 import { readBytes, type ModelSet } from './files.js';
@@ -26,6 +35,47 @@ function paint(object: Object3D, color: number, opacity: number): void {
       polygonOffsetUnits: 2,
     });
   }
+}
+
+/**
+ * Lights the suspect where it lies on the original once moved by `aligned` (inside the
+ * original's box, grown by 2 % of its diagonal) and greys the rest, by vertex colours: the place
+ * of a bigger file the mark was found in. Returns how many of the suspect's vertices are lit.
+ *
+ * @example
+ * ```ts
+ * const { lit, total } = highlightPlace(suspect.object, original.object, transformOf(report)!);
+ * ```
+ */
+export function highlightPlace(
+  suspect: Object3D,
+  original: Object3D,
+  aligned: Matrix4,
+): { lit: number; total: number } {
+  const box = new Box3().setFromObject(original);
+  box.expandByScalar(0.02 * box.getSize(new Vector3()).length());
+  suspect.updateMatrixWorld(true);
+  const p = new Vector3();
+  let lit = 0;
+  let total = 0;
+  for (const mesh of meshesOf(suspect)) {
+    const position = mesh.geometry.getAttribute('position');
+    const toOriginal = aligned.clone().multiply(mesh.matrixWorld);
+    const colors = new Float32Array(position.count * 3);
+    for (let i = 0; i < position.count; i++) {
+      const inside = box.containsPoint(p.fromBufferAttribute(position, i).applyMatrix4(toOriginal));
+      // Orange where the mark was found, light grey elsewhere.
+      colors.set(inside ? [0.94, 0.48, 0.25] : [0.72, 0.72, 0.72], 3 * i);
+      lit += inside ? 1 : 0;
+    }
+    total += position.count;
+    mesh.geometry.setAttribute('color', new Float32BufferAttribute(colors, 3));
+    const material = mesh.material as MeshStandardMaterial;
+    material.color.set(0xffffff);
+    material.vertexColors = true;
+    material.needsUpdate = true;
+  }
+  return { lit, total };
 }
 
 /**
@@ -99,10 +149,16 @@ export function setupOverlay(
         return;
       }
       const rms = report?.registrationRmsPercent;
-      const words =
+      let words =
         rms !== undefined
           ? `registered by the check (residual ${percent(rms)} of the diagonal)`
           : 'registered by the check';
+      if (report?.part !== undefined) {
+        // Only the place the mark was read in was registered: show where it is in the file.
+        const { lit, total } = highlightPlace(s.object, o.object, aligned);
+        const share = Math.round((100 * lit) / Math.max(total, 1));
+        words += `; the mark was found in “${report.part}”, lit orange (${share} % of the file’s vertices), the rest grey`;
+      }
       placeSuspect = () => {
         holder.matrix.copy(ui.align.checked ? aligned : new Matrix4());
         holder.matrixWorldNeedsUpdate = true;

@@ -34,12 +34,9 @@ export function chance(p: number): string {
  * mark is present (even where its bits could not all be read).
  */
 export function verdict(report: CheckResult, expected?: string): Verdict {
-  const against =
-    report.evidence === 'informed'
-      ? ', compared against the original'
-      : report.part !== undefined
-        ? `, read in the file’s part “${report.part}”`
-        : '';
+  const compared = report.evidence === 'informed' ? ', compared against the original' : '';
+  const where = report.part !== undefined ? `, read in the file’s part “${report.part}”` : '';
+  const against = compared + where;
   if (report.trace !== undefined) {
     const words = traceWords(report.trace, report.detected, chance);
     return {
@@ -62,7 +59,8 @@ export function verdict(report: CheckResult, expected?: string): Verdict {
         (report.bitErrors === 0
           ? '; every bit of it reads back. '
           : `; ${report.bitErrors} of its 64 bits read wrong, but the mark as a whole is unmistakable. `) +
-        `A model without this mark would match it this well with a chance of ${chance(report.messagePValue ?? 1)}.`,
+        `A model without this mark would match it this well with a chance of ${chance(report.messagePValue ?? 1)}.` +
+        elsewhere(report, expected),
     };
   }
   if (report.detected) {
@@ -73,7 +71,8 @@ export function verdict(report: CheckResult, expected?: string): Verdict {
       headline: `Marked: this model carries ${what}.`,
       detail:
         `The mark was made with this passphrase${against}. ` +
-        `An unmarked model would look this marked with a chance of ${chance(report.pValue)}.`,
+        `An unmarked model would look this marked with a chance of ${chance(report.pValue)}.` +
+        elsewhere(report, expected),
     };
   }
   return {
@@ -86,6 +85,23 @@ export function verdict(report: CheckResult, expected?: string): Verdict {
         ? 'A different passphrase, or a heavily edited copy, can also give this answer; with the original at hand, add it and try again.'
         : 'A different passphrase can also give this answer.'),
   };
+}
+
+/** The sentence on the file's other copies of the mark (none: empty). */
+function elsewhere(report: CheckResult, expected?: string): string {
+  const copies = report.copies ?? [];
+  if (copies.length === 0) return '';
+  const each = copies.map((c) => {
+    const what =
+      c.messageFound === true && expected !== undefined
+        ? `“${expected}”`
+        : c.message !== null
+          ? `“${c.message}”`
+          : `payload ${c.payload}`;
+    return `“${c.part}” (${what})`;
+  });
+  const places = copies.length === 1 ? 'another place' : `${copies.length} other places`;
+  return ` The file holds this passphrase’s mark in ${places} too: ${each.join(', ')}.`;
 }
 
 /** The figures under the verdict, as term/definition pairs. */

@@ -178,6 +178,15 @@ export async function runExtract(args: ExtractArgs, print: (line: string) => voi
         : `  the mark of ${JSON.stringify(args.message)} is not shown to be present (${p})`,
     );
   }
+  // Other copies in the file: the message asked for, or what was read there under this key.
+  for (const copy of found.copies ?? []) {
+    const text = copy.message === null ? '' : ` ${JSON.stringify(copy.message)}`;
+    const what =
+      copy.messageFound === true
+        ? `the mark of ${JSON.stringify(args.message)}`
+        : `a mark under this key, payload read ${copy.payload}${text}`;
+    print(`  also in "${copy.part}": ${what} (p-value ${probability(copy.pValue)})`);
+  }
   if (result.trace !== undefined && args.recipients !== undefined) {
     for (const line of traceLines(result.trace, args.recipients)) print(line);
   }

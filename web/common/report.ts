@@ -128,6 +128,13 @@ export function reportHtml(report: VerificationReport): string {
     ['Checked', report.createdAt],
     ['Read', r.evidence === 'informed' ? 'against the original (informed)' : 'blind'],
     ...(r.part === undefined ? [] : [['Found in part', r.part] as [string, string]]),
+    ...(r.copies ?? []).map(
+      (c) =>
+        [
+          'Also found in',
+          `${c.part}: payload ${c.payload}${c.message === null ? '' : ` (“${c.message}”)`}, p-value ${c.pValue}`,
+        ] as [string, string],
+    ),
     ['Scheme', r.scheme],
     ['Payload read', r.message === null ? r.payload : `${r.payload} (“${r.message}”)`],
     ['Chance that an unmarked model scores this well (p-value)', String(r.pValue)],

@@ -5,6 +5,7 @@
 
 export type {
   EmbedReport,
+  CopyReport,
   ExtractReport,
   QuantizationCheck,
   RegistrationTransform,

@@ -113,10 +113,36 @@ export interface ExtractReport {
   /** The robust scheme's soft evidence, which tracing tests recipients against. */
   soft?: SoftEvidence;
   /**
-   * A file with named parts (OBJ objects and groups, glTF meshes): the part the mark was found
-   * in, when it was one part rather than the whole file.
+   * Where in a bigger suspect the mark was found, when it was not the whole file: a named part
+   * (OBJ object or group, glTF mesh) or a connected piece (`connected piece around (x, y, z)`).
    */
   part?: string;
+  /**
+   * The other places of the suspect that hold this key's mark (the message asked for or another),
+   * each apart from `part` and from one another: several copies, or several marked models, in
+   * one file.
+   */
+  copies?: CopyReport[];
+}
+
+/** Another place of a suspect the mark was found in (see {@link ExtractReport.copies}). */
+export interface CopyReport {
+  /** The part or piece, named as {@link ExtractReport.part} names one. */
+  part: string;
+  /** The payload read there, 16 lowercase hex digits. */
+  payload: string;
+  /** That payload as text, when it is text. */
+  message: string | null;
+  /** Its p-value, paid for the readings of its kind as the reported one's is. */
+  pValue: number;
+  /** `log10` of `pValue`. */
+  log10PValue: number;
+  /** Bits that differ from `options.message`, when it was given. */
+  bitErrors?: number;
+  /** When a message was given: whether its mark is there. */
+  messageFound?: boolean;
+  /** Informed: the transform taking that place onto the original. */
+  transform?: RegistrationTransform;
 }
 
 /** One soft value per transmitted bit of a robust read, positive where it reads 1. */

@@ -1,6 +1,8 @@
 //! `npm run bench:scenes`: a marked model inside bigger files, read blind and against the
 //! original. Scenes are OBJ files with one object per model (beside another model, beside one
-//! 3 times its size, as a tenth of the scene's vertices, among four others), each untouched,
+//! 3 times its size, as a tenth of the scene's vertices, among four others) or with every model
+//! joined into one object (kit-bashed: turned and moved beside one 3 times its size, inside a
+//! scene 10 times its size), each untouched,
 //! under one similarity of the whole scene, noise 0.1 % of the whole scene and simplification
 //! 50 % of every object; then the same scenes without the mark under many keys, for false finds.
 //!
@@ -48,6 +50,35 @@ fn obj_text(objects: &[Object]) -> Vec<u8> {
     meshmark::io::fresh::obj_objects(&named)
 }
 
+/// The objects as one mesh, in order.
+fn joined(objects: &[Object]) -> RawMesh {
+    let mut all = RawMesh::default();
+    for (_, m) in objects {
+        let base = all.positions.len() as u32;
+        all.positions.extend(&m.positions);
+        all.triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+    all
+}
+
+/// The scene as an OBJ file: an object per model, or every model in one object (`join`).
+fn scene_text(objects: &[Object], join: bool) -> Vec<u8> {
+    if join {
+        obj_text(&[("scene".to_string(), joined(objects))])
+    } else {
+        obj_text(objects)
+    }
+}
+
+/// `mesh` turned by `angle` about the vertical (y) axis, about the origin.
+fn turned(mesh: &RawMesh, angle: f64) -> RawMesh {
+    let (c, s) = (angle.cos(), angle.sin());
+    RawMesh {
+        positions: mesh.positions.iter().map(|p| [c * p[0] + s * p[2], p[1], -s * p[0] + c * p[2]]).collect(),
+        triangles: mesh.triangles.clone(),
+    }
+}
+
 /// Applies `attack` to the scene: attacks that only move vertices run on the whole scene at once
 /// (so "noise 0.1 %" is of the whole scene's size), simplification on every object.
 fn attacked(objects: &[Object], name: &str, level: f64, seed: u64) -> Vec<Object> {
@@ -60,13 +91,7 @@ fn attacked(objects: &[Object], name: &str, level: f64, seed: u64) -> Vec<Object
             .map(|(n, m)| (n.clone(), attack::apply(name, level, m, seed).unwrap_or_else(|_| m.clone())))
             .collect();
     }
-    let mut all = RawMesh::default();
-    for (_, m) in objects {
-        let base = all.positions.len() as u32;
-        all.positions.extend(&m.positions);
-        all.triangles.extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
-    }
-    let moved = attack::apply(name, level, &all, seed).expect("a vertex attack on a valid scene");
+    let moved = attack::apply(name, level, &joined(objects), seed).expect("a vertex attack on a valid scene");
     let mut out = Vec::new();
     let mut at = 0usize;
     for (n, m) in objects {
@@ -78,16 +103,16 @@ fn attacked(objects: &[Object], name: &str, level: f64, seed: u64) -> Vec<Object
 }
 
 /// The scenes around `model` (already placed at the origin with its own diagonal), with the
-/// other meshes: (scene name, objects).
-fn scenes(model: &Object, others: &[Object]) -> Vec<(String, Vec<Object>)> {
+/// other meshes: (scene name, objects, whether they are joined into one object).
+fn scenes(model: &Object, others: &[Object]) -> Vec<(String, Vec<Object>, bool)> {
     let d = bbox_diagonal(&model.1.positions);
     let other = |i: usize, size: f64, x: f64| -> Object {
         let (n, m) = &others[i % others.len()];
         (format!("{n}-{i}"), place(m, size * d, [x * d, 0.0, 0.0]))
     };
     let mut out = vec![
-        ("beside another".to_string(), vec![other(0, 1.0, 1.5), model.clone()]),
-        ("beside one 3x its size".to_string(), vec![other(1, 3.0, 1.5), model.clone()]),
+        ("beside another".to_string(), vec![other(0, 1.0, 1.5), model.clone()], false),
+        ("beside one 3x its size".to_string(), vec![other(1, 3.0, 1.5), model.clone()], false),
     ];
     // A tenth of the scene's vertices: others of the model's size until they hold nine times
     // its vertices.
@@ -99,10 +124,26 @@ fn scenes(model: &Object, others: &[Object]) -> Vec<(String, Vec<Object>)> {
         tenth.push(o);
         i += 1;
     }
-    out.push(("a tenth of the vertices".to_string(), tenth));
+    out.push(("a tenth of the vertices".to_string(), tenth, false));
     let mut five = vec![other(0, 1.0, 1.5), other(1, 0.5, 3.0), model.clone(), other(2, 2.0, 4.5), other(3, 1.0, 7.5)];
     five.rotate_left(1);
-    out.push(("five objects".to_string(), five));
+    out.push(("five objects".to_string(), five, false));
+    // Kit-bashed: the model turned and moved, joined to the others in one object, so the file
+    // names no part of it.
+    let moved = |m: &Object| -> Object {
+        let t = turned(&m.1, 0.9);
+        (
+            m.0.clone(),
+            RawMesh { positions: t.positions.iter().map(|p| [p[0], p[1] + 0.3 * d, p[2] - 2.0 * d]).collect(), ..t },
+        )
+    };
+    out.push(("one object, beside 3x".to_string(), vec![other(1, 3.0, 1.5), moved(model)], true));
+    // Inside a scene 10 times its size: others around it until they span ten diagonals.
+    let mut big = vec![moved(model)];
+    for (i, (size, x)) in [(3.0, 1.5), (2.0, 5.0), (4.0, -6.0), (1.0, 7.5)].into_iter().enumerate() {
+        big.push(other(i, size, x));
+    }
+    out.push(("one object, 10x scene".to_string(), big, true));
     out
 }
 
@@ -157,11 +198,12 @@ fn main() {
         .expect("the model takes a mark");
         let marked: Object = ("marked".to_string(), RawMesh { positions, triangles: model_placed.triangles.clone() });
         let clean: Object = ("unmarked".to_string(), model_placed.clone());
-        for ((scene, objects), (_, clean_objects)) in scenes(&marked, &others).into_iter().zip(scenes(&clean, &others))
+        for ((scene, objects, join), (_, clean_objects, _)) in
+            scenes(&marked, &others).into_iter().zip(scenes(&clean, &others))
         {
             for &(label, name, level) in ATTACKS {
                 let seed = rng.next_u64();
-                let suspect = obj_text(&attacked(&objects, name, level, seed));
+                let suspect = scene_text(&attacked(&objects, name, level, seed), join);
                 let vertices: usize = objects.iter().map(|o| o.1.positions.len()).sum();
                 let blind = ExtractOptions { key: key.clone(), message: Some(message.clone()), ..Default::default() };
                 let informed =
@@ -181,7 +223,7 @@ fn main() {
                 let (inf, ie) = cell(&i);
                 println!("{scene:<26} {label:<14} {vertices:>8} {bf:>10} {be:>8} {inf:>10} {ie:>8} {secs:>8.2}");
                 // The same scene without the mark, under this key and others: nothing may be found.
-                let clean_suspect = obj_text(&attacked(&clean_objects, name, level, seed));
+                let clean_suspect = scene_text(&attacked(&clean_objects, name, level, seed), join);
                 let keys = if trial == 0 { false_keys } else { 1 };
                 for k in 0..keys {
                     let key = if k == 0 { key.clone() } else { format!("other-{k}-{:x}", rng.next_u64()) };

@@ -3,7 +3,7 @@
 //! and resample) and the keyed read that becomes the report.
 
 use super::admit::{admit, model_for, scheme_name};
-use super::{ExtractOptions, ExtractReport, SoftReport, TransformReport};
+use super::{CopyReport, ExtractOptions, ExtractReport, SoftReport, TransformReport};
 use crate::error::{MeshmarkError, Result};
 use crate::io;
 use crate::mesh::{RawMesh, WeldedMesh};
@@ -14,7 +14,7 @@ use crate::schemes::payload::{self, PAYLOAD_BITS};
 use crate::schemes::robust::{self, blind};
 use crate::schemes::trace::Evidence;
 use crate::spectral::Model;
-use crate::verify::{correspond, resample};
+use crate::verify::{correspond, pieces, resample};
 
 /// What a scheme's reader found, before it becomes a report.
 struct Reading {
@@ -51,58 +51,264 @@ pub fn extract_files(
         Some(doc) => Some(prepare_original(doc.mesh(), Some(scheme))?),
         None => None,
     };
-    let whole = extract_prepared(suspect.mesh(), original.as_ref(), opts)?;
-    best_of_parts(whole, suspect.mesh(), suspect.parts(), opts, |part| extract_prepared(part, original.as_ref(), opts))
+    let welded = original.as_ref().map(|m| &m.mesh);
+    let pieces = pieces_of(suspect.mesh(), suspect.parts(), welded);
+    best_of_parts(None, suspect.mesh(), suspect.parts(), &pieces, welded.map(|w| w.vertex_count()), opts, |part| {
+        extract_prepared(part, original.as_ref(), opts)
+    })
 }
 
-/// A read of a file with named parts (OBJ objects and groups, glTF meshes): each part is read on
-/// its own (by `read`) as well as the whole (`whole`, its report), since a marked model packed
-/// beside others in one file keeps its own patches only when read alone, and registers onto the
-/// original only without the others. The most significant reading is reported, with the part it
-/// came from, and its p-values pay for the readings tried (a union bound).
+/// Share of the false-positive level spent on the connected pieces of a suspect (read only when
+/// the whole file and its named parts show no mark): the whole and its parts keep the rest, so
+/// a file whose pieces are never needed loses almost nothing to them.
+pub const PIECE_SHARE: f64 = 0.05;
+
+/// Share of the original's vertices a piece read first must hold (not erased in resampling) for
+/// its reading to stand without reading the whole suspect.
+pub const COMPLETE_PIECE: f64 = 0.5;
+
+/// The places of a suspect worth reading on their own besides the whole: blind, its largest
+/// connected pieces; against an original (its welded mesh), the places shaped and sized like it
+/// ([`pieces::informed_pieces`]). A piece that is a named part takes the part's name, and one
+/// inside a named part is named with it.
+pub fn pieces_of(raw: &RawMesh, parts: &[io::Part], original: Option<&WeldedMesh>) -> Vec<pieces::Piece> {
+    let mut found = match original {
+        Some(o) => pieces::informed_pieces(&raw.positions, &raw.triangles, &o.positions, &o.triangles),
+        None => pieces::blind_pieces(&raw.positions, &raw.triangles),
+    };
+    if found.is_empty() || parts.is_empty() {
+        return found;
+    }
+    let mut part_of = vec![u32::MAX; raw.triangles.len()];
+    for (i, part) in parts.iter().enumerate() {
+        for t in part.triangles.iter().flat_map(|r| r.clone()) {
+            part_of[t] = i as u32;
+        }
+    }
+    for piece in &mut found {
+        let first = part_of[piece.triangles[0] as usize];
+        if first == u32::MAX || piece.triangles.iter().any(|&t| part_of[t as usize] != first) {
+            continue;
+        }
+        let part = &parts[first as usize];
+        piece.name = if part_faces(part) == piece.triangles {
+            part.name.clone()
+        } else {
+            format!("{}: {}", part.name, piece.name)
+        };
+    }
+    found
+}
+
+/// The triangles of a part, ascending.
+fn part_faces(part: &io::Part) -> Vec<u32> {
+    let mut f: Vec<u32> = part.triangles.iter().flat_map(|r| r.clone().map(|t| t as u32)).collect();
+    f.sort_unstable();
+    f
+}
+
+/// A read of a suspect that may hold more than the model: a marked model packed beside others in
+/// one file keeps its own patches only when read alone, and registers onto the original only
+/// without the others. `read` reads the suspect or a piece of it; `whole` is the whole suspect's
+/// report when the caller has it already.
+///
+/// - The whole and each named part (OBJ objects and groups, glTF meshes) are read, and the most
+///   significant reading kept.
+/// - The `pieces` ([`pieces_of`]) are read one by one until one shows the mark (or the message
+///   asked for): after the whole and its parts when those show nothing, or, against an original
+///   of `original_vertices` vertices, before them (a suspect with places shaped like the
+///   original is likely a scene). The whole is then skipped when a piece shows the mark with at
+///   least half of the original found in it ([`COMPLETE_PIECE`]); a piece that holds less (one
+///   part of a multi-part original) may be beaten by the whole.
+/// - Once the mark is found in a part or piece, the pieces not read yet that could be other
+///   copies of it (apart from it, of 0.5–2 times its triangles) are read too, and every other
+///   place that holds this key's mark (the message asked for or another) is listed in `copies`.
+///
+/// The reading reported names the part or piece it came from, and its p-values pay for the
+/// readings of its kind (a weighted union bound fixed before any reading: the whole and its parts
+/// share `1 −` [`PIECE_SHARE`] of the level when there are pieces, the pieces share the rest), so
+/// the false-positive level holds however many places are read, and for every copy listed.
 pub fn best_of_parts(
-    whole: ExtractReport,
+    whole: Option<ExtractReport>,
     raw: &RawMesh,
     parts: &[io::Part],
+    pieces: &[pieces::Piece],
+    original_vertices: Option<usize>,
     opts: &ExtractOptions,
     mut read: impl FnMut(&RawMesh) -> Result<ExtractReport>,
 ) -> Result<ExtractReport> {
-    if parts.is_empty() {
-        return Ok(whole);
+    if parts.is_empty() && pieces.is_empty() {
+        return match whole {
+            Some(r) => Ok(r),
+            None => read(raw),
+        };
     }
-    let mut readings = vec![whole];
-    for part in parts {
-        let triangles: Vec<[u32; 3]> =
-            part.triangles.iter().flat_map(|r| raw.triangles[r.clone()].iter().copied()).collect();
-        let sub = RawMesh::compact(&raw.positions, &triangles);
-        // A part too small or too flat for the scheme carries no mark of its own.
-        if let Ok(mut r) = read(&sub) {
-            r.part = Some(part.name.clone());
-            readings.push(r);
+    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let part_faces: Vec<Vec<u32>> = parts.iter().map(part_faces).collect();
+    // Pieces that are named parts are read once, as pieces when those come first, as parts
+    // otherwise.
+    let piece_is_part: Vec<bool> = pieces.iter().map(|p| part_faces.contains(&p.triangles)).collect();
+    let pieces_first = original_vertices.is_some();
+    let mut places: Vec<Place> = Vec::new();
+    let mut piece_read = vec![false; pieces.len()];
+    let read_piece = |i: usize, read: &mut dyn FnMut(&RawMesh) -> Result<ExtractReport>, piece_read: &mut [bool]| {
+        piece_read[i] = true;
+        let p = &pieces[i];
+        read_place(raw, &p.name, &p.triangles, read).map(|r| Place {
+            report: adjusted(r, pieces.len(), PIECE_SHARE, expected),
+            faces: Some(p.triangles.clone()),
+        })
+    };
+    let mut done = false;
+    if let Some(n) = original_vertices {
+        let complete =
+            |r: &ExtractReport| r.erased_vertices.is_some_and(|e| e as f64 <= (1.0 - COMPLETE_PIECE) * n as f64);
+        for i in 0..pieces.len() {
+            if let Some(place) = read_piece(i, &mut read, &mut piece_read) {
+                let found = settled(&place.report);
+                done = found && complete(&place.report);
+                places.push(place);
+                if found {
+                    break;
+                }
+            }
         }
     }
-    let n = readings.len() as f64;
-    let ln_n = n.ln();
-    let strength = |r: &ExtractReport| {
-        let message = r.message_p_value.map_or(0.0, |p| p.ln());
-        (r.log10_p_value * std::f64::consts::LN_10).min(message)
-    };
-    let best =
-        (0..readings.len()).min_by(|&a, &b| strength(&readings[a]).total_cmp(&strength(&readings[b]))).unwrap_or(0);
-    let mut r = readings.swap_remove(best);
-    let ln_p = (r.log10_p_value * std::f64::consts::LN_10 + ln_n).min(0.0);
+    if !done {
+        let mut first = vec![Place {
+            report: match whole {
+                Some(r) => r,
+                None => read(raw)?,
+            },
+            faces: None,
+        }];
+        for (part, faces) in parts.iter().zip(&part_faces) {
+            if !(pieces_first && pieces.iter().any(|p| &p.triangles == faces)) {
+                first.extend(
+                    read_place(raw, &part.name, faces, &mut read)
+                        .map(|r| Place { report: r, faces: Some(faces.clone()) }),
+                );
+            }
+        }
+        let share = if pieces.is_empty() { 1.0 } else { 1.0 - PIECE_SHARE };
+        let n = first.len();
+        for mut place in first {
+            place.report = adjusted(place.report, n, share, expected);
+            places.push(place);
+        }
+        if !pieces_first && !places.iter().any(|p| settled(&p.report)) {
+            // The pieces that are parts were read with them.
+            for i in (0..pieces.len()).filter(|&i| !piece_is_part[i]) {
+                if let Some(place) = read_piece(i, &mut read, &mut piece_read) {
+                    let found = settled(&place.report);
+                    places.push(place);
+                    if found {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    // Other copies: the unread pieces apart from the best find and of a size like it.
+    places.sort_by(|a, b| strength(&a.report).total_cmp(&strength(&b.report)));
+    if let Some(faces) = places.first().filter(|p| settled(&p.report)).and_then(|p| p.faces.clone()) {
+        for i in 0..pieces.len() {
+            let size = pieces[i].triangles.len() as f64 / faces.len() as f64;
+            let apart = places
+                .iter()
+                .filter(|p| p.report.detected)
+                .all(|p| p.faces.as_ref().is_some_and(|f| disjoint(f, &pieces[i].triangles)));
+            // A piece that is a part was read with the parts unless pieces came first.
+            let unread = !piece_read[i] && (pieces_first || !piece_is_part[i]);
+            if unread && (0.5..=2.0).contains(&size) && apart {
+                places.extend(read_piece(i, &mut read, &mut piece_read));
+            }
+        }
+        places.sort_by(|a, b| strength(&a.report).total_cmp(&strength(&b.report)));
+    }
+    let mut places = places.into_iter();
+    let best = places.next().expect("a place was read");
+    let mut report = best.report;
+    if settled(&report) {
+        // Copies: each further place with this key's mark (the message asked for or another),
+        // apart from the reported one and from the copies before it.
+        let mut taken: Vec<Vec<u32>> = best.faces.into_iter().collect();
+        for place in places {
+            let Some(faces) = place.faces else { continue };
+            if place.report.detected && !taken.is_empty() && taken.iter().all(|t| disjoint(t, &faces)) {
+                report.copies.push(CopyReport::from(&place.report));
+                taken.push(faces);
+            }
+        }
+    }
+    Ok(report)
+}
+
+/// A place of a suspect read on its own: its reading (p-values already paid for) and its
+/// triangles (`None`: the whole suspect).
+struct Place {
+    report: ExtractReport,
+    faces: Option<Vec<u32>>,
+}
+
+/// Whether two ascending triangle lists share no triangle.
+fn disjoint(a: &[u32], b: &[u32]) -> bool {
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => return false,
+        }
+    }
+    true
+}
+
+/// Whether a reading answers the question: a mark found, and the message asked for if any.
+fn settled(r: &ExtractReport) -> bool {
+    r.detected && r.message_found != Some(false)
+}
+
+/// Reads the triangles `faces` of `raw` on their own, named `name`; `None` when the scheme cannot
+/// read them (a part too small or too flat carries no mark of its own).
+fn read_place(
+    raw: &RawMesh,
+    name: &str,
+    faces: &[u32],
+    read: &mut dyn FnMut(&RawMesh) -> Result<ExtractReport>,
+) -> Option<ExtractReport> {
+    let triangles: Vec<[u32; 3]> = faces.iter().map(|&t| raw.triangles[t as usize]).collect();
+    read(&RawMesh::compact(&raw.positions, &triangles)).ok().map(|mut r| {
+        r.part = Some(name.to_string());
+        r
+    })
+}
+
+/// How significant a reading is: the smaller `ln` of its p-value and its message's bound.
+fn strength(r: &ExtractReport) -> f64 {
+    let message = r.message_p_value.map_or(0.0, |p| p.ln());
+    (r.log10_p_value * std::f64::consts::LN_10).min(message)
+}
+
+/// A reading with its p-values multiplied by `count / share` (the readings that share `share`
+/// of the level) and its verdict taken again from them.
+fn adjusted(mut r: ExtractReport, count: usize, share: f64, expected: Option<u64>) -> ExtractReport {
+    let factor = count as f64 / share;
+    if factor == 1.0 {
+        return r;
+    }
+    let ln_p = (r.log10_p_value * std::f64::consts::LN_10 + factor.ln()).min(0.0);
     r.log10_p_value = ln_p / std::f64::consts::LN_10;
     r.p_value = ln_p.exp().max(f64::MIN_POSITIVE);
-    r.message_p_value = r.message_p_value.map(|p| (p * n).clamp(f64::MIN_POSITIVE, 1.0));
-    let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    r.message_p_value = r.message_p_value.map(|p| (p * factor).clamp(f64::MIN_POSITIVE, 1.0));
     let read = u64::from_str_radix(&r.payload, 16).unwrap_or(0);
     (r.detected, r.message_found) = verdict(ln_p, r.message_p_value.map(f64::ln), expected, read);
-    // A part is named only where a mark was found in it: the best of several unmarked parts
+    // A place is named only where a mark was found in it: the best of several unmarked places
     // is not a place.
     if !r.detected {
         r.part = None;
     }
-    Ok(r)
+    r
 }
 
 /// Reads a mark from a suspect mesh, optionally against the original mesh (`opts.original` is
@@ -265,6 +471,7 @@ pub fn read_prepared(
         transform: registration.map(|r| TransformReport::from(&r.3)),
         soft: r.soft,
         part: None,
+        copies: Vec::new(),
     })
 }
 
@@ -390,5 +597,87 @@ mod part_tests {
         let report = extract_file("clean.obj", &clean, &opts).unwrap();
         assert!(!report.detected);
         assert_eq!(report.message_found, Some(false));
+    }
+
+    #[test]
+    fn a_marked_model_merged_into_another_objects_mesh_is_found_among_its_pieces() {
+        let fandisk = fixture("fandisk.obj");
+        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
+        let (positions, _) = crate::pipeline::embed_mesh(&fandisk, &embed).unwrap();
+        // Kit-bashed: the marked model turned, moved and joined to a cow 3 times its size in one
+        // object, so the file names no part of it.
+        let (c, s) = (0.8_f64.cos(), 0.8_f64.sin());
+        let mut scene = RawMesh {
+            positions: positions.iter().map(|p| [c * p[0] - s * p[2] + 4.0, p[1] + 1.0, s * p[0] + c * p[2]]).collect(),
+            triangles: fandisk.triangles.clone(),
+        };
+        let cow = fixture("cow.obj");
+        let base = scene.positions.len() as u32;
+        scene.positions.extend(cow.positions.iter().map(|p| [3.0 * p[0] - 6.0, 3.0 * p[1], 3.0 * p[2]]));
+        scene.triangles.extend(cow.triangles.iter().map(|t| t.map(|i| i + base)));
+        let file = obj_text(&[("kitbash", &scene)]);
+        assert!(io::read("scene.obj", &file).unwrap().parts().is_empty());
+        let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
+        let original = obj_text(&[("original", &fandisk)]);
+        let informed = ExtractOptions { original: Some(("fandisk.obj".into(), original)), ..opts.clone() };
+        let report = extract_file("scene.obj", &file, &informed).unwrap();
+        assert_eq!(report.bit_errors, Some(0), "{report:?}");
+        assert_eq!(report.message_found, Some(true));
+        assert!(report.part.as_deref().is_some_and(|p| p.starts_with("connected piece around (")), "{:?}", report.part);
+        assert!(report.overlap.unwrap() > 0.95);
+        // Blind, the marked piece is read on its own too.
+        let report = extract_file("scene.obj", &file, &opts).unwrap();
+        assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+        assert!(report.part.as_deref().is_some_and(|p| p.starts_with("connected piece ")), "{:?}", report.part);
+        // The same scene unmarked: nothing found either way.
+        let clean_positions: Vec<[f64; 3]> = fandisk
+            .positions
+            .iter()
+            .map(|p| [c * p[0] - s * p[2] + 4.0, p[1] + 1.0, s * p[0] + c * p[2]])
+            .chain(cow.positions.iter().map(|p| [3.0 * p[0] - 6.0, 3.0 * p[1], 3.0 * p[2]]))
+            .collect();
+        let clean =
+            obj_text(&[("kitbash", &RawMesh { positions: clean_positions, triangles: scene.triangles.clone() })]);
+        for o in [&opts, &informed] {
+            let report = extract_file("clean.obj", &clean, o).unwrap();
+            assert!(!report.detected && report.part.is_none(), "{report:?}");
+        }
+    }
+
+    #[test]
+    fn every_copy_in_a_scene_is_reported() {
+        let fandisk = fixture("fandisk.obj");
+        let mark = |message: &str| {
+            let embed =
+                crate::pipeline::EmbedOptions { key: "k".into(), message: message.into(), ..Default::default() };
+            crate::pipeline::embed_mesh(&fandisk, &embed).unwrap().0
+        };
+        // Two buyers' copies of one owner's model, moved apart and joined with a cow in one
+        // object.
+        let cow = fixture("cow.obj");
+        let mut scene = RawMesh::default();
+        let copies: [(Vec<[f64; 3]>, [f64; 3]); 3] = [
+            (mark("buyer001"), [4.0, 0.0, 0.0]),
+            (cow.positions.iter().map(|p| [3.0 * p[0], 3.0 * p[1], 3.0 * p[2]]).collect(), [-6.0, 0.0, 0.0]),
+            (mark("buyer002"), [0.0, 0.0, 5.0]),
+        ];
+        for (i, (positions, at)) in copies.iter().enumerate() {
+            let base = scene.positions.len() as u32;
+            scene.positions.extend(positions.iter().map(|p| [p[0] + at[0], p[1] + at[1], p[2] + at[2]]));
+            let triangles = if i == 1 { &cow.triangles } else { &fandisk.triangles };
+            scene.triangles.extend(triangles.iter().map(|t| t.map(|v| v + base)));
+        }
+        let file = obj_text(&[("scene", &scene)]);
+        let opts = ExtractOptions { key: "k".into(), message: Some("buyer002".into()), ..Default::default() };
+        let original = obj_text(&[("original", &fandisk)]);
+        let informed = ExtractOptions { original: Some(("fandisk.obj".into(), original)), ..opts.clone() };
+        for o in [&informed, &opts] {
+            let report = extract_file("scene.obj", &file, o).unwrap();
+            assert_eq!((report.message.as_deref(), report.message_found), (Some("buyer002"), Some(true)), "{report:?}");
+            assert_eq!(report.copies.len(), 1, "{:?}", report.copies);
+            let copy = &report.copies[0];
+            assert_eq!((copy.message.as_deref(), copy.message_found), (Some("buyer001"), Some(false)));
+            assert!(copy.part.starts_with("connected piece") && Some(&copy.part) != report.part.as_ref());
+        }
     }
 }

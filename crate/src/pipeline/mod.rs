@@ -24,5 +24,5 @@ pub use extract::{
 };
 pub use options::{EmbedOptions, ExtractOptions, Progress};
 pub use prepared::Prepared;
-pub use report::{EmbedReport, ExtractReport, QuantizationCheck, SoftReport, TransformReport};
+pub use report::{CopyReport, EmbedReport, ExtractReport, QuantizationCheck, SoftReport, TransformReport};
 pub use trace::{trace, trace_readings, trace_soft, Recipient, RecipientResult, TraceReport, FALSE_ACCUSATION};

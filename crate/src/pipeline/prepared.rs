@@ -171,12 +171,15 @@ impl Prepared {
         if let SuspectEvidence::Blind(model) = prepared.evidence {
             self.model = Some(*model);
         }
-        match &self.doc {
-            Some(doc) => super::extract::best_of_parts(report?, doc.mesh(), doc.parts(), opts, |part| {
-                super::extract::extract_mesh(part, None, opts)
-            }),
-            None => report,
-        }
+        let (raw, parts) = match (&self.doc, &self.raw) {
+            (Some(doc), _) => (doc.mesh(), doc.parts()),
+            (None, Some(raw)) => (raw, &[][..]),
+            (None, None) => return report,
+        };
+        let pieces = super::extract::pieces_of(raw, parts, None);
+        super::extract::best_of_parts(Some(report?), raw, parts, &pieces, None, opts, |part| {
+            super::extract::extract_mesh(part, None, opts)
+        })
     }
 
     /// Reads `suspect` against this mesh as the original (informed).
@@ -198,8 +201,9 @@ impl Prepared {
         read_prepared(&prepared, Some(model), opts)
     }
 
-    /// [`Prepared::extract_against`] for a suspect file: with named parts (OBJ objects and
-    /// groups, glTF meshes), each part is registered and read on its own as well (see
+    /// [`Prepared::extract_against`] for a suspect file: its named parts (OBJ objects and
+    /// groups, glTF meshes) are registered and read on their own as well, and, when none shows
+    /// the mark, the places among its connected pieces shaped and sized like this mesh (see
     /// [`super::best_of_parts`]).
     pub fn extract_against_file(
         &mut self,
@@ -207,14 +211,15 @@ impl Prepared {
         opts: &ExtractOptions,
         progress: Progress,
     ) -> Result<ExtractReport> {
-        let whole = self.extract_against(suspect.mesh(), opts, progress)?;
-        if suspect.parts().is_empty() {
-            return Ok(whole);
+        let pieces = super::extract::pieces_of(suspect.mesh(), suspect.parts(), Some(self.welded()));
+        if suspect.parts().is_empty() && pieces.is_empty() {
+            return self.extract_against(suspect.mesh(), opts, progress);
         }
         let scheme = self.scheme;
-        // The model holds the welded original the parts register onto.
+        // The model holds the welded original every place registers onto.
         let model = self.model(progress)?;
-        super::extract::best_of_parts(whole, suspect.mesh(), suspect.parts(), opts, |part| {
+        let n = Some(model.mesh.vertex_count());
+        super::extract::best_of_parts(None, suspect.mesh(), suspect.parts(), &pieces, n, opts, |part| {
             read_prepared(&prepare_suspect_against(part, Some(&model.mesh), scheme)?, Some(model), opts)
         })
     }

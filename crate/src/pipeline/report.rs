@@ -107,10 +107,54 @@ pub struct ExtractReport {
     /// The robust scheme's soft evidence, for testing candidates (recipients) against it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub soft: Option<SoftReport>,
-    /// A file with named parts (OBJ objects and groups, glTF meshes): the part the mark was found
-    /// in, when it was one part rather than the whole file.
+    /// Where in a bigger suspect the mark was found, when it was not the whole file: a named part
+    /// (OBJ object or group, glTF mesh) or a connected piece ("connected piece around (x, y, z)").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub part: Option<String>,
+    /// The other places of the suspect the mark was found in, each apart from `part` and from
+    /// one another (several copies of the model, or several marked models, in one file).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub copies: Vec<CopyReport>,
+}
+
+/// Another place of a suspect the mark was found in (see [`ExtractReport::copies`]).
+#[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct CopyReport {
+    /// The part or piece, named as [`ExtractReport::part`] names one.
+    pub part: String,
+    /// The payload read there, 16 lowercase hex digits.
+    pub payload: String,
+    /// That payload as text, when it is text.
+    pub message: Option<String>,
+    /// Its p-value, paid for the readings of its kind as the reported one's is.
+    pub p_value: f64,
+    /// `log10` of `pValue`.
+    pub log10_p_value: f64,
+    /// Bits that differ from `--message`, when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bit_errors: Option<u32>,
+    /// When a message is given: whether its mark is there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message_found: Option<bool>,
+    /// Informed: the similarity taking that place onto the original.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transform: Option<TransformReport>,
+}
+
+impl From<&ExtractReport> for CopyReport {
+    fn from(r: &ExtractReport) -> CopyReport {
+        CopyReport {
+            part: r.part.clone().unwrap_or_default(),
+            payload: r.payload.clone(),
+            message: r.message.clone(),
+            p_value: r.p_value,
+            log10_p_value: r.log10_p_value,
+            bit_errors: r.bit_errors,
+            message_found: r.message_found,
+            transform: r.transform.clone(),
+        }
+    }
 }
 
 /// The soft evidence of a robust read: one value per transmitted bit, positive where it reads 1

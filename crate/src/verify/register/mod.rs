@@ -20,5 +20,6 @@ mod orientation;
 mod reference;
 mod sampling;
 
+pub(in crate::verify) use moments::{surface_moments, Moments};
 pub use options::{RegisterOptions, Registration, IN_PLACE_OVERLAP, IN_PLACE_RMS};
 pub use reference::{register, Reference};

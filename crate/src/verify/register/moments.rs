@@ -12,21 +12,40 @@ use crate::numeric::vec3::{cross, dot, sub};
 /// Centroid, principal axes and shape statistics of a surface (area-weighted over triangles)
 /// or of a point set.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Moments {
-    pub(super) centroid: [f64; 3],
+pub(in crate::verify) struct Moments {
+    pub(in crate::verify) centroid: [f64; 3],
     /// Principal axes as columns, right-handed, by decreasing variance.
-    pub(super) axes: [[f64; 3]; 3],
+    pub(in crate::verify) axes: [[f64; 3]; 3],
     /// Variances along the axes, decreasing.
-    pub(super) eigen: [f64; 3],
+    pub(in crate::verify) eigen: [f64; 3],
     /// Total variance (trace of the covariance).
-    pub(super) spread: f64,
+    pub(in crate::verify) spread: f64,
     /// Surface area (0 for a point set).
-    pub(super) area: f64,
+    pub(in crate::verify) area: f64,
     /// Skewness E[u³]/σ³ of the coordinate u along each axis (sign follows the axis).
-    pub(super) skew: [f64; 3],
+    pub(in crate::verify) skew: [f64; 3],
 }
 
 impl Moments {
+    /// How unlikely it is that a surface with moments `s` is this shape, in any pose: the
+    /// statistics of [`Moments::pose_distance`] with the skewness taken without its sign, which
+    /// only a pose gives.
+    pub(in crate::verify) fn shape_distance(&self, s: &Moments) -> f64 {
+        let rel = |a: f64, b: f64| {
+            let (a, b) = (a.max(1e-12), b.max(1e-12));
+            ((a - b) / (a + b)).powi(2)
+        };
+        let mut d = 0.0;
+        for k in 0..3 {
+            d += 4.0 * rel(s.eigen[k] / s.spread, self.eigen[k] / self.spread);
+            d += (s.skew[k].abs() - self.skew[k].abs()).powi(2);
+        }
+        if self.area > 0.0 && s.area > 0.0 {
+            d += 4.0 * rel(s.spread / s.area, self.spread / self.area);
+        }
+        d
+    }
+
     /// How unlikely it is that the suspect with moments `s` is this shape, posed so that the
     /// suspect's axis `j` goes to this shape's axis `perm[j].0` with sign `perm[j].1`: squared
     /// differences of scale-free statistics (log variance shares, signed skewness, log
@@ -50,7 +69,7 @@ impl Moments {
 }
 
 /// Area-weighted moments of a triangle surface (point moments when it has no area).
-pub(super) fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
+pub(in crate::verify) fn surface_moments(points: &[[f64; 3]], triangles: &[[u32; 3]]) -> Moments {
     let mut area_sum = 0.0;
     let mut m1 = [0.0; 3];
     let mut m2 = [[0.0; 3]; 3];
