@@ -6,7 +6,7 @@ import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
 import { meshmark, runCli, type CliRun } from '../helpers/cli.js';
 import { malformedFiles, writeMalformed } from '../helpers/malformed.js';
-import { fixture, root } from '../helpers/paths.js';
+import { cliPath, fixture, root } from '../helpers/paths.js';
 
 const files = malformedFiles();
 const dir = writeMalformed(files);
@@ -140,5 +140,24 @@ describe('usage', () => {
     const run = await meshmark('--version');
     expect(run.code).toBe(0);
     expect(run.stdout).toMatch(/^meshmark core \d+\.\d+\.\d+/);
+  });
+});
+
+describe('a reader that closes early', () => {
+  it('costs the CLI neither a crash nor its exit code', async () => {
+    // `true` exits at once, long before the CLI has its answer: every line hits a closed pipe.
+    const { spawnSync } = await import('node:child_process');
+    const r = spawnSync(
+      'bash',
+      [
+        '-c',
+        `node "$0" extract "$1" --key k --message hi | true; echo "exit \${PIPESTATUS[0]}" >&2`,
+        cliPath,
+        fixture('cow.obj'),
+      ],
+      { encoding: 'utf8' },
+    );
+    expect(r.stderr).not.toMatch(/EPIPE|Error/);
+    expect(r.stderr.trim()).toBe('exit 0');
   });
 });

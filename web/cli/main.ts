@@ -10,8 +10,16 @@ import { runExtract } from './extract.js';
 import { CliError } from './failure.js';
 import { MAIN_HELP, parseCommandLine } from './usage.js';
 
+// A reader that closes early (`meshmark extract … | head -1`) is not an error: the rest of the
+// output is dropped and the command still finishes, with its own exit code.
+let stdoutClosed = false;
+process.stdout.on('error', (e: NodeJS.ErrnoException) => {
+  if (e.code !== 'EPIPE') throw e;
+  stdoutClosed = true;
+});
+
 const print = (line: string): void => {
-  process.stdout.write(`${line}\n`);
+  if (!stdoutClosed) process.stdout.write(`${line}\n`);
 };
 
 async function run(argv: string[]): Promise<void> {
