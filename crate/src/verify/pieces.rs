@@ -51,6 +51,37 @@ struct Component {
     radius: f64,
 }
 
+/// Whether the triangles form one piece through their vertex indices alone: then they are one
+/// piece by position too, found without hashing a single position (most single-model files).
+fn one_piece_by_index(vertices: usize, triangles: &[[u32; 3]]) -> bool {
+    let mut used = vec![false; vertices];
+    for &v in triangles.iter().flatten() {
+        used[v as usize] = true;
+    }
+    // Pieces left: every used vertex starts as one, every union joins two.
+    let mut count = used.iter().filter(|&&u| u).count();
+    let mut parent: Vec<u32> = (0..vertices as u32).collect();
+    for &[a, b, c] in triangles {
+        for x in [b, c] {
+            let (ra, rx) = (root(&mut parent, a), root(&mut parent, x));
+            if ra != rx {
+                parent[rx as usize] = ra;
+                count -= 1;
+            }
+        }
+    }
+    count == 1
+}
+
+/// The root of `i` in a union-find forest, halving the path on the way.
+fn root(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        parent[i as usize] = parent[parent[i as usize] as usize];
+        i = parent[i as usize];
+    }
+    i
+}
+
 /// The connected pieces of a mesh with positions joined where they coincide exactly, in order
 /// of their first triangle; pieces without area are left out.
 fn components(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Component> {
@@ -72,13 +103,6 @@ fn components(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Component> 
         }
     }
     let mut parent: Vec<u32> = (0..first_vertex.len() as u32).collect();
-    fn root(parent: &mut [u32], mut i: u32) -> u32 {
-        while parent[i as usize] != i {
-            parent[i as usize] = parent[parent[i as usize] as usize];
-            i = parent[i as usize];
-        }
-        i
-    }
     for t in triangles {
         let [a, b, c] = t.map(|v| root(&mut parent, position_of[v as usize]));
         let r = a.min(b).min(c);
@@ -122,6 +146,9 @@ fn components(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Component> 
 /// [`BLIND_MIN_VERTICES`]), largest first, for a blind read of each: none when the suspect is
 /// one piece.
 pub fn blind_pieces(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Piece> {
+    if one_piece_by_index(positions.len(), triangles) {
+        return Vec::new();
+    }
     let comps = components(positions, triangles);
     if comps.len() < 2 {
         return Vec::new();
@@ -152,6 +179,9 @@ pub fn informed_pieces(
     original_positions: &[[f64; 3]],
     original_triangles: &[[u32; 3]],
 ) -> Vec<Piece> {
+    if one_piece_by_index(positions.len(), triangles) {
+        return Vec::new();
+    }
     let suspect = components(positions, triangles);
     if suspect.len() < 2 {
         return Vec::new();
@@ -292,6 +322,9 @@ mod tests {
         // One cube written with its sides as separate vertex runs is one piece.
         let c = cube([0.0; 3], 1.0, 4);
         assert_eq!(components(&c.positions, &c.triangles).len(), 1);
+        assert!(!one_piece_by_index(c.positions.len(), &c.triangles), "six runs of indices");
+        let g = RawMesh::grid(3, 3);
+        assert!(one_piece_by_index(g.positions.len(), &g.triangles));
         let two = join(&[c.clone(), cube([5.0, 0.0, 0.0], 2.0, 4)]);
         let comps = components(&two.positions, &two.triangles);
         assert_eq!(comps.len(), 2);
