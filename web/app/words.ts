@@ -140,6 +140,9 @@ export function figures(report: CheckResult, expected: string): [string, string]
   if (extra.overlap !== undefined) {
     rows.push(['Overlap with the original', `${Math.round(extra.overlap * 100)} %`]);
   }
+  if (report.originalFound !== undefined && report.originalFound < 0.995) {
+    rows.push(['Share of the original found', `${Math.round(report.originalFound * 100)} %`]);
+  }
   const t = report.trace;
   if (t !== undefined) {
     rows.push([

@@ -108,6 +108,12 @@ export interface ExtractReport {
   overlap?: number;
   /** Informed: original vertices with no suspect surface near them. */
   erasedVertices?: number;
+  /**
+   * Informed: share of the original's vertices the suspect covers (`1 − erasedVertices / n`):
+   * how much of the original was found, where `overlap` is how much of the suspect (or of the
+   * part or piece read) the original explains.
+   */
+  originalFound?: number;
   /** Informed: the registration's transform of the suspect onto the original. */
   transform?: RegistrationTransform;
   /** The robust scheme's soft evidence, which tracing tests recipients against. */

@@ -468,6 +468,10 @@ pub fn read_prepared(
         registration_rms_percent: registration.map(|r| r.0),
         overlap: registration.map(|r| r.1),
         erased_vertices: registration.map(|r| r.2),
+        original_found: registration.zip(original).map(|(r, m)| {
+            let n = m.mesh.vertex_count().max(1);
+            1.0 - r.2.min(n) as f64 / n as f64
+        }),
         transform: registration.map(|r| TransformReport::from(&r.3)),
         soft: r.soft,
         part: None,
@@ -625,6 +629,7 @@ mod part_tests {
         assert_eq!(report.message_found, Some(true));
         assert!(report.part.as_deref().is_some_and(|p| p.starts_with("connected piece around (")), "{:?}", report.part);
         assert!(report.overlap.unwrap() > 0.95);
+        assert!(report.original_found.unwrap() > 0.95, "{:?}", report.original_found);
         // Blind, the marked piece is read on its own too.
         let report = extract_file("scene.obj", &file, &opts).unwrap();
         assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");

@@ -100,6 +100,11 @@ pub struct ExtractReport {
     /// Informed: original vertices with no suspect surface near them.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub erased_vertices: Option<usize>,
+    /// Informed: share of the original's vertices the suspect covers (`1 − erasedVertices / n`):
+    /// how much of the original was found, where `overlap` is how much of the suspect (or of the
+    /// part or piece read) the original explains.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub original_found: Option<f64>,
     /// Informed: the similarity registration found, taking suspect coordinates onto the
     /// original's (what a viewer draws the two superimposed with).
     #[serde(skip_serializing_if = "Option::is_none")]
