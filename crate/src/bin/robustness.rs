@@ -1,8 +1,10 @@
 //! Robustness benchmark: for each mesh given, embed at the default strength with random keys and
 //! payloads, run every attack of the suite at every level, extract with and without the original,
 //! and print a table of mean and max bit error rates (plus distortion and extract time), with the
-//! classic scheme's row beside the robust one. `--json` prints one JSON line per cell instead;
-//! `--strength S` marks the robust scheme at S instead of its default.
+//! classic scheme's row beside the robust one, then one summary table of the robust scheme over
+//! all meshes (a column per mesh: informed max BER, blind max BER in brackets), in Markdown for
+//! the README. `--json` prints one JSON line per cell instead; `--strength S` marks the robust
+//! scheme at S instead of its default.
 
 use meshmark::attack::{self, STANDARD};
 use meshmark::pipeline::{embed_mesh, extract_prepared, prepare_original, EmbedOptions, ExtractOptions};
@@ -10,6 +12,13 @@ use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use std::time::Instant;
 
+/// One attack level's label with its blind and informed cells.
+type Row = (String, Cell, Cell);
+
+/// A mesh's name, welded vertex count and rows, for the summary.
+type MeshRows = (String, usize, Vec<Row>);
+
+#[derive(Clone)]
 struct Cell {
     bers: Vec<f64>,
     seconds: Vec<f64>,
@@ -48,6 +57,8 @@ fn main() {
         }
     }
     let mut rng = ChaCha20Rng::seed_from_u64(20261213);
+    // The robust scheme's rows of every mesh, for the summary.
+    let mut summary: Vec<MeshRows> = Vec::new();
     for path in &files {
         let name = std::path::Path::new(path).file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
         let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -61,7 +72,7 @@ fn main() {
                     continue;
                 }
             };
-            let mut rows: Vec<(String, Cell, Cell)> = Vec::new();
+            let mut rows: Vec<Row> = Vec::new();
             let mut mrms = Vec::new();
             let mut haus = Vec::new();
             for trial in 0..trials {
@@ -142,6 +153,10 @@ fn main() {
                 }
             }
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+            if scheme == "robust" && !json {
+                let vertices = meshmark::mesh::WeldedMesh::weld(&raw).map_or(0, |w| w.vertex_count());
+                summary.push((name.clone(), vertices, rows.clone()));
+            }
             if json {
                 for (label, blind, informed) in &rows {
                     println!(
@@ -185,5 +200,40 @@ fn main() {
                 );
             }
         }
+    }
+    print_summary(&summary, trials);
+}
+
+/// The robust scheme over every mesh as one Markdown table: a row per attack level, a column per
+/// mesh, each cell the informed max BER with the blind max BER in brackets where blind reading
+/// applies (the attack keeps the connectivity), starred where the owner's mark was found in every
+/// trial despite wrong bits.
+fn print_summary(summary: &[MeshRows], trials: usize) {
+    let Some((_, _, first)) = summary.first() else { return };
+    let ber = |x: f64| if x == 0.0 { "0".to_string() } else { format!("{x:.2}") };
+    println!();
+    println!("Summary, robust scheme, {trials} trials: informed max BER (blind max BER); \\* where bits");
+    println!("read wrong but the owner's mark was found in every trial by testing the message");
+    println!();
+    let head: Vec<String> = summary
+        .iter()
+        .map(|(n, v, _)| format!("{} ({}k)", n.rsplit_once('.').map_or(n.as_str(), |p| p.0), (v + 500) / 1000))
+        .collect();
+    println!("| attack | {} |", head.join(" | "));
+    println!("| --- |{}", " ---: |".repeat(summary.len()));
+    for (i, (label, _, _)) in first.iter().enumerate() {
+        let cells: Vec<String> = summary
+            .iter()
+            .map(|(_, _, rows)| match rows.get(i) {
+                Some((_, blind, informed)) if !informed.bers.is_empty() => {
+                    let b = if blind.bers.is_empty() { String::new() } else { format!(" ({})", ber(blind.max())) };
+                    // Bits wrong, but the owner's mark found in every trial (the message's test).
+                    let found = informed.max() > 0.0 && informed.detected == informed.bers.len();
+                    format!("{}{}{b}", ber(informed.max()), if found { "\\*" } else { "" })
+                }
+                _ => "—".to_string(),
+            })
+            .collect();
+        println!("| {label} | {} |", cells.join(" | "));
     }
 }
