@@ -214,10 +214,11 @@ pub fn best_of_parts(
     if let Some(faces) = places.first().filter(|p| settled(&p.report)).and_then(|p| p.faces.clone()) {
         for i in 0..pieces.len() {
             let size = pieces[i].triangles.len() as f64 / faces.len() as f64;
+            // Apart from every part or piece the mark was found in (the whole holds them all).
             let apart = places
                 .iter()
-                .filter(|p| p.report.detected)
-                .all(|p| p.faces.as_ref().is_some_and(|f| disjoint(f, &pieces[i].triangles)));
+                .filter_map(|p| p.faces.as_ref().filter(|_| p.report.detected))
+                .all(|f| disjoint(f, &pieces[i].triangles));
             // A piece that is a part was read with the parts unless pieces came first.
             let unread = !piece_read[i] && (pieces_first || !piece_is_part[i]);
             if unread && (0.5..=2.0).contains(&size) && apart {

@@ -19,8 +19,8 @@ mod trace;
 pub use admit::{load, DEFAULT_SCHEME, WASM_VERTEX_LIMITS};
 pub use embed::{embed_file, embed_files, embed_mesh, marked_name};
 pub use extract::{
-    best_of_parts, extract_file, extract_files, extract_mesh, extract_prepared, prepare_original, prepare_suspect,
-    read_prepared, PreparedSuspect,
+    best_of_parts, extract_file, extract_files, extract_mesh, extract_prepared, pieces_of, prepare_original,
+    prepare_suspect, read_prepared, PreparedSuspect, COMPLETE_PIECE, PIECE_SHARE,
 };
 pub use options::{EmbedOptions, ExtractOptions, Progress};
 pub use prepared::Prepared;

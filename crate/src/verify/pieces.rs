@@ -168,10 +168,10 @@ pub fn blind_pieces(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Piece
 
 /// Places in a suspect where an original (`original_positions`, `original_triangles`) may lie,
 /// for an informed read of each (at most [`INFORMED_PIECES`]). Each suspect piece shaped like the
-/// original's largest piece (the [`SHAPE_CANDIDATES`] closest in scale-free moments) is taken as
+/// original's largest piece (the 12 closest in scale-free moments) is taken as
 /// where that piece went: its area gives the scale, and the place is every suspect piece lying
-/// wholly within the original's reach of it at that scale, kept when its area fits the original's
-/// at that scale (see [`AREA_RANGE`]). None when the suspect is one piece, and never the whole
+/// wholly within the original's reach of it at that scale, kept when its area is 0.5–3 times the
+/// original's at that scale. None when the suspect is one piece, and never the whole
 /// suspect.
 pub fn informed_pieces(
     positions: &[[f64; 3]],
