@@ -31,19 +31,7 @@ impl Moments {
     /// statistics of [`Moments::pose_distance`] with the skewness taken without its sign, which
     /// only a pose gives.
     pub(in crate::verify) fn shape_distance(&self, s: &Moments) -> f64 {
-        let rel = |a: f64, b: f64| {
-            let (a, b) = (a.max(1e-12), b.max(1e-12));
-            ((a - b) / (a + b)).powi(2)
-        };
-        let mut d = 0.0;
-        for k in 0..3 {
-            d += 4.0 * rel(s.eigen[k] / s.spread, self.eigen[k] / self.spread);
-            d += (s.skew[k].abs() - self.skew[k].abs()).powi(2);
-        }
-        if self.area > 0.0 && s.area > 0.0 {
-            d += 4.0 * rel(s.spread / s.area, self.spread / self.area);
-        }
-        d
+        self.distance(s, &[(0, 1.0), (1, 1.0), (2, 1.0)], |theirs, _, mine| (theirs.abs() - mine.abs()).powi(2))
     }
 
     /// How unlikely it is that the suspect with moments `s` is this shape, posed so that the
@@ -51,6 +39,12 @@ impl Moments {
     /// differences of scale-free statistics (log variance shares, signed skewness, log
     /// variance/area), all unchanged by similarity transforms.
     pub(super) fn pose_distance(&self, s: &Moments, perm: &[(usize, f64); 3]) -> f64 {
+        self.distance(s, perm, |theirs, sign, mine| (sign * theirs - mine).powi(2))
+    }
+
+    /// The distances' sum over axes paired by `perm` (as in [`Moments::pose_distance`]), with
+    /// `skew(suspect's skewness, sign, this shape's skewness)` as each pair's skewness term.
+    fn distance(&self, s: &Moments, perm: &[(usize, f64); 3], skew: impl Fn(f64, f64, f64) -> f64) -> f64 {
         // Symmetric relative difference: like a log ratio for close values, but arithmetic only.
         let rel = |a: f64, b: f64| {
             let (a, b) = (a.max(1e-12), b.max(1e-12));
@@ -59,7 +53,7 @@ impl Moments {
         let mut d = 0.0;
         for (j, &(k, sign)) in perm.iter().enumerate() {
             d += 4.0 * rel(s.eigen[j] / s.spread, self.eigen[k] / self.spread);
-            d += (sign * s.skew[j] - self.skew[k]).powi(2);
+            d += skew(s.skew[j], sign, self.skew[k]);
         }
         if self.area > 0.0 && s.area > 0.0 {
             d += 4.0 * rel(s.spread / s.area, self.spread / self.area);
