@@ -6,8 +6,9 @@
 //   npm run bench [-- --runs N] [-- FILE...]
 //   npm run bench -- --profile [FILE...]   time of each phase, Node wasm and native
 //   npm run bench -- --scale none          skip the scale section (bunny, 250k, 1M at 1 and 4
-//                                          workers, growth exponents, classic ratio, batch of
-//                                          100 copies)
+//                                          workers, 5M and 10M scans at 2, growth exponents,
+//                                          classic ratio, batch of 100 copies)
+//   npm run bench -- --scale 5m,10m        only those meshes of the scale section
 
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
@@ -18,7 +19,7 @@ import { gzipSync } from 'node:zlib';
 import { build } from './build.mjs';
 import { setup } from './setup.mjs';
 import { capture, crateDir, root } from './tools.mjs';
-import { subdividedMesh } from './subdivide.mjs';
+import { scanMesh, subdividedMesh } from './subdivide.mjs';
 
 const MESHES = ['stanford-bunny.obj', 'spot.obj', 'fandisk.obj', 'cow.obj'];
 const KEY = 'meshmark bench';
@@ -105,11 +106,13 @@ async function scaleOne(file, workers, runs, scheme) {
         file: name,
         workers,
         scheme: embed.last.report.scheme,
-        vertices: embed.last.report.weldedVertices,
+        vertices: embed.last.report.vertices,
         embedSeconds: embed.seconds,
         informedExtractSeconds: informed.seconds,
         detected: informed.last.detected && informed.last.bitErrors === 0,
         peakRssMiB: process.resourceUsage().maxRSS / 1024,
+        // On the calling thread the library's own instance; a pool's instances are in workers.
+        wasmMiB: workers === 0 ? lib.wasmMemoryBytes() / 2 ** 20 : undefined,
       }),
     );
   } finally {
@@ -314,12 +317,65 @@ function child(args, label, what = label) {
   }
 }
 
-/** The meshes of the scale section: the bunny and Spot split into 81 and 361 triangles each. */
+/**
+ * The meshes of the scale section: the bunny, Spot split into 81 and 361 triangles each, and
+ * scan-sized meshes (the bunny split 144 and 289 ways, with noise), which are marked through a
+ * proxy.
+ */
 const SCALE_MESHES = {
   bunny: () => meshPath('stanford-bunny.obj'),
   '250k': () => subdividedMesh(meshPath('spot.obj'), 9),
   '1m': () => subdividedMesh(meshPath('spot.obj'), 19),
+  '5m': () => scanMesh(meshPath('stanford-bunny.obj'), 12),
+  '10m': () => scanMesh(meshPath('stanford-bunny.obj'), 17),
 };
+
+/** Worker counts per scale mesh: a scan's pool is the machine's two cores. */
+const SCALE_WORKERS = { '5m': [0, 2], '10m': [0, 2] };
+
+/**
+ * A scan-sized scale mesh in real Chromium, on the page's thread and at two workers: runs the
+ * browser scale test with MESHMARK_SCALE=`name` and reads the line it prints per run.
+ */
+function chromiumScale(name) {
+  console.error(`bench: ${name} in Chromium…`);
+  const r = spawnSync(
+    process.execPath,
+    [
+      join(root, 'node_modules', 'vitest', 'vitest.mjs'),
+      'run',
+      '--project',
+      'browser',
+      'tests/browser/scale.test.ts',
+    ],
+    {
+      cwd: root,
+      encoding: 'utf8',
+      env: { ...process.env, MESHMARK_SCALE: name },
+      stdio: ['ignore', 'pipe', 'pipe'],
+    },
+  );
+  const runs = [
+    ...r.stdout.matchAll(
+      /(\S+) in Chromium at (\d+) workers: embed ([\d.]+) s, informed extract ([\d.]+) s, peak memory (\d+) MiB/g,
+    ),
+  ].map((m) => ({
+    file: m[1],
+    workers: Number(m[2]),
+    embedSeconds: Number(m[3]),
+    informedExtractSeconds: Number(m[4]),
+    peakMiB: Number(m[5]),
+    detected: true,
+  }));
+  if (r.status !== 0 || runs.length === 0) {
+    const why = `${r.stdout}\n${r.stderr}`
+      .trim()
+      .split('\n')
+      .filter((l) => /Error|FAIL|×/.test(l));
+    return [...runs, { file: `${name} in Chromium`, error: why[0] ?? `exit ${r.status}` }];
+  }
+  return runs;
+}
 
 /**
  * Issue 7's figures: embed and informed extract on the calling thread and at 1 and 4 workers
@@ -331,8 +387,9 @@ function scaleSection(names, runs) {
   const rows = [];
   for (const name of names) {
     const file = SCALE_MESHES[name]?.();
-    if (file === undefined) throw new Error(`--scale: unknown mesh ${name} (bunny, 250k, 1m)`);
-    for (const workers of [0, 1, 4]) {
+    if (file === undefined)
+      throw new Error(`--scale: unknown mesh ${name} (${Object.keys(SCALE_MESHES).join(', ')})`);
+    for (const workers of SCALE_WORKERS[name] ?? [0, 1, 4]) {
       // At least 5 on the bunny: a fresh process's first call runs mostly in V8's baseline
       // code, so a median of 3 rests on the two others alone.
       const r = name === 'bunny' ? Math.max(runs, 5) : 1;
@@ -349,7 +406,8 @@ function scaleSection(names, runs) {
   const batch = names.includes('bunny')
     ? child(['--batch-one', bunny, '--copies', '100'], 'bunny, 100 copies')
     : undefined;
-  const largest = names.filter((n) => n !== 'bunny').pop();
+  // The growth exponent is of the meshes decomposed whole: the scans are marked through a proxy.
+  const largest = names.filter((n) => n === '250k' || n === '1m').pop();
   const growth =
     names.includes('bunny') && largest !== undefined
       ? child(
@@ -359,13 +417,26 @@ function scaleSection(names, runs) {
         )
       : undefined;
 
+  const browserRows = names.filter((n) => n === '5m' || n === '10m').flatMap(chromiumScale);
+
   console.log(
     '\nScale (Node wasm; each configuration in its own process; peak RSS of that process;\n' +
       'workers 0: the library on the calling thread, no pool)',
   );
   console.log(
     table(
-      ['mesh', 'vertices', 'workers', 'runs', 'embed s', 'informed s', 'peak RSS MiB', 'read back'],
+      [
+        'mesh',
+        'vertices',
+        'workers',
+        'runs',
+        'embed s',
+        'informed s',
+        'peak RSS MiB',
+        'RSS bytes/vertex',
+        'wasm MiB',
+        'read back',
+      ],
       rows.map((r) => [
         r.file,
         r.vertices ?? '—',
@@ -374,11 +445,35 @@ function scaleSection(names, runs) {
         fmt(r.embedSeconds),
         fmt(r.informedExtractSeconds),
         fmt(r.peakRssMiB, 0),
+        r.vertices ? fmt((r.peakRssMiB * 2 ** 20) / r.vertices, 0) : '—',
+        r.wasmMiB === undefined ? '—' : fmt(r.wasmMiB, 0),
         r.error ?? (r.detected ? 'yes' : 'NO'),
       ]),
     ),
   );
-  const single = rows.filter((r) => r.workers === 0 && r.vertices !== undefined);
+  if (browserRows.length > 0) {
+    console.log(
+      '\nScans in Chromium (tests/browser/scale.test.ts with MESHMARK_SCALE; one run each; peak\n' +
+        'memory: PSS summed over every Chromium process, sampled every 0.2 s, workers included)',
+    );
+    console.log(
+      table(
+        ['mesh', 'workers', 'embed s', 'informed s', 'peak MiB', 'read back'],
+        browserRows.map((r) => [
+          r.file,
+          r.workers ?? '—',
+          fmt(r.embedSeconds),
+          fmt(r.informedExtractSeconds),
+          fmt(r.peakMiB, 0),
+          r.error ?? (r.detected ? 'yes' : 'NO'),
+        ]),
+      ),
+    );
+  }
+  // Growth is of the meshes decomposed whole; the scans go through a proxy of a fixed size.
+  const single = rows.filter(
+    (r) => r.workers === 0 && r.vertices !== undefined && r.vertices <= 1_500_000,
+  );
   const small = single[0];
   for (const big of single.slice(1)) {
     const v = big.vertices / small.vertices;
@@ -435,7 +530,9 @@ function scaleSection(names, runs) {
       ? [{ file: growth.file, detected: false }]
       : [];
   const growthError = growth?.error !== undefined ? [growth] : [];
-  return [...rows, classic, batch, ...growthFailed, ...growthError].filter((r) => r !== undefined);
+  return [...rows, ...browserRows, classic, batch, ...growthFailed, ...growthError].filter(
+    (r) => r !== undefined,
+  );
 }
 
 async function main() {
@@ -444,7 +541,7 @@ async function main() {
       runs: { type: 'string', default: '3' },
       one: { type: 'string' },
       profile: { type: 'boolean', default: false },
-      scale: { type: 'string', default: 'bunny,250k,1m' },
+      scale: { type: 'string', default: 'bunny,250k,1m,5m,10m' },
       'scale-one': { type: 'string' },
       'batch-one': { type: 'string' },
       'growth-one': { type: 'string' },

@@ -23,3 +23,9 @@ export function plyBytes(mesh: PlainMesh): Buffer;
  * folder; returns its path.
  */
 export function subdividedMesh(source: string, n: number): string;
+
+/**
+ * The OBJ at `source` split n² ways with 0.02 % noise, made by the core's native `scan` binary
+ * and cached as a PLY in the system's temp folder; returns its path.
+ */
+export function scanMesh(source: string, n: number): string;

@@ -5,6 +5,7 @@
 import { existsSync, mkdirSync, readFileSync, renameSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { basename, join } from 'node:path';
+import { crateDir, mustRun } from './tools.mjs';
 
 /** Reads the vertices and (fan-triangulated) faces of an OBJ file. */
 export function readObj(path) {
@@ -108,6 +109,28 @@ export function subdividedMesh(source, n) {
     mkdirSync(dir, { recursive: true });
     writeFileSync(`${path}.tmp`, plyBytes(subdivide(readObj(source), n)));
     renameSync(`${path}.tmp`, path);
+  }
+  return path;
+}
+
+/**
+ * A scan-sized mesh: `source` split n² ways with the benchmark's noise at 0.02 % for detail of
+ * its own below the facets, made once by the core's native `scan` binary (crate/src/bin/scan.rs)
+ * and kept in the system's temp folder; returns its path.
+ *
+ * @example
+ * ```js
+ * const scan = scanMesh('tests/fixtures/meshes/stanford-bunny.obj', 17); // 10,037,562 vertices
+ * ```
+ */
+export function scanMesh(source, n) {
+  const dir = join(tmpdir(), 'meshmark-bench');
+  const path = join(dir, `${basename(source, '.obj')}-scan-x${n * n}.ply`);
+  if (!existsSync(path)) {
+    mkdirSync(dir, { recursive: true });
+    mustRun('cargo', ['build', '--release', '--bin', 'scan'], { cwd: crateDir });
+    const target = process.env.CARGO_TARGET_DIR ?? join(crateDir, 'target');
+    mustRun(join(target, 'release', 'scan'), [source, '--split', String(n), '--out', path]);
   }
   return path;
 }

@@ -82,6 +82,10 @@ pub enum MeshmarkError {
     Numerical(String),
 }
 
+/// [`WASM_RAW_VERTEX_LIMIT`](crate::pipeline::WASM_RAW_VERTEX_LIMIT) as the messages write it.
+const RAW_VERTEX_TEXT: &str = "15,000,000";
+pub(crate) const RAW_VERTEX_LIMIT: usize = 15_000_000;
+
 impl fmt::Display for MeshmarkError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use MeshmarkError::*;
@@ -118,10 +122,16 @@ impl fmt::Display for MeshmarkError {
                 f,
                 "the geometry is compressed with {extension}; the meshmark library and command line decode it first (the bare core does not)"
             ),
-            TooLarge { vertices, limit } => write!(
-                f,
-                "the mesh has {vertices} vertices, more than this scheme handles within WebAssembly's 4 GB of memory ({limit}); mark a simplified copy, or use the robust scheme (up to 1,500,000)"
-            ),
+            TooLarge { vertices, limit } => {
+                write!(
+                    f,
+                    "the mesh has {vertices} vertices, more than this scheme handles within WebAssembly's 4 GB of memory ({limit}); mark a simplified copy"
+                )?;
+                if *limit < RAW_VERTEX_LIMIT {
+                    write!(f, ", or use the robust scheme (up to {RAW_VERTEX_TEXT})")?;
+                }
+                Ok(())
+            }
             InvalidArgument(m) => write!(f, "{m}"),
             Mismatch(m) => write!(f, "suspect and original do not match: {m}"),
             Numerical(m) => write!(f, "numerical failure: {m}"),

@@ -1,6 +1,8 @@
-// A 5-million-vertex mesh through the real wasm build: more than the robust scheme can hold in
-// WebAssembly's 4 GB, so the core must refuse it with TOO_LARGE (naming the count and the limit)
-// after reading it, within memory, instead of running out of memory halfway.
+// A 16-million-vertex mesh through the real wasm build: more than the robust scheme can hold in
+// WebAssembly's 4 GB even through its proxy (15 M file vertices), so the core must refuse it with
+// TOO_LARGE (naming the count and the limit) after reading it, within memory, instead of running
+// out of memory halfway. Scans under the limit are marked: crate/tests/big_scan.rs, and
+// `npm run bench` for 5 M and 10 M vertices in Node and Chromium.
 
 import { describe, expect, it } from 'vitest';
 import { embedFile, MeshmarkError, wasmMemoryBytes } from '../../web/lib/index.js';
@@ -40,15 +42,16 @@ function ribbon(n: number): Uint8Array {
   return bytes;
 }
 
-describe('a 5-million-vertex mesh', () => {
+describe('a 16-million-vertex mesh', () => {
   it('is refused as too large for the wasm build, within memory', async () => {
-    const file = ribbon(5_000_000);
+    const file = ribbon(16_000_000);
     const error = await embedFile(file, 'scan.ply', { key: 'k', message: 'big' }).catch(
       (e: unknown) => e,
     );
     expect(error).toBeInstanceOf(MeshmarkError);
     expect((error as MeshmarkError).code).toBe('TOO_LARGE');
-    expect((error as MeshmarkError).message).toMatch(/5000000 vertices.*\(1500000\)/);
-    expect(wasmMemoryBytes()).toBeLessThan(2 ** 31);
+    expect((error as MeshmarkError).message).toMatch(/16000000 vertices.*\(15000000\)/);
+    // The file (608 MB) handed in, the reader's copy of it and the parsed mesh, and no more.
+    expect(wasmMemoryBytes()).toBeLessThan(2.5 * 2 ** 30);
   }, 120_000);
 });

@@ -8,6 +8,7 @@ import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
 import { localBox, vertexCount } from './geometry.js';
+import { estimateOnce, sizeVerdict, type SizeVerdict } from './mesh-size.js';
 import { loadModel, type LoadedModel } from './model-load.js';
 import { DEFAULT_STRENGTH_INDEX, STRENGTHS, strengthWords } from './strength.js';
 import { Task } from './task.js';
@@ -58,6 +59,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     toVerify: byId('mark-to-verify', HTMLButtonElement),
     extraDownloads: byId('mark-extra-downloads', HTMLElement),
     warnings: byId('mark-warnings', HTMLElement),
+    size: byId('mark-size', HTMLElement),
     ...viewElements(
       'mark',
       '3D view of the model: drag to turn, scroll or + and - to zoom, arrow keys to pan, f to frame',
@@ -112,6 +114,16 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     describeStrength();
   }
 
+  const sizeOf = async (set: ModelSet): Promise<SizeVerdict> =>
+    sizeVerdict(set.main.name, await estimateOnce(set.main), 'mark');
+  /** Says what the file's size means for marking it; false when it must not be marked here. */
+  const showSize = (size: SizeVerdict): boolean => {
+    if (size.kind === 'refuse') task.showError(size.message);
+    ui.size.textContent = size.kind === 'proxy' ? size.message : '';
+    ui.size.hidden = size.kind !== 'proxy';
+    return size.kind !== 'refuse';
+  };
+
   function choose(set: ModelSet, note = ''): void {
     chosen = set;
     const extra = set.resources.size > 0 ? ` + ${set.resources.size} more` : '';
@@ -122,6 +134,11 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     ui.toVerify.hidden = true;
     task.showError();
     task.say('');
+    ui.size.hidden = true;
+    // Said as soon as it is known, so nobody waits for a file the core would refuse.
+    void sizeOf(set).then((size) => {
+      if (chosen === set && !task.busy) showSize(size);
+    });
     void preview(set);
   }
 
@@ -144,6 +161,11 @@ export function setupMark(onMarked: (marked: Marked) => void): {
     ui.warnings.hidden = true;
     ui.download.hidden = true; // a link to an earlier result would look like this one's
     ui.toVerify.hidden = true;
+    // Before the bytes are read: a file past the core's limit would fill the page's memory first.
+    if (!showSize(await sizeOf(set))) {
+      ui.button.disabled = false;
+      return;
+    }
     const key = ui.key.value;
     const message = ui.message.value;
     const originalBytes = await readBytes(set.main);
@@ -168,6 +190,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
       `${percent(report.hausdorffPercent)} of the diagonal`;
     byId('r-time', HTMLElement).textContent = seconds(took);
     ui.report.hidden = false;
+    ui.size.hidden = true; // the core's own report says from here whether a proxy was marked
     // What the core says the user should know (a decoded compression, a weakening quantization).
     const warnings = report.warnings ?? [];
     ui.warnings.textContent = warnings.join(' ');

@@ -13,6 +13,7 @@ import type { ExtractReport } from '../lib/index.js';
 import { byId } from './dom.js';
 import { download, fileSlot } from './drop.js';
 import { modelSet, readBytes, siblingsOf, type ModelSet } from './files.js';
+import { estimateOnce, sizeVerdict, type SizeVerdict } from './mesh-size.js';
 import { setupOverlay, transformOf } from './overlay.js';
 import { Task } from './task.js';
 import { viewElements } from './view.js';
@@ -42,6 +43,7 @@ export function setupVerify(): VerifySection {
     key: byId('verify-key', HTMLInputElement),
     message: byId('verify-message', HTMLInputElement),
     button: byId('verify-button', HTMLButtonElement),
+    size: byId('verify-size', HTMLElement),
     verdict: byId('verdict', HTMLDivElement),
     headline: byId('verdict-headline', HTMLParagraphElement),
     detail: byId('verdict-detail', HTMLParagraphElement),
@@ -67,16 +69,59 @@ export function setupVerify(): VerifySection {
   let recipients: { name: string; bytes: Uint8Array; text: string } | undefined;
   let makeReport: ((format: 'json' | 'html') => Promise<void>) | undefined;
 
+  /** What the sizes of a suspect and its original (either may be missing) mean for a check. */
+  async function sizesOf(
+    suspectSet: ModelSet | undefined,
+    originalSet: ModelSet | undefined,
+  ): Promise<SizeVerdict[]> {
+    const [suspectSize, originalSize] = await Promise.all(
+      [suspectSet, originalSet].map((set) => (set ? estimateOnce(set.main) : undefined)),
+    );
+    const sizes: SizeVerdict[] = [];
+    if (suspectSet !== undefined) {
+      const use = originalSet === undefined ? 'blind' : 'check';
+      sizes.push(sizeVerdict(suspectSet.main.name, suspectSize, use));
+    }
+    if (originalSet !== undefined) {
+      sizes.push(sizeVerdict(originalSet.main.name, originalSize, 'check'));
+    }
+    return sizes;
+  }
+  /** Whether the error box shows a refusal for size, which a smaller choice takes back. */
+  let sizeRefused = false;
+  /** Shows the refusals and notices of `sizes`; false when the check must not start. */
+  function showSizes(sizes: SizeVerdict[]): boolean {
+    const words = (kind: 'refuse' | 'proxy') =>
+      sizes.flatMap((size) => (size.kind === kind ? [size.message] : []));
+    const refused = words('refuse');
+    if (refused.length > 0) task.showError(refused.join(' '));
+    else if (sizeRefused) task.showError();
+    sizeRefused = refused.length > 0;
+    const notices = words('proxy');
+    ui.size.textContent = notices.join(' ');
+    ui.size.hidden = notices.length === 0;
+    return refused.length === 0;
+  }
+  /** Re-judges the sizes when a slot changes, unless another change or a check came first. */
+  function judgeSizes(): void {
+    const [suspectSet, originalSet] = [suspect, original];
+    void sizesOf(suspectSet, originalSet).then((sizes) => {
+      if (suspect === suspectSet && original === originalSet && !task.busy) showSizes(sizes);
+    });
+  }
+
   function setSuspect(set: ModelSet): void {
     suspect = set;
     ui.fileName.textContent = set.main.name;
     ui.button.disabled = false;
+    judgeSizes();
   }
   function setOriginal(set: ModelSet | undefined): void {
     original = set;
     if (set === undefined) ui.original.value = ''; // so picking the same file again fires a change
     ui.originalName.textContent = set?.main.name ?? 'No original';
     ui.originalClear.hidden = set === undefined;
+    judgeSizes();
   }
 
   const pick = (onSet: (set: ModelSet) => void) => (files: File[]) => {
@@ -140,6 +185,11 @@ export function setupVerify(): VerifySection {
     ui.button.disabled = true;
     ui.verdict.hidden = true;
     ui.reportLink.hidden = true;
+    // Before the bytes are read: a file past the core's limit would fill the page's memory first.
+    if (!showSizes(await sizesOf(file, originalSet))) {
+      ui.button.disabled = false;
+      return;
+    }
     const name = file.main.name;
     // The core does not say which file a parse error is in, so an informed check names both.
     const label =

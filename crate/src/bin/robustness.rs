@@ -4,13 +4,25 @@
 //! classic scheme's row beside the robust one, then one summary table of the robust scheme over
 //! all meshes (a column per mesh: informed max BER, blind max BER in brackets), in Markdown for
 //! the README. `--json` prints one JSON line per cell instead; `--strength S` marks the robust
-//! scheme at S instead of its default.
+//! scheme at S instead of its default; `--suite scan` runs two levels of each attack a scan meets
+//! (`SCAN`), not the whole suite, which on a 10 M-vertex mesh would take hours.
 
-use meshmark::attack::{self, STANDARD};
+use meshmark::attack::{self, AttackSpec, STANDARD};
 use meshmark::pipeline::{embed_mesh, extract_prepared, prepare_original, EmbedOptions, ExtractOptions};
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use std::time::Instant;
+
+/// Two levels of each attack for scan-sized meshes, the heaviest and one lighter: the
+/// subdivisions are left out (a 10 M-vertex scan would become 40 M) and so is the combination.
+const SCAN: &[AttackSpec] = &[
+    AttackSpec { name: "similarity", levels: &[0.0], unit: "" },
+    AttackSpec { name: "noise", levels: &[0.10, 0.30], unit: "% of mean centroid distance" },
+    AttackSpec { name: "smooth", levels: &[10.0, 30.0], unit: "iterations" },
+    AttackSpec { name: "quantize", levels: &[10.0, 9.0], unit: "bits" },
+    AttackSpec { name: "simplify", levels: &[50.0, 90.0], unit: "% of faces removed" },
+    AttackSpec { name: "crop", levels: &[30.0, 50.0], unit: "% of vertices removed" },
+];
 
 /// One attack level's label with its blind and informed cells.
 type Row = (String, Cell, Cell);
@@ -44,6 +56,7 @@ fn main() {
     let mut files = Vec::new();
     let mut json = false;
     let mut strength: Option<f64> = None;
+    let mut suite = STANDARD;
     let mut args = std::env::args();
     args.next(); // the program itself
     while let Some(a) = args.next() {
@@ -53,6 +66,12 @@ fn main() {
             "--attack" => only = args.next(),
             "--json" => json = true,
             "--strength" => strength = args.next().and_then(|t| t.parse().ok()),
+            "--suite" => {
+                suite = match args.next().as_deref() {
+                    Some("scan") => SCAN,
+                    _ => STANDARD,
+                }
+            }
             _ => files.push(a),
         }
     }
@@ -97,7 +116,7 @@ fn main() {
                 haus.push(report.hausdorff_percent);
                 let marked = meshmark::mesh::RawMesh { positions, triangles: raw.triangles.clone() };
                 let mut row = 0;
-                for spec in STANDARD {
+                for spec in suite {
                     if only.as_deref().is_some_and(|o| o != spec.name) {
                         continue;
                     }

@@ -73,7 +73,7 @@ fn load(path: &str) -> Mesh {
     let name = std::path::Path::new(path).file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let prepared = Prepared::from_file(&name, &bytes, &[], None).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let raw = prepared.raw().clone();
+    let raw = prepared.raw().expect("prepared from a file").clone();
     let original = prepare_original(&raw, None).unwrap_or_else(|e| panic!("{path}: {e}"));
     Mesh { name, raw, prepared, original }
 }

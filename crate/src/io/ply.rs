@@ -153,8 +153,34 @@ pub struct PlyDoc {
     encoding: Encoding,
     /// The declared types of x, y and z.
     types: [Scalar; 3],
+    /// Where x, y and z of each vertex are.
+    coords: Coords,
+}
+
+/// Where a PLY's coordinates lie in its bytes.
+#[derive(Debug, Clone)]
+enum Coords {
     /// Byte ranges of x, y and z of each vertex (ASCII: the token; binary: the value).
-    coords: Vec<[Span; 3]>,
+    Spans(Vec<[Span; 3]>),
+    /// A binary vertex element of scalars only: every record has one size, so each coordinate
+    /// lies `stride` bytes after the one before. Saves 24 bytes a vertex (240 MB on a 10 M scan).
+    Strided { first: [Span; 3], stride: usize, count: usize },
+}
+
+impl Coords {
+    fn span(&self, i: usize, k: usize) -> Span {
+        match self {
+            Coords::Spans(s) => s[i][k],
+            Coords::Strided { first, stride, .. } => Span::new(first[k].start + i * stride, first[k].end + i * stride),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Coords::Spans(s) => s.len(),
+            Coords::Strided { count, .. } => *count,
+        }
+    }
 }
 
 impl PlyDoc {
@@ -349,6 +375,8 @@ fn index_of(v: i64, n: usize, face: usize) -> Result<u32> {
 struct Parsed {
     positions: Vec<[f64; 3]>,
     coords: Vec<[Span; 3]>,
+    /// Whether every vertex's spans are kept (else only the first's).
+    keep_spans: bool,
     triangles: Vec<[u32; 3]>,
     poly: Vec<u32>,
 }
@@ -360,9 +388,23 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
     check_counts(&h, (bytes.len() - h.body) as u64)?;
     let nv = lay.n_vertices;
     let face_count = lay.face.map(|(fi, _)| h.elements[fi].count as usize).unwrap_or(0);
+    let v = &h.elements[lay.vertex_el];
+    let stride: Option<usize> = match h.encoding {
+        Encoding::Ascii => None,
+        _ => v
+            .props
+            .iter()
+            .map(|p| match p.kind {
+                PropKind::Scalar(t) => Some(t.size()),
+                PropKind::List { .. } => None,
+            })
+            .sum(),
+    };
     let mut out = Parsed {
         positions: Vec::with_capacity(nv),
-        coords: Vec::with_capacity(nv),
+        // With a fixed stride only the first vertex's spans are kept.
+        coords: Vec::with_capacity(if stride.is_some() { 1 } else { nv }),
+        keep_spans: stride.is_none(),
         triangles: Vec::with_capacity(face_count),
         poly: Vec::with_capacity(16),
     };
@@ -371,6 +413,10 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
         _ => read_binary(bytes, &h, &lay, &mut out)?,
     }
     let Parsed { positions, coords, triangles, .. } = out;
+    let coords = match (stride, coords.first()) {
+        (Some(stride), Some(&first)) => Coords::Strided { first, stride, count: positions.len() },
+        _ => Coords::Spans(coords),
+    };
     Ok((
         RawMesh { positions, triangles },
         PlyDoc { bytes: bytes.to_vec(), encoding: h.encoding, types: lay.types, coords },
@@ -393,6 +439,7 @@ fn read_elements(
     lay: &Layout,
     positions: &mut Vec<[f64; 3]>,
     coords: &mut Vec<[Span; 3]>,
+    keep_spans: bool,
     mut instance: impl FnMut(&Element, u64, Role, &mut [f64; 3], &mut [Span; 3]) -> Result<()>,
 ) -> Result<()> {
     for (ei, e) in h.elements.iter().enumerate() {
@@ -412,8 +459,10 @@ fn read_elements(
                 if !p.iter().all(|c| c.is_finite()) {
                     return Err(MeshmarkError::NonFinite { vertex: positions.len() });
                 }
+                if keep_spans || coords.is_empty() {
+                    coords.push(s);
+                }
                 positions.push(p);
-                coords.push(s);
             }
         }
     }
@@ -421,7 +470,7 @@ fn read_elements(
 }
 
 fn read_binary(b: &[u8], h: &Header, lay: &Layout, out: &mut Parsed) -> Result<()> {
-    let Parsed { positions, coords, triangles, poly } = out;
+    let Parsed { positions, coords, keep_spans, triangles, poly } = out;
     let big = h.encoding == Encoding::BigEndian;
     let mut pos = h.body;
     let truncated = |pos: usize, e: &Element, i: u64| {
@@ -437,7 +486,7 @@ fn read_binary(b: &[u8], h: &Header, lay: &Layout, out: &mut Parsed) -> Result<(
             ),
         )
     };
-    read_elements(h, lay, positions, coords, |e, i, role, p, s| {
+    read_elements(h, lay, positions, coords, *keep_spans, |e, i, role, p, s| {
         for (pi, prop) in e.props.iter().enumerate() {
             match prop.kind {
                 PropKind::Scalar(t) => {
@@ -487,11 +536,11 @@ fn read_binary(b: &[u8], h: &Header, lay: &Layout, out: &mut Parsed) -> Result<(
 }
 
 fn read_ascii(b: &[u8], h: &Header, lay: &Layout, out: &mut Parsed) -> Result<()> {
-    let Parsed { positions, coords, triangles, poly } = out;
+    let Parsed { positions, coords, keep_spans, triangles, poly } = out;
     let header_lines = b[..h.body].iter().filter(|&&c| c == b'\n').count();
     let mut lx = Lexer::new(b, h.body, None);
     lx.line = header_lines + 1;
-    read_elements(h, lay, positions, coords, |e, i, role, p, s| {
+    read_elements(h, lay, positions, coords, *keep_spans, |e, i, role, p, s| {
         let next = |lx: &mut Lexer| -> Result<Span> {
             lx.next_token().ok_or_else(|| {
                 line_err(
@@ -565,9 +614,10 @@ impl PlyDoc {
             Encoding::Ascii => {
                 let text = self.types.map(|t| if t.is_int() { NumText::Int } else { NumText::Float });
                 let mut edits: Vec<Edit> = Vec::new();
-                for ((s, o), p) in self.coords.iter().zip(original).zip(positions) {
+                for (i, (o, p)) in original.iter().zip(positions).enumerate().take(self.coords.len()) {
                     if o != p {
-                        push_vertex_edits(&mut edits, s, o, p, text);
+                        let s = [0, 1, 2].map(|k| self.coords.span(i, k));
+                        push_vertex_edits(&mut edits, &s, o, p, text);
                     }
                 }
                 apply_edits(&self.bytes, &edits)
@@ -575,10 +625,11 @@ impl PlyDoc {
             enc => {
                 let big = enc == Encoding::BigEndian;
                 let mut out = self.bytes.clone();
-                for ((s, o), p) in self.coords.iter().zip(original).zip(positions) {
+                for (i, (o, p)) in original.iter().zip(positions).enumerate().take(self.coords.len()) {
                     for k in 0..3 {
                         if o[k] != p[k] {
-                            self.types[k].write(p[k], &mut out[s[k].start..s[k].end], big);
+                            let s = self.coords.span(i, k);
+                            self.types[k].write(p[k], &mut out[s.start..s.end], big);
                         }
                     }
                 }

@@ -5,6 +5,7 @@
 
 use super::adjacency::Adjacency;
 use super::geometry::{bbox_diagonal, vertex_normals};
+use super::grid::Reduction;
 use super::raw::RawMesh;
 use crate::error::{MeshmarkError, Result};
 use crate::numeric::buckets;
@@ -35,8 +36,12 @@ pub struct WeldedMesh {
     pub positions: Vec<[f64; 3]>,
     /// Triangles over `positions`, canonical and sorted.
     pub triangles: Vec<[u32; 3]>,
-    /// For each raw vertex its welded vertex, or [`UNREFERENCED`].
+    /// For each raw vertex its welded vertex, or [`UNREFERENCED`]. In a proxy, the vertex of
+    /// the raw vertex's cell.
     pub raw_to_welded: Vec<u32>,
+    /// For the proxy of a mesh too big to decompose whole, its grid
+    /// (see [`weld_or_reduce`](super::weld_or_reduce)); `None` for a welded mesh.
+    reduction: Option<Box<Reduction>>,
 }
 
 impl WeldedMesh {
@@ -172,7 +177,22 @@ impl WeldedMesh {
             }
             positions = kept;
         }
-        Ok(WeldedMesh { positions, triangles, raw_to_welded })
+        Ok(WeldedMesh { positions, triangles, raw_to_welded, reduction: None })
+    }
+
+    /// A proxy made by [`reduce`](super::reduce).
+    pub(super) fn from_reduction(
+        positions: Vec<[f64; 3]>,
+        triangles: Vec<[u32; 3]>,
+        raw_to_welded: Vec<u32>,
+        reduction: Reduction,
+    ) -> WeldedMesh {
+        WeldedMesh { positions, triangles, raw_to_welded, reduction: Some(Box::new(reduction)) }
+    }
+
+    /// The grid of a proxy, `None` for a mesh welded whole.
+    pub fn reduction(&self) -> Option<&Reduction> {
+        self.reduction.as_deref()
     }
 
     /// Number of welded vertices.
@@ -181,8 +201,16 @@ impl WeldedMesh {
     }
 
     /// Writes welded positions back to every raw vertex; unreferenced raw vertices keep theirs.
-    /// Every duplicate of a seam vertex gets the same new position, so no crack opens.
+    /// Every duplicate of a seam vertex gets the same new position, so no crack opens. A proxy's
+    /// change is carried to every raw vertex by [`Reduction::transfer`].
     pub fn unweld(&self, raw_positions: &[[f64; 3]], welded: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        if let Some(r) = &self.reduction {
+            let mut out = vec![[0.0; 3]; raw_positions.len()];
+            r.transfer_into(raw_positions, &self.positions, welded, &mut out, |p, m| {
+                [p[0] + m[0], p[1] + m[1], p[2] + m[2]]
+            });
+            return out;
+        }
         raw_positions
             .iter()
             .zip(&self.raw_to_welded)

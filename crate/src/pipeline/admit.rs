@@ -4,7 +4,7 @@
 use super::heap;
 use crate::error::{MeshmarkError, Result};
 use crate::io;
-use crate::mesh::WeldedMesh;
+use crate::mesh::{weld_or_reduce, RawMesh, WeldedMesh};
 use crate::schemes::robust;
 use crate::spectral::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
 
@@ -27,6 +27,19 @@ pub(super) fn scheme_name(scheme: Option<&str>) -> Result<&'static str> {
     }
 }
 
+/// The mesh `scheme` works on: for the robust scheme, the proxy of a mesh of more than
+/// [`REDUCE_ABOVE`](crate::mesh::REDUCE_ABOVE) welded vertices (its mark is computed there and
+/// carried to every vertex); otherwise, and for the classic scheme, the welded mesh.
+pub(super) fn weld_for(scheme: &str, raw: &RawMesh) -> Result<WeldedMesh> {
+    if cfg!(target_arch = "wasm32") && scheme == "robust" && raw.positions.len() > WASM_RAW_VERTEX_LIMIT {
+        return Err(MeshmarkError::TooLarge { vertices: raw.positions.len(), limit: WASM_RAW_VERTEX_LIMIT });
+    }
+    match scheme {
+        "classic" => WeldedMesh::weld(raw),
+        _ => weld_or_reduce(raw),
+    }
+}
+
 /// The harmonics a scheme keeps per patch: every one for `classic`, the low band for `robust`.
 pub(super) fn harmonics_for(scheme: &str) -> crate::spectral::Harmonics {
     match scheme {
@@ -39,6 +52,13 @@ pub(super) fn harmonics_for(scheme: &str) -> crate::spectral::Harmonics {
 /// robust scheme keeps about 2 KB per vertex at its peak, the classic one a dense basis of 4 KB
 /// per vertex. Natively there is no limit.
 pub const WASM_VERTEX_LIMITS: [(&str, usize); 2] = [("robust", 1_500_000), ("classic", 250_000)];
+
+/// Largest raw vertex count (as the file has them) the robust scheme takes in WebAssembly. Past
+/// [`REDUCE_ABOVE`](crate::mesh::REDUCE_ABOVE) welded vertices it marks a proxy, and what it
+/// holds is the file's own arrays: about 230 bytes per vertex at the peak of an embed of a
+/// 10 M-vertex binary PLY (the bytes, the parsed mesh, the marked positions and the written
+/// file), so 15 M stays under 3.5 GB of the 4 GB.
+pub const WASM_RAW_VERTEX_LIMIT: usize = 15_000_000;
 
 /// Refuses a mesh of `vertices` (welded) that `scheme` cannot hold within `limits`, before any
 /// large allocation; `limits` is [`WASM_VERTEX_LIMITS`] in wasm and empty natively.
@@ -74,6 +94,11 @@ pub(super) fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_messages_give_the_raw_limit() {
+        assert_eq!(crate::error::RAW_VERTEX_LIMIT, WASM_RAW_VERTEX_LIMIT);
+    }
 
     #[test]
     fn meshes_beyond_the_wasm_limits_are_refused_before_any_work() {

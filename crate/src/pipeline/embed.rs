@@ -1,7 +1,7 @@
 //! Embedding: a file or a mesh in, the marked file(s) or positions out, with the distortion
 //! measured and, for quantized glTF positions, the mark read back from what was written.
 
-use super::admit::{model_for, scheme_name};
+use super::admit::{model_for, scheme_name, weld_for};
 use super::{extract_mesh, EmbedOptions, EmbedReport, ExtractOptions, QuantizationCheck};
 use crate::error::{MeshmarkError, Result};
 use crate::io;
@@ -12,6 +12,54 @@ use crate::schemes::key::Key;
 use crate::schemes::payload;
 use crate::schemes::robust;
 use crate::spectral::Model;
+
+/// A proxy's mark carried to every raw vertex (see [`WeldedMesh::unweld`]) and its distortion.
+///
+/// Blending between cell centres flattens the mark a little, so the moves are scaled back up to
+/// the strength's RMS (never by more than 1.5). The Hausdorff figure is the largest move, which
+/// bounds it from above: measuring it exactly needs the full mesh's adjacency, the memory the
+/// proxy saves.
+fn carried(
+    mesh: &WeldedMesh,
+    raw: &[[f64; 3]],
+    proxy_marked: &[[f64; 3]],
+    strength: f64,
+) -> (Vec<[f64; 3]>, metrics::Distortion) {
+    let used: Vec<bool> = mesh.raw_to_welded.iter().map(|&w| w != crate::mesh::UNREFERENCED).collect();
+    let mut out = mesh.unweld(raw, proxy_marked);
+    let diagonal = crate::mesh::bbox_diagonal(&mesh.positions);
+    let rms = |out: &[[f64; 3]]| {
+        let (sum, n) = raw
+            .iter()
+            .zip(out)
+            .zip(&used)
+            .filter(|(_, &u)| u)
+            .fold((0.0, 0usize), |(s, n), ((a, b), _)| (s + crate::numeric::vec3::dist2(*a, *b), n + 1));
+        (sum / n.max(1) as f64).sqrt()
+    };
+    let before = rms(&out);
+    if before > 0.0 {
+        let gain = (strength / 100.0 * diagonal / before).clamp(1.0, 1.5);
+        for (o, r) in out.iter_mut().zip(raw) {
+            *o = std::array::from_fn(|k| r[k] + gain * (o[k] - r[k]));
+        }
+    }
+    let max = raw
+        .iter()
+        .zip(&out)
+        .zip(&used)
+        .filter(|(_, &u)| u)
+        .map(|((a, b), _)| crate::numeric::vec3::dist2(*a, *b))
+        .fold(0.0f64, f64::max)
+        .sqrt();
+    let pct = |x: f64| if diagonal > 0.0 { 100.0 * x / diagonal } else { 0.0 };
+    let d = metrics::Distortion {
+        mrms_percent: pct(rms(&out)),
+        max_displacement_percent: pct(max),
+        hausdorff_percent: pct(max),
+    };
+    (out, d)
+}
 
 /// The default name of a marked copy of `name`: `<stem>.marked.<ext>`, without folders.
 pub fn marked_name(name: &str) -> String {
@@ -106,7 +154,7 @@ pub(super) fn write_marked(
 pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, EmbedReport)> {
     let scheme = scheme_name(opts.scheme.as_deref())?;
     let payload = payload::parse_message(&opts.message)?;
-    let welded = WeldedMesh::weld(raw)?;
+    let welded = weld_for(scheme, raw)?;
     let model = model_for(scheme, welded)?;
     embed_model(&model, scheme, &raw.positions, payload, opts)
 }
@@ -137,8 +185,19 @@ pub(super) fn embed_model(
         }
     };
     let mesh = &model.mesh;
-    let d = metrics::distortion(&mesh.positions, &positions, &mesh.triangles, &model.adjacency, mesh.bbox_diagonal());
-    let out = mesh.unweld(raw_positions, &positions);
+    let (out, d) = match mesh.reduction() {
+        None => {
+            let d = metrics::distortion(
+                &mesh.positions,
+                &positions,
+                &mesh.triangles,
+                &model.adjacency,
+                mesh.bbox_diagonal(),
+            );
+            (mesh.unweld(raw_positions, &positions), d)
+        }
+        Some(_) => carried(mesh, raw_positions, &positions, strength),
+    };
     let report = EmbedReport {
         scheme: scheme.to_string(),
         strength,
@@ -152,7 +211,18 @@ pub(super) fn embed_model(
         hausdorff_percent: d.hausdorff_percent,
         max_displacement_percent: d.max_displacement_percent,
         format: String::new(),
-        warnings: Vec::new(),
+        warnings: mesh
+            .reduction()
+            .map(|r| {
+                vec![format!(
+                    "this mesh has more than {} welded vertices ({} in the file): the mark was computed on a proxy of {} vertices \
+                     and carried to every vertex; it reads back against the original, not blind",
+                    crate::mesh::REDUCE_ABOVE,
+                    r.full_vertex_count(),
+                    mesh.vertex_count()
+                )]
+            })
+            .unwrap_or_default(),
         quantization: None,
     };
     Ok((out, report))

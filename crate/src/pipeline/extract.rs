@@ -2,11 +2,11 @@
 //! batch can share the first: the key-independent preparation (weld and decompose, or register
 //! and resample) and the keyed read that becomes the report.
 
-use super::admit::{admit, model_for, scheme_name};
+use super::admit::{admit, model_for, scheme_name, weld_for};
 use super::{CopyReport, ExtractOptions, ExtractReport, SoftReport, TransformReport};
 use crate::error::{MeshmarkError, Result};
 use crate::io;
-use crate::mesh::{RawMesh, WeldedMesh};
+use crate::mesh::{weld_or_reduce, RawMesh, Reduction, WeldedMesh};
 use crate::numeric::similarity::Similarity;
 use crate::schemes::classic;
 use crate::schemes::key::Key;
@@ -14,6 +14,7 @@ use crate::schemes::payload::{self, PAYLOAD_BITS};
 use crate::schemes::robust::{self, blind};
 use crate::schemes::trace::Evidence;
 use crate::spectral::Model;
+use crate::verify::register::{Reference, RegisterOptions};
 use crate::verify::{correspond, pieces, resample};
 
 /// What a scheme's reader found, before it becomes a report.
@@ -41,16 +42,15 @@ pub fn extract_files(
     original_siblings: &[(String, Vec<u8>)],
     opts: &ExtractOptions,
 ) -> Result<ExtractReport> {
-    let suspect = io::read_set(name, bytes, siblings)?;
-    let original = match &opts.original {
-        Some((oname, obytes)) => Some(io::read_set(oname, obytes, original_siblings)?),
-        None => None,
-    };
     let scheme = scheme_name(opts.scheme.as_deref())?;
-    let original = match original {
-        Some(doc) => Some(prepare_original(doc.mesh(), Some(scheme))?),
+    // The original first, so only its model is held while the suspect is read.
+    let original = match &opts.original {
+        Some((oname, obytes)) => {
+            Some(prepare_original(io::read_set(oname, obytes, original_siblings)?.mesh(), Some(scheme))?)
+        }
         None => None,
     };
+    let suspect = io::read_set(name, bytes, siblings)?;
     let welded = original.as_ref().map(|m| &m.mesh);
     let pieces = pieces_of(suspect.mesh(), suspect.parts(), welded);
     best_of_parts(None, suspect.mesh(), suspect.parts(), &pieces, welded.map(|w| w.vertex_count()), opts, |part| {
@@ -72,6 +72,11 @@ pub const COMPLETE_PIECE: f64 = 0.5;
 /// ([`pieces::informed_pieces`]). A piece that is a named part takes the part's name, and one
 /// inside a named part is named with it.
 pub fn pieces_of(raw: &RawMesh, parts: &[io::Part], original: Option<&WeldedMesh>) -> Vec<pieces::Piece> {
+    // A suspect the size of a scan is read whole: joining its pieces by position would take the
+    // memory its proxy saves.
+    if raw.positions.len() > crate::mesh::REDUCE_ABOVE {
+        return Vec::new();
+    }
     let mut found = match original {
         Some(o) => pieces::informed_pieces(&raw.positions, &raw.triangles, &o.positions, &o.triangles),
         None => pieces::blind_pieces(&raw.positions, &raw.triangles),
@@ -326,7 +331,8 @@ pub fn extract_mesh(suspect: &RawMesh, original: Option<&RawMesh>, opts: &Extrac
 /// The original prepared once for many informed extractions with `scheme` (batch verification,
 /// benchmarks): its welded mesh, patches and bases.
 pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
-    model_for(scheme_name(scheme)?, WeldedMesh::weld(raw)?)
+    let scheme = scheme_name(scheme)?;
+    model_for(scheme, weld_for(scheme, raw)?)
 }
 
 /// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
@@ -365,7 +371,10 @@ pub(super) fn prepare_suspect_against(
     original: Option<&WeldedMesh>,
     scheme: &'static str,
 ) -> Result<PreparedSuspect> {
-    let suspect = WeldedMesh::weld(suspect)?;
+    if let (Some(mesh), Some(grid)) = (original, original.and_then(|m| m.reduction())) {
+        return Ok(PreparedSuspect { scheme, evidence: through_grid(mesh, grid, suspect)? });
+    }
+    let suspect = weld_for(scheme, suspect)?;
     let evidence = match (scheme, original) {
         ("classic", Some(mesh)) => {
             SuspectEvidence::Corresponded(correspond::nearest_vertices(&mesh.positions, &suspect.positions))
@@ -384,6 +393,26 @@ pub(super) fn prepare_suspect_against(
         (_, None) => SuspectEvidence::Blind(Box::new(model_for(scheme, suspect)?)),
     };
     Ok(PreparedSuspect { scheme, evidence })
+}
+
+/// A suspect seen by the proxy of a big original: registered onto the proxy (itself through its
+/// own proxy when it is big too), then every one of its vertices moved into the original's frame
+/// and averaged per cell of the original's grid ([`Reduction::cell_means`]). Averaging keeps what
+/// the mark moved (it is smooth over a cell) and lowers what an attack adds per vertex.
+fn through_grid(original: &WeldedMesh, grid: &Reduction, suspect: &RawMesh) -> Result<SuspectEvidence> {
+    let small = weld_or_reduce(suspect)?;
+    let small = RawMesh { positions: small.positions, triangles: small.triangles };
+    let reference = Reference::new(&original.positions, &original.triangles)?;
+    let reg = reference.register_mesh(&small, &RegisterOptions::default())?;
+    drop(small);
+    let (positions, found) =
+        grid.cell_means(&original.positions, &suspect.positions, &suspect.triangles, |p| reg.transform.apply(p));
+    let erased = found.iter().filter(|&&f| !f).count();
+    Ok(SuspectEvidence::Resampled {
+        positions,
+        found,
+        registration: (reg.rms_percent, reg.overlap, erased, reg.transform),
+    })
 }
 
 /// Reads a prepared suspect under `opts.key` (and `opts.message`); `original` must be the model

@@ -16,7 +16,7 @@ pub mod profile;
 mod report;
 mod trace;
 
-pub use admit::{load, DEFAULT_SCHEME, WASM_VERTEX_LIMITS};
+pub use admit::{load, DEFAULT_SCHEME, WASM_RAW_VERTEX_LIMIT, WASM_VERTEX_LIMITS};
 pub use embed::{embed_file, embed_files, embed_mesh, marked_name};
 pub use extract::{
     best_of_parts, extract_file, extract_files, extract_mesh, extract_prepared, pieces_of, prepare_original,

@@ -1,7 +1,7 @@
 //! A mesh prepared once for many operations (a shop's per-buyer copies, a batch of suspects
 //! against one original, workers solving the bases): the pipeline's stateful entry point.
 
-use super::admit::{admit, harmonics_for, scheme_name};
+use super::admit::{admit, harmonics_for, scheme_name, weld_for};
 use super::embed::{embed_model, write_marked};
 use super::extract::{prepare_suspect_against, PreparedSuspect, SuspectEvidence};
 use super::{read_prepared, EmbedOptions, EmbedReport, ExtractOptions, ExtractReport, Progress};
@@ -24,6 +24,14 @@ pub struct Prepared {
     siblings: Vec<(String, Vec<u8>)>,
     plan: Option<ModelPlan>,
     model: Option<Model>,
+}
+
+/// What marking or a blind read says after [`Prepared::release_file`].
+fn released() -> MeshmarkError {
+    MeshmarkError::InvalidArgument(
+        "this mesh was prepared as an original only (its file was released); prepare it again to mark or read it"
+            .into(),
+    )
 }
 
 impl Prepared {
@@ -52,7 +60,7 @@ impl Prepared {
 
     fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
         let scheme = scheme_name(scheme)?;
-        let welded = WeldedMesh::weld(raw)?;
+        let welded = weld_for(scheme, raw)?;
         admit(scheme, welded.vertex_count())?;
         let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics_for(scheme));
         Ok(Prepared {
@@ -76,13 +84,22 @@ impl Prepared {
         self.scheme
     }
 
-    /// The mesh as read (file order).
-    pub fn raw(&self) -> &RawMesh {
+    /// The mesh as read (file order). Fails once [`Prepared::release_file`] dropped it.
+    pub fn raw(&self) -> Result<&RawMesh> {
         match (&self.doc, &self.raw) {
-            (Some(d), _) => d.mesh(),
-            (None, Some(r)) => r,
-            (None, None) => unreachable!("a prepared mesh has a document or arrays"),
+            (Some(d), _) => Ok(d.mesh()),
+            (None, Some(r)) => Ok(r),
+            (None, None) => Err(released()),
         }
+    }
+
+    /// Drops the file and its raw mesh, keeping the welded mesh (or proxy) and its bases: all an
+    /// original needs to read suspects. On a 10 M-vertex scan that is about 1 GB less held
+    /// while the suspect is read. Marking it or reading it blind then fails.
+    pub fn release_file(&mut self) {
+        self.doc = None;
+        self.raw = None;
+        self.siblings = Vec::new();
     }
 
     /// The welded mesh.
@@ -134,7 +151,7 @@ impl Prepared {
         self.model(progress)?;
         progress("mark", 0, 1);
         let model = self.model.as_ref().expect("finished above");
-        let out = embed_model(model, scheme, self.raw().positions.as_slice(), payload, opts)?;
+        let out = embed_model(model, scheme, self.raw()?.positions.as_slice(), payload, opts)?;
         progress("mark", 1, 1);
         Ok(out)
     }
@@ -174,7 +191,7 @@ impl Prepared {
         let (raw, parts) = match (&self.doc, &self.raw) {
             (Some(doc), _) => (doc.mesh(), doc.parts()),
             (None, Some(raw)) => (raw, &[][..]),
-            (None, None) => return report,
+            (None, None) => return Err(released()),
         };
         let pieces = super::extract::pieces_of(raw, parts, None);
         super::extract::best_of_parts(Some(report?), raw, parts, &pieces, None, opts, |part| {

@@ -87,7 +87,7 @@ pub fn profile(name: &str, bytes: &[u8], clock: &mut dyn FnMut() -> f64) -> Resu
     let blind = suspect.extract_blind(&read, &mut |p, _, _| t.report("blind", p))?;
     t.finish("blind", "decode");
 
-    let raw: RawMesh = suspect.raw().clone();
+    let raw: RawMesh = suspect.raw()?.clone();
     t.lap("informed", "prepare");
     let informed = original.extract_against(&raw, &read, &mut |p, _, _| t.report("informed", p))?;
     t.finish("informed", "decode");

@@ -62,6 +62,10 @@ pub fn extract_file(
                 original_sibling_bytes,
                 original_sibling_lengths,
             )?;
+            // Only the original's mesh is needed from here: its file and bytes go before the
+            // suspect is read (on a big scan, a gigabyte of the 4 GB).
+            drop(obytes);
+            original.release_file();
             original.extract_file(bytes, name, key, message, sibling_names, sibling_bytes, sibling_lengths, progress)
         }
         None => PreparedModel::from_file(bytes, name, scheme, sibling_names, sibling_bytes, sibling_lengths)?

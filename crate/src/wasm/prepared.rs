@@ -45,6 +45,13 @@ impl PreparedModel {
         Ok(PreparedModel { inner })
     }
 
+    /// Drops the file and its raw mesh, keeping what reading suspects against it needs (about
+    /// 1 GB less on a 10 M-vertex scan); marking it or reading it blind then fails.
+    #[wasm_bindgen(js_name = releaseFile)]
+    pub fn release_file(&mut self) {
+        self.inner.release_file();
+    }
+
     /// The scheme it was prepared for.
     #[wasm_bindgen(getter)]
     pub fn scheme(&self) -> String {

@@ -57,6 +57,9 @@ export async function run(
         guard(() => model.installBasis(patch, basis));
       }
     }
+    // A read against this model needs only its mesh and bases: its file goes first (on a big
+    // scan, about a gigabyte of the wasm memory the suspect then needs).
+    if (action.kind === 'extractFile' || action.kind === 'extractMesh') model.releaseFile();
     let result = await act(model, action, progress, warnings);
     // A blind read's suspect is the source: name the format it came in.
     if (result.kind === 'extract' && action.kind === 'extractBlind' && source.kind === 'file') {

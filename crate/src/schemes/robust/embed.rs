@@ -42,6 +42,12 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
     }
     let original = &model.mesh.positions;
     let target = strength / 100.0 * model.mesh.bbox_diagonal();
+    // A proxy's blind layer could not be read: a marked copy's own proxy falls on other cells,
+    // so it would get other patches. The informed layer takes the whole budget there.
+    if model.mesh.reduction().is_some() {
+        let positions = informed::displace_along_normals(model, &lay, payload, target);
+        return Ok(RobustEmbed { positions, capacity });
+    }
     // The blind layer's level follows from the strength alone (so a reader can guess it); its
     // real cost, measured, is capped and decides what is left for the informed layer.
     let mut level = blind::level_for_strength(strength);
