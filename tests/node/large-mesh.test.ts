@@ -5,7 +5,10 @@
 // `npm run bench` for 5 M and 10 M vertices in Node and Chromium.
 
 import { describe, expect, it } from 'vitest';
-import { embedFile, MeshmarkError, wasmMemoryBytes } from '../../web/lib/index.js';
+import { readFileSync } from 'node:fs';
+import { scanMesh } from '../../scripts/subdivide.mjs';
+import { embedFile, extractFile, MeshmarkError, wasmMemoryBytes } from '../../web/lib/index.js';
+import { fixture } from '../helpers/paths.js';
 
 /** A binary PLY ribbon: two rows of `n / 2` vertices joined by triangles, a valid surface. */
 function ribbon(n: number): Uint8Array {
@@ -54,4 +57,31 @@ describe('a 16-million-vertex mesh', () => {
     // The file (608 MB) handed in, the reader's copy of it and the parsed mesh, and no more.
     expect(wasmMemoryBytes()).toBeLessThan(2.5 * 2 ** 30);
   }, 120_000);
+});
+
+describe('a 2.2-million-vertex scan', () => {
+  it('is marked through its proxy and read back against its original, not blind', async () => {
+    // The bunny split 64 ways with noise (crate/src/bin/scan.rs), cached in the temp folder.
+    const path = scanMesh(fixture('stanford-bunny.obj'), 8);
+    const bytes = new Uint8Array(readFileSync(path));
+    const options = { key: 'scan key', message: 'buyer007' };
+    const { bytes: marked, report } = await embedFile(bytes, 'scan.ply', options);
+    expect(report.vertices).toBeGreaterThan(1_500_000);
+    expect(report.weldedVertices).toBeLessThan(600_000);
+    expect(report.mrmsPercent).toBeLessThanOrEqual(0.0081);
+    expect(report.hausdorffPercent).toBeLessThanOrEqual(0.1);
+    expect(report.warnings.join(' ')).toMatch(/proxy/);
+    const informed = await extractFile(marked, 'scan.ply', {
+      ...options,
+      original: { bytes, name: 'scan.ply' },
+    });
+    expect(informed).toMatchObject({ detected: true, bitErrors: 0, messageFound: true });
+    const unmarked = await extractFile(bytes, 'scan.ply', {
+      ...options,
+      original: { bytes, name: 'scan.ply' },
+    });
+    expect(unmarked.detected).toBe(false);
+    const blind = await extractFile(marked, 'scan.ply', options);
+    expect(blind.detected).toBe(false);
+  }, 300_000);
 });

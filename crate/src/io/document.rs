@@ -35,25 +35,62 @@ pub fn read(name: &str, bytes: &[u8]) -> Result<Document> {
 /// as (name, bytes); a name is matched against the URI by its relative path or its last
 /// component. Formats without references ignore `siblings`.
 pub fn read_set(name: &str, bytes: &[u8], siblings: &[(String, Vec<u8>)]) -> Result<Document> {
+    read_set_from(name, Bytes::Borrowed(bytes), siblings)
+}
+
+/// [`read_set`] taking the main file's bytes: OBJ, PLY, OFF and STL documents keep them without
+/// a copy (a scan's file is hundreds of megabytes).
+pub fn read_set_owned(name: &str, bytes: Vec<u8>, siblings: &[(String, Vec<u8>)]) -> Result<Document> {
+    read_set_from(name, Bytes::Owned(bytes), siblings)
+}
+
+enum Bytes<'a> {
+    Borrowed(&'a [u8]),
+    Owned(Vec<u8>),
+}
+
+impl Bytes<'_> {
+    fn get(&self) -> &[u8] {
+        match self {
+            Bytes::Borrowed(b) => b,
+            Bytes::Owned(b) => b,
+        }
+    }
+}
+
+fn read_set_from(name: &str, input: Bytes, siblings: &[(String, Vec<u8>)]) -> Result<Document> {
+    let bytes = input.get();
     let kind = detect(name, bytes)?;
     if bytes.is_empty() {
         return Err(MeshmarkError::Parse { format: kind.name(), detail: "the file is empty (0 bytes)".into() });
     }
     let (mesh, inner) = match kind {
         FormatKind::Obj => {
-            let (m, d) = obj::read(bytes)?;
+            let (m, d) = match input {
+                Bytes::Owned(b) => obj::read_owned(b)?,
+                Bytes::Borrowed(b) => obj::read(b)?,
+            };
             (m, Inner::Obj(d))
         }
         FormatKind::Ply => {
-            let (m, d) = ply::read(bytes)?;
+            let (m, d) = match input {
+                Bytes::Owned(b) => ply::read_owned(b)?,
+                Bytes::Borrowed(b) => ply::read(b)?,
+            };
             (m, Inner::Ply(d))
         }
         FormatKind::Off => {
-            let (m, d) = off::read(bytes)?;
+            let (m, d) = match input {
+                Bytes::Owned(b) => off::read_owned(b)?,
+                Bytes::Borrowed(b) => off::read(b)?,
+            };
             (m, Inner::Off(d))
         }
         FormatKind::Stl => {
-            let (m, d) = stl::read(bytes)?;
+            let (m, d) = match input {
+                Bytes::Owned(b) => stl::read_owned(b)?,
+                Bytes::Borrowed(b) => stl::read(b)?,
+            };
             (m, Inner::Stl(d))
         }
         FormatKind::Glb | FormatKind::Gltf => {

@@ -22,6 +22,6 @@ pub(crate) mod fixtures;
 mod tests;
 
 pub use common::Part;
-pub use document::{read, read_set, Document};
+pub use document::{read, read_set, read_set_owned, Document};
 pub use gltf::OutputFile;
 pub use kind::{detect, FormatKind};

@@ -128,8 +128,23 @@ pub fn sniff(bytes: &[u8]) -> bool {
     false
 }
 
-/// Parses OBJ bytes.
+/// Parses the file's bytes, keeping a copy of them to write the marked file from.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
+    let (mesh, mut doc) = parse(bytes)?;
+    doc.bytes = bytes.to_vec();
+    Ok((mesh, doc))
+}
+
+/// [`read`] taking the bytes, which the document keeps without a copy (on a 10 M-vertex scan,
+/// hundreds of megabytes less).
+pub fn read_owned(bytes: Vec<u8>) -> Result<(RawMesh, ObjDoc)> {
+    let (mesh, mut doc) = parse(&bytes)?;
+    doc.bytes = bytes;
+    Ok((mesh, doc))
+}
+
+/// Parses OBJ bytes.
+fn parse(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
     let lf = cr_as_lf(bytes);
     let b: &[u8] = lf.as_deref().unwrap_or(bytes);
     // A rough capacity guess from the size (a `v` line is rarely under 20 bytes).
@@ -211,7 +226,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ObjDoc)> {
     triangles.shrink_to_fit();
     spans.shrink_to_fit();
     let parts = crate::io::common::parts_from_starts(&starts, triangles.len());
-    Ok((RawMesh { positions, triangles }, ObjDoc { bytes: bytes.to_vec(), parts, coord_spans: spans }))
+    Ok((RawMesh { positions, triangles }, ObjDoc { bytes: Vec::new(), parts, coord_spans: spans }))
 }
 
 impl ObjDoc {

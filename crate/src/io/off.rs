@@ -63,8 +63,23 @@ fn count(lx: &Lexer, t: Span, line: usize, what: &str) -> Result<u64> {
         .ok_or_else(|| line_err(FORMAT, line, format!("bad {what} count '{}'", show(tok))))
 }
 
-/// Parses OFF bytes.
+/// Parses the file's bytes, keeping a copy of them to write the marked file from.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
+    let (mesh, mut doc) = parse(bytes)?;
+    doc.bytes = bytes.to_vec();
+    Ok((mesh, doc))
+}
+
+/// [`read`] taking the bytes, which the document keeps without a copy (on a 10 M-vertex scan,
+/// hundreds of megabytes less).
+pub fn read_owned(bytes: Vec<u8>) -> Result<(RawMesh, OffDoc)> {
+    let (mesh, mut doc) = parse(&bytes)?;
+    doc.bytes = bytes;
+    Ok((mesh, doc))
+}
+
+/// Parses OFF bytes.
+fn parse(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
     let lf = cr_as_lf(bytes);
     let text: &[u8] = lf.as_deref().unwrap_or(bytes);
     let mut lx = Lexer::new(text, bom_len(text), Some(b'#'));
@@ -148,7 +163,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, OffDoc)> {
         }
         fan(&poly, &mut triangles);
     }
-    Ok((RawMesh { positions, triangles }, OffDoc { bytes: bytes.to_vec(), coord_spans: spans }))
+    Ok((RawMesh { positions, triangles }, OffDoc { bytes: Vec::new(), coord_spans: spans }))
 }
 
 impl OffDoc {

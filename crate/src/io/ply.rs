@@ -381,8 +381,23 @@ struct Parsed {
     poly: Vec<u32>,
 }
 
-/// Parses PLY bytes.
+/// Parses the file's bytes, keeping a copy of them to write the marked file from.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
+    let (mesh, mut doc) = parse(bytes)?;
+    doc.bytes = bytes.to_vec();
+    Ok((mesh, doc))
+}
+
+/// [`read`] taking the bytes, which the document keeps without a copy (on a 10 M-vertex scan,
+/// hundreds of megabytes less).
+pub fn read_owned(bytes: Vec<u8>) -> Result<(RawMesh, PlyDoc)> {
+    let (mesh, mut doc) = parse(&bytes)?;
+    doc.bytes = bytes;
+    Ok((mesh, doc))
+}
+
+/// Parses PLY bytes.
+fn parse(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
     let h = parse_header(bytes)?;
     let lay = layout(&h)?;
     check_counts(&h, (bytes.len() - h.body) as u64)?;
@@ -417,10 +432,7 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, PlyDoc)> {
         (Some(stride), Some(&first)) => Coords::Strided { first, stride, count: positions.len() },
         _ => Coords::Spans(coords),
     };
-    Ok((
-        RawMesh { positions, triangles },
-        PlyDoc { bytes: bytes.to_vec(), encoding: h.encoding, types: lay.types, coords },
-    ))
+    Ok((RawMesh { positions, triangles }, PlyDoc { bytes: Vec::new(), encoding: h.encoding, types: lay.types, coords }))
 }
 
 /// What the readers do with an element's instances: keep their coordinates (the vertex element)

@@ -77,8 +77,23 @@ impl StlDoc {
     }
 }
 
-/// Parses STL bytes (either flavour).
+/// Parses the file's bytes, keeping a copy of them to write the marked file from.
 pub fn read(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
+    let (mesh, mut doc) = parse(bytes)?;
+    doc.bytes = bytes.to_vec();
+    Ok((mesh, doc))
+}
+
+/// [`read`] taking the bytes, which the document keeps without a copy (on a 10 M-vertex scan,
+/// hundreds of megabytes less).
+pub fn read_owned(bytes: Vec<u8>) -> Result<(RawMesh, StlDoc)> {
+    let (mesh, mut doc) = parse(&bytes)?;
+    doc.bytes = bytes;
+    Ok((mesh, doc))
+}
+
+/// Parses STL bytes (either flavour).
+fn parse(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
     if !is_binary(bytes) {
         return read_ascii(bytes);
     }
@@ -134,7 +149,7 @@ fn read_binary(b: &[u8]) -> Result<(RawMesh, StlDoc)> {
         triangles.push([i, i + 1, i + 2]);
         facets.push((i, 3));
     }
-    Ok((RawMesh { positions, triangles }, StlDoc { bytes: b.to_vec(), flavour: Flavour::Binary, facets }))
+    Ok((RawMesh { positions, triangles }, StlDoc { bytes: Vec::new(), flavour: Flavour::Binary, facets }))
 }
 
 fn expect(lx: &mut Lexer, word: &str) -> Result<Span> {
@@ -255,7 +270,7 @@ fn read_ascii(bytes: &[u8]) -> Result<(RawMesh, StlDoc)> {
     }
     Ok((
         RawMesh { positions, triangles },
-        StlDoc { bytes: bytes.to_vec(), flavour: Flavour::Ascii { normals, coords }, facets },
+        StlDoc { bytes: Vec::new(), flavour: Flavour::Ascii { normals, coords }, facets },
     ))
 }
 

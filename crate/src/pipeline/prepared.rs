@@ -50,6 +50,22 @@ impl Prepared {
         Ok(p)
     }
 
+    /// [`Prepared::from_file`] taking the bytes, which an OBJ, PLY, OFF or STL document then keeps
+    /// without a copy.
+    pub fn from_file_owned(
+        name: &str,
+        bytes: Vec<u8>,
+        siblings: &[(String, Vec<u8>)],
+        scheme: Option<&str>,
+    ) -> Result<Prepared> {
+        let doc = io::read_set_owned(name, bytes, siblings)?;
+        let mut p = Prepared::build(doc.mesh(), scheme)?;
+        p.doc = Some(doc);
+        p.name = name.to_string();
+        p.siblings = siblings.to_vec();
+        Ok(p)
+    }
+
     /// Partitions a mesh given as arrays for `scheme` (`None`: default).
     pub fn from_mesh(raw: RawMesh, scheme: Option<&str>) -> Result<Prepared> {
         raw.validate()?;

@@ -13,7 +13,7 @@ use wasm_bindgen::prelude::*;
 #[wasm_bindgen(js_name = embedFile)]
 #[allow(clippy::too_many_arguments)]
 pub fn embed_file(
-    bytes: &[u8],
+    bytes: Vec<u8>,
     name: &str,
     key: &str,
     message: &str,
@@ -36,7 +36,7 @@ pub fn embed_file(
 #[wasm_bindgen(js_name = extractFile)]
 #[allow(clippy::too_many_arguments)]
 pub fn extract_file(
-    bytes: &[u8],
+    bytes: Vec<u8>,
     name: &str,
     key: &str,
     original_bytes: Option<Vec<u8>>,
@@ -55,16 +55,15 @@ pub fn extract_file(
         Some(obytes) => {
             let oname = original_name.unwrap_or_else(|| name.to_string());
             let mut original = PreparedModel::from_file(
-                &obytes,
+                obytes,
                 &oname,
                 scheme,
                 original_sibling_names,
                 original_sibling_bytes,
                 original_sibling_lengths,
             )?;
-            // Only the original's mesh is needed from here: its file and bytes go before the
-            // suspect is read (on a big scan, a gigabyte of the 4 GB).
-            drop(obytes);
+            // Only the original's mesh is needed from here: its file goes before the suspect is
+            // read (on a big scan, a gigabyte of the 4 GB).
             original.release_file();
             original.extract_file(bytes, name, key, message, sibling_names, sibling_bytes, sibling_lengths, progress)
         }

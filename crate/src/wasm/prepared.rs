@@ -22,7 +22,7 @@ impl PreparedModel {
     /// undefined picks the default.
     #[wasm_bindgen(js_name = fromFile)]
     pub fn from_file(
-        bytes: &[u8],
+        bytes: Vec<u8>,
         name: &str,
         scheme: Option<String>,
         sibling_names: Option<String>,
@@ -31,7 +31,8 @@ impl PreparedModel {
     ) -> Result<PreparedModel, JsError> {
         let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
         let scheme = scheme.filter(|s| !s.is_empty());
-        let inner = pipeline::Prepared::from_file(name, bytes, &siblings, scheme.as_deref()).map_err(js_err)?;
+        // Taken, not borrowed: the document keeps these bytes instead of a copy of them.
+        let inner = pipeline::Prepared::from_file_owned(name, bytes, &siblings, scheme.as_deref()).map_err(js_err)?;
         Ok(PreparedModel { inner })
     }
 
@@ -146,7 +147,7 @@ impl PreparedModel {
     #[allow(clippy::too_many_arguments)]
     pub fn extract_file(
         &mut self,
-        bytes: &[u8],
+        bytes: Vec<u8>,
         name: &str,
         key: &str,
         message: Option<String>,
@@ -156,7 +157,7 @@ impl PreparedModel {
         progress: Option<ProgressCallback>,
     ) -> Result<String, JsError> {
         let siblings = unpack_siblings(sibling_names, sibling_bytes, sibling_lengths).map_err(js_err)?;
-        let suspect = crate::io::read_set(name, bytes, &siblings).map_err(js_err)?;
+        let suspect = crate::io::read_set_owned(name, bytes, &siblings).map_err(js_err)?;
         let opts = extract_options(key, message, self.inner.scheme());
         json(&self.inner.extract_against_file(&suspect, &opts, &mut reporter(&progress)).map_err(js_err)?)
     }
