@@ -351,12 +351,15 @@ function chromiumScale(name) {
     {
       cwd: root,
       encoding: 'utf8',
-      env: { ...process.env, MESHMARK_SCALE: name },
+      env: { ...process.env, MESHMARK_SCALE: name, NO_COLOR: '1', FORCE_COLOR: '0' },
       stdio: ['ignore', 'pipe', 'pipe'],
     },
   );
+  // Colour codes, should the reporter still write them, would stick to the file name.
+  // eslint-disable-next-line no-control-regex
+  const stdout = r.stdout.replace(/\x1b\[[0-9;]*m/g, '');
   const runs = [
-    ...r.stdout.matchAll(
+    ...stdout.matchAll(
       /(\S+) in Chromium at (\d+) workers: embed ([\d.]+) s, informed extract ([\d.]+) s, peak memory (\d+) MiB/g,
     ),
   ].map((m) => ({

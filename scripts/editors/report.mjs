@@ -54,3 +54,50 @@ export function problems(rows) {
   }
   return out;
 }
+
+/** A bit error count as the robustness summary prints a BER: `0`, else two decimals. */
+const ber = (bitErrors) => (bitErrors === 0 ? '0' : (bitErrors / 64).toFixed(2));
+
+const SUPERSCRIPT = '⁰¹²³⁴⁵⁶⁷⁸⁹';
+const mark = (n) => [...String(n)].map((d) => SUPERSCRIPT[Number(d)]).join('');
+
+/**
+ * The rows as a Markdown table in the style of the robustness bench's summary (bench-robustness
+ * prints it under that one): a row per tool case, a column per asset, each cell the informed BER
+ * with the blind BER in brackets, `\*` where bits read wrong but the mark was detected, and `—`
+ * where the case did not run or a read threw, its reason in a numbered note under the table.
+ */
+export function markdown(rows) {
+  const assets = [...new Set(rows.map((r) => r.asset))];
+  const cases = [...new Set(rows.map((r) => r.case))];
+  const at = new Map(rows.map((r) => [`${r.asset}\n${r.case}`, r]));
+  const notes = [];
+  const note = (reason) => {
+    reason = reason.replace(/\s+/g, ' ').trim();
+    if (!notes.includes(reason)) notes.push(reason);
+    return `—${mark(notes.indexOf(reason) + 1)}`;
+  };
+  const half = (read, side) => {
+    if (read.error) return note(`the ${side} read threw: ${read.error}`);
+    const errors = read.bitErrors ?? 64;
+    return `${ber(errors)}${errors > 0 && read.detected ? '\\*' : ''}`;
+  };
+  const cellOf = (row) => {
+    if (!row) return '—';
+    if (row.skipped) return note(`skipped: ${row.skipped}`);
+    if (!row.ok) return note(`the tool failed: ${row.error}`);
+    return `${half(row.informed, 'informed')} (${half(row.blind, 'blind')})`;
+  };
+  const label = (c) => (c === 'untouched' ? 'untouched (the marked file)' : c);
+  const escape = (s) => s.replaceAll('|', '\\|');
+  const lines = [
+    `| editor case | ${assets.join(' | ')} |`,
+    `| --- |${' ---: |'.repeat(assets.length)}`,
+  ];
+  for (const c of cases) {
+    const cells = assets.map((a) => escape(cellOf(at.get(`${a}\n${c}`))));
+    lines.push(`| ${escape(label(c))} | ${cells.join(' | ')} |`);
+  }
+  if (notes.length) lines.push('', ...notes.map((n, k) => `- ${mark(k + 1)} ${n}`));
+  return lines;
+}

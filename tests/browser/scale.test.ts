@@ -42,7 +42,9 @@ afterAll(async () => {
 });
 
 describe(`${MESH} in Chromium`, () => {
-  it.each([0, 2])('marks and reads back at %i workers', { timeout: 900_000 }, async (workers) => {
+  // The pool first: the page's own instance, once grown, keeps its memory, which would count
+  // against the pool's run after it.
+  it.each([2, 0])('marks and reads back at %i workers', { timeout: 900_000 }, async (workers) => {
     const memory = sampleChromiumMemory();
     const result = await page.evaluate(
       ([name, n]) =>

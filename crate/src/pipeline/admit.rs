@@ -55,9 +55,9 @@ pub const WASM_VERTEX_LIMITS: [(&str, usize); 2] = [("robust", 1_500_000), ("cla
 
 /// Largest raw vertex count (as the file has them) the robust scheme takes in WebAssembly. Past
 /// [`REDUCE_ABOVE`](crate::mesh::REDUCE_ABOVE) welded vertices it marks a proxy, and what it
-/// holds is the file's own arrays: about 230 bytes per vertex at the peak of an embed of a
+/// holds is the file's own arrays: about 190 bytes per vertex at the peak of an embed of a
 /// 10 M-vertex binary PLY (the bytes, the parsed mesh, the marked positions and the written
-/// file), so 15 M stays under 3.5 GB of the 4 GB.
+/// file), so 15 M stays under 3 GB of the 4 GB.
 pub const WASM_RAW_VERTEX_LIMIT: usize = 15_000_000;
 
 /// Refuses a mesh of `vertices` (welded) that `scheme` cannot hold within `limits`, before any

@@ -13,6 +13,9 @@ use crate::schemes::payload;
 use crate::schemes::robust;
 use crate::spectral::Model;
 
+/// Largest move of a proxy vertex, in RMS moves of the strength (see [`carried`]).
+const SPIKE: f64 = 5.0;
+
 /// A proxy's mark carried to every raw vertex (see [`WeldedMesh::unweld`]) and its distortion.
 ///
 /// Blending between cell centres flattens the mark a little, so the moves are scaled back up to
@@ -26,8 +29,25 @@ fn carried(
     strength: f64,
 ) -> (Vec<[f64; 3]>, metrics::Distortion) {
     let used: Vec<bool> = mesh.raw_to_welded.iter().map(|&w| w != crate::mesh::UNREFERENCED).collect();
-    let mut out = mesh.unweld(raw, proxy_marked);
     let diagonal = crate::mesh::bbox_diagonal(&mesh.positions);
+    // A clustered proxy has a few vertices of degree 1 or 2, where the informed field (divided
+    // by √degree) peaks; capped at SPIKE times the strength's RMS (it touches about one proxy
+    // vertex in ten thousand), the largest move stays well inside the Hausdorff budget.
+    let cap = SPIKE * strength / 100.0 * diagonal;
+    let capped: Vec<[f64; 3]> = proxy_marked
+        .iter()
+        .zip(&mesh.positions)
+        .map(|(m, p)| {
+            let d = crate::numeric::vec3::sub(*m, *p);
+            let n = crate::numeric::vec3::norm(d);
+            if n > cap {
+                std::array::from_fn(|k| p[k] + d[k] * cap / n)
+            } else {
+                *m
+            }
+        })
+        .collect();
+    let mut out = mesh.unweld(raw, &capped);
     let rms = |out: &[[f64; 3]]| {
         let (sum, n) = raw
             .iter()
