@@ -42,12 +42,7 @@ impl Prepared {
         siblings: &[(String, Vec<u8>)],
         scheme: Option<&str>,
     ) -> Result<Prepared> {
-        let doc = io::read_set(name, bytes, siblings)?;
-        let mut p = Prepared::build(doc.mesh(), scheme)?;
-        p.doc = Some(doc);
-        p.name = name.to_string();
-        p.siblings = siblings.to_vec();
-        Ok(p)
+        Prepared::from_file_owned(name, bytes.to_vec(), siblings, scheme)
     }
 
     /// [`Prepared::from_file`] taking the bytes, which an OBJ, PLY, OFF or STL document then keeps
