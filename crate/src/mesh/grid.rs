@@ -47,22 +47,22 @@ pub(super) fn slot(dx: i64, dy: i64, dz: i64) -> usize {
 /// The grid of a reduced mesh and what carries values between it and the full mesh.
 #[derive(Debug, Clone)]
 pub struct Reduction {
-    origin: [f64; 3],
-    cell: f64,
+    pub(super) origin: [f64; 3],
+    pub(super) cell: f64,
     /// Occupied cells' keys, sorted: cell `c` is `keys[c]`.
-    keys: Vec<CellKey>,
+    pub(super) keys: Vec<CellKey>,
     /// Each occupied cell's 27 neighbours (itself in the middle), `u32::MAX` where unoccupied.
-    neighbours: Vec<[u32; 27]>,
+    pub(super) neighbours: Vec<[u32; 27]>,
     /// Each occupied cell's proxy vertex, or [`NO_VERTEX`] when none of its triangles was
     /// kept (it still carries values through its neighbours).
-    cell_vertex: Vec<u32>,
+    pub(super) cell_vertex: Vec<u32>,
     /// The full mesh's referenced vertices in each proxy vertex's cell.
-    counts: Vec<u32>,
+    pub(super) counts: Vec<u32>,
     /// Each raw vertex's cell, or `u32::MAX` when unreferenced.
-    raw_cell: Vec<u32>,
+    pub(super) raw_cell: Vec<u32>,
     /// The full mesh's referenced vertices and surface area.
-    raw_vertices: usize,
-    raw_area: f64,
+    pub(super) raw_vertices: usize,
+    pub(super) raw_area: f64,
 }
 
 pub(super) fn triangle_area(p: &[[f64; 3]], t: [u32; 3]) -> f64 {
@@ -91,24 +91,6 @@ pub(super) fn key_of(c: [i64; 3]) -> CellKey {
 pub(super) fn coords_of(key: CellKey) -> [i64; 3] {
     let mask = (1u64 << AXIS_BITS) - 1;
     [key >> (2 * AXIS_BITS), (key >> AXIS_BITS) & mask, key & mask].map(|v| v as i64 - AXIS_OFFSET)
-}
-
-impl Reduction {
-    /// Gathers a reduction's parts (see `proxy::reduce`).
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn new(
-        origin: [f64; 3],
-        cell: f64,
-        keys: Vec<CellKey>,
-        neighbours: Vec<[u32; 27]>,
-        cell_vertex: Vec<u32>,
-        counts: Vec<u32>,
-        raw_cell: Vec<u32>,
-        raw_vertices: usize,
-        raw_area: f64,
-    ) -> Reduction {
-        Reduction { origin, cell, keys, neighbours, cell_vertex, counts, raw_cell, raw_vertices, raw_area }
-    }
 }
 
 impl Reduction {

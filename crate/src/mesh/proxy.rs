@@ -218,7 +218,8 @@ pub fn reduce(raw: &RawMesh, target: usize) -> Result<WeldedMesh> {
     let raw_to_welded =
         raw_cell.iter().map(|&c| if c == u32::MAX { UNREFERENCED } else { cell_vertex[c as usize] }).collect();
     let raw_vertices = used.iter().filter(|&&u| u).count();
-    let reduction = Reduction::new(lo, cell, keys, neighbours, cell_vertex, counts, raw_cell, raw_vertices, area);
+    let reduction =
+        Reduction { origin: lo, cell, keys, neighbours, cell_vertex, counts, raw_cell, raw_vertices, raw_area: area };
     Ok(WeldedMesh::from_reduction(positions, triangles, raw_to_welded, reduction))
 }
 

@@ -29,7 +29,7 @@ fn carried(
     strength: f64,
 ) -> (Vec<[f64; 3]>, metrics::Distortion) {
     let used: Vec<bool> = mesh.raw_to_welded.iter().map(|&w| w != crate::mesh::UNREFERENCED).collect();
-    let diagonal = crate::mesh::bbox_diagonal(&mesh.positions);
+    let diagonal = mesh.bbox_diagonal();
     // A clustered proxy has a few vertices of degree 1 or 2, where the informed field (divided
     // by √degree) peaks; capped at SPIKE times the strength's RMS (it touches about one proxy
     // vertex in ten thousand), the largest move stays well inside the Hausdorff budget.
@@ -48,35 +48,24 @@ fn carried(
         })
         .collect();
     let mut out = mesh.unweld(raw, &capped);
-    let rms = |out: &[[f64; 3]]| {
-        let (sum, n) = raw
-            .iter()
-            .zip(out)
-            .zip(&used)
-            .filter(|(_, &u)| u)
-            .fold((0.0, 0usize), |(s, n), ((a, b), _)| (s + crate::numeric::vec3::dist2(*a, *b), n + 1));
-        (sum / n.max(1) as f64).sqrt()
-    };
-    let before = rms(&out);
-    if before > 0.0 {
-        let gain = (strength / 100.0 * diagonal / before).clamp(1.0, 1.5);
+    // Squared moves summed and their maximum, in one pass; the gain scales both.
+    let (sum, max, n) =
+        raw.iter().zip(&out).zip(&used).filter(|(_, &u)| u).fold((0.0, 0.0f64, 0usize), |(s, m, n), ((a, b), _)| {
+            let d = crate::numeric::vec3::dist2(*a, *b);
+            (s + d, m.max(d), n + 1)
+        });
+    let (rms, max) = ((sum / n.max(1) as f64).sqrt(), max.sqrt());
+    let gain = if rms > 0.0 { (strength / 100.0 * diagonal / rms).clamp(1.0, 1.5) } else { 1.0 };
+    if rms > 0.0 {
         for (o, r) in out.iter_mut().zip(raw) {
             *o = std::array::from_fn(|k| r[k] + gain * (o[k] - r[k]));
         }
     }
-    let max = raw
-        .iter()
-        .zip(&out)
-        .zip(&used)
-        .filter(|(_, &u)| u)
-        .map(|((a, b), _)| crate::numeric::vec3::dist2(*a, *b))
-        .fold(0.0f64, f64::max)
-        .sqrt();
     let pct = |x: f64| if diagonal > 0.0 { 100.0 * x / diagonal } else { 0.0 };
     let d = metrics::Distortion {
-        mrms_percent: pct(rms(&out)),
-        max_displacement_percent: pct(max),
-        hausdorff_percent: pct(max),
+        mrms_percent: pct(gain * rms),
+        max_displacement_percent: pct(gain * max),
+        hausdorff_percent: pct(gain * max),
     };
     (out, d)
 }
