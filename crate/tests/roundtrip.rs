@@ -194,3 +194,34 @@ fn embedding_a_mark_again_changes_nothing() {
     assert_eq!(once, twice, "re-embedding moved vertices");
     assert_eq!(report.mrms_percent, 0.0);
 }
+
+/// Assets whose patches repeat eigenvalues (Lantern's tubes, the vase, the helmet's rings): the
+/// mark renumbers their welded vertices, Lanczos then picks another basis inside each repeated
+/// eigenvalue, and only the eigenspace's norm is the same feature. Before the blind layer read
+/// eigenspaces, Lantern's untouched blind reads failed for every key. Lantern still fails for
+/// some keys (2 of 10 in a sweep): its structurally symmetric parts are partitioned by vertex
+/// numbers, which the mark also changes (docs/algorithm.md, the blind layer).
+#[test]
+fn blind_reads_hold_where_eigenvalues_repeat() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/assets");
+    let mut rng = ChaCha20Rng::seed_from_u64(21);
+    let mut failures = Vec::new();
+    for (name, exact_at_least) in [("Lantern.glb", 2), ("GlassVaseFlowers.glb", 3), ("DamagedHelmet.glb", 3)] {
+        let bytes = std::fs::read(dir.join(name)).unwrap();
+        let mut exact = 0;
+        for _ in 0..3 {
+            let (key, msg) = random_case(&mut rng);
+            let opts = EmbedOptions { key: key.clone(), message: msg.clone(), ..Default::default() };
+            let (marked, _) = embed_file(name, &bytes, &opts).unwrap();
+            let x =
+                extract_file(name, &marked, &ExtractOptions { key, message: Some(msg), ..Default::default() }).unwrap();
+            if x.detected && x.bit_errors == Some(0) && x.evidence == "blind" {
+                exact += 1;
+            }
+        }
+        if exact < exact_at_least {
+            failures.push(format!("{name}: {exact} of 3 keys read exactly blind"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -2,6 +2,8 @@
 //! the low-harmonic coefficient triples of each patch. Triple norms do not change under rotation
 //! or translation, dividing by the mesh's own scale removes uniform scaling, and the structural
 //! partition gives a connectivity-preserving copy the very same bases, so a suspect alone suffices.
+//! Harmonics that share an eigenvalue (a ring- or tube-shaped patch has pairs) are read through
+//! the norm of their whole eigenspace, the only part of them that does not depend on numbering.
 
 use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH};
 use crate::mesh::centroid;
@@ -44,11 +46,68 @@ fn norm3(c: &[f64; 3]) -> f64 {
     (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()
 }
 
+/// Relative gap under which two eigenvalues of a patch are one (a symmetry of the patch's graph
+/// repeats them). Exact repeats measure 1e-13 apart; a nearly symmetric patch (Lantern's tubes)
+/// has pairs from 5e-10 to 7e-5 apart, and below about 1e-6 Lanczos resolves their vectors only
+/// to its tolerance divided by the gap, so those are read as one space too.
+const EIGENSPACE_GAP: f64 = 1e-6;
+
+/// For harmonic `k` of a patch, the harmonics `lo..hi` of its eigenspace, as far as they were
+/// computed. Within a repeated eigenvalue the basis is any rotation of the eigenspace (Lanczos
+/// picks one by the vertex numbering, which a mark or a re-export changes), so only the norm of
+/// the whole space is a feature a copy shares.
+fn eigenspace(eigenvalues: &[f64], k: usize) -> (usize, usize) {
+    let same = |a: f64, b: f64| (b - a).abs() <= EIGENSPACE_GAP * b.abs().max(a.abs());
+    let mut lo = k;
+    while lo > 1 && same(eigenvalues[lo - 1], eigenvalues[lo]) {
+        lo -= 1;
+    }
+    let mut hi = k + 1;
+    while hi < eigenvalues.len() && same(eigenvalues[hi - 1], eigenvalues[hi]) {
+        hi += 1;
+    }
+    (lo, hi)
+}
+
+/// How a feature's value is read: per harmonic, as the first releases did, or per eigenspace.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Features {
+    /// `‖c_k‖`, whatever the eigenvalue's multiplicity (marks made before eigenspaces).
+    PerHarmonic,
+    /// `√(Σ_j ‖c_j‖² / m)` over the `m` harmonics of `k`'s eigenspace; `‖c_k‖` where the
+    /// eigenvalue is simple.
+    PerEigenspace,
+}
+
+/// The value of harmonic `k`'s feature in patch coefficients `c`.
+fn feature_value(eigenvalues: &[f64], c: &[[f64; 3]], k: usize, how: Features) -> f64 {
+    let (lo, hi) = match how {
+        Features::PerHarmonic => (k, k + 1),
+        Features::PerEigenspace => eigenspace(eigenvalues, k),
+    };
+    let hi = hi.min(c.len());
+    if hi - lo == 1 {
+        return norm3(&c[k]);
+    }
+    (c[lo..hi].iter().map(|x| x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sum::<f64>() / (hi - lo) as f64).sqrt()
+}
+
+/// Whether any patch's blind band holds a repeated eigenvalue.
+fn has_repeats(model: &Model) -> bool {
+    model.bases.iter().any(|b| {
+        (1..=blind_band(b.len()).min(b.harmonics().saturating_sub(1)))
+            .any(|k| eigenspace(&b.eigenvalues, k) != (k, k + 1))
+    })
+}
+
 /// Keyed dither of each bit's quantizer, in units of the step.
 fn dithers(key: &Key) -> Vec<f64> {
     let mut s = key.stream("blind/dither", 0);
     (0..PAYLOAD_BITS).map(|_| s.unit()).collect()
 }
+
+/// Embedding passes on a mesh with repeated eigenvalues (see [`embed`]).
+const REPEATS_PASSES: usize = 8;
 
 /// Quantizer levels the reader tries: step = base · 2^(level/2).
 pub const LEVELS: std::ops::RangeInclusive<i32> = -12..=12;
@@ -84,7 +143,12 @@ fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64;
         .bases
         .iter()
         .enumerate()
-        .map(|(p, b)| band_coefficients(b, &model.patch_coords(p, positions), blind_band(b.len())))
+        .map(|(p, b)| {
+            let band = blind_band(b.len());
+            let last =
+                if band >= 1 && band < b.eigenvalues.len() { eigenspace(&b.eigenvalues, band).1 - 1 } else { band };
+            band_coefficients(b, &model.patch_coords(p, positions), last)
+        })
         .collect()
 }
 
@@ -92,14 +156,22 @@ fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64;
 /// Laplacian smoothing of strength `t` (λ·iterations): umbrella smoothing shrinks harmonic k of a
 /// patch by about `exp(−t·μ_k)`, so each norm is scaled back by `exp(t·μ_k)` before projecting.
 /// `t = 0` reads the features as they are.
-fn project(model: &Model, bits: &[Vec<Feature>], coeffs: &[Vec<[f64; 3]>], scale: f64, t: f64) -> Vec<f64> {
+fn project(
+    model: &Model,
+    bits: &[Vec<Feature>],
+    coeffs: &[Vec<[f64; 3]>],
+    scale: f64,
+    t: f64,
+    how: Features,
+) -> Vec<f64> {
     bits.iter()
         .map(|fs| {
             let l = (fs.len().max(1) as f64).sqrt();
             fs.iter()
                 .map(|f| {
-                    let grow = (t * model.bases[f.patch].eigenvalues[f.k]).exp();
-                    f.weight * norm3(&coeffs[f.patch][f.k]) * grow / scale
+                    let mu = &model.bases[f.patch].eigenvalues;
+                    let grow = (t * mu[f.k]).exp();
+                    f.weight * feature_value(mu, &coeffs[f.patch], f.k, how) * grow / scale
                 })
                 .sum::<f64>()
                 / l
@@ -145,12 +217,17 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     // (the basis is orthonormal), so each pass adds its changes instead of projecting again.
     // For the same reason the positions move once, by `E` times the changes of all passes: on a
     // large mesh the bases do not fit in cache, and moving the positions after every pass read
-    // the bases three times.
+    // the bases three times. The harmonics of a repeated eigenvalue share one value, which
+    // moves by the mean of what their bits ask (the whole space scaled); the other features
+    // of those bits take up the rest in later passes, so such meshes get more of them.
+    let passes = if has_repeats(model) { REPEATS_PASSES } else { 3 };
     let mut coeffs = all_band_coefficients(model, positions);
     let mut moved: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
-    for _ in 0..3 {
-        let u = project(model, &bits, &coeffs, scale, 0.0);
+    for _ in 0..passes {
+        let u = project(model, &bits, &coeffs, scale, 0.0, Features::PerEigenspace);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
+        // Requests on repeated eigenvalues, per (patch, first harmonic, end): sum and count.
+        let mut shared: std::collections::BTreeMap<(usize, usize, usize), (f64, usize)> = Default::default();
         for (b, fs) in bits.iter().enumerate() {
             if fs.is_empty() {
                 continue;
@@ -160,13 +237,32 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
             let eps = target - u[b];
             let l = (fs.len() as f64).sqrt();
             for f in fs {
+                let dr = eps * f.weight / l * scale;
+                let (lo, hi) = eigenspace(&model.bases[f.patch].eigenvalues, f.k);
+                let hi = hi.min(coeffs[f.patch].len());
+                if hi - lo > 1 {
+                    let e = shared.entry((f.patch, lo, hi)).or_insert((0.0, 0));
+                    e.0 += dr;
+                    e.1 += 1;
+                    continue;
+                }
                 let c = coeffs[f.patch][f.k];
                 let r = norm3(&c);
                 if r == 0.0 {
                     continue;
                 }
-                let dr = eps * f.weight / l * scale;
                 changes[f.patch].push((f.k, [c[0] / r * dr, c[1] / r * dr, c[2] / r * dr]));
+            }
+        }
+        for (&(p, lo, hi), &(sum, count)) in &shared {
+            let c = &coeffs[p];
+            let v = feature_value(&model.bases[p].eigenvalues, c, lo, Features::PerEigenspace);
+            if v == 0.0 {
+                continue;
+            }
+            let grow = sum / count as f64 / v;
+            for (j, x) in c.iter().enumerate().take(hi).skip(lo) {
+                changes[p].push((j, [x[0] * grow, x[1] * grow, x[2] * grow]));
             }
         }
         for (p, ch) in changes.iter().enumerate() {
@@ -270,8 +366,17 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let mut best: Option<(BlindRead, i32, f64)> = None;
     let mut default_soft = Vec::new();
     let coeffs = all_band_coefficients(model, positions);
-    for (ti, &t) in UNSMOOTH.iter().enumerate() {
-        let u = project(model, &bits, &coeffs, scale, t);
+    // Where an eigenvalue repeats, marks made before eigenspace features are read per harmonic
+    // too, at half the prior; elsewhere the two readings are one.
+    let readings: &[(Features, f64)] = if has_repeats(model) {
+        &[(Features::PerEigenspace, 0.5), (Features::PerHarmonic, 0.5)]
+    } else {
+        &[(Features::PerEigenspace, 1.0)]
+    };
+    for (ti, (how, how_weight), t) in
+        readings.iter().flat_map(|r| UNSMOOTH.iter().enumerate().map(move |(ti, &t)| (ti, *r, t)))
+    {
+        let u = project(model, &bits, &coeffs, scale, t, how);
         for level in LEVELS {
             let delta = step(model, level);
             let mut value = 0u64;
@@ -288,7 +393,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
                 }
                 offsets.push(4.0 * d0.min(d1) / delta);
             }
-            let prior_weight = level_weight(level) * smooth_weight(ti);
+            let prior_weight = how_weight * level_weight(level) * smooth_weight(ti);
             let r = BlindRead {
                 payload: value,
                 offsets,
@@ -296,7 +401,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
                 prior_weight,
                 default_soft: Vec::new(),
             };
-            if ti == 0 && level == default_level {
+            if ti == 0 && level == default_level && how == Features::PerEigenspace {
                 default_soft = r.soft();
             }
             let lp = r.ln_p_value() - prior_weight.ln();
@@ -308,4 +413,48 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let mut best = best.expect("at least one level");
     best.0.default_soft = default_soft;
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn repeated_eigenvalues_form_one_eigenspace() {
+        let mu = [0.0, 0.1, 0.2, 0.2 * (1.0 + 1e-13), 0.2 * (1.0 - 1e-13), 0.3, 0.3 * (1.0 + 1e-4)];
+        assert_eq!(eigenspace(&mu, 1), (1, 2));
+        assert_eq!(eigenspace(&mu, 2), (2, 5));
+        assert_eq!(eigenspace(&mu, 4), (2, 5));
+        // Close but distinct (1e-4 apart) eigenvalues are their own spaces.
+        assert_eq!(eigenspace(&mu, 5), (5, 6));
+        // The space reaches as far as the computed harmonics do.
+        assert_eq!(eigenspace(&[0.0, 0.5, 0.5], 1), (1, 3));
+    }
+
+    #[test]
+    fn an_eigenspace_feature_does_not_depend_on_the_basis_chosen_in_it() {
+        let mu = [0.0, 0.4, 0.4, 0.9];
+        let c = [[0.0; 3], [1.0, -2.0, 0.5], [0.3, 0.7, -1.1], [2.0, 0.0, 0.0]];
+        // Another orthonormal basis of the repeated eigenvalue's space: the triples rotate.
+        let (s, k) = (0.6f64, 0.8f64);
+        let mut r = c;
+        for a in 0..3 {
+            r[1][a] = k * c[1][a] + s * c[2][a];
+            r[2][a] = -s * c[1][a] + k * c[2][a];
+        }
+        for h in [1, 2] {
+            let (x, y) = (
+                feature_value(&mu, &c, h, Features::PerEigenspace),
+                feature_value(&mu, &r, h, Features::PerEigenspace),
+            );
+            assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+            assert!(
+                (feature_value(&mu, &c, h, Features::PerHarmonic) - feature_value(&mu, &r, h, Features::PerHarmonic))
+                    .abs()
+                    > 0.1
+            );
+        }
+        // A simple eigenvalue reads as its triple's norm, as marks made before eigenspaces do.
+        assert_eq!(feature_value(&mu, &c, 3, Features::PerEigenspace), 2.0);
+    }
 }

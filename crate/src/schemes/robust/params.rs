@@ -24,9 +24,11 @@ pub fn band(n: usize, patches: usize) -> usize {
     HARMONICS.max(want).min(n.saturating_sub(1) / 4)
 }
 
-/// Harmonics the scheme needs from a patch (its band, the blind layer's, and the DC term).
+/// Harmonics the scheme needs from a patch: its band, the blind layer's, the DC term, and one
+/// beyond the blind band, which tells whether the band's last eigenvalue is repeated (the blind
+/// layer then reads its whole eigenspace).
 pub fn harmonics_needed(n: usize, patches: usize) -> usize {
-    band(n, patches).max(blind_band(n)) + 1
+    band(n, patches).max(blind_band(n) + 1) + 1
 }
 
 /// Harmonics per patch whose norms carry the blind layer (k = 1..=BAND).
