@@ -206,7 +206,9 @@ fn an_unmoved_suspect_registers_in_place_as_the_search_does() {
             assert!(fast.transform.rotation_angle_to(&id) < 0.1, "{what}");
             // Smoothing shrinks a shape a little, and the fitted scale makes up for it.
             assert!((fast.transform.scale - 1.0).abs() < 5e-3, "{what}");
-            assert!((fast.transform.scale / full.transform.scale - 1.0).abs() < 1e-5, "{what}");
+            // Both paths stop where trimmed ICP converges, which on a coarse copy (the teapot
+            // simplified by 90 %) can differ by a few 1e-5 in scale at the same residual.
+            assert!((fast.transform.scale / full.transform.scale - 1.0).abs() < 1e-4, "{what}");
             assert!(fast.transform.rotation_angle_to(&full.transform) < 0.05, "{what}");
             assert!(fast.rms_percent <= full.rms_percent * 1.01 + 1e-6, "{what}");
         }

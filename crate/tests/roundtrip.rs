@@ -225,3 +225,61 @@ fn blind_reads_hold_where_eigenvalues_repeat() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+#[test]
+fn marks_made_with_the_legacy_structure_still_read() {
+    // DamagedHelmet marked by a release that welded and numbered the legacy way (seam-end copies
+    // kept apart, grid-cell numbering; key "old key 0", message "oldmark1"). Through the current
+    // structure alone its informed read has 6 bit errors at p ≈ 1e-2; read with its own it is
+    // exact, blind and against the original.
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/assets");
+    let original = std::fs::read(assets.join("DamagedHelmet.glb")).unwrap();
+    let marked = std::fs::read(assets.join("legacy/DamagedHelmet.marked-legacy.glb")).unwrap();
+    let opts = ExtractOptions { key: "old key 0".into(), message: Some("oldmark1".into()), ..Default::default() };
+    let blind = extract_file("marked.glb", &marked, &opts).unwrap();
+    assert_eq!((blind.bit_errors, blind.message_found), (Some(0), Some(true)), "{blind:?}");
+    let informed = ExtractOptions { original: Some(("DamagedHelmet.glb".into(), original.clone())), ..opts.clone() };
+    let report = extract_file("marked.glb", &marked, &informed).unwrap();
+    assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+    assert!(report.log10_p_value < -100.0, "{report:?}");
+    // A mark made now reads with the current structure, whose reading settles it.
+    let fresh = EmbedOptions { key: "new key".into(), message: "newmark1".into(), ..Default::default() };
+    let (now, _) = embed_file("DamagedHelmet.glb", &original, &fresh).unwrap();
+    let opts = ExtractOptions { key: "new key".into(), message: Some("newmark1".into()), ..Default::default() };
+    let read = extract_file("now.glb", &now, &opts).unwrap();
+    assert_eq!((read.bit_errors, read.message_found), (Some(0), Some(true)), "{read:?}");
+}
+
+#[test]
+fn marking_opens_no_crack_where_a_file_splits_a_vertex() {
+    // Every raw copy of one position (a UV seam, a hard edge, a seam's end) is moved alike, so
+    // the marked surface stays closed where the original was. The legacy weld kept copies at a
+    // seam's end apart and opened 161 hairline cracks on DamagedHelmet.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
+    let mut files: Vec<PathBuf> = ["assets", "meshes"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(root.join(d)).unwrap().filter_map(|e| e.ok()).map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "glb" || e == "obj"))
+        .filter(|p| !p.to_string_lossy().contains("bunny"))
+        .collect();
+    files.sort();
+    let opts = EmbedOptions { key: "crack".into(), message: "crack001".into(), ..Default::default() };
+    let mut checked = 0;
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let bytes = std::fs::read(&path).unwrap();
+        let Ok((marked, _)) = embed_file(&name, &bytes, &opts) else { continue };
+        let (before, after) = (meshmark::io::read(&name, &bytes).unwrap(), meshmark::io::read(&name, &marked).unwrap());
+        let (before, after) = (before.mesh(), after.mesh());
+        let mut first: std::collections::HashMap<[u64; 3], usize> = std::collections::HashMap::new();
+        for t in &before.triangles {
+            for &i in t {
+                let i = i as usize;
+                let at = *first.entry(before.positions[i].map(|x| (x + 0.0).to_bits())).or_insert(i);
+                assert_eq!(after.positions[i], after.positions[at], "{name}: copies of vertex {at} moved apart");
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked >= 10, "only {checked} fixtures marked");
+}

@@ -21,6 +21,6 @@ pub use adjacency::{Adjacency, VertexFaces};
 pub use edges::EdgeTopology;
 pub use geometry::{bbox_diagonal, centroid, face_normals, vertex_normals};
 pub use grid::Reduction;
-pub use proxy::{reduce, weld_or_reduce, PROXY_VERTICES, REDUCE_ABOVE};
+pub use proxy::{reduce, weld_or_reduce, weld_or_reduce_as, PROXY_VERTICES, REDUCE_ABOVE};
 pub use raw::RawMesh;
-pub use weld::{WeldedMesh, UNREFERENCED};
+pub use weld::{Structure, WeldedMesh, NUMBERING_DIRECTION, UNREFERENCED};

@@ -4,7 +4,7 @@
 
 use super::grid::{cell_of, coords_of, key_of, slot, triangle_area, CellHasher, CellKey, CellMap, CellSet, Reduction};
 use super::raw::RawMesh;
-use super::weld::{WeldedMesh, UNREFERENCED};
+use super::weld::{Structure, WeldedMesh, UNREFERENCED};
 use crate::error::{MeshmarkError, Result};
 use crate::numeric::vec3::{norm, sub};
 use std::hash::Hasher;
@@ -26,11 +26,17 @@ const WELD_AT_MOST: usize = 6 * REDUCE_ABOVE;
 /// The welded mesh a computation runs on: the mesh itself when it has at most [`REDUCE_ABOVE`]
 /// welded vertices, else its proxy of about [`PROXY_VERTICES`] (see [`WeldedMesh::reduction`]).
 pub fn weld_or_reduce(raw: &RawMesh) -> Result<WeldedMesh> {
+    weld_or_reduce_as(raw, Structure::Current)
+}
+
+/// [`weld_or_reduce`] with the given structure; a proxy is the same under every structure (its
+/// cells are numbered by their grid coordinates).
+pub fn weld_or_reduce_as(raw: &RawMesh, structure: Structure) -> Result<WeldedMesh> {
     raw.validate()?;
     let referenced = referenced(raw);
     let count = referenced.iter().filter(|&&u| u).count();
     if count <= REDUCE_ABOVE || (count <= WELD_AT_MOST && distinct_positions(raw, &referenced) <= REDUCE_ABOVE) {
-        let welded = WeldedMesh::weld(raw)?;
+        let welded = WeldedMesh::weld_as(raw, structure)?;
         if welded.vertex_count() <= REDUCE_ABOVE {
             return Ok(welded);
         }

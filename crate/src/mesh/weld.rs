@@ -14,10 +14,32 @@ use crate::numeric::vec3::{cross, norm, sub};
 /// Sentinel in [`WeldedMesh::raw_to_welded`] for a raw vertex no face uses.
 pub const UNREFERENCED: u32 = u32::MAX;
 
-/// Side of the grid cells that order welded vertices: about 1/1024 of the bounding-box diagonal of
-/// the vertices `used`, rounded down to a power of two so that the small change a mark makes to
-/// the diagonal leaves it as it is. The grid's origin is the coordinate origin, not the box's
-/// corner, which a mark moves.
+/// How a mesh is welded and numbered: the structure a mark is made on and read with. A reader
+/// rebuilds it from a file, so a change to it must leave the old one readable; marks are made
+/// with [`Structure::Current`], and reads try [`Structure::Legacy`] when the current one finds no
+/// mark (see `docs/algorithm.md`, "Structure versions").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Structure {
+    /// Copies of a position that reach a common neighbour only through border edges, one face
+    /// on each side (a seam's end, or copies a tool merged), weld; vertices are numbered along
+    /// [`NUMBERING_DIRECTION`].
+    Current,
+    /// As releases up to December 2026 welded: copies with a common neighbour stay apart
+    /// (a mark then opens a hairline crack at a seam's end), and vertices are numbered by grid
+    /// cells of about 1/1024 of the diagonal (a mirror pair on a cell face was ordered by the
+    /// mark's noise).
+    Legacy,
+}
+
+/// The direction along which [`Structure::Current`] numbers welded vertices: generic, so that
+/// no axis-aligned plane, diagonal or quarter-turn, the symmetries models are built with, is
+/// level along it.
+pub const NUMBERING_DIRECTION: [f64; 3] = [1.0, std::f64::consts::SQRT_2, 1.732_050_807_568_877_2];
+
+/// Side of the grid cells that order welded vertices under [`Structure::Legacy`]: about 1/1024
+/// of the bounding-box diagonal of the vertices `used`, rounded down to a power of two so that
+/// the small change a mark makes to the diagonal leaves it as it is. The grid's origin is the
+/// coordinate origin, not the box's corner, which a mark moves.
 fn coarse_cell(positions: &[[f64; 3]], used: &[u32]) -> f64 {
     let pts: Vec<[f64; 3]> = used.iter().map(|&i| positions[i as usize]).collect();
     let d = bbox_diagonal(&pts);
@@ -27,12 +49,13 @@ fn coarse_cell(positions: &[[f64; 3]], used: &[u32]) -> f64 {
     2f64.powi((d / 1024.0).log2().floor() as i32)
 }
 
-/// The welded, canonical mesh: one vertex per distinct referenced position, numbered by coarse
-/// grid cell, then lexicographic position order; triangles canonical (smallest index first), sorted,
-/// without degenerate or duplicate faces.
+/// The welded, canonical mesh: one vertex per distinct referenced position (copies that only
+/// collided stay apart), numbered by position (see [`Structure`]); triangles canonical (smallest
+/// index first), sorted, without degenerate or duplicate faces.
 #[derive(Debug, Clone)]
 pub struct WeldedMesh {
-    /// Distinct positions, sorted by grid cell (see `coarse_cell`), then lexicographically.
+    /// Distinct positions, sorted along [`NUMBERING_DIRECTION`] (or, [`Structure::Legacy`], by
+    /// grid cell), then lexicographically.
     pub positions: Vec<[f64; 3]>,
     /// Triangles over `positions`, canonical and sorted.
     pub triangles: Vec<[u32; 3]>,
@@ -45,8 +68,14 @@ pub struct WeldedMesh {
 }
 
 impl WeldedMesh {
-    /// Welds a raw mesh. Fails on bad indices, non-finite coordinates or no usable face.
+    /// Welds a raw mesh with the [`Structure::Current`] structure. Fails on bad indices,
+    /// non-finite coordinates or no usable face.
     pub fn weld(raw: &RawMesh) -> Result<Self> {
+        WeldedMesh::weld_as(raw, Structure::Current)
+    }
+
+    /// Welds a raw mesh with the given structure.
+    pub fn weld_as(raw: &RawMesh, structure: Structure) -> Result<Self> {
         raw.validate()?;
         let n = raw.positions.len();
         let mut used = vec![false; n];
@@ -56,22 +85,37 @@ impl WeldedMesh {
             }
         }
         let mut order: Vec<u32> = (0..n as u32).filter(|&i| used[i as usize]).collect();
-        // Ordered by a coarse grid cell first, exact position second. The order is what the
-        // structural partition falls back on where connectivity cannot tell vertices apart
-        // (identical components, regular grids), and a mark moves vertices by far less than a
-        // cell: ordered by exact coordinates, vertices on one axis-aligned plane would swap
-        // places under the mark and the marked copy would get other patches.
-        let cell = coarse_cell(&raw.positions, &order);
-        // The whole sort key (cell, position, index), computed once per vertex as integers in
-        // lexicographic order (x, then y, then z; −0 equals +0): comparisons then touch no other
+        // Ordered along a fixed generic direction first, exact position second. The order is
+        // what the structural partition falls back on where connectivity cannot tell vertices
+        // apart (a symmetric part, identical components, regular grids), so it must not change
+        // under the mark's small moves. Two vertices a symmetry of the graph exchanges are far
+        // apart along the direction unless they lie within a mark's move of the symmetry's
+        // fixed set. Ordered by grid cells and then coordinates (the legacy structure), a mirror
+        // pair shares its x and y: whenever it straddled a cell face (a symmetry plane at 0 lies
+        // on one), the mark's noise decided its order and the marked copy got other patches.
+        // The whole sort key (projection or cell, position, index), computed once per vertex as
+        // integers in the order of the floats (−0 equals +0): comparisons then touch no other
         // memory and take no float branches. The index makes every key distinct, so an unstable
         // sort gives the one order.
+        let (cell, at) = match structure {
+            Structure::Current => (0.0, 1),
+            Structure::Legacy => (coarse_cell(&raw.positions, &order), 3),
+        };
         let mut keyed: Vec<([u64; 6], u32)> = order
             .iter()
             .map(|&i| {
                 let p = raw.positions[i as usize];
-                let c = p.map(|x| (x / cell).floor());
-                ([c[0], c[1], c[2], p[0], p[1], p[2]].map(total_order_key), i)
+                let key = match structure {
+                    Structure::Current => {
+                        let d = NUMBERING_DIRECTION;
+                        [p[0] * d[0] + p[1] * d[1] + p[2] * d[2], p[0], p[1], p[2], 0.0, 0.0]
+                    }
+                    Structure::Legacy => {
+                        let c = p.map(|x| (x / cell).floor());
+                        [c[0], c[1], c[2], p[0], p[1], p[2]]
+                    }
+                };
+                (key.map(total_order_key), i)
             })
             .collect();
         keyed.sort_unstable();
@@ -79,7 +123,7 @@ impl WeldedMesh {
         order.extend(keyed.iter().map(|&(_, i)| i));
         // Equal positions compare by their keys, which lie in sorted order: the positions
         // themselves, in that order, were a cache miss each on a big mesh.
-        let same_position = |a: usize, b: usize| keyed[a].0[3..] == keyed[b].0[3..];
+        let same_position = |a: usize, b: usize| keyed[a].0[at..at + 3] == keyed[b].0[at..at + 3];
         let mut raw_to_welded = vec![UNREFERENCED; n];
         let mut positions: Vec<[f64; 3]> = Vec::with_capacity(order.len());
         // Raw vertices that share their position with another: only they need the two-edge
@@ -95,7 +139,7 @@ impl WeldedMesh {
         let mut start = 0;
         while start < order.len() {
             // The keys hold `x + 0.0` exactly: the position the group welds to.
-            let p: [f64; 3] = std::array::from_fn(|k| from_order_key(keyed[start].0[3 + k]));
+            let p: [f64; 3] = std::array::from_fn(|k| from_order_key(keyed[start].0[at + k]));
             let mut end = start + 1;
             while end < order.len() && same_position(start, end) {
                 end += 1;
@@ -106,12 +150,13 @@ impl WeldedMesh {
                 start = end;
                 continue;
             }
-            // Copies of one vertex (seams, STL facets) never lie within two edges of each other;
-            // vertices that do were distinct and only collided (e.g. after quantization): they
-            // stay apart, so the connectivity, and with it the patches, survive.
+            // Copies of one vertex (seams, STL facets) are not joined by an edge and meet a
+            // common neighbour, if at all, only across a split edge (see `RawNeighbours::close`);
+            // vertices that are closer were distinct and only collided (e.g. after quantization):
+            // they stay apart, so the connectivity, and with it the patches, survive.
             let mut classes: Vec<Vec<u32>> = Vec::new();
             for &r in &order[start..end] {
-                match classes.iter_mut().find(|c| c.iter().all(|&m| !near.close(m, r))) {
+                match classes.iter_mut().find(|c| c.iter().all(|&m| !near.close(m, r, structure))) {
                     Some(c) => c.push(r),
                     None => classes.push(vec![r]),
                 }
@@ -234,39 +279,59 @@ impl WeldedMesh {
     }
 }
 
-/// Raw vertex neighbourhoods, built only for vertices that share a position with another.
+/// Raw vertex neighbourhoods, built only for vertices that share a position with another: each
+/// neighbour with the number of faces using the edge to it.
 struct RawNeighbours {
-    rows: std::collections::HashMap<u32, Vec<u32>>,
+    rows: std::collections::HashMap<u32, Vec<(u32, u32)>>,
 }
 
 impl RawNeighbours {
     /// Rings of the raw vertices marked in `shared`.
     fn new(raw: &RawMesh, shared: &[bool]) -> RawNeighbours {
-        let mut rows: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
-        let wanted = shared;
+        let mut ends: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
         for t in &raw.triangles {
             for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                if wanted[a as usize] {
-                    rows.entry(a).or_default().push(b);
+                if shared[a as usize] {
+                    ends.entry(a).or_default().push(b);
                 }
-                if wanted[b as usize] {
-                    rows.entry(b).or_default().push(a);
+                if shared[b as usize] {
+                    ends.entry(b).or_default().push(a);
                 }
             }
         }
-        for r in rows.values_mut() {
-            r.sort_unstable();
-            r.dedup();
-        }
+        // A face holds an edge once, so a neighbour's repeats count the faces on that edge.
+        let rows = ends
+            .into_iter()
+            .map(|(v, mut r)| {
+                r.sort_unstable();
+                let mut counted: Vec<(u32, u32)> = Vec::with_capacity(r.len());
+                for x in r {
+                    match counted.last_mut() {
+                        Some((y, n)) if *y == x => *n += 1,
+                        _ => counted.push((x, 1)),
+                    }
+                }
+                (v, counted)
+            })
+            .collect();
         RawNeighbours { rows }
     }
 
-    /// Whether raw vertices `a` and `b` are within two edges of each other.
-    fn close(&self, a: u32, b: u32) -> bool {
+    /// Whether raw vertices `a` and `b`, at one position, are distinct vertices that collided
+    /// rather than copies of one: joined by an edge, or with a neighbour in common, under
+    /// [`Structure::Current`] only through an edge other than a border on each side. Copies of a
+    /// seam vertex that share a neighbour (a seam's end, or a file whose identical copies were
+    /// merged, as `gltf-transform weld` does) reach it through one face each, the two sides of
+    /// the split edge.
+    fn close(&self, a: u32, b: u32, structure: Structure) -> bool {
         let (Some(ra), Some(rb)) = (self.rows.get(&a), self.rows.get(&b)) else {
             return false;
         };
-        ra.binary_search(&b).is_ok() || ra.iter().any(|x| rb.binary_search(x).is_ok())
+        let find = |r: &[(u32, u32)], x: u32| r.binary_search_by_key(&x, |e| e.0).ok().map(|i| r[i].1);
+        if find(ra, b).is_some() {
+            return true;
+        }
+        ra.iter().any(|&(x, na)| find(rb, x).is_some_and(|nb| structure == Structure::Legacy || na != 1 || nb != 1))
     }
 }
 
@@ -417,6 +482,54 @@ mod tests {
         let w = WeldedMesh::weld(&raw).unwrap();
         assert_eq!(w.vertex_count(), 6);
         assert_eq!(w.triangles.len(), 6);
+    }
+
+    #[test]
+    fn copies_meeting_at_a_seams_end_weld() {
+        // A seam that ends inside the surface: its point at (1, 0) is listed twice (1 above, 2
+        // below), and both copies reach the seam's unsplit end (0) and far point (3) through one
+        // face each. They are one vertex; left apart (the legacy structure), a mark opens a
+        // crack between them.
+        let raw = RawMesh {
+            positions: vec![[0., 0., 0.], [1., 0., 0.], [1., 0., 0.], [2., 0., 0.], [0.5, 1., 0.], [0.5, -1., 0.]],
+            triangles: vec![[0, 1, 4], [1, 3, 4], [0, 5, 2], [2, 5, 3]],
+        };
+        let w = WeldedMesh::weld(&raw).unwrap();
+        assert_eq!(w.vertex_count(), 5);
+        assert_eq!(w.raw_to_welded[1], w.raw_to_welded[2]);
+        assert_eq!(w.triangles.len(), 4);
+        let legacy = WeldedMesh::weld_as(&raw, Structure::Legacy).unwrap();
+        assert_eq!(legacy.vertex_count(), 6);
+    }
+
+    #[test]
+    fn collided_vertices_around_a_common_neighbour_stay_apart() {
+        // A closed fan around vertex 0 whose ring vertices 1 and 3 collided: they reach 0
+        // through edges of two faces each, so they are distinct vertices under both structures.
+        let ring = [[1., 0., 0.], [0.5, 0.8, 0.], [1., 0., 0.], [-1., 0., 0.], [-0.5, -0.8, 0.], [0.5, -0.8, 0.]];
+        let mut positions = vec![[0., 0., 0.]];
+        positions.extend(ring);
+        let triangles: Vec<[u32; 3]> = (0..6u32).map(|i| [0, 1 + i, 1 + (i + 1) % 6]).collect();
+        let raw = RawMesh { positions, triangles };
+        for s in [Structure::Current, Structure::Legacy] {
+            assert_eq!(WeldedMesh::weld_as(&raw, s).unwrap().vertex_count(), 7);
+        }
+    }
+
+    #[test]
+    fn a_mirror_pair_on_a_cell_face_keeps_its_order_under_small_moves() {
+        // Two vertices mirrored in z whose x lies on a face of the legacy grid (x = 0): a mark's
+        // noise moving them to either side of it reordered them under the legacy structure,
+        // never along the numbering direction.
+        let welded = |e: f64, s: Structure| {
+            let raw = RawMesh {
+                positions: vec![[-e, 0.3, -0.2], [e, 0.3, 0.2], [0.5, 1.0, 0.0]],
+                triangles: vec![[0, 1, 2]],
+            };
+            WeldedMesh::weld_as(&raw, s).unwrap().raw_to_welded
+        };
+        assert_eq!(welded(1e-6, Structure::Current), welded(-1e-6, Structure::Current));
+        assert_ne!(welded(1e-6, Structure::Legacy), welded(-1e-6, Structure::Legacy));
     }
 
     #[test]

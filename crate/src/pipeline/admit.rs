@@ -4,7 +4,7 @@
 use super::heap;
 use crate::error::{MeshmarkError, Result};
 use crate::io;
-use crate::mesh::{weld_or_reduce, RawMesh, WeldedMesh};
+use crate::mesh::{weld_or_reduce, weld_or_reduce_as, RawMesh, Structure, WeldedMesh};
 use crate::schemes::robust;
 use crate::spectral::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
 
@@ -38,6 +38,21 @@ pub(super) fn weld_for(scheme: &str, raw: &RawMesh) -> Result<WeldedMesh> {
         "classic" => WeldedMesh::weld(raw),
         _ => weld_or_reduce(raw),
     }
+}
+
+/// The mesh `scheme` works on under the legacy structure, for reading marks made with it:
+/// `None` when `current` (the same raw mesh from [`weld_for`]) is a proxy, which has one
+/// structure only, or when the raw mesh does not weld.
+pub(super) fn legacy_for(scheme: &str, raw: &RawMesh, current: &WeldedMesh) -> Option<WeldedMesh> {
+    if current.reduction().is_some() {
+        return None;
+    }
+    match scheme {
+        "classic" => WeldedMesh::weld_as(raw, Structure::Legacy),
+        _ => weld_or_reduce_as(raw, Structure::Legacy),
+    }
+    .ok()
+    .filter(|w| w.reduction().is_none())
 }
 
 /// The harmonics a scheme keeps per patch: every one for `classic`, the low band for `robust`.
@@ -85,10 +100,20 @@ pub(super) fn size_limits() -> &'static [(&'static str, usize)] {
     }
 }
 
-/// The model a scheme needs: every harmonic for `classic`, the low band for `robust`.
-pub(super) fn model_for(scheme: &str, mesh: WeldedMesh) -> Result<Model> {
+/// The model a scheme needs: every harmonic for `classic`, the low band for `robust`; with the
+/// same mesh under the legacy structure beside it when `legacy` is given (see [`legacy_for`]).
+pub(super) fn model_for(scheme: &str, mesh: WeldedMesh, legacy: Option<WeldedMesh>) -> Result<Model> {
+    plan_for(scheme, mesh, legacy)?.finish(&mut |_, _| {})
+}
+
+/// [`model_for`] with its bases still to compute.
+pub(super) fn plan_for(scheme: &str, mesh: WeldedMesh, legacy: Option<WeldedMesh>) -> Result<ModelPlan> {
     admit(scheme, mesh.vertex_count())?;
-    ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, harmonics_for(scheme)).finish(&mut |_, _| {})
+    let plan = ModelPlan::new(mesh, DEFAULT_PATCH_SIZE, harmonics_for(scheme));
+    Ok(match legacy {
+        Some(l) => plan.with_legacy(l),
+        None => plan,
+    })
 }
 
 #[cfg(test)]

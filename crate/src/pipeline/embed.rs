@@ -164,7 +164,8 @@ pub fn embed_mesh(raw: &RawMesh, opts: &EmbedOptions) -> Result<(Vec<[f64; 3]>, 
     let scheme = scheme_name(opts.scheme.as_deref())?;
     let payload = payload::parse_message(&opts.message)?;
     let welded = weld_for(scheme, raw)?;
-    let model = model_for(scheme, welded)?;
+    // Marks are made with the current structure only.
+    let model = model_for(scheme, welded, None)?;
     embed_model(&model, scheme, &raw.positions, payload, opts)
 }
 

@@ -2,7 +2,7 @@
 //! batch can share the first: the key-independent preparation (weld and decompose, or register
 //! and resample) and the keyed read that becomes the report.
 
-use super::admit::{admit, model_for, scheme_name, weld_for};
+use super::admit::{admit, legacy_for, model_for, scheme_name, weld_for};
 use super::{CopyReport, ExtractOptions, ExtractReport, SoftReport, TransformReport};
 use crate::error::{MeshmarkError, Result};
 use crate::io;
@@ -329,10 +329,13 @@ pub fn extract_mesh(suspect: &RawMesh, original: Option<&RawMesh>, opts: &Extrac
 }
 
 /// The original prepared once for many informed extractions with `scheme` (batch verification,
-/// benchmarks): its welded mesh, patches and bases.
+/// benchmarks): its welded mesh, patches and bases, and its legacy structure (decomposed when a
+/// read first needs it).
 pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
     let scheme = scheme_name(scheme)?;
-    model_for(scheme, weld_for(scheme, raw)?)
+    let welded = weld_for(scheme, raw)?;
+    let legacy = legacy_for(scheme, raw, &welded);
+    model_for(scheme, welded, legacy)
 }
 
 /// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
@@ -347,6 +350,23 @@ pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &Extr
 pub struct PreparedSuspect {
     pub(super) scheme: &'static str,
     pub(super) evidence: SuspectEvidence,
+    /// Informed: the welded suspect, kept to be registered onto the original's legacy structure
+    /// when the current one shows no mark.
+    welded: Option<RawMesh>,
+    /// That evidence, made the first time it is needed (`None`: it could not be).
+    legacy: std::sync::OnceLock<Option<SuspectEvidence>>,
+}
+
+impl PreparedSuspect {
+    pub(super) fn new(scheme: &'static str, evidence: SuspectEvidence, welded: Option<RawMesh>) -> PreparedSuspect {
+        PreparedSuspect { scheme, evidence, welded, legacy: std::sync::OnceLock::new() }
+    }
+
+    /// The evidence against `original`'s legacy structure (informed reads only).
+    fn legacy_evidence(&self, original: &Model) -> Option<&SuspectEvidence> {
+        let welded = self.welded.as_ref()?;
+        self.legacy.get_or_init(|| evidence_against(self.scheme, welded, &original.mesh).ok()).as_ref()
+    }
 }
 
 pub(super) enum SuspectEvidence {
@@ -372,27 +392,36 @@ pub(super) fn prepare_suspect_against(
     scheme: &'static str,
 ) -> Result<PreparedSuspect> {
     if let (Some(mesh), Some(grid)) = (original, original.and_then(|m| m.reduction())) {
-        return Ok(PreparedSuspect { scheme, evidence: through_grid(mesh, grid, suspect)? });
+        return Ok(PreparedSuspect::new(scheme, through_grid(mesh, grid, suspect)?, None));
     }
-    let suspect = weld_for(scheme, suspect)?;
-    let evidence = match (scheme, original) {
-        ("classic", Some(mesh)) => {
-            SuspectEvidence::Corresponded(correspond::nearest_vertices(&mesh.positions, &suspect.positions))
+    let welded = weld_for(scheme, suspect)?;
+    Ok(match original {
+        Some(mesh) => {
+            let welded = RawMesh { positions: welded.positions, triangles: welded.triangles };
+            PreparedSuspect::new(scheme, evidence_against(scheme, &welded, mesh)?, Some(welded))
         }
-        (_, Some(mesh)) => {
-            admit(scheme, suspect.vertex_count())?;
-            let suspect_raw = RawMesh { positions: suspect.positions, triangles: suspect.triangles };
+        None => {
+            let legacy = legacy_for(scheme, suspect, &welded);
+            PreparedSuspect::new(scheme, SuspectEvidence::Blind(Box::new(model_for(scheme, welded, legacy)?)), None)
+        }
+    })
+}
+
+/// The informed evidence of a welded suspect against the original's welded `mesh`.
+fn evidence_against(scheme: &'static str, suspect: &RawMesh, mesh: &WeldedMesh) -> Result<SuspectEvidence> {
+    Ok(match scheme {
+        "classic" => SuspectEvidence::Corresponded(correspond::nearest_vertices(&mesh.positions, &suspect.positions)),
+        _ => {
+            admit(scheme, suspect.positions.len())?;
             let (reg, resampled) =
-                resample::register_and_resample(mesh, &suspect_raw, &resample::ResampleOptions::default())?;
+                resample::register_and_resample(mesh, suspect, &resample::ResampleOptions::default())?;
             SuspectEvidence::Resampled {
                 positions: resampled.positions,
                 found: resampled.found,
                 registration: (reg.rms_percent, reg.overlap, resampled.erasures, reg.transform),
             }
         }
-        (_, None) => SuspectEvidence::Blind(Box::new(model_for(scheme, suspect)?)),
-    };
-    Ok(PreparedSuspect { scheme, evidence })
+    })
 }
 
 /// A suspect seen by the proxy of a big original: registered onto the proxy (itself through its
@@ -415,17 +444,71 @@ fn through_grid(original: &WeldedMesh, grid: &Reduction, suspect: &RawMesh) -> R
     })
 }
 
+/// `log10` of the p-value below which a reading under the current structure stands without the
+/// legacy one. A mark made with the legacy structure can still be found through the current one
+/// (its message's test passes at a few bit errors), but its legacy reading is far stronger
+/// evidence (DamagedHelmet: 1e-2 against 1e-220), so a weaker reading does not stop the search.
+pub const DECISIVE_LOG10_P: f64 = -20.0;
+
 /// Reads a prepared suspect under `opts.key` (and `opts.message`); `original` must be the model
 /// the suspect was prepared against, if any. `opts.original` and `opts.scheme` are not used.
+///
+/// Where the mesh read (blind, the suspect; informed, the original) has a legacy structure as
+/// well, marks made before it changed are read with that one too unless the current one found
+/// the mark decisively ([`DECISIVE_LOG10_P`]), the stronger reading is reported, and the
+/// p-values pay for both (each is doubled, a union bound fixed before either is read).
 pub fn read_prepared(
     prepared: &PreparedSuspect,
     original: Option<&Model>,
     opts: &ExtractOptions,
 ) -> Result<ExtractReport> {
     let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
+    let scheme = prepared.scheme;
+    let first = read_evidence(scheme, &prepared.evidence, original, opts, expected)?;
+    let has_legacy = match (&prepared.evidence, original) {
+        (SuspectEvidence::Blind(model), _) => model.has_legacy(),
+        (_, Some(model)) => model.has_legacy() && prepared.welded.is_some(),
+        (_, None) => false,
+    };
+    if !has_legacy {
+        return Ok(first);
+    }
+    let first = adjusted(first, 2, 1.0, expected);
+    if settled(&first) && first.log10_p_value < DECISIVE_LOG10_P {
+        return Ok(first);
+    }
+    let second = match (&prepared.evidence, original) {
+        (SuspectEvidence::Blind(model), _) => model.legacy().map(|legacy| read_blind(scheme, legacy, opts, expected)),
+        (_, Some(model)) => model.legacy().and_then(|legacy| {
+            let evidence = prepared.legacy_evidence(legacy)?;
+            Some(read_evidence(scheme, evidence, Some(legacy), opts, expected))
+        }),
+        (_, None) => None,
+    };
+    Ok(match second {
+        Some(Ok(r)) => {
+            let second = adjusted(r, 2, 1.0, expected);
+            if strength(&second) < strength(&first) {
+                second
+            } else {
+                first
+            }
+        }
+        _ => first,
+    })
+}
+
+/// Reads one piece of evidence (see [`read_prepared`]).
+fn read_evidence(
+    scheme: &'static str,
+    evidence: &SuspectEvidence,
+    original: Option<&Model>,
+    opts: &ExtractOptions,
+    expected: Option<u64>,
+) -> Result<ExtractReport> {
     let key = Key::from_passphrase(&opts.key);
     let mut registration = None;
-    let r = match (&prepared.evidence, original) {
+    let r = match (evidence, original) {
         (SuspectEvidence::Corresponded(mapped), Some(model)) => {
             classic_reading(classic::extract(model, mapped, &key, true, None), expected, "informed")
         }
@@ -447,42 +530,63 @@ pub fn read_prepared(
                 }),
             }
         }
-        (SuspectEvidence::Blind(model), _) if prepared.scheme == "classic" => {
-            let positions = model.mesh.positions.clone();
-            classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
-        }
-        (SuspectEvidence::Blind(model), _) => {
-            let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions);
-            let values = read.soft();
-            // The candidate is tested at the reading the decoder chose, which was picked among
-            // several: the bound pays that choice's prior weight.
-            let candidate =
-                |m: u64| (Evidence::Uncoded(values.clone()).ln_p_unmarked(m) - read.prior_weight.ln()).min(0.0);
-            Reading {
-                payload: read.payload,
-                ln_p,
-                ln_p_message: expected.map(candidate),
-                carriers: read.features,
-                erased_bits: 0,
-                evidence: "blind",
-                soft: Some(SoftReport {
-                    layer: "blind".into(),
-                    alternate: if read.default_soft == values { Vec::new() } else { read.default_soft.clone() },
-                    values,
-                    weight: read.prior_weight,
-                }),
-            }
-        }
+        (SuspectEvidence::Blind(model), _) => return read_blind(scheme, model, opts, expected),
         (_, None) => {
             return Err(MeshmarkError::InvalidArgument(
                 "this suspect was prepared against an original; pass the same original to read it".into(),
             ))
         }
     };
+    Ok(report_of(r, scheme, registration, original, expected))
+}
+
+/// Reads a suspect's own `model` blind.
+fn read_blind(
+    scheme: &'static str,
+    model: &Model,
+    opts: &ExtractOptions,
+    expected: Option<u64>,
+) -> Result<ExtractReport> {
+    let key = Key::from_passphrase(&opts.key);
+    let r = if scheme == "classic" {
+        let positions = model.mesh.positions.clone();
+        classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
+    } else {
+        let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions);
+        let values = read.soft();
+        // The candidate is tested at the reading the decoder chose, which was picked among
+        // several: the bound pays that choice's prior weight.
+        let candidate = |m: u64| (Evidence::Uncoded(values.clone()).ln_p_unmarked(m) - read.prior_weight.ln()).min(0.0);
+        Reading {
+            payload: read.payload,
+            ln_p,
+            ln_p_message: expected.map(candidate),
+            carriers: read.features,
+            erased_bits: 0,
+            evidence: "blind",
+            soft: Some(SoftReport {
+                layer: "blind".into(),
+                alternate: if read.default_soft == values { Vec::new() } else { read.default_soft.clone() },
+                values,
+                weight: read.prior_weight,
+            }),
+        }
+    };
+    Ok(report_of(r, scheme, None, None, expected))
+}
+
+/// The report of a reading.
+fn report_of(
+    r: Reading,
+    scheme: &'static str,
+    registration: Option<(f64, f64, usize, Similarity)>,
+    original: Option<&Model>,
+    expected: Option<u64>,
+) -> ExtractReport {
     let bit_errors = expected.map(|m| (m ^ r.payload).count_ones());
     let p_value = r.ln_p.exp().max(f64::MIN_POSITIVE);
     let (detected, message_found) = verdict(r.ln_p, r.ln_p_message, expected, r.payload);
-    Ok(ExtractReport {
+    ExtractReport {
         payload: payload::payload_hex(r.payload),
         message: payload::payload_text(r.payload),
         detected,
@@ -491,7 +595,7 @@ pub fn read_prepared(
         message_p_value: r.ln_p_message.map(|l| l.exp().max(f64::MIN_POSITIVE)),
         message_found,
         evidence: r.evidence.to_string(),
-        scheme: prepared.scheme.to_string(),
+        scheme: scheme.to_string(),
         carriers: r.carriers,
         erased_bits: r.erased_bits,
         log10_p_value: r.ln_p / std::f64::consts::LN_10,
@@ -506,7 +610,7 @@ pub fn read_prepared(
         soft: r.soft,
         part: None,
         copies: Vec::new(),
-    })
+    }
 }
 
 /// `detected` and `messageFound` from a reading's `ln` p-value and its message's candidate bound:

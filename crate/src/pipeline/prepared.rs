@@ -1,7 +1,7 @@
 //! A mesh prepared once for many operations (a shop's per-buyer copies, a batch of suspects
 //! against one original, workers solving the bases): the pipeline's stateful entry point.
 
-use super::admit::{admit, harmonics_for, scheme_name, weld_for};
+use super::admit::{legacy_for, plan_for, scheme_name, weld_for};
 use super::embed::{embed_model, write_marked};
 use super::extract::{prepare_suspect_against, PreparedSuspect, SuspectEvidence};
 use super::{read_prepared, EmbedOptions, EmbedReport, ExtractOptions, ExtractReport, Progress};
@@ -9,7 +9,7 @@ use crate::error::{MeshmarkError, Result};
 use crate::io;
 use crate::mesh::{RawMesh, WeldedMesh};
 use crate::schemes::payload;
-use crate::spectral::{Model, ModelPlan, DEFAULT_PATCH_SIZE};
+use crate::spectral::{Model, ModelPlan};
 
 /// A mesh prepared once for many operations: read, welded and partitioned, with its patch bases
 /// computed here ([`Prepared::model`]) or installed from workers ([`Prepared::plan`]). A shop
@@ -72,8 +72,10 @@ impl Prepared {
     fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
         let scheme = scheme_name(scheme)?;
         let welded = weld_for(scheme, raw)?;
-        admit(scheme, welded.vertex_count())?;
-        let plan = ModelPlan::new(welded, DEFAULT_PATCH_SIZE, harmonics_for(scheme));
+        // The legacy structure is welded now, while the raw mesh is at hand (an original may
+        // release it), and decomposed only if a read needs it.
+        let legacy = legacy_for(scheme, raw, &welded);
+        let plan = plan_for(scheme, welded, legacy)?;
         Ok(Prepared {
             scheme,
             name: String::new(),
@@ -194,7 +196,7 @@ impl Prepared {
         self.model(progress)?;
         // Lent to the reader and taken back, not cloned: a model holds every patch's basis.
         let model = self.model.take().expect("finished above");
-        let prepared = PreparedSuspect { scheme, evidence: SuspectEvidence::Blind(Box::new(model)) };
+        let prepared = PreparedSuspect::new(scheme, SuspectEvidence::Blind(Box::new(model)), None);
         let report = read_prepared(&prepared, None, opts);
         if let SuspectEvidence::Blind(model) = prepared.evidence {
             self.model = Some(*model);

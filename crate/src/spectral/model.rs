@@ -22,6 +22,19 @@ pub struct Model {
     pub partition: Partition,
     /// One basis per patch, in patch order.
     pub bases: Vec<PatchBasis>,
+    /// The same mesh under the legacy structure, for reads of marks made with it.
+    legacy: Option<Box<Legacy>>,
+}
+
+/// A mesh welded with [`Structure::Legacy`](crate::mesh::Structure::Legacy), decomposed the first
+/// time a read needs it (most reads find the mark under the current structure or are of meshes
+/// marked with it) and kept for the next.
+#[derive(Debug, Clone)]
+struct Legacy {
+    mesh: WeldedMesh,
+    patch_size: usize,
+    harmonics: Harmonics,
+    model: std::sync::OnceLock<Option<Model>>,
 }
 
 /// Harmonics to keep per patch: `harmonics(n, patches)` for a patch of `n` vertices in a mesh
@@ -42,6 +55,9 @@ pub struct ModelPlan {
     partition: Partition,
     counts: Vec<Option<usize>>,
     bases: Vec<Option<PatchBasis>>,
+    patch_size: usize,
+    harmonics: Harmonics,
+    legacy: Option<Box<Legacy>>,
 }
 
 impl ModelPlan {
@@ -52,7 +68,20 @@ impl ModelPlan {
         let total = partition.patches.len();
         let counts = partition.patches.iter().map(|p| harmonics.map(|h| h(p.len(), total))).collect();
         let bases = vec![None; total];
-        ModelPlan { mesh, adjacency, partition, counts, bases }
+        ModelPlan { mesh, adjacency, partition, counts, bases, patch_size, harmonics, legacy: None }
+    }
+
+    /// Keeps `mesh`, the same raw mesh welded with the legacy structure, beside this one: the
+    /// finished model reads marks made with it too ([`Model::legacy`]). A proxy has one
+    /// structure only, and is not given one.
+    pub fn with_legacy(mut self, mesh: WeldedMesh) -> ModelPlan {
+        self.legacy = Some(Box::new(Legacy {
+            mesh,
+            patch_size: self.patch_size,
+            harmonics: self.harmonics,
+            model: std::sync::OnceLock::new(),
+        }));
+        self
     }
 
     /// Number of patches.
@@ -142,11 +171,25 @@ impl ModelPlan {
     pub fn finish(mut self, progress: &mut dyn FnMut(usize, usize)) -> Result<Model> {
         self.compute_missing(progress)?;
         let bases = self.bases.into_iter().map(|b| b.expect("every basis was computed")).collect();
-        Ok(Model { mesh: self.mesh, adjacency: self.adjacency, partition: self.partition, bases })
+        Ok(Model { mesh: self.mesh, adjacency: self.adjacency, partition: self.partition, bases, legacy: self.legacy })
     }
 }
 
 impl Model {
+    /// Whether this model has a legacy structure to read with ([`ModelPlan::with_legacy`]).
+    pub fn has_legacy(&self) -> bool {
+        self.legacy.is_some()
+    }
+
+    /// The mesh under the legacy structure, decomposed on the first call (its bases computed on
+    /// the calling thread); `None` when there is none or it cannot be decomposed.
+    pub fn legacy(&self) -> Option<&Model> {
+        let l = self.legacy.as_deref()?;
+        l.model
+            .get_or_init(|| ModelPlan::new(l.mesh.clone(), l.patch_size, l.harmonics).finish(&mut |_, _| {}).ok())
+            .as_ref()
+    }
+
     /// Coordinates of patch `p`'s vertices taken from `positions` (welded order).
     pub fn patch_coords(&self, p: usize, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
         self.bases[p].vertices.iter().map(|&v| positions[v as usize]).collect()
