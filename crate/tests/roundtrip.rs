@@ -242,6 +242,17 @@ fn marks_made_with_the_legacy_structure_still_read() {
     let report = extract_file("marked.glb", &marked, &informed).unwrap();
     assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
     assert!(report.log10_p_value < -100.0, "{report:?}");
+    // The same through prepared meshes, as the wasm fronts read: the original released before
+    // the suspect is read, and the suspect read blind.
+    let mut prepared = meshmark::pipeline::Prepared::from_file("DamagedHelmet.glb", &original, &[], None).unwrap();
+    prepared.release_file();
+    let suspect = meshmark::io::read("marked.glb", &marked).unwrap();
+    let report = prepared.extract_against_file(&suspect, &opts, &mut |_, _, _| {}).unwrap();
+    assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+    assert!(report.log10_p_value < -100.0, "{report:?}");
+    let mut prepared = meshmark::pipeline::Prepared::from_file("marked.glb", &marked, &[], None).unwrap();
+    let report = prepared.extract_blind(&opts, &mut |_, _, _| {}).unwrap();
+    assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
     // A mark made now reads with the current structure, whose reading settles it.
     let fresh = EmbedOptions { key: "new key".into(), message: "newmark1".into(), ..Default::default() };
     let (now, _) = embed_file("DamagedHelmet.glb", &original, &fresh).unwrap();

@@ -24,6 +24,8 @@ pub struct Prepared {
     siblings: Vec<(String, Vec<u8>)>,
     plan: Option<ModelPlan>,
     model: Option<Model>,
+    /// Whether the legacy structure was looked for (see [`Prepared::keep_legacy`]).
+    legacy_kept: bool,
 }
 
 /// What marking or a blind read says after [`Prepared::release_file`].
@@ -72,10 +74,7 @@ impl Prepared {
     fn build(raw: &RawMesh, scheme: Option<&str>) -> Result<Prepared> {
         let scheme = scheme_name(scheme)?;
         let welded = weld_for(scheme, raw)?;
-        // The legacy structure is welded now, while the raw mesh is at hand (an original may
-        // release it), and decomposed only if a read needs it.
-        let legacy = legacy_for(scheme, raw, &welded);
-        let plan = plan_for(scheme, welded, legacy)?;
+        let plan = plan_for(scheme, welded, None)?;
         Ok(Prepared {
             scheme,
             name: String::new(),
@@ -84,7 +83,25 @@ impl Prepared {
             siblings: Vec::new(),
             plan: Some(plan),
             model: None,
+            legacy_kept: false,
         })
+    }
+
+    /// Welds the raw mesh the legacy way, once, for reads of marks made with that structure:
+    /// before the first read and before the file is released, never for marking (a shop's
+    /// copies need none). The legacy mesh is decomposed only if a read needs it.
+    fn keep_legacy(&mut self) {
+        if self.legacy_kept {
+            return;
+        }
+        self.legacy_kept = true;
+        let Ok(raw) = self.raw() else { return };
+        let Some(legacy) = legacy_for(self.scheme, raw, self.welded()) else { return };
+        if let Some(model) = self.model.as_mut() {
+            model.set_legacy(legacy);
+        } else if let Some(plan) = self.plan.take() {
+            self.plan = Some(plan.with_legacy(legacy));
+        }
     }
 
     /// The file's name (empty for arrays).
@@ -110,6 +127,7 @@ impl Prepared {
     /// original needs to read suspects. On a 10 M-vertex scan that is about 1 GB less held
     /// while the suspect is read. Marking it or reading it blind then fails.
     pub fn release_file(&mut self) {
+        self.keep_legacy();
         self.doc = None;
         self.raw = None;
         self.siblings = Vec::new();
@@ -192,6 +210,7 @@ impl Prepared {
     /// Reads this mesh as a suspect, blind.
     pub fn extract_blind(&mut self, opts: &ExtractOptions, progress: Progress) -> Result<ExtractReport> {
         self.check_scheme(&opts.scheme)?;
+        self.keep_legacy();
         let scheme = self.scheme;
         self.model(progress)?;
         // Lent to the reader and taken back, not cloned: a model holds every patch's basis.
@@ -220,6 +239,7 @@ impl Prepared {
         progress: Progress,
     ) -> Result<ExtractReport> {
         self.check_scheme(&opts.scheme)?;
+        self.keep_legacy();
         let scheme = self.scheme;
         // Registration and resampling need only the welded original, so they run before its
         // bases are computed: their scratch memory is freed first and reused by the bases,
@@ -241,6 +261,7 @@ impl Prepared {
         opts: &ExtractOptions,
         progress: Progress,
     ) -> Result<ExtractReport> {
+        self.keep_legacy();
         let pieces = super::extract::pieces_of(suspect.mesh(), suspect.parts(), Some(self.welded()));
         if suspect.parts().is_empty() && pieces.is_empty() {
             return self.extract_against(suspect.mesh(), opts, progress);

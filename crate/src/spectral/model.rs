@@ -22,6 +22,8 @@ pub struct Model {
     pub partition: Partition,
     /// One basis per patch, in patch order.
     pub bases: Vec<PatchBasis>,
+    patch_size: usize,
+    harmonics: Harmonics,
     /// The same mesh under the legacy structure, for reads of marks made with it.
     legacy: Option<Box<Legacy>>,
 }
@@ -35,6 +37,12 @@ struct Legacy {
     patch_size: usize,
     harmonics: Harmonics,
     model: std::sync::OnceLock<Option<Model>>,
+}
+
+impl Legacy {
+    fn new(mesh: WeldedMesh, patch_size: usize, harmonics: Harmonics) -> Box<Legacy> {
+        Box::new(Legacy { mesh, patch_size, harmonics, model: std::sync::OnceLock::new() })
+    }
 }
 
 /// Harmonics to keep per patch: `harmonics(n, patches)` for a patch of `n` vertices in a mesh
@@ -75,12 +83,7 @@ impl ModelPlan {
     /// finished model reads marks made with it too ([`Model::legacy`]). A proxy has one
     /// structure only, and is not given one.
     pub fn with_legacy(mut self, mesh: WeldedMesh) -> ModelPlan {
-        self.legacy = Some(Box::new(Legacy {
-            mesh,
-            patch_size: self.patch_size,
-            harmonics: self.harmonics,
-            model: std::sync::OnceLock::new(),
-        }));
+        self.legacy = Some(Legacy::new(mesh, self.patch_size, self.harmonics));
         self
     }
 
@@ -171,11 +174,24 @@ impl ModelPlan {
     pub fn finish(mut self, progress: &mut dyn FnMut(usize, usize)) -> Result<Model> {
         self.compute_missing(progress)?;
         let bases = self.bases.into_iter().map(|b| b.expect("every basis was computed")).collect();
-        Ok(Model { mesh: self.mesh, adjacency: self.adjacency, partition: self.partition, bases, legacy: self.legacy })
+        Ok(Model {
+            mesh: self.mesh,
+            adjacency: self.adjacency,
+            partition: self.partition,
+            bases,
+            patch_size: self.patch_size,
+            harmonics: self.harmonics,
+            legacy: self.legacy,
+        })
     }
 }
 
 impl Model {
+    /// Keeps `mesh` as this model's legacy structure (see [`ModelPlan::with_legacy`]).
+    pub fn set_legacy(&mut self, mesh: WeldedMesh) {
+        self.legacy = Some(Legacy::new(mesh, self.patch_size, self.harmonics));
+    }
+
     /// Whether this model has a legacy structure to read with ([`ModelPlan::with_legacy`]).
     pub fn has_legacy(&self) -> bool {
         self.legacy.is_some()
