@@ -158,4 +158,11 @@ export interface SoftEvidence {
   values: number[];
   /** Blind: the prior weight of the reading's quantizer level; 1 for informed evidence. */
   weight: number;
+  /** Blind: the soft values at the default reading, when the decoder chose another one. */
+  alternate?: number[];
+  /**
+   * 2 where the read chose this reading among two structures (marks made before the weld
+   * changed are read with the legacy one too); tracing pays that factor. Absent means 1.
+   */
+  structures?: number;
 }

@@ -473,7 +473,7 @@ pub fn read_prepared(
     if !has_legacy {
         return Ok(first);
     }
-    let first = adjusted(first, 2, 1.0, expected);
+    let first = chosen_among_two(adjusted(first, 2, 1.0, expected));
     if settled(&first) && first.log10_p_value < DECISIVE_LOG10_P {
         return Ok(first);
     }
@@ -487,7 +487,7 @@ pub fn read_prepared(
     };
     Ok(match second {
         Some(Ok(r)) => {
-            let second = adjusted(r, 2, 1.0, expected);
+            let second = chosen_among_two(adjusted(r, 2, 1.0, expected));
             if strength(&second) < strength(&first) {
                 second
             } else {
@@ -496,6 +496,14 @@ pub fn read_prepared(
         }
         _ => first,
     })
+}
+
+/// A reading of one of two structures: its soft evidence says so, for tracing to pay.
+fn chosen_among_two(mut r: ExtractReport) -> ExtractReport {
+    if let Some(soft) = r.soft.as_mut() {
+        soft.structures = 2;
+    }
+    r
 }
 
 /// Reads one piece of evidence (see [`read_prepared`]).
@@ -527,6 +535,7 @@ fn read_evidence(
                     values: soft.normalized(),
                     weight: 1.0,
                     alternate: Vec::new(),
+                    structures: 1,
                 }),
             }
         }
@@ -569,6 +578,7 @@ fn read_blind(
                 alternate: if read.default_soft == values { Vec::new() } else { read.default_soft.clone() },
                 values,
                 weight: read.prior_weight,
+                structures: 1,
             }),
         }
     };

@@ -25,4 +25,6 @@ pub use extract::{
 pub use options::{EmbedOptions, ExtractOptions, Progress};
 pub use prepared::Prepared;
 pub use report::{CopyReport, EmbedReport, ExtractReport, QuantizationCheck, SoftReport, TransformReport};
-pub use trace::{trace, trace_readings, trace_soft, Recipient, RecipientResult, TraceReport, FALSE_ACCUSATION};
+pub use trace::{
+    trace, trace_chosen, trace_readings, trace_soft, Recipient, RecipientResult, TraceReport, FALSE_ACCUSATION,
+};

@@ -177,6 +177,19 @@ pub struct SoftReport {
     /// (tracing tests recipients at both and pays a factor of 2); empty otherwise.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub alternate: Vec<f64>,
+    /// How many structures the read chose this reading among: 2 where the legacy structure was
+    /// read as well (see [`read_prepared`](super::read_prepared)), and tracing pays that factor;
+    /// 1 (left out of the JSON) otherwise.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub structures: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 impl SoftReport {

@@ -92,7 +92,7 @@ pub fn trace_soft(
         ))
     })?;
     let decoded = u64::from_str_radix(payload, 16).unwrap_or(0);
-    trace_readings(&soft.readings()?, &soft.layer, decoded, key, recipients, level)
+    trace_chosen(&soft.readings()?, soft.structures.max(1), &soft.layer, decoded, key, recipients, level)
 }
 
 /// Tests every recipient against the evidence of one or more readings of a read (the blind
@@ -102,6 +102,21 @@ pub fn trace_soft(
 /// on the first reading.
 pub fn trace_readings(
     readings: &[Evidence],
+    layer: &str,
+    decoded: u64,
+    key: &str,
+    recipients: &[Recipient],
+    level: Option<f64>,
+) -> Result<TraceReport> {
+    trace_chosen(readings, 1, layer, decoded, key, recipients, level)
+}
+
+/// [`trace_readings`] for evidence a read chose among `structures` readings of the file (the
+/// current and the legacy structure, see [`read_prepared`](super::read_prepared)): every
+/// derived recipient's bound pays that factor as well, so the choice cannot name an innocent.
+pub fn trace_chosen(
+    readings: &[Evidence],
+    structures: usize,
     layer: &str,
     decoded: u64,
     key: &str,
@@ -140,7 +155,7 @@ pub fn trace_readings(
     let n = recipients.len() as f64;
     let ln_level = level.ln();
     let tables: Vec<_> = readings.iter().map(|e| (e, e.innocent_table())).collect();
-    let ln_readings = (readings.len() as f64).ln();
+    let ln_readings = ((readings.len() * structures.max(1)) as f64).ln();
     let own: Vec<u64> = payloads.iter().filter(|p| !p.1).map(|p| p.0).collect();
     let mut results: Vec<RecipientResult> = recipients
         .iter()
@@ -228,6 +243,24 @@ mod tests {
 
     fn ids(n: usize) -> Vec<Recipient> {
         (0..n).map(|i| Recipient { id: format!("buyer{i:04}"), message: None }).collect()
+    }
+
+    #[test]
+    fn evidence_chosen_among_structures_pays_for_the_choice() {
+        let key = Key::from_passphrase("shop");
+        let list = ids(20);
+        let leaker = recipient_payload(&key, "buyer0003");
+        let w: Vec<f64> = code::encode(leaker).iter().map(|&b| if b { 0.02 } else { -0.02 }).collect();
+        let one = trace_readings(&[Evidence::Coded(w.clone())], "informed", leaker, "shop", &list, None).unwrap();
+        let two = trace_chosen(&[Evidence::Coded(w)], 2, "informed", leaker, "shop", &list, None).unwrap();
+        assert_eq!(one.named, vec!["buyer0003".to_string()]);
+        assert_eq!(two.named, one.named);
+        for a in &one.results {
+            let b = two.results.iter().find(|b| b.id == a.id).unwrap();
+            if a.p_value < 0.5 {
+                assert!((b.log10_p_value - a.log10_p_value - 2f64.log10()).abs() < 1e-9, "{a:?} {b:?}");
+            }
+        }
     }
 
     #[test]
