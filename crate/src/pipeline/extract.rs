@@ -195,6 +195,9 @@ pub fn best_of_parts(
                 );
             }
         }
+        if let Some((name, faces)) = without_repeats(raw, parts, &part_faces) {
+            first.extend(read_place(raw, &name, &faces, &mut read).map(|r| Place { report: r, faces: Some(faces) }));
+        }
         let share = if pieces.is_empty() { 1.0 } else { 1.0 - PIECE_SHARE };
         let n = first.len();
         for mut place in first {
@@ -248,6 +251,47 @@ pub fn best_of_parts(
         }
     }
     Ok(report)
+}
+
+/// The suspect without the parts that repeat an earlier part moved (the same triangles, corner
+/// for corner, shifted by one translation), with its name; `None` when no part repeats another.
+/// A glTF mesh shown twice through one accessor is read once, where its first instance puts it;
+/// a tool that gives each instance its own copy of the accessor (glTF-Transform's `weld` and
+/// `optimize`, gltfpack, Blender's export) makes it two parts, and the whole then holds a copy
+/// the marked model did not. Read as one more place, the file without those copies is the model
+/// as it was marked.
+fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Option<(String, Vec<u32>)> {
+    let corners = |faces: &[u32]| -> Vec<[f64; 3]> {
+        faces.iter().flat_map(|&t| raw.triangles[t as usize]).map(|v| raw.positions[v as usize]).collect()
+    };
+    let mut repeats: Vec<usize> = Vec::new();
+    for j in 0..parts.len() {
+        let b = corners(&part_faces[j]);
+        let repeat = (0..j).filter(|i| !repeats.contains(i)).any(|i| {
+            if part_faces[i].len() != part_faces[j].len() {
+                return false;
+            }
+            let a = corners(&part_faces[i]);
+            let tol = 1e-6 * crate::mesh::bbox_diagonal(&a).max(f64::MIN_POSITIVE);
+            let shift = [b[0][0] - a[0][0], b[0][1] - a[0][1], b[0][2] - a[0][2]];
+            a.iter().zip(&b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k] - shift[k]).abs() <= tol))
+        });
+        if repeat {
+            repeats.push(j);
+        }
+    }
+    if repeats.is_empty() {
+        return None;
+    }
+    let names: Vec<&str> = repeats.iter().map(|&j| parts[j].name.as_str()).collect();
+    let mut dropped = vec![false; raw.triangles.len()];
+    for &j in &repeats {
+        for &t in &part_faces[j] {
+            dropped[t as usize] = true;
+        }
+    }
+    let faces: Vec<u32> = (0..raw.triangles.len() as u32).filter(|&t| !dropped[t as usize]).collect();
+    Some((format!("all but repeated copies ({})", names.join(", ")), faces))
 }
 
 /// A place of a suspect read on its own: its reading (p-values already paid for) and its
@@ -791,6 +835,40 @@ mod part_tests {
             let report = extract_file("clean.obj", &clean, o).unwrap();
             assert!(!report.detected && report.part.is_none(), "{report:?}");
         }
+    }
+
+    #[test]
+    fn a_part_copied_by_a_tool_is_left_out_of_one_more_place() {
+        // The model marked is two objects, one mesh; a tool then gave the second object a moved
+        // copy of its own (as glTF tools unshare an accessor two instances show). The whole
+        // holds a copy the mark was not made with, and neither object carries the mark alone.
+        let fandisk = fixture("fandisk.obj");
+        let cow = fixture("cow.obj");
+        let cow = RawMesh {
+            positions: cow.positions.iter().map(|p| [0.5 * p[0] + 3.0, 0.5 * p[1], 0.5 * p[2]]).collect(),
+            triangles: cow.triangles.clone(),
+        };
+        let mut model = fandisk.clone();
+        let base = model.positions.len() as u32;
+        model.positions.extend(&cow.positions);
+        model.triangles.extend(cow.triangles.iter().map(|t| t.map(|v| v + base)));
+        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
+        let (positions, _) = crate::pipeline::embed_mesh(&model, &embed).unwrap();
+        let a = RawMesh { positions: positions[..base as usize].to_vec(), triangles: fandisk.triangles.clone() };
+        let b = RawMesh { positions: positions[base as usize..].to_vec(), triangles: cow.triangles.clone() };
+        let copy = RawMesh {
+            positions: b.positions.iter().map(|p| [p[0] + 2.0, p[1] - 1.0, p[2]]).collect(),
+            triangles: b.triangles.clone(),
+        };
+        let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
+        let file = obj_text(&[("body", &a), ("cow", &b), ("cow copy", &copy)]);
+        let report = extract_file("copied.obj", &file, &opts).unwrap();
+        assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+        assert_eq!(report.part.as_deref(), Some("all but repeated copies (cow copy)"));
+        // Without the copy the whole is the model, and no such place is read.
+        let file = obj_text(&[("body", &a), ("cow", &b)]);
+        let report = extract_file("model.obj", &file, &opts).unwrap();
+        assert_eq!((report.bit_errors, report.part.as_deref()), (Some(0), None), "{report:?}");
     }
 
     #[test]
