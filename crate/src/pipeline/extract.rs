@@ -261,20 +261,26 @@ pub fn best_of_parts(
 /// the marked model did not. Read as one more place, the file without those copies is the model
 /// as it was marked.
 fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Option<(String, Vec<u32>)> {
-    let corners = |faces: &[u32]| -> Vec<[f64; 3]> {
-        faces.iter().flat_map(|&t| raw.triangles[t as usize]).map(|v| raw.positions[v as usize]).collect()
-    };
+    // Corner positions, gathered once and only for parts whose triangle count another part
+    // shares (no other part can repeat them).
+    let corners: Vec<Option<Vec<[f64; 3]>>> = part_faces
+        .iter()
+        .enumerate()
+        .map(|(i, faces)| {
+            let shared = part_faces.iter().enumerate().any(|(j, f)| j != i && f.len() == faces.len());
+            shared.then(|| {
+                faces.iter().flat_map(|&t| raw.triangles[t as usize]).map(|v| raw.positions[v as usize]).collect()
+            })
+        })
+        .collect();
     let mut repeats: Vec<usize> = Vec::new();
     for j in 0..parts.len() {
-        let b = corners(&part_faces[j]);
+        let Some(b) = &corners[j] else { continue };
         let repeat = (0..j).filter(|i| !repeats.contains(i)).any(|i| {
-            if part_faces[i].len() != part_faces[j].len() {
-                return false;
-            }
-            let a = corners(&part_faces[i]);
-            let tol = 1e-6 * crate::mesh::bbox_diagonal(&a).max(f64::MIN_POSITIVE);
+            let Some(a) = corners[i].as_ref().filter(|a| a.len() == b.len()) else { return false };
+            let tol = 1e-6 * crate::mesh::bbox_diagonal(a).max(f64::MIN_POSITIVE);
             let shift = [b[0][0] - a[0][0], b[0][1] - a[0][1], b[0][2] - a[0][2]];
-            a.iter().zip(&b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k] - shift[k]).abs() <= tol))
+            a.iter().zip(b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k] - shift[k]).abs() <= tol))
         });
         if repeat {
             repeats.push(j);

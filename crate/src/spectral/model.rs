@@ -30,18 +30,17 @@ pub struct Model {
 
 /// A mesh welded with [`Structure::Legacy`](crate::mesh::Structure::Legacy), decomposed the first
 /// time a read needs it (most reads find the mark under the current structure or are of meshes
-/// marked with it) and kept for the next.
+/// marked with it), with the patch size and harmonics of the model it belongs to, and kept for
+/// the next.
 #[derive(Debug, Clone)]
 struct Legacy {
     mesh: WeldedMesh,
-    patch_size: usize,
-    harmonics: Harmonics,
     model: std::sync::OnceLock<Option<Model>>,
 }
 
 impl Legacy {
-    fn new(mesh: WeldedMesh, patch_size: usize, harmonics: Harmonics) -> Box<Legacy> {
-        Box::new(Legacy { mesh, patch_size, harmonics, model: std::sync::OnceLock::new() })
+    fn new(mesh: WeldedMesh) -> Box<Legacy> {
+        Box::new(Legacy { mesh, model: std::sync::OnceLock::new() })
     }
 }
 
@@ -83,7 +82,7 @@ impl ModelPlan {
     /// finished model reads marks made with it too ([`Model::legacy`]). A proxy has one
     /// structure only, and is not given one.
     pub fn with_legacy(mut self, mesh: WeldedMesh) -> ModelPlan {
-        self.legacy = Some(Legacy::new(mesh, self.patch_size, self.harmonics));
+        self.legacy = Some(Legacy::new(mesh));
         self
     }
 
@@ -189,7 +188,7 @@ impl ModelPlan {
 impl Model {
     /// Keeps `mesh` as this model's legacy structure (see [`ModelPlan::with_legacy`]).
     pub fn set_legacy(&mut self, mesh: WeldedMesh) {
-        self.legacy = Some(Legacy::new(mesh, self.patch_size, self.harmonics));
+        self.legacy = Some(Legacy::new(mesh));
     }
 
     /// Whether this model has a legacy structure to read with ([`ModelPlan::with_legacy`]).
@@ -202,7 +201,7 @@ impl Model {
     pub fn legacy(&self) -> Option<&Model> {
         let l = self.legacy.as_deref()?;
         l.model
-            .get_or_init(|| ModelPlan::new(l.mesh.clone(), l.patch_size, l.harmonics).finish(&mut |_, _| {}).ok())
+            .get_or_init(|| ModelPlan::new(l.mesh.clone(), self.patch_size, self.harmonics).finish(&mut |_, _| {}).ok())
             .as_ref()
     }
 
