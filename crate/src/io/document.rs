@@ -121,6 +121,20 @@ impl Document {
         }
     }
 
+    /// The mesh again with every glTF mesh the scene shows more than once placed by another of
+    /// its instances (see [`gltf::GltfDoc::other_placements`]), each with a name; empty for other
+    /// formats and for glTF files without instancing.
+    pub fn other_placements(&self) -> Vec<(String, RawMesh)> {
+        match &self.inner {
+            Inner::Gltf(d) => d
+                .other_placements(&self.mesh)
+                .into_iter()
+                .map(|(name, positions)| (name, RawMesh { positions, triangles: self.mesh.triangles.clone() }))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
     /// The mesh as the file lists it.
     pub fn mesh(&self) -> &RawMesh {
         &self.mesh

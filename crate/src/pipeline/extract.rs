@@ -53,7 +53,11 @@ pub fn extract_files(
     let suspect = io::read_set(name, bytes, siblings)?;
     let welded = original.as_ref().map(|m| &m.mesh);
     let pieces = pieces_of(suspect.mesh(), suspect.parts(), welded);
-    best_of_parts(None, suspect.mesh(), suspect.parts(), &pieces, welded.map(|w| w.vertex_count()), opts, |part| {
+    // Another placement of an instanced mesh matters to a blind read only: against the
+    // original, registration finds the mesh wherever it is.
+    let placements = if original.is_none() { suspect.other_placements() } else { Vec::new() };
+    let places = Places { parts: suspect.parts(), placements: &placements, pieces: &pieces };
+    best_of_parts(None, suspect.mesh(), &places, welded.map(|w| w.vertex_count()), opts, |part| {
         extract_prepared(part, original.as_ref(), opts)
     })
 }
@@ -136,13 +140,13 @@ fn part_faces(part: &io::Part) -> Vec<u32> {
 pub fn best_of_parts(
     whole: Option<ExtractReport>,
     raw: &RawMesh,
-    parts: &[io::Part],
-    pieces: &[pieces::Piece],
+    places: &Places,
     original_vertices: Option<usize>,
     opts: &ExtractOptions,
     mut read: impl FnMut(&RawMesh) -> Result<ExtractReport>,
 ) -> Result<ExtractReport> {
-    if parts.is_empty() && pieces.is_empty() {
+    let Places { parts, placements, pieces } = *places;
+    if parts.is_empty() && pieces.is_empty() && placements.is_empty() {
         return match whole {
             Some(r) => Ok(r),
             None => read(raw),
@@ -198,8 +202,20 @@ pub fn best_of_parts(
         if let Some((name, faces)) = without_repeats(raw, parts, &part_faces) {
             first.extend(read_place(raw, &name, &faces, &mut read).map(|r| Place { report: r, faces: Some(faces) }));
         }
+        // Another placement is a whole read more, so it is skipped once a place has found the
+        // mark beyond doubt; it is counted in the union all the same, so skipping costs nothing.
+        let mut n = first.len();
+        for (name, moved) in placements {
+            n += 1;
+            if first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P) {
+                continue;
+            }
+            first.extend(read(moved).ok().map(|mut r| {
+                r.part = Some(name.clone());
+                Place { report: r, faces: None }
+            }));
+        }
         let share = if pieces.is_empty() { 1.0 } else { 1.0 - PIECE_SHARE };
-        let n = first.len();
         for mut place in first {
             place.report = adjusted(place.report, n, share, expected);
             places.push(place);
@@ -253,34 +269,32 @@ pub fn best_of_parts(
     Ok(report)
 }
 
-/// The suspect without the parts that repeat an earlier part moved (the same triangles, corner
-/// for corner, shifted by one translation), with its name; `None` when no part repeats another.
+/// The suspect without the parts that repeat an earlier part moved (the same corners shifted by
+/// one translation, in any order), with its name; `None` when no part repeats another.
 /// A glTF mesh shown twice through one accessor is read once, where its first instance puts it;
 /// a tool that gives each instance its own copy of the accessor (glTF-Transform's `weld` and
 /// `optimize`, gltfpack, Blender's export) makes it two parts, and the whole then holds a copy
 /// the marked model did not. Read as one more place, the file without those copies is the model
-/// as it was marked.
+/// as it was marked. The corners are compared as sets because a tool may order each copy's
+/// triangles its own way (gltfpack optimises every mesh for the vertex cache apart).
 fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Option<(String, Vec<u32>)> {
-    // Corner positions, gathered once and only for parts whose triangle count another part
-    // shares (no other part can repeat them).
-    let corners: Vec<Option<Vec<[f64; 3]>>> = part_faces
+    // Each part's corners centred on their centroid and sorted, gathered once and only for parts
+    // whose triangle count another part shares (no other part can repeat them).
+    let corners: Vec<Option<(Vec<[f64; 3]>, f64)>> = part_faces
         .iter()
         .enumerate()
         .map(|(i, faces)| {
             let shared = part_faces.iter().enumerate().any(|(j, f)| j != i && f.len() == faces.len());
-            shared.then(|| {
-                faces.iter().flat_map(|&t| raw.triangles[t as usize]).map(|v| raw.positions[v as usize]).collect()
-            })
+            shared.then(|| centred_corners(raw, faces))
         })
         .collect();
     let mut repeats: Vec<usize> = Vec::new();
     for j in 0..parts.len() {
-        let Some(b) = &corners[j] else { continue };
+        let Some((b, _)) = &corners[j] else { continue };
         let repeat = (0..j).filter(|i| !repeats.contains(i)).any(|i| {
-            let Some(a) = corners[i].as_ref().filter(|a| a.len() == b.len()) else { return false };
-            let tol = 1e-6 * crate::mesh::bbox_diagonal(a).max(f64::MIN_POSITIVE);
-            let shift = [b[0][0] - a[0][0], b[0][1] - a[0][1], b[0][2] - a[0][2]];
-            a.iter().zip(b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k] - shift[k]).abs() <= tol))
+            let Some((a, diagonal)) = corners[i].as_ref().filter(|(a, _)| a.len() == b.len()) else { return false };
+            let tol = REPEAT_TOLERANCE * diagonal.max(f64::MIN_POSITIVE);
+            a.iter().zip(b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k]).abs() <= tol))
         });
         if repeat {
             repeats.push(j);
@@ -298,6 +312,40 @@ fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -
     }
     let faces: Vec<u32> = (0..raw.triangles.len() as u32).filter(|&t| !dropped[t as usize]).collect();
     Some((format!("all but repeated copies ({})", names.join(", ")), faces))
+}
+
+/// How far, in parts of its diagonal, a copy's corners may lie from the part they repeat. Text
+/// formats round each copy on its own: Blender's OBJ export writes six decimals, 1e-6 off on
+/// GlassVaseFlowers' 0.2-unit vase (5e-6 of its diagonal), and a part a hundredth of a unit
+/// across would be 1e-4 off. A part that close to another everywhere is a copy of it.
+const REPEAT_TOLERANCE: f64 = 1e-4;
+
+/// The corners of `faces`, less their centroid, in lexicographic order, and their bounding-box
+/// diagonal. Equal coordinates stay equal under a translation, so two copies sort alike but for
+/// corners whose coordinates differ by a rounding, which the tolerance covers only when they are
+/// also next to each other.
+fn centred_corners(raw: &RawMesh, faces: &[u32]) -> (Vec<[f64; 3]>, f64) {
+    let mut c: Vec<[f64; 3]> =
+        faces.iter().flat_map(|&t| raw.triangles[t as usize]).map(|v| raw.positions[v as usize]).collect();
+    let centre = crate::mesh::centroid(&c);
+    for p in &mut c {
+        *p = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+    }
+    c.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).then(a[2].total_cmp(&b[2])));
+    let diagonal = crate::mesh::bbox_diagonal(&c);
+    (c, diagonal)
+}
+
+/// The places of a suspect [`best_of_parts`] reads besides the whole.
+#[derive(Debug, Clone, Copy)]
+pub struct Places<'a> {
+    /// The file's named parts ([`io::Document::parts`]).
+    pub parts: &'a [io::Part],
+    /// The whole again with its instanced meshes placed by other instances
+    /// ([`io::Document::other_placements`]; blind reads only).
+    pub placements: &'a [(String, RawMesh)],
+    /// Its connected pieces ([`pieces_of`]).
+    pub pieces: &'a [pieces::Piece],
 }
 
 /// A place of a suspect read on its own: its reading (p-values already paid for) and its
@@ -869,6 +917,16 @@ mod part_tests {
         let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
         let file = obj_text(&[("body", &a), ("cow", &b), ("cow copy", &copy)]);
         let report = extract_file("copied.obj", &file, &opts).unwrap();
+        assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+        assert_eq!(report.part.as_deref(), Some("all but repeated copies (cow copy)"));
+        // A tool that orders the copy's triangles and corners its own way (gltfpack optimises
+        // each mesh for the vertex cache) still leaves a copy.
+        let reordered = RawMesh {
+            positions: copy.positions.clone(),
+            triangles: copy.triangles.iter().rev().map(|t| [t[1], t[2], t[0]]).collect(),
+        };
+        let file = obj_text(&[("body", &a), ("cow", &b), ("cow copy", &reordered)]);
+        let report = extract_file("reordered.obj", &file, &opts).unwrap();
         assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
         assert_eq!(report.part.as_deref(), Some("all but repeated copies (cow copy)"));
         // Without the copy the whole is the model, and no such place is read.

@@ -20,7 +20,7 @@ pub use admit::{load, DEFAULT_SCHEME, WASM_RAW_VERTEX_LIMIT, WASM_VERTEX_LIMITS}
 pub use embed::{embed_file, embed_files, embed_mesh, marked_name};
 pub use extract::{
     best_of_parts, extract_file, extract_files, extract_mesh, extract_prepared, pieces_of, prepare_original,
-    prepare_suspect, read_prepared, PreparedSuspect, COMPLETE_PIECE, DECISIVE_LOG10_P, PIECE_SHARE,
+    prepare_suspect, read_prepared, Places, PreparedSuspect, COMPLETE_PIECE, DECISIVE_LOG10_P, PIECE_SHARE,
 };
 pub use options::{EmbedOptions, ExtractOptions, Progress};
 pub use prepared::Prepared;

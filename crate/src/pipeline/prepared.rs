@@ -220,13 +220,14 @@ impl Prepared {
         if let SuspectEvidence::Blind(model) = prepared.evidence {
             self.model = Some(*model);
         }
-        let (raw, parts) = match (&self.doc, &self.raw) {
-            (Some(doc), _) => (doc.mesh(), doc.parts()),
-            (None, Some(raw)) => (raw, &[][..]),
+        let (raw, parts, placements) = match (&self.doc, &self.raw) {
+            (Some(doc), _) => (doc.mesh(), doc.parts(), doc.other_placements()),
+            (None, Some(raw)) => (raw, &[][..], Vec::new()),
             (None, None) => return Err(released()),
         };
         let pieces = super::extract::pieces_of(raw, parts, None);
-        super::extract::best_of_parts(Some(report?), raw, parts, &pieces, None, opts, |part| {
+        let places = super::extract::Places { parts, placements: &placements, pieces: &pieces };
+        super::extract::best_of_parts(Some(report?), raw, &places, None, opts, |part| {
             super::extract::extract_mesh(part, None, opts)
         })
     }
@@ -270,7 +271,8 @@ impl Prepared {
         // The model holds the welded original every place registers onto.
         let model = self.model(progress)?;
         let n = Some(model.mesh.vertex_count());
-        super::extract::best_of_parts(None, suspect.mesh(), suspect.parts(), &pieces, n, opts, |part| {
+        let places = super::extract::Places { parts: suspect.parts(), placements: &[], pieces: &pieces };
+        super::extract::best_of_parts(None, suspect.mesh(), &places, n, opts, |part| {
             read_prepared(&prepare_suspect_against(part, Some(&model.mesh), scheme)?, Some(model), opts)
         })
     }

@@ -53,6 +53,10 @@ struct Target {
     /// Spans of the `min` and `max` numbers in the JSON text (absent when the file has none).
     min: Vec<Span>,
     max: Vec<Span>,
+    /// The name of the mesh that first showed it, and the world matrices of its other
+    /// instances, in traversal order (for [`GltfDoc::other_placements`]).
+    mesh_name: String,
+    others: Vec<scene::Mat4>,
 }
 
 /// A read glTF: the original bytes, the JSON's spans, the buffers, and where every vertex lives.
@@ -192,7 +196,14 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
     let mut index_layouts: Vec<(usize, Layout)> = Vec::new();
     for p in &prims {
         if !seen_prims.insert((p.position, p.indices, p.mode)) {
-            continue; // another instance of a primitive already read
+            // Another instance of a primitive already read: kept as a place it could have been
+            // read at, for tools that reorder the nodes.
+            if let Some(t) = by_accessor.get(&p.position).map(|&t| &mut targets[t]) {
+                if p.world != t.world && !t.others.contains(&p.world) && scene::inverse_linear(&p.world).is_some() {
+                    t.others.push(p.world);
+                }
+            }
+            continue;
         }
         // A mesh shown by several nodes has one set of vertices, which can move one way only:
         // the accessor joins the mesh once, where its first instance puts it. Adding every
@@ -239,14 +250,25 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
                         .unwrap_or_default()
                 };
                 let (min, max) = (spans("min"), spans("max"));
-                targets.push(Target { accessor: p.position, layout, first, world: p.world, inverse, min, max });
+                let mesh_name = mesh_name(&root, p.mesh);
+                let others = Vec::new();
+                targets.push(Target {
+                    accessor: p.position,
+                    layout,
+                    first,
+                    world: p.world,
+                    inverse,
+                    min,
+                    max,
+                    mesh_name,
+                    others,
+                });
                 by_accessor.insert(p.position, targets.len() - 1);
                 targets.len() - 1
             }
         };
         let (first, count) = (targets[t].first, targets[t].layout.count);
-        let name =
-            root.meshes[p.mesh].name.clone().filter(|n| !n.is_empty()).unwrap_or_else(|| format!("mesh {}", p.mesh));
+        let name = mesh_name(&root, p.mesh);
         if starts.last().is_none_or(|s| s.0 != name) {
             starts.push((name, triangles.len()));
         }
@@ -303,6 +325,14 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
     let doc = GltfDoc { file: bytes.to_vec(), glb, json_at, json_len, buffers, targets, parts };
     Ok((RawMesh { positions, triangles }, doc))
 }
+
+/// The name a file gives mesh `m`, or one made from its number.
+fn mesh_name(root: &schema::Root, m: usize) -> String {
+    root.meshes[m].name.clone().filter(|n| !n.is_empty()).unwrap_or_else(|| format!("mesh {m}"))
+}
+
+/// Most other placements [`GltfDoc::other_placements`] gives: each one is a whole read more.
+const OTHER_PLACEMENTS: usize = 3;
 
 /// A write changes POSITION bytes, so those bytes must belong to one POSITION element and to
 /// nothing else that is read (indices, sparse indices): else the written file would read back
@@ -546,6 +576,31 @@ impl GltfDoc {
     /// World matrix of the instance that placed each POSITION accessor (column-major).
     pub fn placements(&self) -> Vec<[f64; 16]> {
         self.targets.iter().map(|t| t.world).collect()
+    }
+
+    /// The raw positions again with every mesh shown more than once placed by its instance
+    /// `j + 1` instead of its first (where it has that many), for `j` = 1, 2, 3, with a name
+    /// for each; empty when no mesh is shown twice. The mesh was read where its first instance
+    /// puts it, and a tool that reorders the nodes (Blender's export sorts them) makes another
+    /// instance the first: the file read with that placement is the model as it was marked.
+    pub fn other_placements(&self, raw: &RawMesh) -> Vec<(String, Vec<[f64; 3]>)> {
+        let most = self.targets.iter().map(|t| t.others.len()).max().unwrap_or(0).min(OTHER_PLACEMENTS);
+        (0..most)
+            .filter_map(|j| {
+                let mut positions = raw.positions.clone();
+                let mut names: Vec<&str> = Vec::new();
+                for t in self.targets.iter().filter(|t| t.others.len() > j) {
+                    for (i, p) in positions[t.first..t.first + t.layout.count].iter_mut().enumerate() {
+                        *p = scene::apply(&t.others[j], t.layout.vec3(&self.buffers, i));
+                    }
+                    if !names.contains(&t.mesh_name.as_str()) {
+                        names.push(&t.mesh_name);
+                    }
+                }
+                let finite = positions.iter().all(|p| p.iter().all(|c| c.is_finite()));
+                finite.then(|| (format!("{} at instance {}", names.join(", "), j + 2), positions))
+            })
+            .collect()
     }
 }
 

@@ -567,6 +567,40 @@ fn instanced_mesh_in_a_hierarchy_is_read_once_in_world_space() {
 }
 
 #[test]
+fn a_mesh_shown_twice_is_read_blind_where_a_reordered_file_puts_its_first_instance() {
+    // The truck's wheels are one mesh shown by two nodes, read once where the first puts them.
+    // Blender's export lists the nodes in another order, so its first instance is the other
+    // axle's: read as the file lists it, the blind read meets wheels the mark was not made on.
+    let glb = fixture("CesiumMilkTruck.glb");
+    let doc = io::read("t.glb", &glb).unwrap();
+    let others = doc.other_placements();
+    assert_eq!(others.len(), 1, "one mesh shown twice: one other placement");
+    assert_eq!(others[0].0, "Wheels at instance 2");
+    assert_eq!(others[0].1.triangles, doc.mesh().triangles);
+    let moved =
+        (0..doc.mesh().positions.len()).filter(|&v| others[0].1.positions[v] != doc.mesh().positions[v]).count();
+    assert!(moved > 0 && moved < doc.mesh().positions.len(), "only the wheels move: {moved}");
+    let (marked, _) = pipeline::embed_file("t.glb", &glb, &opts("wheels01")).unwrap();
+    let (mut json, bin) = split_glb(&marked);
+    for node in json["nodes"].as_array_mut().unwrap() {
+        if let Some(children) = node.get_mut("children").and_then(Value::as_array_mut) {
+            children.reverse();
+        }
+    }
+    let reordered = to_glb(&json, &bin);
+    let report = pipeline::extract_file("t.glb", &reordered, &xopts("wheels01", None)).unwrap();
+    assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+    assert_eq!(report.part.as_deref(), Some("Wheels at instance 2"));
+    // As marked, the file is read whole; another key finds nothing in either placement.
+    let report = pipeline::extract_file("t.glb", &marked, &xopts("wheels01", None)).unwrap();
+    assert_eq!((report.bit_errors, report.part.as_deref()), (Some(0), None), "{report:?}");
+    let other_key = ExtractOptions { key: "not the key".into(), ..xopts("wheels01", None) };
+    assert!(!pipeline::extract_file("t.glb", &reordered, &other_key).unwrap().detected);
+    // A file without instancing has no other placement.
+    assert!(io::read("d.glb", &fixture("Duck.glb")).unwrap().other_placements().is_empty());
+}
+
+#[test]
 fn strips_fans_points_non_indexed_and_small_indices() {
     let p: Vec<[f32; 3]> = vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.], [2., 0., 0.]];
     let mut bin = f32_bytes(&p);
