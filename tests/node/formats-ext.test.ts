@@ -36,14 +36,19 @@ const original = (source: string): { bytes: Uint8Array; name: string } => ({
 const bytesOf = (file: string): Uint8Array => new Uint8Array(readFileSync(join(DIR, file)));
 
 /**
- * Exports that keep the original's connectivity, so a blind read must find the message exactly:
- * every Duck and Spot export (assimp's 3DS joins vertices that share a position, which the core
- * welds anyway). The truck's do not: its wheel mesh is one geometry used twice in the GLB, which
- * the core reads once; USD, COLLADA, 3DS, AMF and 3MF write both copies out. Blender's FBX keeps
- * the instance (same welded vertex count) yet reads blind as unmarked, most likely because the
- * wheel is placed by its other instance. Its informed reads find the message exactly.
+ * Exports a blind read must find the message in exactly: every Duck and Spot export (assimp's 3DS
+ * joins vertices that share a position, which the core welds anyway), and the truck's exports
+ * that keep its meshes apart. Its wheel mesh is one geometry shown twice in the GLB, which the
+ * core reads once, where its first instance puts it; USD, COLLADA and AMF write both copies out
+ * and Blender's FBX keeps the instance, with the other axle's first, and the reader tries the
+ * file without each copy in turn. assimp's FBX and 3DS join the truck into one mesh, and the core
+ * reads 3MF components as one mesh, so nothing tells the copies apart there. Every informed read
+ * finds the message exactly.
  */
-const blindExact = (file: string): boolean => !file.startsWith('truck.');
+const blindExact = (file: string): boolean =>
+  !['truck.marked.assimp.3ds', 'truck.marked.assimp.ascii.fbx', 'truck.marked.lib3mf.3mf'].includes(
+    file,
+  );
 
 const table: string[] = [];
 afterAll(() => {
@@ -76,6 +81,22 @@ describe('marked exports read back', () => {
       });
       expect(report.detected, e.file).toBe(false);
     }
+  });
+
+  it('a file of several meshes reaches the core with each as an object, every copy included', async () => {
+    // The Duck is one mesh: a binary PLY. The truck's Blender FBX shows its wheel geometry
+    // twice: body and both wheel copies, apart, with names made unique.
+    const duck = await readForeign({ bytes: bytesOf('duck.marked.blender.fbx'), name: 'd.fbx' });
+    expect(duck.file.name).toBe('d.ply');
+    const truck = await readForeign({ bytes: bytesOf('truck.marked.blender.fbx'), name: 't.fbx' });
+    expect(truck.file.name).toBe('t.obj');
+    const objects = new TextDecoder()
+      .decode(truck.file.bytes)
+      .split('\n')
+      .filter((l) => l.startsWith('o '));
+    expect(objects).toHaveLength(3);
+    expect(new Set(objects).size).toBe(3);
+    expect(truck.meshes).toBe(3);
   });
 });
 

@@ -163,7 +163,7 @@ async function build(
     case '3ds':
     case 'amf': {
       // The library's reader (the one the core's input comes from): every mesh in world space,
-      // as a PLY the display worker shows; materials and textures are not shown.
+      // as a PLY or OBJ the display worker shows; materials and textures are not shown.
       const { readForeign } = await import('../lib/index.js');
       const { file } = await readForeign({ bytes, name });
       return meshOf(await parseInWorker(file.name, file.bytes));

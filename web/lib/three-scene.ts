@@ -23,6 +23,8 @@ export interface ScenePart {
   first: number;
   /** World matrix (column-major, as three stores it), or null for a bare geometry. */
   world: readonly number[] | null;
+  /** The name of the mesh that placed it (empty when it has none or is a bare geometry). */
+  name: string;
 }
 
 /** A source read as one world-space mesh. */
@@ -80,15 +82,20 @@ function positionOf(geometry: BufferGeometry): PositionAttribute | undefined {
   return position;
 }
 
+/** Most copies {@link readScene} writes of a geometry several meshes show, with `instances`. */
+const MOST_INSTANCES = 4;
+
 /**
  * The geometries a source shows, each once: a BufferGeometry as it is; for an Object3D every
  * Mesh in it, depth first, placed by its world matrix. A geometry shared by several meshes has
  * one set of vertices, so (like the glTF reader) it joins once, where its first mesh puts it;
  * a mesh whose matrix has zero scale shows nothing and leaves the geometry to a later one.
+ * With `instances` (a file only read, never written back), a shared geometry joins once per
+ * mesh, up to {@link MOST_INSTANCES} times.
  */
-function partsOf(what: string, source: unknown): Omit<ScenePart, 'first'>[] {
+function partsOf(what: string, source: unknown, instances: boolean): Omit<ScenePart, 'first'>[] {
   if (isGeometry(source))
-    return positionOf(source) === undefined ? [] : [{ geometry: source, world: null }];
+    return positionOf(source) === undefined ? [] : [{ geometry: source, world: null, name: '' }];
   if (!isObject3D(source)) {
     throw new MeshmarkError(
       'INVALID_ARGUMENT',
@@ -97,13 +104,15 @@ function partsOf(what: string, source: unknown): Omit<ScenePart, 'first'>[] {
   }
   source.updateWorldMatrix(true, true);
   const parts: Omit<ScenePart, 'first'>[] = [];
-  const seen = new Set<BufferGeometry>();
+  const seen = new Map<BufferGeometry, number>();
   source.traverse((o) => {
-    if (!isMesh(o) || seen.has(o.geometry) || positionOf(o.geometry) === undefined) return;
+    if (!isMesh(o) || positionOf(o.geometry) === undefined) return;
+    const shown = seen.get(o.geometry) ?? 0;
+    if (shown >= (instances ? MOST_INSTANCES : 1)) return;
     const world = o.matrixWorld.elements;
     if (inverseLinear(world) === null) return;
-    seen.add(o.geometry);
-    parts.push({ geometry: o.geometry, world: [...world] });
+    seen.set(o.geometry, shown + 1);
+    parts.push({ geometry: o.geometry, world: [...world], name: o.name });
   });
   return parts;
 }
@@ -112,14 +121,17 @@ function partsOf(what: string, source: unknown): Omit<ScenePart, 'first'>[] {
  * Reads a BufferGeometry or Object3D into one world-space mesh: positions as doubles (x, y, z
  * per vertex, geometry after geometry) and three indices per triangle (a non-indexed geometry's
  * vertices taken three at a time). Groups and draw ranges are ignored: every triangle counts.
+ * A geometry several meshes show joins once, where its first mesh puts it; with `instances`
+ * (for a file that is only read: a foreign format) once per mesh, up to four times, so the core
+ * can tell which copy carries the mark when an exporter listed the instances in another order.
  *
  * @example
  * ```ts
  * const { positions, indices, parts } = readScene('suspect', gltf.scene);
  * ```
  */
-export function readScene(what: string, source: unknown): SceneMesh {
-  const found = partsOf(what, source);
+export function readScene(what: string, source: unknown, instances = false): SceneMesh {
+  const found = partsOf(what, source, instances);
   if (found.length === 0) {
     throw new MeshmarkError('NO_FACES', `${what} holds no mesh with a position attribute`);
   }

@@ -199,15 +199,22 @@ pub fn best_of_parts(
                 );
             }
         }
-        if let Some((name, faces)) = without_repeats(raw, parts, &part_faces) {
+        // Beyond the first copy kept, another copy kept or another placement is a read more, so
+        // it is skipped once a place has found the mark beyond doubt; it is counted in the union
+        // all the same, so skipping costs nothing.
+        let decisive =
+            |first: &[Place]| first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P);
+        let mut n = first.len();
+        for (k, (name, faces)) in without_repeats(raw, parts, &part_faces).into_iter().enumerate() {
+            n += 1;
+            if k > 0 && decisive(&first) {
+                continue;
+            }
             first.extend(read_place(raw, &name, &faces, &mut read).map(|r| Place { report: r, faces: Some(faces) }));
         }
-        // Another placement is a whole read more, so it is skipped once a place has found the
-        // mark beyond doubt; it is counted in the union all the same, so skipping costs nothing.
-        let mut n = first.len();
         for (name, moved) in placements {
             n += 1;
-            if first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P) {
+            if decisive(&first) {
                 continue;
             }
             first.extend(read(moved).ok().map(|mut r| {
@@ -269,15 +276,20 @@ pub fn best_of_parts(
     Ok(report)
 }
 
-/// The suspect without the parts that repeat an earlier part moved (the same corners shifted by
-/// one translation, in any order), with its name; `None` when no part repeats another.
+/// The suspect without the parts that repeat another part moved (the same corners shifted by
+/// one translation, in any order), each with its name; empty when no part repeats another.
 /// A glTF mesh shown twice through one accessor is read once, where its first instance puts it;
 /// a tool that gives each instance its own copy of the accessor (glTF-Transform's `weld` and
 /// `optimize`, gltfpack, Blender's export) makes it two parts, and the whole then holds a copy
 /// the marked model did not. Read as one more place, the file without those copies is the model
 /// as it was marked. The corners are compared as sets because a tool may order each copy's
 /// triangles its own way (gltfpack optimises every mesh for the vertex cache apart).
-fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Option<(String, Vec<u32>)> {
+///
+/// Which copy is the marked one the file does not say (an exporter may list the instances in
+/// another order: the truck's USD, FBX and 3DS exports list the other axle's wheels first), so
+/// the first place keeps the first copy of each, and up to [`OTHER_COPIES`] more keep the second,
+/// third and fourth (or the last a part has).
+fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Vec<(String, Vec<u32>)> {
     // Each part's corners centred on their centroid and sorted, gathered once and only for parts
     // whose triangle count another part shares (no other part can repeat them).
     let corners: Vec<Option<(Vec<[f64; 3]>, f64)>> = part_faces
@@ -288,31 +300,47 @@ fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -
             shared.then(|| centred_corners(raw, faces))
         })
         .collect();
-    let mut repeats: Vec<usize> = Vec::new();
+    // Copies grouped with the first part they repeat, in file order.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
     for j in 0..parts.len() {
         let Some((b, _)) = &corners[j] else { continue };
-        let repeat = (0..j).filter(|i| !repeats.contains(i)).any(|i| {
+        let same = |i: usize| {
             let Some((a, diagonal)) = corners[i].as_ref().filter(|(a, _)| a.len() == b.len()) else { return false };
             let tol = REPEAT_TOLERANCE * diagonal.max(f64::MIN_POSITIVE);
             a.iter().zip(b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k]).abs() <= tol))
-        });
-        if repeat {
-            repeats.push(j);
+        };
+        match groups.iter_mut().find(|g| same(g[0])) {
+            Some(g) => g.push(j),
+            None => groups.push(vec![j]),
         }
     }
-    if repeats.is_empty() {
-        return None;
-    }
-    let names: Vec<&str> = repeats.iter().map(|&j| parts[j].name.as_str()).collect();
-    let mut dropped = vec![false; raw.triangles.len()];
-    for &j in &repeats {
-        for &t in &part_faces[j] {
-            dropped[t as usize] = true;
-        }
-    }
-    let faces: Vec<u32> = (0..raw.triangles.len() as u32).filter(|&t| !dropped[t as usize]).collect();
-    Some((format!("all but repeated copies ({})", names.join(", ")), faces))
+    groups.retain(|g| g.len() > 1);
+    let most = groups.iter().map(Vec::len).max().unwrap_or(0).min(1 + OTHER_COPIES);
+    (0..most)
+        .map(|kept| {
+            let dropped_parts: Vec<usize> = groups
+                .iter()
+                .flat_map(|g| {
+                    let keep = g[kept.min(g.len() - 1)];
+                    g.iter().copied().filter(move |&j| j != keep)
+                })
+                .collect();
+            let mut dropped = vec![false; raw.triangles.len()];
+            for &j in &dropped_parts {
+                for &t in &part_faces[j] {
+                    dropped[t as usize] = true;
+                }
+            }
+            let names: Vec<&str> = dropped_parts.iter().map(|&j| parts[j].name.as_str()).collect();
+            let faces: Vec<u32> = (0..raw.triangles.len() as u32).filter(|&t| !dropped[t as usize]).collect();
+            (format!("all but repeated copies ({})", names.join(", ")), faces)
+        })
+        .collect()
 }
+
+/// Most places [`without_repeats`] gives besides the one keeping every first copy: each is a read
+/// more.
+const OTHER_COPIES: usize = 3;
 
 /// How far, in parts of its diagonal, a copy's corners may lie from the part they repeat. Text
 /// formats round each copy on its own: Blender's OBJ export writes six decimals, 1e-6 off on
@@ -927,6 +955,11 @@ mod part_tests {
         };
         let file = obj_text(&[("body", &a), ("cow", &b), ("cow copy", &reordered)]);
         let report = extract_file("reordered.obj", &file, &opts).unwrap();
+        assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+        assert_eq!(report.part.as_deref(), Some("all but repeated copies (cow copy)"));
+        // An exporter that lists the copy first: the place keeping the second copy has the mark.
+        let file = obj_text(&[("body", &a), ("cow copy", &copy), ("cow", &b)]);
+        let report = extract_file("copy-first.obj", &file, &opts).unwrap();
         assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
         assert_eq!(report.part.as_deref(), Some("all but repeated copies (cow copy)"));
         // Without the copy the whole is the model, and no such place is read.

@@ -5,7 +5,7 @@
 import { MeshmarkError } from '../errors.js';
 import type { MeshFile } from '../mesh-file.js';
 import type { ExtractReport } from '../reports.js';
-import { readScene } from '../three-scene.js';
+import { readScene, type ScenePart } from '../three-scene.js';
 import {
   check3ds,
   checkDeclaredCounts,
@@ -80,13 +80,18 @@ export function foreignFormat(name: string, bytes: Uint8Array): ForeignFormat | 
   return null;
 }
 
-/** A foreign file read: the mesh as a binary PLY the core reads, and what was left out. */
+/** A foreign file read: the mesh as a file the core reads, and what was left out. */
 export interface ForeignMesh {
-  /** `<name>.ply`: every mesh of the file in world space, each shared geometry once. */
+  /**
+   * Every mesh of the file in world space (a geometry several meshes show, once per mesh up to
+   * four times): `<name>.ply` (binary, doubles) for one mesh, `<name>.obj` with an object per
+   * mesh for several, so the core reads each on its own as well (a model found among others)
+   * and tells which copy of an instanced geometry the mark was made on.
+   */
   file: MeshFile;
   /** The format the file came in. */
   format: ForeignFormat;
-  /** Meshes read (each shared geometry once). */
+  /** Meshes read (a shared geometry once per mesh, up to four times). */
   meshes: number;
   /** What the loader dropped or warned about (textures, unsupported features), deduplicated. */
   notes: string[];
@@ -310,9 +315,38 @@ function toPly(positions: Float64Array, indices: Uint32Array): Uint8Array {
 }
 
 /**
+ * OBJ text with one object per part (`o` and the part's name, made unique, so no two parts join),
+ * coordinates written as the shortest decimal that reads back as the same double: exact, like
+ * the PLY, and with the parts the core reads on its own.
+ */
+function toObj(positions: Float64Array, indices: Uint32Array, parts: ScenePart[]): Uint8Array {
+  const lines: string[] = ['# written by meshmark from a foreign format'];
+  for (let i = 0; i < positions.length; i += 3) {
+    lines.push(`v ${positions[i]} ${positions[i + 1]} ${positions[i + 2]}`);
+  }
+  const taken = new Set<string>();
+  let face = 0;
+  parts.forEach((part, k) => {
+    const base = part.name.replace(/\s+/g, ' ').trim() || `mesh ${k}`;
+    let name = base;
+    for (let n = 2; taken.has(name); n++) name = `${base} (${n})`;
+    taken.add(name);
+    lines.push(`o ${name}`);
+    // Faces come part after part, each using only its part's vertices.
+    const next = parts[k + 1]?.first ?? Infinity;
+    for (; face < indices.length && indices[face]! < next; face += 3) {
+      lines.push(`f ${indices[face]! + 1} ${indices[face + 1]! + 1} ${indices[face + 2]! + 1}`);
+    }
+  });
+  lines.push('');
+  return new TextEncoder().encode(lines.join('\n'));
+}
+
+/**
  * Reads a file in one of the {@link ForeignFormat}s with three.js's loader for it, every mesh in
- * world space (a geometry several meshes share joins once, where its first mesh puts it, like
- * the core's glTF reader), into a binary PLY the core reads. Throws a `PARSE` (or `NO_FACES`)
+ * world space (a geometry several meshes share once per mesh, up to four times: the file is
+ * only read, so every copy can be its own object), into a file the core reads: a binary PLY, or
+ * an OBJ with an object per mesh when there are several. Throws a `PARSE` (or `NO_FACES`)
  * {@link MeshmarkError} for a broken or hostile file; the message does not name the file.
  *
  * @example
@@ -346,7 +380,7 @@ export async function readForeign(input: MeshFile): Promise<ForeignMesh> {
           : String(e);
     throw new MeshmarkError('PARSE', `not a valid ${format} file: ${why.slice(0, 300)}`);
   }
-  const { positions, indices, parts } = readScene(format, root);
+  const { positions, indices, parts } = readScene(format, root, true);
   for (let i = 0; i < positions.length; i++) {
     if (!Number.isFinite(positions[i])) {
       throw new MeshmarkError(
@@ -365,7 +399,10 @@ export async function readForeign(input: MeshFile): Promise<ForeignMesh> {
   }
   const stem = input.name.replace(/\.[^./\\]*$/, '');
   return {
-    file: { name: `${stem}.ply`, bytes: toPly(positions, indices) },
+    file:
+      parts.length < 2
+        ? { name: `${stem}.ply`, bytes: toPly(positions, indices) }
+        : { name: `${stem}.obj`, bytes: toObj(positions, indices, parts) },
     format,
     meshes: parts.length,
     notes: [...notes],
