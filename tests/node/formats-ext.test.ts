@@ -39,16 +39,13 @@ const bytesOf = (file: string): Uint8Array => new Uint8Array(readFileSync(join(D
  * Exports a blind read must find the message in exactly: every Duck and Spot export (assimp's 3DS
  * joins vertices that share a position, which the core welds anyway), and the truck's exports
  * that keep its meshes apart. Its wheel mesh is one geometry shown twice in the GLB, which the
- * core reads once, where its first instance puts it; USD, COLLADA and AMF write both copies out
- * and Blender's FBX keeps the instance, with the other axle's first, and the reader tries the
- * file without each copy in turn. assimp's FBX and 3DS join the truck into one mesh, and the core
- * reads 3MF components as one mesh, so nothing tells the copies apart there. Every informed read
- * finds the message exactly.
+ * core reads once, where its first instance puts it; USD, COLLADA, AMF and 3MF write both copies
+ * out and Blender's FBX keeps the instance, with the other axle's first, and the reader tries the
+ * file without each copy in turn. assimp's FBX and 3DS join the truck into one mesh, so nothing
+ * tells the copies apart there. Every informed read finds the message exactly.
  */
 const blindExact = (file: string): boolean =>
-  !['truck.marked.assimp.3ds', 'truck.marked.assimp.ascii.fbx', 'truck.marked.lib3mf.3mf'].includes(
-    file,
-  );
+  !['truck.marked.assimp.3ds', 'truck.marked.assimp.ascii.fbx'].includes(file);
 
 const table: string[] = [];
 afterAll(() => {

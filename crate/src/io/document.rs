@@ -111,28 +111,31 @@ impl Document {
         self.kind
     }
 
-    /// The file's named parts (OBJ objects and groups, glTF meshes) when it has two or more;
-    /// empty otherwise and for the other formats.
+    /// The file's named parts (OBJ objects and groups, glTF meshes, 3MF mesh objects) when it has
+    /// two or more; empty otherwise and for the other formats.
     pub fn parts(&self) -> &[super::common::Part] {
         match &self.inner {
             Inner::Obj(d) => &d.parts,
             Inner::Gltf(d) => &d.parts,
+            Inner::ThreeMf(d) => &d.parts,
             _ => &[],
         }
     }
 
-    /// The mesh again with every glTF mesh the scene shows more than once placed by another of
-    /// its instances (see [`gltf::GltfDoc::other_placements`]), each with a name; empty for other
-    /// formats and for glTF files without instancing.
+    /// The mesh again with every glTF mesh the scene shows more than once (every 3MF object the
+    /// build uses more than once) placed by another of its instances (see
+    /// [`gltf::GltfDoc::other_placements`], [`threemf::ThreeMfDoc::other_placements`]), each with
+    /// a name; empty for other formats and for files without instancing.
     pub fn other_placements(&self) -> Vec<(String, RawMesh)> {
-        match &self.inner {
-            Inner::Gltf(d) => d
-                .other_placements(&self.mesh)
-                .into_iter()
-                .map(|(name, positions)| (name, RawMesh { positions, triangles: self.mesh.triangles.clone() }))
-                .collect(),
+        let moved = match &self.inner {
+            Inner::Gltf(d) => d.other_placements(&self.mesh),
+            Inner::ThreeMf(d) => d.other_placements(&self.mesh),
             _ => Vec::new(),
-        }
+        };
+        moved
+            .into_iter()
+            .map(|(name, positions)| (name, RawMesh { positions, triangles: self.mesh.triangles.clone() }))
+            .collect()
     }
 
     /// The mesh as the file lists it.

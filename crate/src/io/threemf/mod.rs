@@ -135,7 +135,14 @@ struct Placed {
     inverse: Affine,
     spans: Vec<[Span; 3]>,
     local: Vec<[f64; 3]>,
+    /// The object's name (its `name` attribute is not read: `object <id>`) and the transforms
+    /// of its other uses, in build order (for [`ThreeMfDoc::other_placements`]).
+    name: String,
+    others: Vec<Affine>,
 }
+
+/// Most other uses of an object [`ThreeMfDoc::other_placements`] tries: each is a whole read more.
+const OTHER_PLACEMENTS: usize = 3;
 
 /// What a write needs: the package, its directory, the model part inflated and where each raw
 /// vertex's coordinates are in it.
@@ -147,9 +154,34 @@ pub struct ThreeMfDoc {
     model: Vec<u8>,
     placed: Vec<Placed>,
     unit: String,
+    /// Its mesh objects, when it has two or more.
+    pub(crate) parts: Vec<crate::io::common::Part>,
 }
 
 impl ThreeMfDoc {
+    /// The raw positions again with every mesh object used more than once placed by its use
+    /// `j + 1` instead of its first (where it has that many), for `j` = 1, 2, 3, with a name for
+    /// each; empty when no object is used twice. An object joins the mesh where its first use
+    /// puts it, and a tool that writes the build in another order (lib3mf's components list the
+    /// truck's other axle first) makes another use the first.
+    pub fn other_placements(&self, raw: &RawMesh) -> Vec<(String, Vec<[f64; 3]>)> {
+        let most = self.placed.iter().map(|p| p.others.len()).max().unwrap_or(0);
+        (0..most)
+            .filter_map(|j| {
+                let mut positions = raw.positions.clone();
+                let mut names: Vec<&str> = Vec::new();
+                for p in self.placed.iter().filter(|p| p.others.len() > j) {
+                    for (w, l) in positions[p.first..p.first + p.count].iter_mut().zip(&p.local) {
+                        *w = p.others[j].apply(l);
+                    }
+                    names.push(&p.name);
+                }
+                let finite = positions.iter().all(|p| p.iter().all(|c| c.is_finite()));
+                finite.then(|| (format!("{} at use {}", names.join(", "), j + 2), positions))
+            })
+            .collect()
+    }
+
     /// The model's `unit` attribute (`millimeter` when absent), kept as it is on a write.
     pub fn unit(&self) -> &str {
         &self.unit
@@ -417,6 +449,12 @@ pub fn write_new(mesh: &RawMesh) -> Vec<u8> {
         let _ = writeln!(m, "     <triangle v1=\"{}\" v2=\"{}\" v3=\"{}\"/>", t[0], t[1], t[2]);
     }
     m.push_str("    </triangles>\n   </mesh>\n  </object>\n </resources>\n <build>\n  <item objectid=\"1\"/>\n </build>\n</model>\n");
+    package(m.as_bytes())
+}
+
+/// A new package around the model part `model`: the content types, the relationship naming
+/// `3D/3dmodel.model`, and the part.
+fn package(model: &[u8]) -> Vec<u8> {
     let types = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Types xmlns=\"http://schemas.openxmlformats.org/package/2006/content-types\">\
 <Default Extension=\"rels\" ContentType=\"application/vnd.openxmlformats-package.relationships+xml\"/>\
 <Default Extension=\"model\" ContentType=\"application/vnd.ms-package.3dmanufacturing-3dmodel+xml\"/></Types>\n";
@@ -427,7 +465,7 @@ pub fn write_new(mesh: &RawMesh) -> Vec<u8> {
     zip::write_new(&[
         ("[Content_Types].xml", types.as_bytes()),
         ("_rels/.rels", rels.as_bytes()),
-        ("3D/3dmodel.model", m.as_bytes()),
+        ("3D/3dmodel.model", model),
     ])
 }
 
@@ -445,7 +483,8 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ThreeMfDoc)> {
     }
     // Expand build items through components, depth first; each mesh object's first use places it.
     let index = |id: u64| model.objects.iter().position(|(o, _)| *o == id);
-    let mut first_use: Vec<Option<Affine>> = vec![None; model.objects.len()];
+    // Every use of each mesh object, the first placing it, the next few kept for other readings.
+    let mut uses: Vec<Vec<Affine>> = vec![Vec::new(); model.objects.len()];
     let mut expanded = 0usize;
     for &(id, tr) in &model.items {
         let root = index(id).ok_or_else(|| err(format!("a build item names object {id}, which does not exist")))?;
@@ -458,8 +497,8 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ThreeMfDoc)> {
             }
             match &model.objects[o].1 {
                 Object::Mesh { .. } => {
-                    if first_use[o].is_none() {
-                        first_use[o] = Some(world);
+                    if uses[o].len() <= OTHER_PLACEMENTS && !uses[o].contains(&world) {
+                        uses[o].push(world);
                     }
                 }
                 Object::Components(list) => {
@@ -486,8 +525,9 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ThreeMfDoc)> {
     let mut positions = Vec::new();
     let mut triangles = Vec::new();
     let mut placed = Vec::new();
+    let mut starts: Vec<(String, usize)> = Vec::new();
     for (o, (id, obj)) in model.objects.into_iter().enumerate() {
-        let (Some(world), Object::Mesh { spans, local, triangles: tris }) = (first_use[o], obj) else { continue };
+        let (Some(&world), Object::Mesh { spans, local, triangles: tris }) = (uses[o].first(), obj) else { continue };
         let inverse = world
             .inverse()
             .ok_or_else(|| err(format!("object {id} is placed by a transform that flattens it (singular)")))?;
@@ -502,12 +542,17 @@ pub fn read(bytes: &[u8]) -> Result<(RawMesh, ThreeMfDoc)> {
             }
             positions.push(w);
         }
+        let name = format!("object {id}");
+        starts.push((name.clone(), triangles.len()));
         triangles.extend(tris.iter().map(|t| t.map(|i| i + first as u32)));
-        placed.push(Placed { first, count: local.len(), inverse, spans, local });
+        let others = uses[o][1..].to_vec();
+        placed.push(Placed { first, count: local.len(), inverse, spans, local, name, others });
     }
     if triangles.is_empty() {
         return Err(MeshmarkError::NoFaces);
     }
-    let doc = ThreeMfDoc { bytes: bytes.to_vec(), archive, model_entry, model: model_bytes, placed, unit: model.unit };
+    let parts = crate::io::common::parts_from_starts(&starts, triangles.len());
+    let doc =
+        ThreeMfDoc { bytes: bytes.to_vec(), archive, model_entry, model: model_bytes, placed, unit: model.unit, parts };
     Ok((RawMesh { positions, triangles }, doc))
 }

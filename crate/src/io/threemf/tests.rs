@@ -232,3 +232,30 @@ fn a_new_package_reads_back() {
     assert_eq!(back.triangles, mesh.triangles);
     assert_eq!(doc.unit(), "millimeter");
 }
+
+#[test]
+fn an_object_used_twice_joins_once_and_offers_its_other_use() {
+    // Object 1 (a triangle pair) is used by two components of object 2, 10 mm apart, and object 3
+    // (one triangle) by the build directly: two parts, and one other placement of object 1.
+    let model = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+<model unit=\"millimeter\" xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\"><resources>\
+<object id=\"1\" type=\"model\"><mesh><vertices><vertex x=\"0\" y=\"0\" z=\"0\"/><vertex x=\"1\" y=\"0\" z=\"0\"/>\
+<vertex x=\"0\" y=\"1\" z=\"0\"/><vertex x=\"1\" y=\"1\" z=\"0\"/></vertices><triangles><triangle v1=\"0\" v2=\"1\" v3=\"2\"/>\
+<triangle v1=\"1\" v2=\"3\" v3=\"2\"/></triangles></mesh></object>\
+<object id=\"3\" type=\"model\"><mesh><vertices><vertex x=\"0\" y=\"0\" z=\"5\"/><vertex x=\"1\" y=\"0\" z=\"5\"/>\
+<vertex x=\"0\" y=\"1\" z=\"5\"/></vertices><triangles><triangle v1=\"0\" v2=\"1\" v3=\"2\"/></triangles></mesh></object>\
+<object id=\"2\" type=\"model\"><components><component objectid=\"1\" transform=\"1 0 0 0 1 0 0 0 1 10 0 0\"/>\
+<component objectid=\"1\" transform=\"1 0 0 0 1 0 0 0 1 20 0 0\"/></components></object></resources>\
+<build><item objectid=\"2\"/><item objectid=\"3\"/></build></model>\n";
+    let (mesh, doc) = read(&package(model.as_bytes())).unwrap();
+    assert_eq!((mesh.positions.len(), mesh.triangles.len()), (7, 3), "object 1 joins once");
+    assert_eq!(mesh.positions[0], [10.0, 0.0, 0.0], "placed by its first use");
+    let parts: Vec<&str> = doc.parts.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(parts, ["object 1", "object 3"]);
+    let others = doc.other_placements(&mesh);
+    assert_eq!(others.len(), 1);
+    assert_eq!(others[0].0, "object 1 at use 2");
+    assert_eq!(others[0].1[0], [20.0, 0.0, 0.0]);
+    assert_eq!(others[0].1[3], [21.0, 1.0, 0.0]);
+    assert_eq!(others[0].1[4..], mesh.positions[4..], "object 3 stays");
+}
