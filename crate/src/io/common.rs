@@ -427,3 +427,30 @@ pub fn parts_from_starts(starts: &[(String, usize)], total: usize) -> Vec<Part> 
     }
     parts
 }
+
+/// Most other placements of a mesh a file shows more than once that a reader offers (the
+/// glTF and 3MF `other_placements`): each is a whole read more.
+pub const OTHER_PLACEMENTS: usize = 3;
+
+/// `positions` with the vertices of some instanced meshes put where another of their instances
+/// puts them, named `<their names, each once> at <label>`: each move is `(name, first vertex,
+/// the new positions from it on)`. `None` when a moved position is not finite (a reader places
+/// nothing it cannot compute).
+pub fn placed_again<'a>(
+    positions: &[[f64; 3]],
+    label: &str,
+    moves: impl IntoIterator<Item = (&'a str, usize, Vec<[f64; 3]>)>,
+) -> Option<(String, Vec<[f64; 3]>)> {
+    let mut out = positions.to_vec();
+    let mut names: Vec<&str> = Vec::new();
+    for (name, first, moved) in moves {
+        if !moved.iter().all(|p| p.iter().all(|c| c.is_finite())) {
+            return None;
+        }
+        out[first..first + moved.len()].copy_from_slice(&moved);
+        if !names.contains(&name) {
+            names.push(name);
+        }
+    }
+    Some((format!("{} at {label}", names.join(", ")), out))
+}

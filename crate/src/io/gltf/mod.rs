@@ -14,7 +14,7 @@ mod schema;
 mod tests;
 
 use crate::error::{MeshmarkError, Result};
-use crate::io::common::{write_f64, write_int, Span};
+use crate::io::common::{placed_again, write_f64, write_int, Span, OTHER_PLACEMENTS};
 use crate::mesh::RawMesh;
 use accessor::{Comp, Layout};
 use container::{BufferData, Source};
@@ -53,8 +53,8 @@ struct Target {
     /// Spans of the `min` and `max` numbers in the JSON text (absent when the file has none).
     min: Vec<Span>,
     max: Vec<Span>,
-    /// The name of the mesh that first showed it, and the world matrices of its other
-    /// instances, in traversal order (for [`GltfDoc::other_placements`]).
+    /// The name of the mesh that first showed it, and the world matrices of its next few other
+    /// instances ([`OTHER_PLACEMENTS`]), in traversal order (for [`GltfDoc::other_placements`]).
     mesh_name: String,
     others: Vec<scene::Mat4>,
 }
@@ -199,7 +199,11 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
             // Another instance of a primitive already read: kept as a place it could have been
             // read at, for tools that reorder the nodes.
             if let Some(t) = by_accessor.get(&p.position).map(|&t| &mut targets[t]) {
-                if p.world != t.world && !t.others.contains(&p.world) && scene::inverse_linear(&p.world).is_some() {
+                if t.others.len() < OTHER_PLACEMENTS
+                    && p.world != t.world
+                    && !t.others.contains(&p.world)
+                    && scene::inverse_linear(&p.world).is_some()
+                {
                     t.others.push(p.world);
                 }
             }
@@ -330,9 +334,6 @@ pub fn read(bytes: &[u8], binary: bool, siblings: &[(String, Vec<u8>)]) -> Resul
 fn mesh_name(root: &schema::Root, m: usize) -> String {
     root.meshes[m].name.clone().filter(|n| !n.is_empty()).unwrap_or_else(|| format!("mesh {m}"))
 }
-
-/// Most other placements [`GltfDoc::other_placements`] gives: each one is a whole read more.
-const OTHER_PLACEMENTS: usize = 3;
 
 /// A write changes POSITION bytes, so those bytes must belong to one POSITION element and to
 /// nothing else that is read (indices, sparse indices): else the written file would read back
@@ -584,21 +585,15 @@ impl GltfDoc {
     /// puts it, and a tool that reorders the nodes (Blender's export sorts them) makes another
     /// instance the first: the file read with that placement is the model as it was marked.
     pub fn other_placements(&self, raw: &RawMesh) -> Vec<(String, Vec<[f64; 3]>)> {
-        let most = self.targets.iter().map(|t| t.others.len()).max().unwrap_or(0).min(OTHER_PLACEMENTS);
+        let most = self.targets.iter().map(|t| t.others.len()).max().unwrap_or(0);
         (0..most)
             .filter_map(|j| {
-                let mut positions = raw.positions.clone();
-                let mut names: Vec<&str> = Vec::new();
-                for t in self.targets.iter().filter(|t| t.others.len() > j) {
-                    for (i, p) in positions[t.first..t.first + t.layout.count].iter_mut().enumerate() {
-                        *p = scene::apply(&t.others[j], t.layout.vec3(&self.buffers, i));
-                    }
-                    if !names.contains(&t.mesh_name.as_str()) {
-                        names.push(&t.mesh_name);
-                    }
-                }
-                let finite = positions.iter().all(|p| p.iter().all(|c| c.is_finite()));
-                finite.then(|| (format!("{} at instance {}", names.join(", "), j + 2), positions))
+                let moves = self.targets.iter().filter(|t| t.others.len() > j).map(|t| {
+                    let moved =
+                        (0..t.layout.count).map(|i| scene::apply(&t.others[j], t.layout.vec3(&self.buffers, i)));
+                    (t.mesh_name.as_str(), t.first, moved.collect())
+                });
+                placed_again(&raw.positions, &format!("instance {}", j + 2), moves)
             })
             .collect()
     }

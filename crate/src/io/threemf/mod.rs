@@ -4,7 +4,7 @@
 //! package back with only vertex coordinates of the model part changed, that one ZIP entry
 //! re-deflated and every other entry, attribute and the unit kept byte for byte.
 
-use super::common::{apply_edits, plain_err, push_vertex_edits, Edit, NumText, Span};
+use super::common::{apply_edits, placed_again, plain_err, push_vertex_edits, Edit, NumText, Span, OTHER_PLACEMENTS};
 use crate::error::MeshmarkError;
 use crate::mesh::RawMesh;
 use xml::{Event, Reader};
@@ -141,9 +141,6 @@ struct Placed {
     others: Vec<Affine>,
 }
 
-/// Most other uses of an object [`ThreeMfDoc::other_placements`] tries: each is a whole read more.
-const OTHER_PLACEMENTS: usize = 3;
-
 /// What a write needs: the package, its directory, the model part inflated and where each raw
 /// vertex's coordinates are in it.
 #[derive(Debug, Clone)]
@@ -168,16 +165,12 @@ impl ThreeMfDoc {
         let most = self.placed.iter().map(|p| p.others.len()).max().unwrap_or(0);
         (0..most)
             .filter_map(|j| {
-                let mut positions = raw.positions.clone();
-                let mut names: Vec<&str> = Vec::new();
-                for p in self.placed.iter().filter(|p| p.others.len() > j) {
-                    for (w, l) in positions[p.first..p.first + p.count].iter_mut().zip(&p.local) {
-                        *w = p.others[j].apply(l);
-                    }
-                    names.push(&p.name);
-                }
-                let finite = positions.iter().all(|p| p.iter().all(|c| c.is_finite()));
-                finite.then(|| (format!("{} at use {}", names.join(", "), j + 2), positions))
+                let moves = self
+                    .placed
+                    .iter()
+                    .filter(|p| p.others.len() > j)
+                    .map(|p| (p.name.as_str(), p.first, p.local.iter().map(|l| p.others[j].apply(l)).collect()));
+                placed_again(&raw.positions, &format!("use {}", j + 2), moves)
             })
             .collect()
     }
