@@ -120,3 +120,53 @@ fn nothing_to_resample_from_is_all_erasures() {
     assert!(resample(&w.positions, &w.triangles, &normals[1..], &w.positions, &w.triangles, &opts).is_err());
     assert!(resample(&w.positions, &w.triangles, &normals, &w.positions[..10], &w.triangles, &opts).is_err());
 }
+
+#[test]
+fn a_simplification_that_keeps_vertices_is_read_at_them() {
+    for name in ["spot.obj", "cow.obj", "fandisk.obj"] {
+        let w = welded(name);
+        let diag = w.bbox_diagonal();
+        let normals = w.vertex_normals();
+        // A mark-sized displacement along the normals, then a tool's simplification.
+        let offset = |i: usize| 1e-4 * diag * ((i as f64) * 0.37).sin();
+        let mut marked = as_raw(&w);
+        for (i, p) in marked.positions.iter_mut().enumerate() {
+            *p = [0, 1, 2].map(|k| p[k] + offset(i) * normals[i][k]);
+        }
+        let simplified = collapse_onto_kept(&marked, 4);
+        let kept = simplified.positions.len();
+        assert!(kept < w.positions.len() * 7 / 10, "{name}: {kept} of {} kept", w.positions.len());
+        let r = run(&w, &simplified);
+        let at_vertices = r.sources.iter().filter(|&&s| s == Source::Vertex).count();
+        assert_eq!(at_vertices, kept, "{name}: every kept vertex is read where it is");
+        assert_eq!(r.erasures, w.positions.len() - kept, "{name}: the rest are erasures");
+        for i in (0..w.positions.len()).filter(|&i| r.found[i]) {
+            assert!((r.normal_offsets[i] - offset(i)).abs() <= 1e-9 * diag, "{name} vertex {i}");
+        }
+    }
+}
+
+#[test]
+fn a_simplification_that_places_vertices_is_resampled_on_its_surface() {
+    let w = welded("spot.obj");
+    let simplified = attack::simplify::simplify_share(&as_raw(&w), 50.0).unwrap();
+    let r = run(&w, &simplified);
+    assert!(r.sources.iter().all(|&s| s != Source::Vertex));
+    assert!(r.erasures < w.positions.len() / 20, "{} erasures", r.erasures);
+}
+
+#[test]
+fn a_mark_reads_against_the_original_after_a_simplification_that_keeps_vertices() {
+    use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+    let original = load("Duck.glb");
+    let (key, message) = ("kept vertices".to_string(), "hex:5eed0fd0c0ffee11".to_string());
+    let opts = EmbedOptions { key: key.clone(), message: message.clone(), ..Default::default() };
+    let (positions, _) = embed_mesh(&original, &opts).unwrap();
+    let marked = meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() };
+    let simplified = collapse_onto_kept(&marked, 4);
+    let before = WeldedMesh::weld(&original).unwrap().positions.len();
+    assert!(simplified.positions.len() * 2 < before, "{} of {before} vertices kept", simplified.positions.len());
+    let read = ExtractOptions { key, message: Some(message), ..Default::default() };
+    let report = extract_mesh(&simplified, Some(&original), &read).unwrap();
+    assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
+}

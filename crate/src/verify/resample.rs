@@ -2,9 +2,11 @@
 //! suspect surface point along the original vertex normal (or, failing that, the nearest one when
 //! it is close), found with a BVH over the suspect. Vertices with no suspect surface near them are
 //! erasures, so the original's own partition and bases apply to any remeshed or cropped suspect.
+//! A suspect simplified by a tool that keeps the positions of the vertices it keeps is read at
+//! those vertices instead (`keep_kept_vertices`).
 
 use crate::error::{MeshmarkError, Result};
-use crate::mesh::spatial::{spatial_order, TriangleBvh};
+use crate::mesh::spatial::{spatial_order, KdTree, TriangleBvh};
 use crate::mesh::{bbox_diagonal, RawMesh, WeldedMesh};
 use crate::numeric::similarity::Similarity;
 use crate::numeric::vec3::{cross, dot, norm, sub};
@@ -36,6 +38,9 @@ pub enum Source {
     /// Nearest suspect surface point (the line missed or grazed, e.g. near a border, a sharp
     /// edge or a fold).
     Nearest,
+    /// A suspect vertex at the original vertex, in a suspect whose vertices are nearly all
+    /// original vertices (a simplification that keeps positions, as meshoptimizer's does).
+    Vertex,
     /// No suspect surface near the vertex.
     Erased,
 }
@@ -59,6 +64,26 @@ pub struct Resampled {
 /// A line hit farther than this many times the nearest surface point counts as grazing (the
 /// surface would be tilted by more than about 70° from the normal there).
 const GRAZING: f64 = 3.0;
+
+/// A suspect with at most this share of the original's vertex count may be a simplification
+/// that kept vertices where they were.
+const SIMPLIFIED: f64 = 0.95;
+
+/// A suspect vertex stands for an original vertex when it lies within this share of the
+/// vertex's shortest edge: far more than a mark or a 14-bit quantization moves it, far less than
+/// the distance to any other vertex.
+const KEPT_RADIUS: f64 = 0.25;
+
+/// The share of the suspect's distinct positions that must stand for original vertices before
+/// the suspect is read at its vertices. Measured on the marked glTF assets: 0.94–1.00 after
+/// gltfpack's `-si 0.5`; about 0.55 after Blender's decimate 0.5 (DamagedHelmet, Duck: its
+/// collapses keep an end vertex about half the time and place the rest); below 0.9 in every
+/// cell of the robustness suite's simplifier, whose untouched vertices stay (above 0.7 on Duck
+/// and the truck at 30 %), so that suite reads as before. Read at its vertices from a
+/// share of 0.4, Blender's decimated DamagedHelmet gave 0 bit errors instead of 26, but the
+/// suite lost fandisk at 70 % and the vase at 50 % (0 → 0.52, 0.56): where many kept vertices
+/// were placed anew, erasing their neighbourhoods costs more than their error.
+const KEPT_SHARE: f64 = 0.9;
 
 fn face_normal(p: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
     let [a, b, c] = t.map(|i| p[i as usize]);
@@ -205,8 +230,99 @@ pub fn resample(
             }
         }
     }
+    keep_kept_vertices(
+        &mut out,
+        original_positions,
+        original_triangles,
+        &used,
+        normals,
+        suspect_positions,
+        suspect_triangles,
+    );
     out.erasures = out.found.iter().filter(|&&f| !f).count();
     Ok(out)
+}
+
+/// Reads a suspect simplified by a tool that keeps the positions of the vertices it keeps
+/// (meshoptimizer's simplifier, behind gltfpack's `-si` and glTF-Transform's `simplify`) at
+/// those vertices. Its coarser surface lies off the original's between them by far more than the
+/// mark (the chord of every curve it cut), so the line hits there are mostly the tool's error;
+/// at a kept vertex the displacement is exactly the mark's. When at least [`KEPT_SHARE`] of the
+/// suspect's distinct positions stand for original vertices (within [`KEPT_RADIUS`] of the
+/// vertex's shortest edge) and the suspect has at most [`SIMPLIFIED`] of the original's vertex
+/// count, every original vertex with a suspect vertex is read there and every other one is an
+/// erasure. Informed bit errors on the four glTF assets after gltfpack `-si 0.5`: 23–34 before,
+/// 0 after.
+fn keep_kept_vertices(
+    out: &mut Resampled,
+    original_positions: &[[f64; 3]],
+    original_triangles: &[[u32; 3]],
+    used: &[bool],
+    normals: &[[f64; 3]],
+    suspect_positions: &[[f64; 3]],
+    suspect_triangles: &[[u32; 3]],
+) {
+    let originals = used.iter().filter(|&&u| u).count();
+    let mut referenced = vec![false; suspect_positions.len()];
+    for t in suspect_triangles {
+        for &i in t {
+            referenced[i as usize] = true;
+        }
+    }
+    let mut distinct: Vec<[f64; 3]> =
+        suspect_positions.iter().zip(&referenced).filter(|(_, &r)| r).map(|(p, _)| *p).collect();
+    distinct.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).then(a[2].total_cmp(&b[2])));
+    distinct.dedup();
+    if distinct.is_empty() || distinct.len() as f64 > SIMPLIFIED * originals as f64 {
+        return;
+    }
+    let mut shortest = vec![f64::INFINITY; original_positions.len()];
+    for t in original_triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let l = norm(sub(original_positions[a], original_positions[b]));
+            shortest[a] = shortest[a].min(l);
+            shortest[b] = shortest[b].min(l);
+        }
+    }
+    let tree = KdTree::new(&distinct);
+    let kept: Vec<Option<usize>> = (0..original_positions.len())
+        .map(|i| {
+            let r = KEPT_RADIUS * shortest[i];
+            if used[i] && r > 0.0 {
+                tree.nearest_within(original_positions[i], r * r).map(|(j, _)| j)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut stands = vec![false; distinct.len()];
+    for &j in kept.iter().flatten() {
+        stands[j] = true;
+    }
+    if (stands.iter().filter(|&&s| s).count() as f64) < KEPT_SHARE * distinct.len() as f64 {
+        return;
+    }
+    for (i, k) in kept.iter().enumerate() {
+        if !used[i] {
+            continue;
+        }
+        match *k {
+            Some(j) => {
+                let q = distinct[j];
+                out.positions[i] = q;
+                out.normal_offsets[i] = dot(sub(q, original_positions[i]), normals[i]);
+                out.found[i] = true;
+                out.sources[i] = Source::Vertex;
+            }
+            None => {
+                out.positions[i] = original_positions[i];
+                out.normal_offsets[i] = 0.0;
+                out.found[i] = false;
+                out.sources[i] = Source::Erased;
+            }
+        }
+    }
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves

@@ -45,3 +45,60 @@ pub fn cpu_seconds() -> f64 {
         f.get(11).and_then(|v| v.parse().ok()).unwrap_or(0.0) + f.get(12).and_then(|v| v.parse().ok()).unwrap_or(0.0);
     ticks / 100.0
 }
+
+/// A simplification that keeps the positions of the vertices it keeps, as meshoptimizer's does:
+/// `rounds` passes, each collapsing the flattest two thirds of a greedy independent set of
+/// vertices (flattest first: the offset from the centroid of the neighbours, an edge collapse's
+/// error in miniature) into their nearest neighbours, and dropping the faces that become
+/// degenerate. Each pass removes about a sixth of the vertices.
+pub fn collapse_onto_kept(raw: &RawMesh, rounds: usize) -> RawMesh {
+    let mut mesh = as_raw(&WeldedMesh::weld(raw).unwrap());
+    for _ in 0..rounds {
+        let n = mesh.positions.len();
+        let p = &mesh.positions;
+        let mut nbrs = vec![Vec::new(); n];
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                if !nbrs[a].contains(&b) {
+                    nbrs[a].push(b);
+                    nbrs[b].push(a);
+                }
+            }
+        }
+        let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+        let offset = |i: usize| {
+            let m = nbrs[i].len().max(1) as f64;
+            let c: [f64; 3] = std::array::from_fn(|k| nbrs[i].iter().map(|&j| p[j][k]).sum::<f64>() / m);
+            d2(c, p[i])
+        };
+        let mut order: Vec<(f64, usize)> = (0..n).filter(|&i| !nbrs[i].is_empty()).map(|i| (offset(i), i)).collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut blocked = vec![false; n];
+        let mut chosen = Vec::new();
+        for &(_, i) in &order {
+            if !blocked[i] {
+                chosen.push(i);
+                blocked[i] = true;
+                for &j in &nbrs[i] {
+                    blocked[j] = true;
+                }
+            }
+        }
+        chosen.truncate(chosen.len() * 2 / 3);
+        let mut into = vec![u32::MAX; n];
+        for i in chosen {
+            let near = nbrs[i].iter().min_by(|&&a, &&b| d2(p[i], p[a]).total_cmp(&d2(p[i], p[b])).then(a.cmp(&b)));
+            into[i] = *near.unwrap() as u32;
+        }
+        let moved = |v: u32| if into[v as usize] == u32::MAX { v } else { into[v as usize] };
+        let triangles: Vec<[u32; 3]> = mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(moved))
+            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+            .collect();
+        mesh = as_raw(&WeldedMesh::weld(&RawMesh { positions: mesh.positions.clone(), triangles }).unwrap());
+    }
+    mesh
+}

@@ -189,29 +189,90 @@ pub fn read(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bool]) -> S
     SoftRead { z, bit_variance, carriers: used, erased_bits: per_bit.iter().filter(|&&c| c == 0).count() }
 }
 
-/// Least-squares coefficients of the carriers' harmonics fitted to the displacements of the
-/// patch's live vertices (degree-weighted, so with every vertex live this is exactly E⁻¹d), and
-/// the mean squared residual of the fit per live vertex (the patch's noise level).
+/// Huber's threshold on a patch's residuals, in robust standard deviations (1.4826 × their
+/// median absolute value): residuals beyond it count only up to it. The displacements a
+/// simplification, subdivision or crop leaves are heavy-tailed, a few vertices where the surface
+/// changed most carrying most of the error; least squares let them swing every carrier of the
+/// patch. At 2 the estimate keeps about 99 % of least squares' efficiency under Gaussian noise.
+const HUBER: f64 = 2.0;
+
+/// Rounds of Huber's pseudo-observation algorithm after the least-squares start: each clips the
+/// residuals at the threshold and fits again. The algorithm converges slowly from a start that
+/// large errors have swung (the threshold shrinks only as the fit improves): four rounds left
+/// the unit test's patch at a quarter of least squares' error and ten converge it. On the
+/// robustness suite ten read cow's smoothing 10 with 0 bit errors (four: 0.12) and the truck's
+/// crop 30 % worse (0.36 against 0.20, both found by the candidate test), the rest alike. Each
+/// round costs one more solve of the patch, small beside registration.
+const HUBER_ROUNDS: usize = 10;
+
+/// Robust coefficients of the carriers' harmonics fitted to the displacements of the patch's
+/// live vertices, and the patch's noise level: the mean squared residual per degree of freedom,
+/// unclipped, so a patch whose surface changed in places still says less than an intact one
+/// (clipped, such patches outvoted intact ones after crops). The fit is degree-weighted least
+/// squares (with every vertex live exactly E⁻¹d) made robust by Huber's algorithm (`HUBER`,
+/// `HUBER_ROUNDS`): the data are replaced by the fit plus the clipped residuals and fitted again. Nothing here depends on the keyed chips (only on
+/// which harmonics are carriers), so the p-values' independence holds.
 fn fit(basis: &crate::spectral::PatchBasis, carriers: &[Carrier], live: &[usize], disp: &[f64]) -> (Vec<f64>, f64) {
     let m = carriers.len();
-    let d_of = |i: usize| disp[basis.vertices[i] as usize];
-    let coeffs: Vec<f64> = if live.len() == basis.len() {
-        carriers
-            .iter()
-            .map(|c| {
-                let col = basis.w.col(c.k);
-                (0..basis.len()).map(|i| col[i] * basis.sqrt_degree[i] * d_of(i)).sum()
-            })
-            .collect()
-    } else {
+    let observed: Vec<f64> = live.iter().map(|&i| disp[basis.vertices[i] as usize]).collect();
+    let solver = Solver::new(basis, carriers, live);
+    let mut coeffs = solver.solve(&observed);
+    let mut fitted = vec![0.0; live.len()];
+    let mut residual = vec![0.0; live.len()];
+    let mut data = observed.clone();
+    for round in 0..=HUBER_ROUNDS {
+        for (j, &i) in live.iter().enumerate() {
+            fitted[j] =
+                carriers.iter().zip(&coeffs).map(|(c, a)| basis.w[(i, c.k)] * a).sum::<f64>() / basis.sqrt_degree[i];
+            residual[j] = observed[j] - fitted[j];
+        }
+        let mut sizes: Vec<f64> = residual.iter().map(|r| r.abs()).collect();
+        let mid = sizes.len() / 2;
+        let (_, median, _) = sizes.select_nth_unstable_by(mid, f64::total_cmp);
+        let clip = HUBER * 1.4826 * *median;
+        if round == HUBER_ROUNDS || !clip.is_finite() || clip <= 0.0 {
+            break;
+        }
+        for j in 0..live.len() {
+            data[j] = fitted[j] + residual[j].clamp(-clip, clip);
+        }
+        coeffs = solver.solve(&data);
+    }
+    let sse: f64 = residual.iter().map(|r| r * r).sum();
+    let dof = (live.len() as f64 - m as f64).max(1.0);
+    (coeffs, sse / dof)
+}
+
+/// Degree-weighted least squares onto a patch's carrier harmonics over its live vertices,
+/// factored once for the several right-hand sides of Huber's rounds.
+struct Solver<'a> {
+    basis: &'a crate::spectral::PatchBasis,
+    carriers: &'a [Carrier],
+    live: &'a [usize],
+    factor: Factor,
+}
+
+/// How a patch's least squares is solved.
+enum Factor {
+    /// Every vertex is live: the columns are orthonormal and the solve is a projection.
+    Orthonormal,
+    /// Some vertices are erased: the Cholesky factor of the ridged normal equations.
+    Ridged(faer::linalg::solvers::Llt<f64>),
+    /// The normal equations could not be factored: the patch reads as zero.
+    Singular,
+}
+
+impl<'a> Solver<'a> {
+    fn new(basis: &'a crate::spectral::PatchBasis, carriers: &'a [Carrier], live: &'a [usize]) -> Solver<'a> {
+        if live.len() == basis.len() {
+            return Solver { basis, carriers, live, factor: Factor::Orthonormal };
+        }
         // Normal equations (Eᵥᵀ D Eᵥ) a = Eᵥᵀ D d with E = D^{-1/2} W: entries are Σ w_ik w_jk.
+        let m = carriers.len();
         let mut a = Mat::<f64>::zeros(m, m);
-        let mut rhs = Mat::<f64>::zeros(m, 1);
         for &i in live {
-            let d = d_of(i) * basis.sqrt_degree[i];
             let row: Vec<f64> = carriers.iter().map(|c| basis.w[(i, c.k)]).collect();
             for r in 0..m {
-                rhs[(r, 0)] += row[r] * d;
                 for s in 0..=r {
                     a[(r, s)] += row[r] * row[s];
                 }
@@ -225,21 +286,39 @@ fn fit(basis: &crate::spectral::PatchBasis, carriers: &[Carrier], live: &[usize]
             // Ridge: harmonics the live vertices barely see are shrunk instead of blown up.
             a[(r, r)] += 0.05 * mean_diag;
         }
-        match a.llt(faer::Side::Lower) {
-            Ok(llt) => {
+        let factor = match a.llt(faer::Side::Lower) {
+            Ok(llt) => Factor::Ridged(llt),
+            Err(_) => Factor::Singular,
+        };
+        Solver { basis, carriers, live, factor }
+    }
+
+    /// The coefficients fitted to `data`, one value per live vertex.
+    fn solve(&self, data: &[f64]) -> Vec<f64> {
+        let (basis, m) = (self.basis, self.carriers.len());
+        match &self.factor {
+            Factor::Orthonormal => self
+                .carriers
+                .iter()
+                .map(|c| {
+                    let col = basis.w.col(c.k);
+                    self.live.iter().zip(data).map(|(&i, d)| col[i] * basis.sqrt_degree[i] * d).sum()
+                })
+                .collect(),
+            Factor::Ridged(llt) => {
+                let mut rhs = Mat::<f64>::zeros(m, 1);
+                for (&i, d) in self.live.iter().zip(data) {
+                    let d = d * basis.sqrt_degree[i];
+                    for (r, c) in self.carriers.iter().enumerate() {
+                        rhs[(r, 0)] += basis.w[(i, c.k)] * d;
+                    }
+                }
                 let x = llt.solve(&rhs);
                 (0..m).map(|r| x[(r, 0)]).collect()
             }
-            Err(_) => vec![0.0; m],
+            Factor::Singular => vec![0.0; m],
         }
-    };
-    let mut sse = 0.0;
-    for &i in live {
-        let model: f64 = carriers.iter().zip(&coeffs).map(|(c, a)| basis.w[(i, c.k)] / basis.sqrt_degree[i] * a).sum();
-        sse += (d_of(i) - model).powi(2);
     }
-    let dof = (live.len() as f64 - m as f64).max(1.0);
-    (coeffs, sse / dof)
 }
 
 /// Removes from the normal displacements what the original itself predicts: a small rigid
@@ -288,5 +367,75 @@ fn remove_predictable(model: &Model, normals: &[[f64; 3]], valid: &[bool], disp:
             let r = regressors(i);
             disp[i] -= (0..R).map(|p| r[p] * x[(p, 0)]).sum::<f64>();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectral::PatchBasis;
+
+    /// A patch of `n` vertices whose basis is the orthonormal cosine basis (the path graph's
+    /// harmonics), every degree 1, and `m` carriers on harmonics 1..=m.
+    fn cosine_patch(n: usize, m: usize) -> (PatchBasis, Vec<Carrier>) {
+        let w = Mat::<f64>::from_fn(n, n, |i, k| {
+            let s = if k == 0 { (1.0 / n as f64).sqrt() } else { (2.0 / n as f64).sqrt() };
+            s * (std::f64::consts::PI * (i as f64 + 0.5) * k as f64 / n as f64).cos()
+        });
+        let basis = PatchBasis {
+            vertices: (0..n as u32).collect(),
+            eigenvalues: (0..n).map(|k| k as f64 / n as f64).collect(),
+            w,
+            sqrt_degree: vec![1.0; n],
+        };
+        let carriers = (1..=m).map(|k| Carrier { k, bit: k % CODED_BITS, chip: 1.0 }).collect();
+        (basis, carriers)
+    }
+
+    /// Displacements made of known coefficients, a deterministic small noise and, at every
+    /// `spike`-th vertex, a large error such as a simplification leaves where the surface changed.
+    fn displacements(basis: &PatchBasis, truth: &[f64], spike: usize) -> Vec<f64> {
+        (0..basis.len())
+            .map(|i| {
+                let mark: f64 = truth.iter().enumerate().map(|(j, a)| a * basis.w[(i, j + 1)]).sum();
+                let noise = 0.01 * ((i as f64 * 12.9898).sin() * 43758.5453).fract();
+                let error = if spike > 0 && i % spike == 3 { 5.0 } else { 0.0 };
+                mark + noise + error
+            })
+            .collect()
+    }
+
+    fn distance(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+    }
+
+    #[test]
+    fn a_few_large_errors_do_not_swing_the_patch_fit() {
+        let (basis, carriers) = cosine_patch(300, 20);
+        let truth: Vec<f64> = (0..20).map(|k| if k % 3 == 0 { 1.0 } else { -0.5 }).collect();
+        let disp = displacements(&basis, &truth, 25);
+        let all: Vec<usize> = (0..basis.len()).collect();
+        let least_squares = Solver::new(&basis, &carriers, &all).solve(&disp);
+        let (robust, _) = fit(&basis, &carriers, &all, &disp);
+        let (ls, hub) = (distance(&least_squares, &truth), distance(&robust, &truth));
+        assert!(hub < ls / 4.0, "robust fit {hub} vs least squares {ls}");
+        // The same with erasures: a third of the vertices gone, the ridged path.
+        let live: Vec<usize> = (0..basis.len()).filter(|i| i % 3 != 0).collect();
+        let least_squares = Solver::new(&basis, &carriers, &live).solve(&disp);
+        let (robust, _) = fit(&basis, &carriers, &live, &disp);
+        let (ls, hub) = (distance(&least_squares, &truth), distance(&robust, &truth));
+        assert!(hub < ls / 4.0, "with erasures: robust fit {hub} vs least squares {ls}");
+    }
+
+    #[test]
+    fn without_large_errors_the_fit_is_least_squares() {
+        let (basis, carriers) = cosine_patch(300, 20);
+        let truth: Vec<f64> = (0..20).map(|k| (k as f64 * 0.7).sin()).collect();
+        let disp = displacements(&basis, &truth, 0);
+        let all: Vec<usize> = (0..basis.len()).collect();
+        let least_squares = Solver::new(&basis, &carriers, &all).solve(&disp);
+        let (robust, noise) = fit(&basis, &carriers, &all, &disp);
+        assert!(distance(&robust, &least_squares) < 0.01 * distance(&least_squares, &truth).max(1e-3));
+        assert!(noise < 1e-4, "noise level {noise}");
     }
 }
