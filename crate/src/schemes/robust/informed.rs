@@ -193,16 +193,19 @@ pub fn read(model: &Model, key: &Key, suspect: &[[f64; 3]], valid: &[bool]) -> S
 /// median absolute value): residuals beyond it count only up to it. The displacements a
 /// simplification, subdivision or crop leaves are heavy-tailed, a few vertices where the surface
 /// changed most carrying most of the error; least squares let them swing every carrier of the
-/// patch. At 2 the estimate keeps about 99 % of least squares' efficiency under Gaussian noise.
-const HUBER: f64 = 2.0;
+/// patch. At 2 (about 99 % of least squares' efficiency under Gaussian noise) fandisk's
+/// quantization to 9 bits lost its exact read (0 → 0.11 on the robustness suite: on its flat
+/// faces the rounding is one offset per face, which clipping bends); at 3 too; at 4 every cell
+/// that read 0 still does.
+const HUBER: f64 = 4.0;
 
 /// Rounds of Huber's pseudo-observation algorithm after the least-squares start: each clips the
 /// residuals at the threshold and fits again. The algorithm converges slowly from a start that
 /// large errors have swung (the threshold shrinks only as the fit improves): four rounds left
 /// the unit test's patch at a quarter of least squares' error and ten converge it. On the
-/// robustness suite ten read cow's smoothing 10 with 0 bit errors (four: 0.12) and the truck's
-/// crop 30 % worse (0.36 against 0.20, both found by the candidate test), the rest alike. Each
-/// round costs one more solve of the patch, small beside registration.
+/// robustness suite (at a threshold of 2) ten read cow's smoothing 10 with 0 bit errors (four:
+/// 0.12) and the truck's crop 30 % worse (0.36 against 0.20, both found by the candidate test),
+/// the rest alike. Each round costs one more solve of the patch, small beside registration.
 const HUBER_ROUNDS: usize = 10;
 
 /// Robust coefficients of the carriers' harmonics fitted to the displacements of the patch's
