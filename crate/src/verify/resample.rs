@@ -3,7 +3,7 @@
 //! it is close), found with a BVH over the suspect. Vertices with no suspect surface near them are
 //! erasures, so the original's own partition and bases apply to any remeshed or cropped suspect.
 //! A suspect simplified by a tool that keeps the positions of the vertices it keeps is read at
-//! those vertices instead (`keep_kept_vertices`).
+//! those vertices instead (`read_at_kept_vertices`).
 
 use crate::error::{MeshmarkError, Result};
 use crate::mesh::spatial::{spatial_order, KdTree, TriangleBvh};
@@ -124,16 +124,20 @@ pub fn resample(
             )));
         }
     }
-    let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
     let mut used = vec![false; n];
     let mut edge_sum = 0.0;
     let mut edge_count = 0usize;
+    // Each vertex's shortest edge, the scale at which a suspect vertex stands for it.
+    let mut shortest = vec![f64::INFINITY; n];
     for t in original_triangles {
         for k in 0..3 {
             let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
             used[a] = true;
-            edge_sum += norm(sub(original_positions[a], original_positions[b]));
+            let l = norm(sub(original_positions[a], original_positions[b]));
+            edge_sum += l;
             edge_count += 1;
+            shortest[a] = shortest[a].min(l);
+            shortest[b] = shortest[b].min(l);
         }
     }
     let referenced: Vec<[f64; 3]> = original_positions.iter().zip(&used).filter(|(_, &u)| u).map(|(p, _)| *p).collect();
@@ -154,6 +158,19 @@ pub fn resample(
         sources: vec![Source::Erased; n],
         erasures: 0,
     };
+    if read_at_kept_vertices(
+        &mut out,
+        original_positions,
+        &used,
+        &shortest,
+        normals,
+        suspect_positions,
+        suspect_triangles,
+    ) {
+        out.erasures = out.found.iter().filter(|&&f| !f).count();
+        return Ok(out);
+    }
+    let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
     if bvh.is_empty() {
         out.erasures = n;
         return Ok(out);
@@ -230,15 +247,6 @@ pub fn resample(
             }
         }
     }
-    keep_kept_vertices(
-        &mut out,
-        original_positions,
-        original_triangles,
-        &used,
-        normals,
-        suspect_positions,
-        suspect_triangles,
-    );
     out.erasures = out.found.iter().filter(|&&f| !f).count();
     Ok(out)
 }
@@ -251,17 +259,19 @@ pub fn resample(
 /// suspect's distinct positions stand for original vertices (within [`KEPT_RADIUS`] of the
 /// vertex's shortest edge) and the suspect has at most [`SIMPLIFIED`] of the original's vertex
 /// count, every original vertex with a suspect vertex is read there and every other one is an
-/// erasure. Informed bit errors on the four glTF assets after gltfpack `-si 0.5`: 23–34 before,
-/// 0 after.
-fn keep_kept_vertices(
+/// erasure, and the line search is not run at all. Informed bit errors on the four glTF assets
+/// after gltfpack `-si 0.5`: 23–34 before, 0 after. Returns whether it applied (`out`, all
+/// erasures on entry, is then complete but for its erasure count); `shortest` is each original
+/// vertex's shortest edge.
+fn read_at_kept_vertices(
     out: &mut Resampled,
     original_positions: &[[f64; 3]],
-    original_triangles: &[[u32; 3]],
     used: &[bool],
+    shortest: &[f64],
     normals: &[[f64; 3]],
     suspect_positions: &[[f64; 3]],
     suspect_triangles: &[[u32; 3]],
-) {
+) -> bool {
     let originals = used.iter().filter(|&&u| u).count();
     let mut referenced = vec![false; suspect_positions.len()];
     for t in suspect_triangles {
@@ -274,16 +284,7 @@ fn keep_kept_vertices(
     distinct.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).then(a[2].total_cmp(&b[2])));
     distinct.dedup();
     if distinct.is_empty() || distinct.len() as f64 > SIMPLIFIED * originals as f64 {
-        return;
-    }
-    let mut shortest = vec![f64::INFINITY; original_positions.len()];
-    for t in original_triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
-            let l = norm(sub(original_positions[a], original_positions[b]));
-            shortest[a] = shortest[a].min(l);
-            shortest[b] = shortest[b].min(l);
-        }
+        return false;
     }
     let tree = KdTree::new(&distinct);
     let kept: Vec<Option<usize>> = (0..original_positions.len())
@@ -301,28 +302,19 @@ fn keep_kept_vertices(
         stands[j] = true;
     }
     if (stands.iter().filter(|&&s| s).count() as f64) < KEPT_SHARE * distinct.len() as f64 {
-        return;
+        return false;
     }
-    for (i, k) in kept.iter().enumerate() {
-        if !used[i] {
-            continue;
-        }
-        match *k {
-            Some(j) => {
-                let q = distinct[j];
-                out.positions[i] = q;
-                out.normal_offsets[i] = dot(sub(q, original_positions[i]), normals[i]);
-                out.found[i] = true;
-                out.sources[i] = Source::Vertex;
-            }
-            None => {
-                out.positions[i] = original_positions[i];
-                out.normal_offsets[i] = 0.0;
-                out.found[i] = false;
-                out.sources[i] = Source::Erased;
-            }
+    // Every other vertex keeps `out`'s erasure.
+    for (i, j) in kept.iter().enumerate() {
+        if let Some(&j) = j.as_ref() {
+            let q = distinct[j];
+            out.positions[i] = q;
+            out.normal_offsets[i] = dot(sub(q, original_positions[i]), normals[i]);
+            out.found[i] = true;
+            out.sources[i] = Source::Vertex;
         }
     }
+    true
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves

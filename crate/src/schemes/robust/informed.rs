@@ -213,8 +213,9 @@ const HUBER_ROUNDS: usize = 10;
 /// unclipped, so a patch whose surface changed in places still says less than an intact one
 /// (clipped, such patches outvoted intact ones after crops). The fit is degree-weighted least
 /// squares (with every vertex live exactly E⁻¹d) made robust by Huber's algorithm (`HUBER`,
-/// `HUBER_ROUNDS`): the data are replaced by the fit plus the clipped residuals and fitted again. Nothing here depends on the keyed chips (only on
-/// which harmonics are carriers), so the p-values' independence holds.
+/// `HUBER_ROUNDS`): the data are replaced by the fit plus the clipped residuals and fitted
+/// again. Nothing here depends on the keyed chips (only on which harmonics are carriers), so the
+/// p-values' independence holds.
 fn fit(basis: &crate::spectral::PatchBasis, carriers: &[Carrier], live: &[usize], disp: &[f64]) -> (Vec<f64>, f64) {
     let m = carriers.len();
     let observed: Vec<f64> = live.iter().map(|&i| disp[basis.vertices[i] as usize]).collect();
@@ -222,18 +223,21 @@ fn fit(basis: &crate::spectral::PatchBasis, carriers: &[Carrier], live: &[usize]
     let mut coeffs = solver.solve(&observed);
     let mut fitted = vec![0.0; live.len()];
     let mut residual = vec![0.0; live.len()];
-    let mut data = observed.clone();
+    let mut data = vec![0.0; live.len()];
     for round in 0..=HUBER_ROUNDS {
         for (j, &i) in live.iter().enumerate() {
             fitted[j] =
                 carriers.iter().zip(&coeffs).map(|(c, a)| basis.w[(i, c.k)] * a).sum::<f64>() / basis.sqrt_degree[i];
             residual[j] = observed[j] - fitted[j];
         }
+        if round == HUBER_ROUNDS {
+            break;
+        }
         let mut sizes: Vec<f64> = residual.iter().map(|r| r.abs()).collect();
         let mid = sizes.len() / 2;
         let (_, median, _) = sizes.select_nth_unstable_by(mid, f64::total_cmp);
         let clip = HUBER * 1.4826 * *median;
-        if round == HUBER_ROUNDS || !clip.is_finite() || clip <= 0.0 {
+        if !clip.is_finite() || clip <= 0.0 {
             break;
         }
         for j in 0..live.len() {
