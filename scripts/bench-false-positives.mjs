@@ -10,4 +10,6 @@ runNativeBench('false_positives', [
   'fandisk.obj',
   'cow.obj',
   'teapot.obj',
+  // Identical parts: a blind read of a doubtful copy also tries the orders a turn could give.
+  'CesiumMilkTruck.glb',
 ]);

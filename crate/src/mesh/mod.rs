@@ -23,4 +23,4 @@ pub use geometry::{bbox_diagonal, centroid, face_normals, vertex_normals};
 pub use grid::Reduction;
 pub use proxy::{reduce, weld_or_reduce, weld_or_reduce_as, PROXY_VERTICES, REDUCE_ABOVE};
 pub use raw::RawMesh;
-pub use weld::{Structure, WeldedMesh, NUMBERING_DIRECTION, UNREFERENCED};
+pub use weld::{numbering_along, Structure, WeldedMesh, NUMBERING_DIRECTION, UNREFERENCED};

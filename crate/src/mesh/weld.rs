@@ -36,6 +36,25 @@ pub enum Structure {
 /// level along it.
 pub const NUMBERING_DIRECTION: [f64; 3] = [1.0, std::f64::consts::SQRT_2, 1.732_050_807_568_877_2];
 
+/// The sort key of a position numbered along `d`: its projection on `d`, then its coordinates.
+fn along(p: [f64; 3], d: [f64; 3]) -> [f64; 6] {
+    [p[0] * d[0] + p[1] * d[1] + p[2] * d[2], p[0], p[1], p[2], 0.0, 0.0]
+}
+
+/// The number each of `positions` (distinct, as a welded mesh's) would get if [`Structure::Current`]
+/// numbered along `direction` instead of [`NUMBERING_DIRECTION`]: the numbering of the copy a
+/// rotation maps `direction` to.
+pub fn numbering_along(positions: &[[f64; 3]], direction: [f64; 3]) -> Vec<u32> {
+    let mut keyed: Vec<([u64; 6], u32)> =
+        positions.iter().zip(0u32..).map(|(&p, i)| (along(p, direction).map(total_order_key), i)).collect();
+    keyed.sort_unstable();
+    let mut number = vec![0u32; positions.len()];
+    for (k, &(_, i)) in keyed.iter().enumerate() {
+        number[i as usize] = k as u32;
+    }
+    number
+}
+
 /// Side of the grid cells that order welded vertices under [`Structure::Legacy`]: about 1/1024
 /// of the bounding-box diagonal of the vertices `used`, rounded down to a power of two so that
 /// the small change a mark makes to the diagonal leaves it as it is. The grid's origin is the
@@ -106,10 +125,7 @@ impl WeldedMesh {
             .map(|&i| {
                 let p = raw.positions[i as usize];
                 let key = match structure {
-                    Structure::Current => {
-                        let d = NUMBERING_DIRECTION;
-                        [p[0] * d[0] + p[1] * d[1] + p[2] * d[2], p[0], p[1], p[2], 0.0, 0.0]
-                    }
+                    Structure::Current => along(p, NUMBERING_DIRECTION),
                     Structure::Legacy => {
                         let c = p.map(|x| (x / cell).floor());
                         [c[0], c[1], c[2], p[0], p[1], p[2]]

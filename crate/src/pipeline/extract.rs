@@ -841,6 +841,24 @@ mod part_tests {
     }
 
     #[test]
+    fn a_turned_copy_of_a_model_with_identical_parts_reads_blind() {
+        // The truck's wheels are identical parts: the welded numbering orders them by position,
+        // so a copy turned before it was welded has its patches in another order.
+        let truck = fixture("CesiumMilkTruck.glb");
+        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
+        let (positions, _) = crate::pipeline::embed_mesh(&truck, &embed).unwrap();
+        let marked = RawMesh { positions, triangles: truck.triangles.clone() };
+        let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
+        // Before the reader tried the orders a turn can give, the first of these read with 33
+        // bit errors and no mark found (the wheels' patches swapped).
+        for seed in 1..=4 {
+            let (turned, _) = crate::attack::similarity::similarity(&marked, seed);
+            let report = extract_mesh(&turned, None, &opts).unwrap();
+            assert_eq!((report.bit_errors, report.detected), (Some(0), true), "seed {seed}");
+        }
+    }
+
+    #[test]
     fn a_marked_object_beside_another_reads_blind_on_its_own() {
         let fandisk = fixture("fandisk.obj");
         let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };

@@ -205,6 +205,11 @@ impl Model {
             .as_ref()
     }
 
+    /// The patch size the mesh was partitioned at.
+    pub fn patch_size(&self) -> usize {
+        self.patch_size
+    }
+
     /// Coordinates of patch `p`'s vertices taken from `positions` (welded order).
     pub fn patch_coords(&self, p: usize, positions: &[[f64; 3]]) -> Vec<[f64; 3]> {
         self.bases[p].vertices.iter().map(|&v| positions[v as usize]).collect()

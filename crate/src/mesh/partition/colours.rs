@@ -19,7 +19,7 @@ fn mix(mut z: u64) -> u64 {
 /// degrees. Rank = position in colour order; vertices no refinement separates (true symmetries)
 /// fall back to their welded number.
 pub fn structural_rank(adj: &Adjacency) -> Vec<u32> {
-    ranks(&refined_colours(adj))
+    ranks(&refined_colours(adj), None)
 }
 
 /// The colours colour refinement settles on: a function of the graph's structure alone, so
@@ -93,14 +93,16 @@ fn hash_fixed<const N: usize, const M: usize>(start: u64, row: &[u32], colour: &
     c[..row.len().min(M)].iter().fold(start, |acc, &x| mix(acc ^ x))
 }
 
-/// Rank = position in (colour, vertex number) order.
-pub(super) fn ranks(colour: &[u64]) -> Vec<u32> {
+/// Rank = position in (colour, vertex number) order, the number `number[v]` where given, else `v`.
+pub(super) fn ranks(colour: &[u64], number: Option<&[u32]>) -> Vec<u32> {
     let n = colour.len();
-    // (colour, vertex) pairs are distinct, so an unstable sort gives the one order.
-    let mut order: Vec<(u64, u32)> = colour.iter().zip(0..n as u32).map(|(&c, v)| (c, v)).collect();
+    // (colour, number) pairs are distinct (numbers are a permutation), so an unstable sort gives
+    // the one order.
+    let mut order: Vec<(u64, u32, u32)> =
+        colour.iter().zip(0..n as u32).map(|(&c, v)| (c, number.map_or(v, |m| m[v as usize]), v)).collect();
     order.sort_unstable();
     let mut rank = vec![0u32; n];
-    for (r, &(_, v)) in order.iter().enumerate() {
+    for (r, &(_, _, v)) in order.iter().enumerate() {
         rank[v as usize] = r as u32;
     }
     rank

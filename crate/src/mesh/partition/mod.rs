@@ -10,6 +10,7 @@
 mod colours;
 mod growth;
 mod numbering;
+mod rotated;
 
 use crate::mesh::Adjacency;
 use colours::{ranks, refined_colours};
@@ -18,6 +19,7 @@ use numbering::{breadth_first, patch_major};
 use std::cmp::Reverse;
 
 pub use colours::structural_rank;
+pub use rotated::{Ties, ROTATED_DIRECTIONS};
 
 /// Patches of a mesh.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +35,26 @@ const LLOYD_ROUNDS: usize = 6;
 /// Splits the mesh into connected patches of about `target` vertices: each connected component
 /// gets `max(1, round(n / target))` patches.
 pub fn partition(adj: &Adjacency, target: usize) -> Partition {
+    partition_ranked(adj, target, &ranks(&structural_colours(adj), None))
+}
+
+/// The colours colour refinement settles on, per vertex: the part of every vertex's rank that
+/// depends on the graph alone. Vertices that share a colour are ordered by their numbers.
+pub fn structural_colours(adj: &Adjacency) -> Vec<u64> {
+    let (old_of, local) = breadth_first(adj);
+    to_old_numbers(&old_of, &refined_colours(&local))
+}
+
+/// The patches [`partition`] would give if the vertices were numbered `number` (a permutation),
+/// from the graph's [`structural_colours`]: the number only breaks ties between vertices of one
+/// colour, where a symmetry of the graph exchanges them (identical parts, mirror halves), and
+/// the welded numbering, which follows the positions, decides which of them comes first.
+pub fn partition_numbered(adj: &Adjacency, target: usize, colours: &[u64], number: &[u32]) -> Partition {
+    partition_ranked(adj, target, &ranks(colours, Some(number)))
+}
+
+/// The partition from each vertex's rank (distinct).
+fn partition_ranked(adj: &Adjacency, target: usize, rank_of_old: &[u32]) -> Partition {
     let n = adj.len();
     let target = target.max(1);
     // Everything below runs on a breadth-first renumbering, where a vertex's neighbours sit
@@ -40,7 +62,6 @@ pub fn partition(adj: &Adjacency, target: usize) -> Partition {
     // edge midpoints after the old vertices) the passes were bound by cache misses. Every
     // decision is by hop distance and rank, never by number, so the patches are the same.
     let (old_of, local) = breadth_first(adj);
-    let rank_of_old = ranks(&to_old_numbers(&old_of, &refined_colours(&local)));
     let rank: Vec<u32> = old_of.iter().map(|&old| rank_of_old[old as usize]).collect();
     let mut comps = components(&local);
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.

@@ -7,9 +7,10 @@
 
 use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH};
 use crate::mesh::centroid;
+use crate::mesh::partition::Ties;
 use crate::schemes::key::Key;
-use crate::schemes::payload::{bit, PAYLOAD_BITS};
-use crate::spectral::Model;
+use crate::schemes::payload::{bit, DETECTION_P, PAYLOAD_BITS};
+use crate::spectral::{Model, PatchBasis};
 
 /// One feature: a patch harmonic, the bit it serves and its keyed projection weight (±1).
 #[derive(Debug, Clone, Copy)]
@@ -19,14 +20,15 @@ struct Feature {
     weight: f64,
 }
 
-/// The features of each payload bit, keyed.
-fn assignment(model: &Model, key: &Key) -> Vec<Vec<Feature>> {
+/// The features of each payload bit, keyed, dealt out over the patches of `bases` in `order`
+/// (the model's own order on the embedder's side; see [`Ties::rotated_orders`] for the others).
+fn assignment(bases: &[&PatchBasis], key: &Key, order: &[usize]) -> Vec<Vec<Feature>> {
     let perm = key.permutation(PAYLOAD_BITS);
     let mut signs = key.stream("blind/weights", 0);
     let mut bits: Vec<Vec<Feature>> = vec![Vec::new(); PAYLOAD_BITS];
     let mut counter = 0usize;
-    for (p, b) in model.bases.iter().enumerate() {
-        let band = blind_band(b.len());
+    for &p in order {
+        let band = blind_band(bases[p].len());
         for k in 1..=band {
             bits[perm[counter % PAYLOAD_BITS]].push(Feature { patch: p, k, weight: signs.sign() });
             counter += 1;
@@ -93,8 +95,8 @@ fn feature_value(eigenvalues: &[f64], c: &[[f64; 3]], k: usize, how: Features) -
 }
 
 /// Whether any patch's blind band holds a repeated eigenvalue.
-fn has_repeats(model: &Model) -> bool {
-    model.bases.iter().any(|b| {
+fn has_repeats<'a>(mut bases: impl Iterator<Item = &'a PatchBasis>) -> bool {
+    bases.any(|b| {
         (1..=blind_band(b.len()).min(b.harmonics().saturating_sub(1)))
             .any(|k| eigenspace(&b.eigenvalues, k) != (k, k + 1))
     })
@@ -139,17 +141,15 @@ pub fn level_for_strength(strength: f64) -> i32 {
 
 /// Band coefficients of every patch for the given positions (welded order).
 fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
-    model
-        .bases
-        .iter()
-        .enumerate()
-        .map(|(p, b)| {
-            let band = blind_band(b.len());
-            let last =
-                if band >= 1 && band < b.eigenvalues.len() { eigenspace(&b.eigenvalues, band).1 - 1 } else { band };
-            band_coefficients(b, &model.patch_coords(p, positions), last)
-        })
-        .collect()
+    model.bases.iter().enumerate().map(|(p, b)| blind_coefficients(b, &model.patch_coords(p, positions))).collect()
+}
+
+/// The coefficients of a patch's blind band from its vertices' coordinates, to the end of the
+/// eigenspace the band ends in.
+fn blind_coefficients(b: &PatchBasis, coords: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let band = blind_band(b.len());
+    let last = if band >= 1 && band < b.eigenvalues.len() { eigenspace(&b.eigenvalues, band).1 - 1 } else { band };
+    band_coefficients(b, coords, last)
 }
 
 /// Projections of each bit's features from the patches' band coefficients, after undoing a
@@ -157,7 +157,7 @@ fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64;
 /// patch by about `exp(−t·μ_k)`, so each norm is scaled back by `exp(t·μ_k)` before projecting.
 /// `t = 0` reads the features as they are.
 fn project(
-    model: &Model,
+    bases: &[&PatchBasis],
     bits: &[Vec<Feature>],
     coeffs: &[Vec<[f64; 3]>],
     scale: f64,
@@ -169,7 +169,7 @@ fn project(
             let l = (fs.len().max(1) as f64).sqrt();
             fs.iter()
                 .map(|f| {
-                    let mu = &model.bases[f.patch].eigenvalues;
+                    let mu = &bases[f.patch].eigenvalues;
                     let grow = (t * mu[f.k]).exp();
                     f.weight * feature_value(mu, &coeffs[f.patch], f.k, how) * grow / scale
                 })
@@ -186,7 +186,7 @@ pub const UNSMOOTH: &[f64] = &[0.0, 0.15, 0.3, 0.6, 0.9, 1.2, 1.5];
 /// once per patch, V8 replaces its baseline code after the first few, where inlined into the pass
 /// over all patches it ran a large mesh's whole first pass in that code.
 #[inline(never)]
-fn band_coefficients(b: &crate::spectral::PatchBasis, coords: &[[f64; 3]], band: usize) -> Vec<[f64; 3]> {
+fn band_coefficients(b: &PatchBasis, coords: &[[f64; 3]], band: usize) -> Vec<[f64; 3]> {
     (0..=band.min(b.len().saturating_sub(1)))
         .map(|k| {
             let col = b.w.col(k);
@@ -204,7 +204,8 @@ fn band_coefficients(b: &crate::spectral::PatchBasis, coords: &[[f64; 3]], band:
 
 /// Embeds the blind layer into `positions` (welded order; modified in place) at quantizer `level`.
 pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]], level: i32) {
-    let bits = assignment(model, key);
+    let bases: Vec<&PatchBasis> = model.bases.iter().collect();
+    let bits = assignment(&bases, key, &(0..bases.len()).collect::<Vec<_>>());
     let scale = scale_of(positions);
     if scale == 0.0 {
         return;
@@ -220,11 +221,11 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     // the bases three times. The harmonics of a repeated eigenvalue share one value, which
     // moves by the mean of what their bits ask (the whole space scaled); the other features
     // of those bits take up the rest in later passes, so such meshes get more of them.
-    let passes = if has_repeats(model) { REPEATS_PASSES } else { 3 };
+    let passes = if has_repeats(model.bases.iter()) { REPEATS_PASSES } else { 3 };
     let mut coeffs = all_band_coefficients(model, positions);
     let mut moved: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
     for _ in 0..passes {
-        let u = project(model, &bits, &coeffs, scale, 0.0, Features::PerEigenspace);
+        let u = project(&bases, &bits, &coeffs, scale, 0.0, Features::PerEigenspace);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
         // Requests on repeated eigenvalues, per (patch, first harmonic, end): sum and count.
         let mut shared: std::collections::BTreeMap<(usize, usize, usize), (f64, usize)> = Default::default();
@@ -349,12 +350,56 @@ impl BlindRead {
     }
 }
 
+/// The prior weight of a mesh's own patch order where a rotated copy could have others.
+const OWN_ORDER_WEIGHT: f64 = 0.9;
+
 /// Reads the blind layer from a suspect's own positions (welded order of `model`, which must be
 /// built from the suspect itself), trying every quantizer level; returns the level whose lattice
 /// fits best, its p-value already corrected for the number of levels tried.
 pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32, f64) {
-    let bits = assignment(model, key);
+    // A copy rotated before it was welded can have its patches in another order where colour
+    // refinement leaves ties (see `Ties`): on such a mesh the model's own order is read at 0.9 of
+    // the prior and every other order it can have shares the rest (at half each, the wrong
+    // order of a noisy copy of the truck won over the right one, with 8 bits wrong instead of
+    // 4; a rotated copy pays a few nats more). Those are looked for only
+    // when the own order leaves a doubt, a bound above the detection level or a bit as near the
+    // other lattice as its own (swapped patches spoil the bits they serve): the bound of a
+    // reading stands whichever others were read.
+    let ties = Ties::of(&model.adjacency);
+    let own_weight = if ties.is_some() { OWN_ORDER_WEIGHT } else { 1.0 };
     let scale = scale_of(positions).max(1e-300);
+    let bases: Vec<&PatchBasis> = model.bases.iter().collect();
+    let coeffs = all_band_coefficients(model, positions);
+    let own: Vec<usize> = (0..bases.len()).collect();
+    let mut best = read_ordered(model, key, &bases, &coeffs, scale, &own, own_weight);
+    let default_soft = best.0.default_soft.clone();
+    let doubt = best.2 > DETECTION_P.ln() || best.0.offsets.iter().any(|&o| o >= 0.5);
+    if let Some(ties) = ties.filter(|_| doubt) {
+        let others = ties.rotated_orders(&model.mesh.positions, &model.partition, model.patch_size());
+        for order in &others {
+            let weight = (1.0 - OWN_ORDER_WEIGHT) / others.len() as f64;
+            let r = read_ordered(model, key, &bases, &coeffs, scale, order, weight);
+            if r.2 < best.2 {
+                best = r;
+            }
+        }
+    }
+    best.0.default_soft = default_soft;
+    best
+}
+
+/// [`read`] with the features dealt over the model's `bases` (with their blind `coeffs`) in
+/// `order`, a reading of prior weight `order_weight` among the orders tried.
+fn read_ordered(
+    model: &Model,
+    key: &Key,
+    bases: &[&PatchBasis],
+    coeffs: &[Vec<[f64; 3]>],
+    scale: f64,
+    order: &[usize],
+    order_weight: f64,
+) -> (BlindRead, i32, f64) {
+    let bits = assignment(bases, key, order);
     let dith = dithers(key);
     // Prior weights of the candidates (they sum to one, so the correction is a union bound): half
     // on the default strength's level and half on the rest; half on no smoothing and half on the
@@ -365,10 +410,9 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let smooth_weight = |i: usize| if i == 0 { 0.5 } else { 0.5 / (UNSMOOTH.len() - 1) as f64 };
     let mut best: Option<(BlindRead, i32, f64)> = None;
     let mut default_soft = Vec::new();
-    let coeffs = all_band_coefficients(model, positions);
     // Where an eigenvalue repeats, marks made before eigenspace features are read per harmonic
     // too, at half the prior; elsewhere the two readings are one.
-    let readings: &[(Features, f64)] = if has_repeats(model) {
+    let readings: &[(Features, f64)] = if has_repeats(order.iter().map(|&p| bases[p])) {
         &[(Features::PerEigenspace, 0.5), (Features::PerHarmonic, 0.5)]
     } else {
         &[(Features::PerEigenspace, 1.0)]
@@ -376,7 +420,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     for (ti, (how, how_weight), t) in
         readings.iter().flat_map(|r| UNSMOOTH.iter().enumerate().map(move |(ti, &t)| (ti, *r, t)))
     {
-        let u = project(model, &bits, &coeffs, scale, t, how);
+        let u = project(bases, &bits, coeffs, scale, t, how);
         for level in LEVELS {
             let delta = step(model, level);
             let mut value = 0u64;
@@ -393,7 +437,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
                 }
                 offsets.push(4.0 * d0.min(d1) / delta);
             }
-            let prior_weight = how_weight * level_weight(level) * smooth_weight(ti);
+            let prior_weight = order_weight * how_weight * level_weight(level) * smooth_weight(ti);
             let r = BlindRead {
                 payload: value,
                 offsets,
