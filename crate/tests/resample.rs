@@ -156,6 +156,38 @@ fn a_simplification_that_places_vertices_is_resampled_on_its_surface() {
 }
 
 #[test]
+fn a_simplification_that_keeps_half_its_vertices_is_also_read_at_those_alone() {
+    let w = welded("cow.obj");
+    let simplified = collapse_placing_half(&as_raw(&w), 4);
+    let r = run(&w, &simplified);
+    // The surface reading stays the first; the kept vertices alone are the second.
+    assert!(r.sources.iter().all(|&s| s != Source::Vertex));
+    let (positions, found) = r.kept_alone.expect("a second reading at the kept vertices");
+    let at_vertices = found.iter().filter(|&&f| f).count();
+    assert!(at_vertices * 2 > simplified.positions.len(), "{at_vertices} of {} read", simplified.positions.len());
+    for i in (0..w.positions.len()).filter(|&i| found[i]) {
+        assert!(simplified.positions.contains(&positions[i]), "vertex {i} is read at a suspect vertex");
+    }
+}
+
+#[test]
+fn a_mark_reads_against_the_original_after_a_simplification_that_places_half_the_vertices_it_keeps() {
+    use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+    let original = load("Duck.glb");
+    let (key, message) = ("kept vertices".to_string(), "hex:5eed0fd0c0ffee11".to_string());
+    let opts = EmbedOptions { key: key.clone(), message: message.clone(), ..Default::default() };
+    let (positions, _) = embed_mesh(&original, &opts).unwrap();
+    let marked = meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() };
+    let simplified = collapse_placing_half(&marked, 3);
+    let read = ExtractOptions { key, message: Some(message), ..Default::default() };
+    let report = extract_mesh(&simplified, Some(&original), &read).unwrap();
+    assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
+    // Chosen among two readings under each of the Duck's two structures (it has a legacy one):
+    // tracing pays for both choices.
+    assert_eq!(report.soft.as_ref().map(|s| s.structures), Some(4));
+}
+
+#[test]
 fn a_mark_reads_against_the_original_after_a_simplification_that_keeps_vertices() {
     use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
     let original = load("Duck.glb");

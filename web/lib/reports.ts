@@ -161,8 +161,10 @@ export interface SoftEvidence {
   /** Blind: the soft values at the default reading, when the decoder chose another one. */
   alternate?: number[];
   /**
-   * 2 where the read chose this reading among two structures (marks made before the weld
-   * changed are read with the legacy one too); tracing pays that factor. Absent means 1.
+   * How many readings the read chose this one among; tracing pays that factor: 2 where it
+   * chose among two structures (marks made before the weld changed are read with the legacy
+   * one too), 2 where an informed suspect was also read at the vertices a simplifier kept,
+   * 4 where both. Absent means 1.
    */
   structures?: number;
 }

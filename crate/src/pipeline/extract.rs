@@ -502,8 +502,14 @@ pub(super) enum SuspectEvidence {
     Corresponded(Vec<[f64; 3]>),
     /// Robust informed: positions resampled onto the original's vertices, which ones were found,
     /// the registration's residual (% of diagonal), overlap and erased vertices, and the
-    /// similarity it found.
-    Resampled { positions: Vec<[f64; 3]>, found: Vec<bool>, registration: (f64, f64, usize, Similarity) },
+    /// similarity it found; and where the suspect keeps part of the original's vertices, the
+    /// second reading at those alone ([`resample::Resampled::kept_alone`]).
+    Resampled {
+        positions: Vec<[f64; 3]>,
+        found: Vec<bool>,
+        registration: (f64, f64, usize, Similarity),
+        kept_alone: Option<(Vec<[f64; 3]>, Vec<bool>)>,
+    },
 }
 
 /// Does the key-independent part of an extraction (see [`PreparedSuspect`]).
@@ -545,6 +551,7 @@ fn evidence_against(scheme: &'static str, suspect: &RawMesh, mesh: &WeldedMesh) 
                 positions: resampled.positions,
                 found: resampled.found,
                 registration: (reg.rms_percent, reg.overlap, resampled.erasures, reg.transform),
+                kept_alone: resampled.kept_alone,
             }
         }
     })
@@ -567,6 +574,7 @@ fn through_grid(original: &WeldedMesh, grid: &Reduction, suspect: &RawMesh) -> R
         positions,
         found,
         registration: (reg.rms_percent, reg.overlap, erased, reg.transform),
+        kept_alone: None,
     })
 }
 
@@ -625,9 +633,15 @@ pub fn read_prepared(
 }
 
 /// A reading of one of two structures: its soft evidence says so, for tracing to pay.
-fn chosen_among_two(mut r: ExtractReport) -> ExtractReport {
+fn chosen_among_two(r: ExtractReport) -> ExtractReport {
+    among_readings(r, 2)
+}
+
+/// A reading chosen among `count` (two structures, or two resamplings of one suspect): its soft
+/// evidence says so, for tracing to pay, on top of any choice made before.
+fn among_readings(mut r: ExtractReport, count: usize) -> ExtractReport {
     if let Some(soft) = r.soft.as_mut() {
-        soft.structures = 2;
+        soft.structures = soft.structures.max(1) * count;
     }
     r
 }
@@ -641,29 +655,34 @@ fn read_evidence(
     expected: Option<u64>,
 ) -> Result<ExtractReport> {
     let key = Key::from_passphrase(&opts.key);
-    let mut registration = None;
+    let registration = None;
     let r = match (evidence, original) {
         (SuspectEvidence::Corresponded(mapped), Some(model)) => {
             classic_reading(classic::extract(model, mapped, &key, true, None), expected, "informed")
         }
-        (SuspectEvidence::Resampled { positions, found, registration: reg }, Some(model)) => {
-            registration = Some(*reg);
-            let soft = robust::informed::read(model, &key, positions, found);
-            Reading {
-                payload: soft.payload(),
-                ln_p: soft.ln_p_value(),
-                ln_p_message: expected.map(|m| soft.ln_p_value_for(m)),
-                carriers: soft.carriers,
-                erased_bits: soft.erased_bits,
-                evidence: "informed",
-                soft: Some(SoftReport {
-                    layer: "informed".into(),
-                    values: soft.normalized(),
-                    weight: 1.0,
-                    alternate: Vec::new(),
-                    structures: 1,
-                }),
-            }
+        (SuspectEvidence::Resampled { positions, found, registration: reg, kept_alone }, Some(model)) => {
+            let first = report_of(
+                informed_reading(model, &key, positions, found, expected),
+                scheme,
+                Some(*reg),
+                original,
+                expected,
+            );
+            let Some((kept_positions, kept_found)) = kept_alone else {
+                return Ok(first);
+            };
+            // Two readings of one suspect, fixed before either is read: each pays a factor of
+            // 2, and tracing pays it too.
+            let erased = kept_found.iter().filter(|&&f| !f).count();
+            let second = report_of(
+                informed_reading(model, &key, kept_positions, kept_found, expected),
+                scheme,
+                Some((reg.0, reg.1, erased, reg.3)),
+                original,
+                expected,
+            );
+            let [first, second] = [first, second].map(|r| among_readings(adjusted(r, 2, 1.0, expected), 2));
+            return Ok(if strength(&second) < strength(&first) { second } else { first });
         }
         (SuspectEvidence::Blind(model), _) => return read_blind(scheme, model, opts, expected),
         (_, None) => {
@@ -673,6 +692,32 @@ fn read_evidence(
         }
     };
     Ok(report_of(r, scheme, registration, original, expected))
+}
+
+/// The informed layer's reading of resampled `positions` (those not `found` erased).
+fn informed_reading(
+    model: &Model,
+    key: &Key,
+    positions: &[[f64; 3]],
+    found: &[bool],
+    expected: Option<u64>,
+) -> Reading {
+    let soft = robust::informed::read(model, key, positions, found);
+    Reading {
+        payload: soft.payload(),
+        ln_p: soft.ln_p_value(),
+        ln_p_message: expected.map(|m| soft.ln_p_value_for(m)),
+        carriers: soft.carriers,
+        erased_bits: soft.erased_bits,
+        evidence: "informed",
+        soft: Some(SoftReport {
+            layer: "informed".into(),
+            values: soft.normalized(),
+            weight: 1.0,
+            alternate: Vec::new(),
+            structures: 1,
+        }),
+    }
 }
 
 /// Reads a suspect's own `model` blind.

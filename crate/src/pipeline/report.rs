@@ -177,9 +177,10 @@ pub struct SoftReport {
     /// (tracing tests recipients at both and pays a factor of 2); empty otherwise.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub alternate: Vec<f64>,
-    /// How many structures the read chose this reading among: 2 where the legacy structure was
-    /// read as well (see [`read_prepared`](super::read_prepared)), and tracing pays that factor;
-    /// 1 (left out of the JSON) otherwise.
+    /// How many readings the read chose this one among, and tracing pays that factor: 2 where
+    /// the legacy structure was read as well (see [`read_prepared`](super::read_prepared)), 2
+    /// where an informed suspect was also read at its kept vertices alone, 4 where both; 1
+    /// (left out of the JSON) otherwise.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub structures: usize,
 }

@@ -59,6 +59,13 @@ pub struct Resampled {
     pub sources: Vec<Source>,
     /// Number of erasures.
     pub erasures: usize,
+    /// A second reading, where between [`KEPT_ALONE_SHARE`] and 0.9 (`KEPT_SHARE`) of the
+    /// suspect's positions stand for original vertices: the suspect read at those vertices
+    /// alone, every other original vertex erased (positions as in `positions`, then `found`). A simplifier
+    /// that keeps some vertices where they were and places the rest anew (Blender's decimate)
+    /// reads better so; one that places most of those it moves (the suite's) reads better on
+    /// its surface, and the two cannot be told apart before reading.
+    pub kept_alone: Option<(Vec<[f64; 3]>, Vec<bool>)>,
 }
 
 /// A line hit farther than this many times the nearest surface point counts as grazing (the
@@ -79,11 +86,16 @@ const KEPT_RADIUS: f64 = 0.25;
 /// gltfpack's `-si 0.5`; about 0.55 after Blender's decimate 0.5 (DamagedHelmet, Duck: its
 /// collapses keep an end vertex about half the time and place the rest); below 0.9 in every
 /// cell of the robustness suite's simplifier, whose untouched vertices stay (above 0.7 on Duck
-/// and the truck at 30 %), so that suite reads as before. Read at its vertices from a
-/// share of 0.4, Blender's decimated DamagedHelmet gave 0 bit errors instead of 26, but the
-/// suite lost fandisk at 70 % and the vase at 50 % (0 → 0.52, 0.56): where many kept vertices
-/// were placed anew, erasing their neighbourhoods costs more than their error.
+/// and the truck at 30 %). Read at its vertices alone from a share of 0.4, Blender's decimated
+/// DamagedHelmet gave 0 bit errors instead of 26, but the suite lost fandisk at 70 % and the
+/// vase at 50 % (0 → 0.52, 0.56): where many kept vertices were placed anew, erasing their
+/// neighbourhoods costs more than their error. Between [`KEPT_ALONE_SHARE`] and this share both
+/// readings are made.
 const KEPT_SHARE: f64 = 0.9;
+
+/// The share from which the reading at kept vertices alone is a second reading beside the line
+/// search (see [`Resampled::kept_alone`]): Blender's decimate 0.5 keeps about 0.55.
+pub const KEPT_ALONE_SHARE: f64 = 0.4;
 
 fn face_normal(p: &[[f64; 3]], t: [u32; 3]) -> [f64; 3] {
     let [a, b, c] = t.map(|i| p[i as usize]);
@@ -157,18 +169,24 @@ pub fn resample(
         normal_offsets: vec![0.0; n],
         sources: vec![Source::Erased; n],
         erasures: 0,
+        kept_alone: None,
     };
-    if read_at_kept_vertices(
-        &mut out,
+    let mut kept = Resampled { kept_alone: None, ..out.clone() };
+    let share = read_at_kept_vertices(
+        &mut kept,
         original_positions,
         &used,
         &shortest,
         normals,
         suspect_positions,
         suspect_triangles,
-    ) {
-        out.erasures = out.found.iter().filter(|&&f| !f).count();
-        return Ok(out);
+    );
+    if share >= KEPT_SHARE {
+        kept.erasures = kept.found.iter().filter(|&&f| !f).count();
+        return Ok(kept);
+    }
+    if share >= KEPT_ALONE_SHARE {
+        out.kept_alone = Some((kept.positions, kept.found));
     }
     let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
     if bvh.is_empty() {
@@ -255,14 +273,14 @@ pub fn resample(
 /// (meshoptimizer's simplifier, behind gltfpack's `-si` and glTF-Transform's `simplify`) at
 /// those vertices. Its coarser surface lies off the original's between them by far more than the
 /// mark (the chord of every curve it cut), so the line hits there are mostly the tool's error;
-/// at a kept vertex the displacement is exactly the mark's. When at least [`KEPT_SHARE`] of the
-/// suspect's distinct positions stand for original vertices (within [`KEPT_RADIUS`] of the
-/// vertex's shortest edge) and the suspect has at most [`SIMPLIFIED`] of the original's vertex
-/// count, every original vertex with a suspect vertex is read there and every other one is an
-/// erasure, and the line search is not run at all. Informed bit errors on the four glTF assets
-/// after gltfpack `-si 0.5`: 23–34 before, 0 after. Returns whether it applied (`out`, all
-/// erasures on entry, is then complete but for its erasure count); `shortest` is each original
-/// vertex's shortest edge.
+/// at a kept vertex the displacement is exactly the mark's. Where the suspect has at most
+/// [`SIMPLIFIED`] of the original's vertex count, every original vertex with a suspect vertex
+/// (within [`KEPT_RADIUS`] of its shortest edge, `shortest`) is read there in `out` (all
+/// erasures on entry), every other one left an erasure; returns the share of the suspect's
+/// distinct positions that stand for original vertices (0 where it has too many). From
+/// [`KEPT_SHARE`] that reading replaces the line search (informed bit errors on the four glTF
+/// assets after gltfpack `-si 0.5`: 23–34 before, 0 after); from [`KEPT_ALONE_SHARE`] it is
+/// read beside it.
 fn read_at_kept_vertices(
     out: &mut Resampled,
     original_positions: &[[f64; 3]],
@@ -271,7 +289,7 @@ fn read_at_kept_vertices(
     normals: &[[f64; 3]],
     suspect_positions: &[[f64; 3]],
     suspect_triangles: &[[u32; 3]],
-) -> bool {
+) -> f64 {
     let originals = used.iter().filter(|&&u| u).count();
     let mut referenced = vec![false; suspect_positions.len()];
     for t in suspect_triangles {
@@ -284,7 +302,7 @@ fn read_at_kept_vertices(
     distinct.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).then(a[2].total_cmp(&b[2])));
     distinct.dedup();
     if distinct.is_empty() || distinct.len() as f64 > SIMPLIFIED * originals as f64 {
-        return false;
+        return 0.0;
     }
     let tree = KdTree::new(&distinct);
     let kept: Vec<Option<usize>> = (0..original_positions.len())
@@ -301,8 +319,9 @@ fn read_at_kept_vertices(
     for &j in kept.iter().flatten() {
         stands[j] = true;
     }
-    if (stands.iter().filter(|&&s| s).count() as f64) < KEPT_SHARE * distinct.len() as f64 {
-        return false;
+    let share = stands.iter().filter(|&&s| s).count() as f64 / distinct.len() as f64;
+    if share < KEPT_ALONE_SHARE {
+        return share;
     }
     // Every other vertex keeps `out`'s erasure.
     for (i, j) in kept.iter().enumerate() {
@@ -314,7 +333,7 @@ fn read_at_kept_vertices(
             out.sources[i] = Source::Vertex;
         }
     }
-    true
+    share
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves

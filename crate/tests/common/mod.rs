@@ -52,6 +52,17 @@ pub fn cpu_seconds() -> f64 {
 /// error in miniature) into their nearest neighbours, and dropping the faces that become
 /// degenerate. Each pass removes about a sixth of the vertices.
 pub fn collapse_onto_kept(raw: &RawMesh, rounds: usize) -> RawMesh {
+    collapse(raw, rounds, false)
+}
+
+/// As [`collapse_onto_kept`], but every other collapse places the vertex it keeps at the middle
+/// of the collapsed edge, as Blender's decimate does in about half its collapses: the rest of the
+/// kept vertices stay where they were.
+pub fn collapse_placing_half(raw: &RawMesh, rounds: usize) -> RawMesh {
+    collapse(raw, rounds, true)
+}
+
+fn collapse(raw: &RawMesh, rounds: usize, place_half: bool) -> RawMesh {
     let mut mesh = as_raw(&WeldedMesh::weld(raw).unwrap());
     for _ in 0..rounds {
         let n = mesh.positions.len();
@@ -87,9 +98,16 @@ pub fn collapse_onto_kept(raw: &RawMesh, rounds: usize) -> RawMesh {
         }
         chosen.truncate(chosen.len() * 2 / 3);
         let mut into = vec![u32::MAX; n];
-        for i in chosen {
-            let near = nbrs[i].iter().min_by(|&&a, &&b| d2(p[i], p[a]).total_cmp(&d2(p[i], p[b])).then(a.cmp(&b)));
-            into[i] = *near.unwrap() as u32;
+        let mut placed = mesh.positions.clone();
+        let mut moved_already = vec![false; n];
+        for (k, i) in chosen.into_iter().enumerate() {
+            let near =
+                *nbrs[i].iter().min_by(|&&a, &&b| d2(p[i], p[a]).total_cmp(&d2(p[i], p[b])).then(a.cmp(&b))).unwrap();
+            into[i] = near as u32;
+            if place_half && k % 2 == 1 && !moved_already[near] {
+                moved_already[near] = true;
+                placed[near] = std::array::from_fn(|a| 0.5 * (p[i][a] + p[near][a]));
+            }
         }
         let moved = |v: u32| if into[v as usize] == u32::MAX { v } else { into[v as usize] };
         let triangles: Vec<[u32; 3]> = mesh
@@ -98,7 +116,7 @@ pub fn collapse_onto_kept(raw: &RawMesh, rounds: usize) -> RawMesh {
             .map(|t| t.map(moved))
             .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
             .collect();
-        mesh = as_raw(&WeldedMesh::weld(&RawMesh { positions: mesh.positions.clone(), triangles }).unwrap());
+        mesh = as_raw(&WeldedMesh::weld(&RawMesh { positions: placed, triangles }).unwrap());
     }
     mesh
 }
