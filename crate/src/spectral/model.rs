@@ -5,7 +5,7 @@
 use super::basis::{local_graph, PatchBasis};
 use super::job::PatchJob;
 use crate::error::{MeshmarkError, Result};
-use crate::mesh::partition::{partition, Partition};
+use crate::mesh::partition::{partition, Partition, Ties};
 use crate::mesh::{Adjacency, WeldedMesh};
 
 /// Default patch size, the seed's (Cayre et al. used about 500 vertices per patch).
@@ -26,6 +26,10 @@ pub struct Model {
     harmonics: Harmonics,
     /// The same mesh under the legacy structure, for reads of marks made with it.
     legacy: Option<Box<Legacy>>,
+    /// Whether colour refinement leaves ties, and the other patch orders a turned copy can
+    /// have: found the first time a read asks, and kept for the reads under other keys.
+    tied: std::sync::OnceLock<bool>,
+    turned: std::sync::OnceLock<Vec<Vec<usize>>>,
 }
 
 /// A mesh welded with [`Structure::Legacy`](crate::mesh::Structure::Legacy), decomposed the first
@@ -181,6 +185,8 @@ impl ModelPlan {
             patch_size: self.patch_size,
             harmonics: self.harmonics,
             legacy: self.legacy,
+            tied: std::sync::OnceLock::new(),
+            turned: std::sync::OnceLock::new(),
         })
     }
 }
@@ -203,6 +209,22 @@ impl Model {
         l.model
             .get_or_init(|| ModelPlan::new(l.mesh.clone(), self.patch_size, self.harmonics).finish(&mut |_, _| {}).ok())
             .as_ref()
+    }
+
+    /// Whether colour refinement leaves vertices tied, so that a turned copy can have its patches
+    /// in another order (see [`Ties`]).
+    pub fn has_ties(&self) -> bool {
+        *self.tied.get_or_init(|| Ties::of(&self.adjacency).is_some())
+    }
+
+    /// The other orders a turned copy of this mesh can have its patches in
+    /// ([`Ties::rotated_orders`]); computed once, as they do not depend on the key.
+    pub fn turned_orders(&self) -> &[Vec<usize>] {
+        self.turned.get_or_init(|| {
+            Ties::of(&self.adjacency)
+                .map(|t| t.rotated_orders(&self.mesh.positions, &self.partition, self.patch_size))
+                .unwrap_or_default()
+        })
     }
 
     /// The patch size the mesh was partitioned at.

@@ -7,7 +7,6 @@
 
 use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH};
 use crate::mesh::centroid;
-use crate::mesh::partition::Ties;
 use crate::schemes::key::Key;
 use crate::schemes::payload::{bit, DETECTION_P, PAYLOAD_BITS};
 use crate::spectral::{Model, PatchBasis};
@@ -21,7 +20,7 @@ struct Feature {
 }
 
 /// The features of each payload bit, keyed, dealt out over the patches of `bases` in `order`
-/// (the model's own order on the embedder's side; see [`Ties::rotated_orders`] for the others).
+/// (the model's own order on the embedder's side; see [`Model::turned_orders`] for the others).
 fn assignment(bases: &[&PatchBasis], key: &Key, order: &[usize]) -> Vec<Vec<Feature>> {
     let perm = key.permutation(PAYLOAD_BITS);
     let mut signs = key.stream("blind/weights", 0);
@@ -365,8 +364,8 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     // when the own order leaves a doubt, a bound above the detection level or a bit as near the
     // other lattice as its own (swapped patches spoil the bits they serve): the bound of a
     // reading stands whichever others were read.
-    let ties = Ties::of(&model.adjacency);
-    let own_weight = if ties.is_some() { OWN_ORDER_WEIGHT } else { 1.0 };
+    let tied = model.has_ties();
+    let own_weight = if tied { OWN_ORDER_WEIGHT } else { 1.0 };
     let scale = scale_of(positions).max(1e-300);
     let bases: Vec<&PatchBasis> = model.bases.iter().collect();
     let coeffs = all_band_coefficients(model, positions);
@@ -374,9 +373,9 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let mut best = read_ordered(model, key, &bases, &coeffs, scale, &own, own_weight);
     let default_soft = best.0.default_soft.clone();
     let doubt = best.2 > DETECTION_P.ln() || best.0.offsets.iter().any(|&o| o >= 0.5);
-    if let Some(ties) = ties.filter(|_| doubt) {
-        let others = ties.rotated_orders(&model.mesh.positions, &model.partition, model.patch_size());
-        for order in &others {
+    if tied && doubt {
+        let others = model.turned_orders();
+        for order in others {
             let weight = (1.0 - OWN_ORDER_WEIGHT) / others.len() as f64;
             let r = read_ordered(model, key, &bases, &coeffs, scale, order, weight);
             if r.2 < best.2 {
