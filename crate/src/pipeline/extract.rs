@@ -655,7 +655,6 @@ fn read_evidence(
     expected: Option<u64>,
 ) -> Result<ExtractReport> {
     let key = Key::from_passphrase(&opts.key);
-    let registration = None;
     let r = match (evidence, original) {
         (SuspectEvidence::Corresponded(mapped), Some(model)) => {
             classic_reading(classic::extract(model, mapped, &key, true, None), expected, "informed")
@@ -691,7 +690,7 @@ fn read_evidence(
             ))
         }
     };
-    Ok(report_of(r, scheme, registration, original, expected))
+    Ok(report_of(r, scheme, None, original, expected))
 }
 
 /// The informed layer's reading of resampled `positions` (those not `found` erased).

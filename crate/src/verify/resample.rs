@@ -61,11 +61,26 @@ pub struct Resampled {
     pub erasures: usize,
     /// A second reading, where between [`KEPT_ALONE_SHARE`] and 0.9 (`KEPT_SHARE`) of the
     /// suspect's positions stand for original vertices: the suspect read at those vertices
-    /// alone, every other original vertex erased (positions as in `positions`, then `found`). A simplifier
-    /// that keeps some vertices where they were and places the rest anew (Blender's decimate)
+    /// alone, every other original vertex erased (positions as in `positions`, then `found`).
+    /// A simplifier that keeps some vertices where they were and places the rest anew (Blender's decimate)
     /// reads better so; one that places most of those it moves (the suite's) reads better on
     /// its surface, and the two cannot be told apart before reading.
     pub kept_alone: Option<(Vec<[f64; 3]>, Vec<bool>)>,
+}
+
+impl Resampled {
+    /// Every one of `original_positions` an erasure, at its own position.
+    fn all_erased(original_positions: &[[f64; 3]]) -> Resampled {
+        let n = original_positions.len();
+        Resampled {
+            positions: original_positions.to_vec(),
+            found: vec![false; n],
+            normal_offsets: vec![0.0; n],
+            sources: vec![Source::Erased; n],
+            erasures: 0,
+            kept_alone: None,
+        }
+    }
 }
 
 /// A line hit farther than this many times the nearest surface point counts as grazing (the
@@ -163,29 +178,14 @@ pub fn resample(
     let near = 0.05 * mean_edge;
     // Below this a hit is the vertex's own copy, and no grazing check is needed.
     let tiny = 1e-12 * diag;
-    let mut out = Resampled {
-        positions: original_positions.to_vec(),
-        found: vec![false; n],
-        normal_offsets: vec![0.0; n],
-        sources: vec![Source::Erased; n],
-        erasures: 0,
-        kept_alone: None,
-    };
-    let mut kept = Resampled { kept_alone: None, ..out.clone() };
-    let share = read_at_kept_vertices(
-        &mut kept,
-        original_positions,
-        &used,
-        &shortest,
-        normals,
-        suspect_positions,
-        suspect_triangles,
-    );
-    if share >= KEPT_SHARE {
-        kept.erasures = kept.found.iter().filter(|&&f| !f).count();
-        return Ok(kept);
-    }
-    if share >= KEPT_ALONE_SHARE {
+    let mut out = Resampled::all_erased(original_positions);
+    if let Some((share, mut kept)) =
+        read_at_kept_vertices(original_positions, &used, &shortest, normals, suspect_positions, suspect_triangles)
+    {
+        if share >= KEPT_SHARE {
+            kept.erasures = kept.found.iter().filter(|&&f| !f).count();
+            return Ok(kept);
+        }
         out.kept_alone = Some((kept.positions, kept.found));
     }
     let bvh = TriangleBvh::new(suspect_positions, suspect_triangles);
@@ -274,22 +274,20 @@ pub fn resample(
 /// those vertices. Its coarser surface lies off the original's between them by far more than the
 /// mark (the chord of every curve it cut), so the line hits there are mostly the tool's error;
 /// at a kept vertex the displacement is exactly the mark's. Where the suspect has at most
-/// [`SIMPLIFIED`] of the original's vertex count, every original vertex with a suspect vertex
-/// (within [`KEPT_RADIUS`] of its shortest edge, `shortest`) is read there in `out` (all
-/// erasures on entry), every other one left an erasure; returns the share of the suspect's
-/// distinct positions that stand for original vertices (0 where it has too many). From
-/// [`KEPT_SHARE`] that reading replaces the line search (informed bit errors on the four glTF
-/// assets after gltfpack `-si 0.5`: 23–34 before, 0 after); from [`KEPT_ALONE_SHARE`] it is
-/// read beside it.
+/// [`SIMPLIFIED`] of the original's vertex count and at least [`KEPT_ALONE_SHARE`] of its
+/// distinct positions stand for original vertices (within [`KEPT_RADIUS`] of their shortest
+/// edge, `shortest`), returns that share and the reading in which every original vertex with a
+/// suspect vertex is read there and every other one is an erasure. From [`KEPT_SHARE`] that
+/// reading replaces the line search (informed bit errors on the four glTF assets after gltfpack
+/// `-si 0.5`: 23–34 before, 0 after); below, it is read beside it.
 fn read_at_kept_vertices(
-    out: &mut Resampled,
     original_positions: &[[f64; 3]],
     used: &[bool],
     shortest: &[f64],
     normals: &[[f64; 3]],
     suspect_positions: &[[f64; 3]],
     suspect_triangles: &[[u32; 3]],
-) -> f64 {
+) -> Option<(f64, Resampled)> {
     let originals = used.iter().filter(|&&u| u).count();
     let mut referenced = vec![false; suspect_positions.len()];
     for t in suspect_triangles {
@@ -302,7 +300,7 @@ fn read_at_kept_vertices(
     distinct.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).then(a[2].total_cmp(&b[2])));
     distinct.dedup();
     if distinct.is_empty() || distinct.len() as f64 > SIMPLIFIED * originals as f64 {
-        return 0.0;
+        return None;
     }
     let tree = KdTree::new(&distinct);
     let kept: Vec<Option<usize>> = (0..original_positions.len())
@@ -321,9 +319,10 @@ fn read_at_kept_vertices(
     }
     let share = stands.iter().filter(|&&s| s).count() as f64 / distinct.len() as f64;
     if share < KEPT_ALONE_SHARE {
-        return share;
+        return None;
     }
-    // Every other vertex keeps `out`'s erasure.
+    // Every other vertex stays an erasure.
+    let mut out = Resampled::all_erased(original_positions);
     for (i, j) in kept.iter().enumerate() {
         if let Some(&j) = j.as_ref() {
             let q = distinct[j];
@@ -333,7 +332,7 @@ fn read_at_kept_vertices(
             out.sources[i] = Source::Vertex;
         }
     }
-    share
+    Some((share, out))
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves

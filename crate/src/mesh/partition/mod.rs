@@ -35,7 +35,9 @@ const LLOYD_ROUNDS: usize = 6;
 /// Splits the mesh into connected patches of about `target` vertices: each connected component
 /// gets `max(1, round(n / target))` patches.
 pub fn partition(adj: &Adjacency, target: usize) -> Partition {
-    partition_ranked(adj, target, &ranks(&structural_colours(adj), None))
+    let (old_of, local) = breadth_first(adj);
+    let rank = ranks(&to_old_numbers(&old_of, &refined_colours(&local)), None);
+    partition_ranked(old_of, local, target, &rank)
 }
 
 /// The colours colour refinement settles on, per vertex: the part of every vertex's rank that
@@ -50,18 +52,19 @@ pub fn structural_colours(adj: &Adjacency) -> Vec<u64> {
 /// colour, where a symmetry of the graph exchanges them (identical parts, mirror halves), and
 /// the welded numbering, which follows the positions, decides which of them comes first.
 pub fn partition_numbered(adj: &Adjacency, target: usize, colours: &[u64], number: &[u32]) -> Partition {
-    partition_ranked(adj, target, &ranks(colours, Some(number)))
+    let (old_of, local) = breadth_first(adj);
+    partition_ranked(old_of, local, target, &ranks(colours, Some(number)))
 }
 
-/// The partition from each vertex's rank (distinct).
-fn partition_ranked(adj: &Adjacency, target: usize, rank_of_old: &[u32]) -> Partition {
-    let n = adj.len();
+/// The partition from each vertex's rank (distinct, indexed by the graph's own numbers), run on
+/// its breadth-first renumbering `local` (`old_of[new]`, from [`breadth_first`]).
+fn partition_ranked(old_of: Vec<u32>, local: Adjacency, target: usize, rank_of_old: &[u32]) -> Partition {
+    let n = local.len();
     let target = target.max(1);
     // Everything below runs on a breadth-first renumbering, where a vertex's neighbours sit
     // near it in memory: on a mesh whose numbering scatters neighbours (a subdivided one numbers
     // edge midpoints after the old vertices) the passes were bound by cache misses. Every
     // decision is by hop distance and rank, never by number, so the patches are the same.
-    let (old_of, local) = breadth_first(adj);
     let rank: Vec<u32> = old_of.iter().map(|&old| rank_of_old[old as usize]).collect();
     let mut comps = components(&local);
     // Components in an order fixed by structure: larger first, then by their best-ranked vertex.

@@ -19,15 +19,15 @@ struct Feature {
     weight: f64,
 }
 
-/// The features of each payload bit, keyed, dealt out over the patches of `bases` in `order`
-/// (the model's own order on the embedder's side; see [`Model::turned_orders`] for the others).
-fn assignment(bases: &[&PatchBasis], key: &Key, order: &[usize]) -> Vec<Vec<Feature>> {
+/// The features of each payload bit, keyed, dealt out over the model's patches in `order` (its
+/// own order on the embedder's side; see [`Model::turned_orders`] for the others).
+fn assignment(model: &Model, key: &Key, order: &[usize]) -> Vec<Vec<Feature>> {
     let perm = key.permutation(PAYLOAD_BITS);
     let mut signs = key.stream("blind/weights", 0);
     let mut bits: Vec<Vec<Feature>> = vec![Vec::new(); PAYLOAD_BITS];
     let mut counter = 0usize;
     for &p in order {
-        let band = blind_band(bases[p].len());
+        let band = blind_band(model.bases[p].len());
         for k in 1..=band {
             bits[perm[counter % PAYLOAD_BITS]].push(Feature { patch: p, k, weight: signs.sign() });
             counter += 1;
@@ -94,8 +94,8 @@ fn feature_value(eigenvalues: &[f64], c: &[[f64; 3]], k: usize, how: Features) -
 }
 
 /// Whether any patch's blind band holds a repeated eigenvalue.
-fn has_repeats<'a>(mut bases: impl Iterator<Item = &'a PatchBasis>) -> bool {
-    bases.any(|b| {
+fn has_repeats(model: &Model) -> bool {
+    model.bases.iter().any(|b| {
         (1..=blind_band(b.len()).min(b.harmonics().saturating_sub(1)))
             .any(|k| eigenspace(&b.eigenvalues, k) != (k, k + 1))
     })
@@ -140,15 +140,17 @@ pub fn level_for_strength(strength: f64) -> i32 {
 
 /// Band coefficients of every patch for the given positions (welded order).
 fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
-    model.bases.iter().enumerate().map(|(p, b)| blind_coefficients(b, &model.patch_coords(p, positions))).collect()
-}
-
-/// The coefficients of a patch's blind band from its vertices' coordinates, to the end of the
-/// eigenspace the band ends in.
-fn blind_coefficients(b: &PatchBasis, coords: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    let band = blind_band(b.len());
-    let last = if band >= 1 && band < b.eigenvalues.len() { eigenspace(&b.eigenvalues, band).1 - 1 } else { band };
-    band_coefficients(b, coords, last)
+    model
+        .bases
+        .iter()
+        .enumerate()
+        .map(|(p, b)| {
+            let band = blind_band(b.len());
+            let last =
+                if band >= 1 && band < b.eigenvalues.len() { eigenspace(&b.eigenvalues, band).1 - 1 } else { band };
+            band_coefficients(b, &model.patch_coords(p, positions), last)
+        })
+        .collect()
 }
 
 /// Projections of each bit's features from the patches' band coefficients, after undoing a
@@ -156,7 +158,7 @@ fn blind_coefficients(b: &PatchBasis, coords: &[[f64; 3]]) -> Vec<[f64; 3]> {
 /// patch by about `exp(−t·μ_k)`, so each norm is scaled back by `exp(t·μ_k)` before projecting.
 /// `t = 0` reads the features as they are.
 fn project(
-    bases: &[&PatchBasis],
+    model: &Model,
     bits: &[Vec<Feature>],
     coeffs: &[Vec<[f64; 3]>],
     scale: f64,
@@ -168,7 +170,7 @@ fn project(
             let l = (fs.len().max(1) as f64).sqrt();
             fs.iter()
                 .map(|f| {
-                    let mu = &bases[f.patch].eigenvalues;
+                    let mu = &model.bases[f.patch].eigenvalues;
                     let grow = (t * mu[f.k]).exp();
                     f.weight * feature_value(mu, &coeffs[f.patch], f.k, how) * grow / scale
                 })
@@ -203,8 +205,8 @@ fn band_coefficients(b: &PatchBasis, coords: &[[f64; 3]], band: usize) -> Vec<[f
 
 /// Embeds the blind layer into `positions` (welded order; modified in place) at quantizer `level`.
 pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]], level: i32) {
-    let bases: Vec<&PatchBasis> = model.bases.iter().collect();
-    let bits = assignment(&bases, key, &(0..bases.len()).collect::<Vec<_>>());
+    let own: Vec<usize> = (0..model.bases.len()).collect();
+    let bits = assignment(model, key, &own);
     let scale = scale_of(positions);
     if scale == 0.0 {
         return;
@@ -220,11 +222,11 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     // the bases three times. The harmonics of a repeated eigenvalue share one value, which
     // moves by the mean of what their bits ask (the whole space scaled); the other features
     // of those bits take up the rest in later passes, so such meshes get more of them.
-    let passes = if has_repeats(model.bases.iter()) { REPEATS_PASSES } else { 3 };
+    let passes = if has_repeats(model) { REPEATS_PASSES } else { 3 };
     let mut coeffs = all_band_coefficients(model, positions);
     let mut moved: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
     for _ in 0..passes {
-        let u = project(&bases, &bits, &coeffs, scale, 0.0, Features::PerEigenspace);
+        let u = project(model, &bits, &coeffs, scale, 0.0, Features::PerEigenspace);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
         // Requests on repeated eigenvalues, per (patch, first harmonic, end): sum and count.
         let mut shared: std::collections::BTreeMap<(usize, usize, usize), (f64, usize)> = Default::default();
@@ -367,17 +369,16 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let tied = model.has_ties();
     let own_weight = if tied { OWN_ORDER_WEIGHT } else { 1.0 };
     let scale = scale_of(positions).max(1e-300);
-    let bases: Vec<&PatchBasis> = model.bases.iter().collect();
     let coeffs = all_band_coefficients(model, positions);
-    let own: Vec<usize> = (0..bases.len()).collect();
-    let mut best = read_ordered(model, key, &bases, &coeffs, scale, &own, own_weight);
+    let own: Vec<usize> = (0..model.bases.len()).collect();
+    let mut best = read_ordered(model, key, &coeffs, scale, &own, own_weight);
     let default_soft = best.0.default_soft.clone();
     let doubt = best.2 > DETECTION_P.ln() || best.0.offsets.iter().any(|&o| o >= 0.5);
     if tied && doubt {
         let others = model.turned_orders();
         for order in others {
             let weight = (1.0 - OWN_ORDER_WEIGHT) / others.len() as f64;
-            let r = read_ordered(model, key, &bases, &coeffs, scale, order, weight);
+            let r = read_ordered(model, key, &coeffs, scale, order, weight);
             if r.2 < best.2 {
                 best = r;
             }
@@ -387,18 +388,17 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     best
 }
 
-/// [`read`] with the features dealt over the model's `bases` (with their blind `coeffs`) in
-/// `order`, a reading of prior weight `order_weight` among the orders tried.
+/// [`read`] with the features dealt over the model's patches (their blind `coeffs`) in `order`,
+/// a reading of prior weight `order_weight` among the orders tried.
 fn read_ordered(
     model: &Model,
     key: &Key,
-    bases: &[&PatchBasis],
     coeffs: &[Vec<[f64; 3]>],
     scale: f64,
     order: &[usize],
     order_weight: f64,
 ) -> (BlindRead, i32, f64) {
-    let bits = assignment(bases, key, order);
+    let bits = assignment(model, key, order);
     let dith = dithers(key);
     // Prior weights of the candidates (they sum to one, so the correction is a union bound): half
     // on the default strength's level and half on the rest; half on no smoothing and half on the
@@ -411,7 +411,7 @@ fn read_ordered(
     let mut default_soft = Vec::new();
     // Where an eigenvalue repeats, marks made before eigenspace features are read per harmonic
     // too, at half the prior; elsewhere the two readings are one.
-    let readings: &[(Features, f64)] = if has_repeats(order.iter().map(|&p| bases[p])) {
+    let readings: &[(Features, f64)] = if has_repeats(model) {
         &[(Features::PerEigenspace, 0.5), (Features::PerHarmonic, 0.5)]
     } else {
         &[(Features::PerEigenspace, 1.0)]
@@ -419,7 +419,7 @@ fn read_ordered(
     for (ti, (how, how_weight), t) in
         readings.iter().flat_map(|r| UNSMOOTH.iter().enumerate().map(move |(ti, &t)| (ti, *r, t)))
     {
-        let u = project(bases, &bits, coeffs, scale, t, how);
+        let u = project(model, &bits, coeffs, scale, t, how);
         for level in LEVELS {
             let delta = step(model, level);
             let mut value = 0u64;
