@@ -202,3 +202,21 @@ fn a_mark_reads_against_the_original_after_a_simplification_that_keeps_vertices(
     let report = extract_mesh(&simplified, Some(&original), &read).unwrap();
     assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
 }
+
+#[test]
+fn a_mark_reads_against_the_original_after_heavy_smoothing_of_an_asset_with_open_borders() {
+    // Before the resampling followed a smoothed copy's shape, DamagedHelmet (1,820 border edges)
+    // smoothed 30 times read with about half its bits wrong, not detected: registration grew the
+    // shrunken copy back and slid every hit along the smoothing's own displacement.
+    use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+    let path = format!("{}/../tests/fixtures/assets/DamagedHelmet.glb", env!("CARGO_MANIFEST_DIR"));
+    let original = meshmark::io::read("DamagedHelmet.glb", &std::fs::read(&path).unwrap()).unwrap().mesh().clone();
+    let (key, message) = ("smoothed asset".to_string(), "hex:0ddba11cafe5eed5".to_string());
+    let opts = EmbedOptions { key: key.clone(), message: message.clone(), ..Default::default() };
+    let (positions, _) = embed_mesh(&original, &opts).unwrap();
+    let marked = meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() };
+    let smoothed = meshmark::attack::apply("smooth", 30.0, &marked, 1).unwrap();
+    let read = ExtractOptions { key, message: Some(message), ..Default::default() };
+    let report = extract_mesh(&smoothed, Some(&original), &read).unwrap();
+    assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
+}

@@ -1,6 +1,6 @@
 //! The umbrella Laplacian: each vertex against the mean of its neighbours. The smoothing attack
-//! steps vertices towards that mean; the robust scheme's informed reader fits one and two
-//! umbrella vectors of the original, which is how smoothing and subdivision move a surface.
+//! steps vertices towards that mean; what an original predicts of a smoothed copy
+//! (`predictable`) is powers of it, which is how smoothing and subdivision move a surface.
 
 use super::adjacency::Adjacency;
 

@@ -12,6 +12,7 @@ mod grid;
 pub mod laplacian;
 pub mod metrics;
 pub mod partition;
+pub mod predictable;
 mod proxy;
 mod raw;
 pub mod spatial;

@@ -6,6 +6,7 @@
 //! those vertices instead (`read_at_kept_vertices`).
 
 use crate::error::{MeshmarkError, Result};
+use crate::mesh::predictable::Predictable;
 use crate::mesh::spatial::{spatial_order, KdTree, TriangleBvh};
 use crate::mesh::{bbox_diagonal, RawMesh, WeldedMesh};
 use crate::numeric::similarity::Similarity;
@@ -336,8 +337,9 @@ fn read_at_kept_vertices(
 }
 
 /// Informed resampling in one call: registers `suspect` onto `original` (default options), moves
-/// it into the original's frame and resamples it at the original's welded vertices. To check
-/// many suspects against one original, build a [`Reference`] once and call [`resample`].
+/// it into the original's frame and resamples it at the original's welded vertices. A copy that
+/// was smoothed (or subdivided) is then followed (`follow_shape`). To check many suspects
+/// against one original, build a [`Reference`] once and call [`resample`].
 pub fn register_and_resample(
     original: &WeldedMesh,
     suspect: &RawMesh,
@@ -346,7 +348,94 @@ pub fn register_and_resample(
     let reference = Reference::new(&original.positions, &original.triangles)?;
     let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
     let r = resample_registered(original, suspect, &reg.transform, opts)?;
+    follow_shape(original, suspect, reg, r, opts)
+}
+
+/// Rounds of [`follow_shape`] at most. On the robustness suite (2 trials, smoothing 5 to 50 on
+/// six assets, 24 cells), with two free umbrella powers: 9 cells above 0 after one round, 6
+/// after three; with the directions of [`Predictable`], 1 after four (the truck's smoothing 50).
+/// Each round costs a registration refinement and a resampling.
+const SHAPE_ROUNDS: usize = 4;
+
+/// The predicted shape's normal RMS, as a share of the original's diagonal, from which a copy
+/// is followed: above what the mark itself (8e-5 at the default strength, nearly orthogonal to
+/// the directions) or noise fits, below the smoothing 5 on every mesh of the suite.
+const SHAPE_FROM: f64 = 1e-4;
+
+/// How much better than the original the first shape must fit the copy (the ratio of the
+/// registration residuals) for the copy to be followed: smoothing the suite's meshes 5 to 50
+/// times gave 0.09–0.30; Loop subdivision, noise and Blender's decimate about 1.0–1.1, and
+/// following Blender's decimate of the truck lost its read (15 bit errors, found → 33).
+const SHAPE_GAIN: f64 = 0.8;
+
+/// A round that changes the predicted shape by less than this share of the diagonal (normal
+/// RMS) is the last.
+const SHAPE_SETTLED: f64 = 1e-5;
+
+/// Follows a smoothed copy. A smoothed surface lies inside the original by far more than the
+/// mark, and registering it with scale grows it back (Spot smoothed 30 times: scale 1.006),
+/// which slides every hit along the original's normals by a share of the smoothing's own large
+/// and sharply varying displacement: Spot read with 18–34 bit errors although its vertices
+/// themselves still carried the mark exactly. So what the original predicts ([`Predictable`])
+/// is fitted to the first reading, the original moved as predicted, the copy's pose refined
+/// onto that shape and resampled from its vertices along its normals, and again until the shape
+/// settles ([`SHAPE_ROUNDS`]); the positions are still the copy's, so the informed read sees the
+/// smoothing and removes it again. The fit does not depend on a key, so p-values stand.
+fn follow_shape(
+    original: &WeldedMesh,
+    suspect: &RawMesh,
+    mut reg: Registration,
+    mut r: Resampled,
+    opts: &ResampleOptions,
+) -> Result<(Registration, Resampled)> {
+    let normals = original.vertex_normals();
+    let adjacency = original.adjacency();
+    let predictable = Predictable::new(&original.positions, &original.triangles, &adjacency, &normals);
+    let diagonal = bbox_diagonal(&original.positions);
+    let mut last: Option<Vec<[f64; 3]>> = None;
+    // The residual of the copy's fit, to the original and then to each shape followed.
+    let mut residual = reg.rms_percent;
+    for _ in 0..SHAPE_ROUNDS {
+        let live: Vec<usize> = (0..r.found.len()).filter(|&i| r.found[i]).collect();
+        let offsets: Vec<f64> =
+            r.positions.iter().zip(&original.positions).zip(&normals).map(|((q, p), n)| dot(sub(*q, *p), *n)).collect();
+        let Some(fit) = predictable.fit(&live, &offsets) else {
+            break;
+        };
+        let shape = predictable.shape(&fit);
+        let from = last.as_deref().unwrap_or(&original.positions);
+        let change = normal_rms(&shape, from, &normals, &live);
+        if change < if last.is_none() { SHAPE_FROM } else { SHAPE_SETTLED } * diagonal {
+            break;
+        }
+        let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| reg.transform.apply(p)).collect();
+        let refined = Reference::new(&shape, &original.triangles)?.refine(
+            &moved,
+            &suspect.triangles,
+            &RegisterOptions::default(),
+        )?;
+        // A smoothed copy fits the shape far better than the original (Spot smoothed 30 times:
+        // 0.14 % of the diagonal → 0.02 %); a simplified, subdivided or noisy one does not, and
+        // following it there only moves its hits.
+        let bar = if last.is_none() { SHAPE_GAIN } else { 1.0 };
+        if refined.rms_percent >= bar * residual || refined.rms_percent.is_nan() {
+            break;
+        }
+        residual = refined.rms_percent;
+        let transform = refined.transform.after(&reg.transform);
+        let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| transform.apply(p)).collect();
+        let shape_normals = crate::mesh::vertex_normals(&shape, &original.triangles);
+        r = resample(&shape, &original.triangles, &shape_normals, &moved, &suspect.triangles, opts)?;
+        reg = Registration { transform, ..reg };
+        last = Some(shape);
+    }
     Ok((reg, r))
+}
+
+/// RMS over `live` of the normal part of `a − b`.
+fn normal_rms(a: &[[f64; 3]], b: &[[f64; 3]], normals: &[[f64; 3]], live: &[usize]) -> f64 {
+    let sum: f64 = live.iter().map(|&i| dot(sub(a[i], b[i]), normals[i]).powi(2)).sum();
+    (sum / live.len().max(1) as f64).sqrt()
 }
 
 /// Moves `suspect` into the original's frame by `transform` (what its registration found) and

@@ -5,7 +5,7 @@
 //! squares over the surviving vertices and soft correlation.
 
 use super::params::band;
-use crate::mesh::laplacian::{umbrella, Rounding};
+use crate::mesh::predictable::Predictable;
 use crate::schemes::code::{self, CODED_BITS};
 use crate::schemes::key::Key;
 use crate::schemes::payload::PAYLOAD_BITS;
@@ -328,51 +328,17 @@ impl<'a> Solver<'a> {
     }
 }
 
-/// Removes from the normal displacements what the original itself predicts: a small rigid
-/// motion and scale left by registration (n·(t + ω×x + s·x)), and the normal part of one and two
-/// umbrella-Laplacian steps of the original, which is how smoothing and subdivision move a
-/// surface. The keyed mark is nearly orthogonal to all of these, so fitting them costs it little.
+/// Removes from the normal displacements what the original itself predicts
+/// ([`Predictable`]): a small rigid motion and scale left by registration, and the normal part
+/// of the umbrella directions in which smoothing and subdivision move a surface. The keyed mark
+/// is nearly orthogonal to all of these, so fitting them costs it little.
 fn remove_predictable(model: &Model, normals: &[[f64; 3]], valid: &[bool], disp: &mut [f64]) {
-    const R: usize = 9;
     let positions = &model.mesh.positions;
     let live: Vec<usize> = (0..positions.len()).filter(|&i| valid[i]).collect();
-    if live.len() < 50 {
-        return;
-    }
-    let mut c = [0.0; 3];
-    for &i in &live {
-        for k in 0..3 {
-            c[k] += positions[i][k] / live.len() as f64;
-        }
-    }
-    let l1 = umbrella(&model.adjacency, positions, Rounding::EachTerm);
-    let l2 = umbrella(&model.adjacency, &l1, Rounding::EachTerm);
-    let regressors = |i: usize| -> [f64; R] {
-        let n = normals[i];
-        let x = crate::numeric::vec3::sub(positions[i], c);
-        let xn = crate::numeric::vec3::cross(x, n);
-        let dot = crate::numeric::vec3::dot;
-        [n[0], n[1], n[2], xn[0], xn[1], xn[2], dot(x, n), dot(l1[i], n), dot(l2[i], n)]
-    };
-    let mut a = Mat::<f64>::zeros(R, R);
-    let mut b = Mat::<f64>::zeros(R, 1);
-    for &i in &live {
-        let r = regressors(i);
-        for p in 0..R {
-            b[(p, 0)] += r[p] * disp[i];
-            for q in 0..R {
-                a[(p, q)] += r[p] * r[q];
-            }
-        }
-    }
-    for p in 0..R {
-        a[(p, p)] += 1e-9 * a[(p, p)].max(1e-300);
-    }
-    if let Ok(llt) = a.llt(faer::Side::Lower) {
-        let x = llt.solve(&b);
+    let predictable = Predictable::new(positions, &model.mesh.triangles, &model.adjacency, normals);
+    if let Some(fit) = predictable.fit(&live, disp) {
         for &i in &live {
-            let r = regressors(i);
-            disp[i] -= (0..R).map(|p| r[p] * x[(p, 0)]).sum::<f64>();
+            disp[i] -= predictable.normal_part(&fit, i);
         }
     }
 }

@@ -130,6 +130,29 @@ impl Reference {
         triangles: &[[u32; 3]],
         opts: &RegisterOptions,
     ) -> Result<Registration> {
+        self.fit_pose(positions, triangles, opts, true)
+    }
+
+    /// Refines the suspect's own pose onto the original, without a search over starting poses
+    /// or near-symmetries: for a suspect already brought close (by an earlier registration onto
+    /// a nearby shape), where a search could only lose it. Fails as [`Reference::register`].
+    pub fn refine(
+        &self,
+        positions: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        opts: &RegisterOptions,
+    ) -> Result<Registration> {
+        self.fit_pose(positions, triangles, opts, false)
+    }
+
+    /// [`Reference::register`], or with `search` false [`Reference::refine`].
+    fn fit_pose(
+        &self,
+        positions: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        opts: &RegisterOptions,
+        search: bool,
+    ) -> Result<Registration> {
         let pts: Vec<[f64; 3]> =
             if triangles.is_empty() { positions.to_vec() } else { referenced(positions, triangles, "suspect")? };
         if pts.iter().any(|p| !p.iter().all(|c| c.is_finite())) {
@@ -176,7 +199,7 @@ impl Reference {
         // almost everywhere; the near-symmetry check still runs, so a turned copy of a
         // symmetric original is not settled in the wrong turn.
         let medium = take(opts.medium_samples);
-        let in_place = if opts.try_in_place {
+        let in_place = if opts.try_in_place || !search {
             let k = sdiag / self.diag;
             let start = Sim {
                 rotation: IDENTITY3,
@@ -184,7 +207,7 @@ impl Reference {
                 translation: [0, 1, 2].map(|i| (scenter[i] - self.center[i]) / self.diag),
             };
             let f = self.surface.icp_plane(medium, start, opts.medium_iterations, opts);
-            trusted_in_place(&f, &start).then_some(f)
+            (!search || trusted_in_place(&f, &start)).then_some(f)
         } else {
             None
         };
@@ -192,7 +215,7 @@ impl Reference {
             Some(f) => f,
             None => self.search_poses(&samples, &sm, opts),
         };
-        if opts.explore_symmetries {
+        if opts.explore_symmetries && search {
             best = self.explore_symmetries(best, medium, opts);
         }
         let fine = take(opts.fine_samples);
