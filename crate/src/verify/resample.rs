@@ -348,7 +348,7 @@ pub fn register_and_resample(
     let reference = Reference::new(&original.positions, &original.triangles)?;
     let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
     let r = resample_registered(original, suspect, &reg.transform, opts)?;
-    follow_shape(original, suspect, reg, r, opts)
+    Ok(follow_shape(original, suspect, reg, r, opts))
 }
 
 /// Rounds of [`follow_shape`] at most. On the robustness suite (2 trials, smoothing 5 to 50 on
@@ -387,7 +387,7 @@ fn follow_shape(
     mut reg: Registration,
     mut r: Resampled,
     opts: &ResampleOptions,
-) -> Result<(Registration, Resampled)> {
+) -> (Registration, Resampled) {
     let normals = original.vertex_normals();
     let adjacency = original.adjacency();
     let predictable = Predictable::new(&original.positions, &original.triangles, &adjacency, &normals);
@@ -405,15 +405,17 @@ fn follow_shape(
         let shape = predictable.shape(&fit);
         let from = last.as_deref().unwrap_or(&original.positions);
         let change = normal_rms(&shape, from, &normals, &live);
-        if change < if last.is_none() { SHAPE_FROM } else { SHAPE_SETTLED } * diagonal {
+        if change.is_nan() || change < if last.is_none() { SHAPE_FROM } else { SHAPE_SETTLED } * diagonal {
             break;
         }
         let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| reg.transform.apply(p)).collect();
-        let refined = Reference::new(&shape, &original.triangles)?.refine(
-            &moved,
-            &suspect.triangles,
-            &RegisterOptions::default(),
-        )?;
+        // Following is a second look: where the shape cannot be registered onto (a fit gone
+        // non-finite on a degenerate mesh), the reading made so far stands.
+        let Ok(refined) = Reference::new(&shape, &original.triangles)
+            .and_then(|r| r.refine(&moved, &suspect.triangles, &RegisterOptions::default()))
+        else {
+            break;
+        };
         // A smoothed copy fits the shape far better than the original (Spot smoothed 30 times:
         // 0.14 % of the diagonal → 0.02 %); a simplified, subdivided or noisy one does not, and
         // following it there only moves its hits.
@@ -425,11 +427,15 @@ fn follow_shape(
         let transform = refined.transform.after(&reg.transform);
         let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| transform.apply(p)).collect();
         let shape_normals = crate::mesh::vertex_normals(&shape, &original.triangles);
-        r = resample(&shape, &original.triangles, &shape_normals, &moved, &suspect.triangles, opts)?;
+        let Ok(followed) = resample(&shape, &original.triangles, &shape_normals, &moved, &suspect.triangles, opts)
+        else {
+            break;
+        };
+        r = followed;
         reg = Registration { transform, ..reg };
         last = Some(shape);
     }
-    Ok((reg, r))
+    (reg, r)
 }
 
 /// RMS over `live` of the normal part of `a − b`.
