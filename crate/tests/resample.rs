@@ -170,16 +170,26 @@ fn a_simplification_that_keeps_half_its_vertices_is_also_read_at_those_alone() {
     }
 }
 
+/// `original` marked at the default strength under `key` with `message`, and the options that
+/// read that mark back against the original.
+fn marked_with(
+    original: &meshmark::mesh::RawMesh,
+    key: &str,
+    message: &str,
+) -> (meshmark::mesh::RawMesh, meshmark::pipeline::ExtractOptions) {
+    use meshmark::pipeline::{embed_mesh, EmbedOptions, ExtractOptions};
+    let opts = EmbedOptions { key: key.into(), message: message.into(), ..Default::default() };
+    let (positions, _) = embed_mesh(original, &opts).unwrap();
+    let read = ExtractOptions { key: key.into(), message: Some(message.into()), ..Default::default() };
+    (meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() }, read)
+}
+
 #[test]
 fn a_mark_reads_against_the_original_after_a_simplification_that_places_half_the_vertices_it_keeps() {
-    use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+    use meshmark::pipeline::extract_mesh;
     let original = load("Duck.glb");
-    let (key, message) = ("kept vertices".to_string(), "hex:5eed0fd0c0ffee11".to_string());
-    let opts = EmbedOptions { key: key.clone(), message: message.clone(), ..Default::default() };
-    let (positions, _) = embed_mesh(&original, &opts).unwrap();
-    let marked = meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() };
+    let (marked, read) = marked_with(&original, "kept vertices", "hex:5eed0fd0c0ffee11");
     let simplified = collapse_placing_half(&marked, 3);
-    let read = ExtractOptions { key, message: Some(message), ..Default::default() };
     let report = extract_mesh(&simplified, Some(&original), &read).unwrap();
     assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
     // Chosen among two readings under each of the Duck's two structures (it has a legacy one):
@@ -189,16 +199,12 @@ fn a_mark_reads_against_the_original_after_a_simplification_that_places_half_the
 
 #[test]
 fn a_mark_reads_against_the_original_after_a_simplification_that_keeps_vertices() {
-    use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+    use meshmark::pipeline::extract_mesh;
     let original = load("Duck.glb");
-    let (key, message) = ("kept vertices".to_string(), "hex:5eed0fd0c0ffee11".to_string());
-    let opts = EmbedOptions { key: key.clone(), message: message.clone(), ..Default::default() };
-    let (positions, _) = embed_mesh(&original, &opts).unwrap();
-    let marked = meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() };
+    let (marked, read) = marked_with(&original, "kept vertices", "hex:5eed0fd0c0ffee11");
     let simplified = collapse_onto_kept(&marked, 4);
     let before = WeldedMesh::weld(&original).unwrap().positions.len();
     assert!(simplified.positions.len() * 2 < before, "{} of {before} vertices kept", simplified.positions.len());
-    let read = ExtractOptions { key, message: Some(message), ..Default::default() };
     let report = extract_mesh(&simplified, Some(&original), &read).unwrap();
     assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
 }
@@ -208,15 +214,11 @@ fn a_mark_reads_against_the_original_after_heavy_smoothing_of_an_asset_with_open
     // Before the resampling followed a smoothed copy's shape, DamagedHelmet (1,820 border edges)
     // smoothed 30 times read with about half its bits wrong, not detected: registration grew the
     // shrunken copy back and slid every hit along the smoothing's own displacement.
-    use meshmark::pipeline::{embed_mesh, extract_mesh, EmbedOptions, ExtractOptions};
+    use meshmark::pipeline::extract_mesh;
     let path = format!("{}/../tests/fixtures/assets/DamagedHelmet.glb", env!("CARGO_MANIFEST_DIR"));
     let original = meshmark::io::read("DamagedHelmet.glb", &std::fs::read(&path).unwrap()).unwrap().mesh().clone();
-    let (key, message) = ("smoothed asset".to_string(), "hex:0ddba11cafe5eed5".to_string());
-    let opts = EmbedOptions { key: key.clone(), message: message.clone(), ..Default::default() };
-    let (positions, _) = embed_mesh(&original, &opts).unwrap();
-    let marked = meshmark::mesh::RawMesh { positions, triangles: original.triangles.clone() };
+    let (marked, read) = marked_with(&original, "smoothed asset", "hex:0ddba11cafe5eed5");
     let smoothed = meshmark::attack::apply("smooth", 30.0, &marked, 1).unwrap();
-    let read = ExtractOptions { key, message: Some(message), ..Default::default() };
     let report = extract_mesh(&smoothed, Some(&original), &read).unwrap();
     assert!(report.detected && report.bit_errors == Some(0), "{report:?}");
 }

@@ -347,8 +347,9 @@ pub fn register_and_resample(
 ) -> Result<(Registration, Resampled)> {
     let reference = Reference::new(&original.positions, &original.triangles)?;
     let reg = reference.register_mesh(suspect, &RegisterOptions::default())?;
-    let r = resample_registered(original, suspect, &reg.transform, opts)?;
-    Ok(follow_shape(original, suspect, reg, r, opts))
+    let normals = original.vertex_normals();
+    let r = resample_moved(&original.positions, &original.triangles, &normals, suspect, &reg.transform, opts)?;
+    Ok(follow_shape(original, &normals, suspect, reg, r, opts))
 }
 
 /// Rounds of [`follow_shape`] at most. On the robustness suite (2 trials, smoothing 5 to 50 on
@@ -383,14 +384,14 @@ const SHAPE_SETTLED: f64 = 1e-5;
 /// smoothing and removes it again. The fit does not depend on a key, so p-values stand.
 fn follow_shape(
     original: &WeldedMesh,
+    normals: &[[f64; 3]],
     suspect: &RawMesh,
     mut reg: Registration,
     mut r: Resampled,
     opts: &ResampleOptions,
 ) -> (Registration, Resampled) {
-    let normals = original.vertex_normals();
     let adjacency = original.adjacency();
-    let predictable = Predictable::new(&original.positions, &original.triangles, &adjacency, &normals);
+    let predictable = Predictable::new(&original.positions, &original.triangles, &adjacency, normals);
     let diagonal = bbox_diagonal(&original.positions);
     let mut last: Option<Vec<[f64; 3]>> = None;
     // The residual of the copy's fit, to the original and then to each shape followed.
@@ -398,13 +399,13 @@ fn follow_shape(
     for _ in 0..SHAPE_ROUNDS {
         let live: Vec<usize> = (0..r.found.len()).filter(|&i| r.found[i]).collect();
         let offsets: Vec<f64> =
-            r.positions.iter().zip(&original.positions).zip(&normals).map(|((q, p), n)| dot(sub(*q, *p), *n)).collect();
+            r.positions.iter().zip(&original.positions).zip(normals).map(|((q, p), n)| dot(sub(*q, *p), *n)).collect();
         let Some(fit) = predictable.fit(&live, &offsets) else {
             break;
         };
         let shape = predictable.shape(&fit);
         let from = last.as_deref().unwrap_or(&original.positions);
-        let change = normal_rms(&shape, from, &normals, &live);
+        let change = normal_rms(&shape, from, normals, &live);
         if change.is_nan() || change < if last.is_none() { SHAPE_FROM } else { SHAPE_SETTLED } * diagonal {
             break;
         }
@@ -425,9 +426,8 @@ fn follow_shape(
         }
         residual = refined.rms_percent;
         let transform = refined.transform.after(&reg.transform);
-        let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| transform.apply(p)).collect();
         let shape_normals = crate::mesh::vertex_normals(&shape, &original.triangles);
-        let Ok(followed) = resample(&shape, &original.triangles, &shape_normals, &moved, &suspect.triangles, opts)
+        let Ok(followed) = resample_moved(&shape, &original.triangles, &shape_normals, suspect, &transform, opts)
         else {
             break;
         };
@@ -452,7 +452,20 @@ pub fn resample_registered(
     transform: &Similarity,
     opts: &ResampleOptions,
 ) -> Result<Resampled> {
-    let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| transform.apply(p)).collect();
     let normals = original.vertex_normals();
-    resample(&original.positions, &original.triangles, &normals, &moved, &suspect.triangles, opts)
+    resample_moved(&original.positions, &original.triangles, &normals, suspect, transform, opts)
+}
+
+/// [`resample`] of `suspect` moved by `transform` at the vertices `positions` (of a mesh with
+/// `triangles`) along `normals`.
+fn resample_moved(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    normals: &[[f64; 3]],
+    suspect: &RawMesh,
+    transform: &Similarity,
+    opts: &ResampleOptions,
+) -> Result<Resampled> {
+    let moved: Vec<[f64; 3]> = suspect.positions.iter().map(|&p| transform.apply(p)).collect();
+    resample(positions, triangles, normals, &moved, &suspect.triangles, opts)
 }
