@@ -294,3 +294,33 @@ fn marking_opens_no_crack_where_a_file_splits_a_vertex() {
     }
     assert!(checked >= 10, "only {checked} fixtures marked");
 }
+
+/// A copy smoothed as a whole reads blind: the reader walks it back one smoothing step at a time
+/// (docs/algorithm.md, reading a suspect alone). Before, a per-patch guess of what smoothing
+/// shrinks read fandisk smoothed 5 times with 29–31 bits wrong, and DamagedHelmet, whose open
+/// borders the benchmark's smoothing holds, with 29–37.
+#[test]
+fn smoothed_copies_read_blind() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
+    for (path, iterations) in [("meshes/fandisk.obj", 10), ("meshes/fandisk.obj", 30), ("assets/DamagedHelmet.glb", 10)]
+    {
+        let name = path.rsplit('/').next().unwrap();
+        let raw = meshmark::io::read(name, &std::fs::read(root.join(path)).unwrap()).unwrap().mesh().clone();
+        let opts =
+            EmbedOptions { key: "smoothed".into(), message: "hex:0ddba11cafe51234".into(), ..Default::default() };
+        let (positions, _) = meshmark::pipeline::embed_mesh(&raw, &opts).unwrap();
+        let marked = meshmark::mesh::RawMesh { positions, triangles: raw.triangles.clone() };
+        let smoothed = meshmark::attack::apply("smooth", iterations as f64, &marked, 0).unwrap();
+        let x = meshmark::pipeline::extract_mesh(
+            &smoothed,
+            None,
+            &ExtractOptions { key: "smoothed".into(), message: Some(opts.message.clone()), ..Default::default() },
+        )
+        .unwrap();
+        assert_eq!(
+            (x.evidence.as_str(), x.bit_errors, x.detected),
+            ("blind", Some(0), true),
+            "{path} smoothed {iterations}: {x:?}"
+        );
+    }
+}

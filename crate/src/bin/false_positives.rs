@@ -62,8 +62,9 @@ fn main() {
                 }
             };
             // A smoothed copy is followed along what the original predicts before it is read
-            // (`follow_shape`): a marked one read under wrong keys checks that this fit, made
-            // without a key, adds nothing a key could find.
+            // (`follow_shape`), and walked back step by step when read alone (`unsmooth`): a
+            // marked one read under wrong keys checks that neither, made without a key, adds
+            // anything a key could find.
             let smoothed_marked =
                 (scheme == "robust").then(|| attack::apply("smooth", 30.0, &marked, 0).expect("attack"));
             let mut suspects: Vec<(String, RawMesh, bool)> =
@@ -71,11 +72,11 @@ fn main() {
             if scheme == "robust" {
                 for (attack, level) in [("noise", 0.1), ("simplify", 50.0), ("crop", 30.0), ("smooth", 30.0)] {
                     let m = attack::apply(attack, level, &raw, rng.next_u64()).expect("attack");
-                    suspects.push((format!("unmarked, {attack} {level}"), m, attack == "noise"));
+                    suspects.push((format!("unmarked, {attack} {level}"), m, attack == "noise" || attack == "smooth"));
                 }
             }
             if let Some(m) = smoothed_marked {
-                suspects.push(("marked, smooth 30, wrong key".into(), m, false));
+                suspects.push(("marked, smooth 30, wrong key".into(), m, true));
             }
             for (label, suspect, blind_too) in &suspects {
                 for informed in [false, true] {

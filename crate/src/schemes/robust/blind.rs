@@ -6,6 +6,7 @@
 //! the norm of their whole eigenspace, the only part of them that does not depend on numbering.
 
 use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH};
+use super::unsmooth;
 use crate::mesh::centroid;
 use crate::schemes::key::Key;
 use crate::schemes::payload::{bit, DETECTION_P, PAYLOAD_BITS};
@@ -153,35 +154,21 @@ fn all_band_coefficients(model: &Model, positions: &[[f64; 3]]) -> Vec<Vec<[f64;
         .collect()
 }
 
-/// Projections of each bit's features from the patches' band coefficients, after undoing a
-/// Laplacian smoothing of strength `t` (λ·iterations): umbrella smoothing shrinks harmonic k of a
-/// patch by about `exp(−t·μ_k)`, so each norm is scaled back by `exp(t·μ_k)` before projecting.
-/// `t = 0` reads the features as they are.
-fn project(
-    model: &Model,
-    bits: &[Vec<Feature>],
-    coeffs: &[Vec<[f64; 3]>],
-    scale: f64,
-    t: f64,
-    how: Features,
-) -> Vec<f64> {
+/// Projections of each bit's features from the patches' band coefficients.
+fn project(model: &Model, bits: &[Vec<Feature>], coeffs: &[Vec<[f64; 3]>], scale: f64, how: Features) -> Vec<f64> {
     bits.iter()
         .map(|fs| {
             let l = (fs.len().max(1) as f64).sqrt();
             fs.iter()
                 .map(|f| {
                     let mu = &model.bases[f.patch].eigenvalues;
-                    let grow = (t * mu[f.k]).exp();
-                    f.weight * feature_value(mu, &coeffs[f.patch], f.k, how) * grow / scale
+                    f.weight * feature_value(mu, &coeffs[f.patch], f.k, how) / scale
                 })
                 .sum::<f64>()
                 / l
         })
         .collect()
 }
-
-/// Smoothing strengths (λ·iterations) the reader tries to undo; 0 first.
-pub const UNSMOOTH: &[f64] = &[0.0, 0.15, 0.3, 0.6, 0.9, 1.2, 1.5];
 
 /// Coefficients of harmonics 0..=band only (the rest are never needed here). Out of line: called
 /// once per patch, V8 replaces its baseline code after the first few, where inlined into the pass
@@ -226,7 +213,7 @@ pub fn embed(model: &Model, key: &Key, payload: u64, positions: &mut [[f64; 3]],
     let mut coeffs = all_band_coefficients(model, positions);
     let mut moved: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
     for _ in 0..passes {
-        let u = project(model, &bits, &coeffs, scale, 0.0, Features::PerEigenspace);
+        let u = project(model, &bits, &coeffs, scale, Features::PerEigenspace);
         let mut changes: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); model.bases.len()];
         // Requests on repeated eigenvalues, per (patch, first harmonic, end): sum and count.
         let mut shared: std::collections::BTreeMap<(usize, usize, usize), (f64, usize)> = Default::default();
@@ -354,6 +341,10 @@ impl BlindRead {
 /// The prior weight of a mesh's own patch order where a rotated copy could have others.
 const OWN_ORDER_WEIGHT: f64 = 0.9;
 
+/// A bound below which a reading of an unsmoothed candidate ends the walk back once the next
+/// step reads worse: the mark is found beyond doubt, and further steps only cost time.
+const FOUND_LN_P: f64 = -46.0; // ln 1e-20
+
 /// Reads the blind layer from a suspect's own positions (welded order of `model`, which must be
 /// built from the suspect itself), trying every quantizer level; returns the level whose lattice
 /// fits best, its p-value already corrected for the number of levels tried.
@@ -368,17 +359,54 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     // reading stands whichever others were read.
     let tied = model.has_ties();
     let own_weight = if tied { OWN_ORDER_WEIGHT } else { 1.0 };
-    let scale = scale_of(positions).max(1e-300);
-    let coeffs = all_band_coefficients(model, positions);
+    let doubt = |r: &(BlindRead, i32, f64)| r.2 > DETECTION_P.ln() || r.0.offsets.iter().any(|&o| o >= 0.5);
     let own: Vec<usize> = (0..model.bases.len()).collect();
-    let mut best = read_ordered(model, key, &coeffs, scale, &own, own_weight);
+    // Half the prior on the positions as they are, half shared by every step back of every
+    // border mode: the likely reading pays little for the search.
+    let modes = unsmooth::border_modes(&model.adjacency, &model.mesh.triangles);
+    let as_is_weight = 0.5;
+    let step_weight = 0.5 / (unsmooth::STEPS * modes.len()) as f64;
+    let coeffs = all_band_coefficients(model, positions);
+    let scale = scale_of(positions).max(1e-300);
+    let dealt = Dealt::new(model, key, &own);
+    let mut best = read_ordered(&dealt, &coeffs, scale, own_weight * as_is_weight);
     let default_soft = best.0.default_soft.clone();
-    let doubt = best.2 > DETECTION_P.ln() || best.0.offsets.iter().any(|&o| o >= 0.5);
-    if tied && doubt {
+    // The candidate the best reading was taken at, for the other patch orders.
+    let mut best_at = (coeffs, scale, as_is_weight);
+    // A copy smoothed as a whole shrinks the features by more than a quantizer step, and
+    // undoing it per patch in the spectrum (each harmonic grown by `exp(t·μ_k)`) misses what
+    // the smoothing exchanged across patch borders: fandisk smoothed 5 times read with 29–31
+    // bits wrong that way and with 0 after undoing the smoothing of the whole mesh.
+    if doubt(&best) {
+        for fixed in &modes {
+            let mut back = unsmooth::Unsmoothing::new(&model.adjacency, fixed, positions);
+            let mut previous = f64::INFINITY;
+            for _ in 0..unsmooth::STEPS {
+                let x = back.step_back();
+                let coeffs = all_band_coefficients(model, x);
+                let scale = scale_of(x).max(1e-300);
+                let r = read_ordered(&dealt, &coeffs, scale, own_weight * step_weight);
+                let worse = r.2 > previous;
+                previous = r.2;
+                if r.2 < best.2 {
+                    best = r;
+                    best_at = (coeffs, scale, step_weight);
+                }
+                if best.2 < FOUND_LN_P && worse {
+                    break;
+                }
+            }
+            if best.2 < FOUND_LN_P {
+                break;
+            }
+        }
+    }
+    if tied && doubt(&best) {
         let others = model.turned_orders();
+        let (coeffs, scale, weight) = &best_at;
         for order in others {
-            let weight = (1.0 - OWN_ORDER_WEIGHT) / others.len() as f64;
-            let r = read_ordered(model, key, &coeffs, scale, order, weight);
+            let order_weight = (1.0 - OWN_ORDER_WEIGHT) / others.len() as f64;
+            let r = read_ordered(&Dealt::new(model, key, order), coeffs, *scale, order_weight * weight);
             if r.2 < best.2 {
                 best = r;
             }
@@ -388,38 +416,43 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     best
 }
 
-/// [`read`] with the features dealt over the model's patches (their blind `coeffs`) in `order`,
-/// a reading of prior weight `order_weight` among the orders tried.
-fn read_ordered(
-    model: &Model,
-    key: &Key,
-    coeffs: &[Vec<[f64; 3]>],
-    scale: f64,
-    order: &[usize],
-    order_weight: f64,
-) -> (BlindRead, i32, f64) {
-    let bits = assignment(model, key, order);
-    let dith = dithers(key);
-    // Prior weights of the candidates (they sum to one, so the correction is a union bound): half
-    // on the default strength's level and half on the rest; half on no smoothing and half on the
-    // rest. The likely reading pays little for the search.
+/// What every candidate of one key and patch order shares: the features dealt out over the
+/// patches in that order, the dithers, and whether marks made before eigenspace features need a
+/// reading of their own.
+struct Dealt<'a> {
+    model: &'a Model,
+    bits: Vec<Vec<Feature>>,
+    dith: Vec<f64>,
+    repeats: bool,
+}
+
+impl<'a> Dealt<'a> {
+    fn new(model: &'a Model, key: &Key, order: &[usize]) -> Dealt<'a> {
+        Dealt { model, bits: assignment(model, key, order), dith: dithers(key), repeats: has_repeats(model) }
+    }
+}
+
+/// [`read`] at one candidate: the features of the patches' blind `coeffs`, dealt over them as
+/// `dealt` says, divided by `scale`, read at every quantizer level; `weight` is the candidate's
+/// share of the prior. The reading's `default_soft` is its default level's.
+fn read_ordered(dealt: &Dealt, coeffs: &[Vec<[f64; 3]>], scale: f64, weight: f64) -> (BlindRead, i32, f64) {
+    let Dealt { model, ref bits, ref dith, repeats } = *dealt;
+    // Prior weights of the levels (they sum to one, so the correction is a union bound): half
+    // on the default strength's level and half on the rest.
     let default_level = level_for_strength(DEFAULT_STRENGTH);
     let others = (LEVELS.clone().count() - 1) as f64;
     let level_weight = |l: i32| if l == default_level { 0.5 } else { 0.5 / others };
-    let smooth_weight = |i: usize| if i == 0 { 0.5 } else { 0.5 / (UNSMOOTH.len() - 1) as f64 };
     let mut best: Option<(BlindRead, i32, f64)> = None;
     let mut default_soft = Vec::new();
     // Where an eigenvalue repeats, marks made before eigenspace features are read per harmonic
     // too, at half the prior; elsewhere the two readings are one.
-    let readings: &[(Features, f64)] = if has_repeats(model) {
+    let readings: &[(Features, f64)] = if repeats {
         &[(Features::PerEigenspace, 0.5), (Features::PerHarmonic, 0.5)]
     } else {
         &[(Features::PerEigenspace, 1.0)]
     };
-    for (ti, (how, how_weight), t) in
-        readings.iter().flat_map(|r| UNSMOOTH.iter().enumerate().map(move |(ti, &t)| (ti, *r, t)))
-    {
-        let u = project(model, &bits, coeffs, scale, t, how);
+    for &(how, how_weight) in readings {
+        let u = project(model, bits, coeffs, scale, how);
         for level in LEVELS {
             let delta = step(model, level);
             let mut value = 0u64;
@@ -436,7 +469,7 @@ fn read_ordered(
                 }
                 offsets.push(4.0 * d0.min(d1) / delta);
             }
-            let prior_weight = order_weight * how_weight * level_weight(level) * smooth_weight(ti);
+            let prior_weight = weight * how_weight * level_weight(level);
             let r = BlindRead {
                 payload: value,
                 offsets,
@@ -444,7 +477,7 @@ fn read_ordered(
                 prior_weight,
                 default_soft: Vec::new(),
             };
-            if ti == 0 && level == default_level && how == Features::PerEigenspace {
+            if level == default_level && how == Features::PerEigenspace {
                 default_soft = r.soft();
             }
             let lp = r.ln_p_value() - prior_weight.ln();

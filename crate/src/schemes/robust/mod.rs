@@ -9,5 +9,6 @@ pub mod blind;
 mod embed;
 pub mod informed;
 pub mod params;
+pub mod unsmooth;
 
 pub use embed::{embed, rms_displacement, RobustEmbed};
