@@ -377,7 +377,8 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     // undoing it per patch in the spectrum (each harmonic grown by `exp(t·μ_k)`) misses what
     // the smoothing exchanged across patch borders: fandisk smoothed 5 times read with 29–31
     // bits wrong that way and with 0 after undoing the smoothing of the whole mesh.
-    if doubt(&best) {
+    // A proxy carries no blind layer (a copy's proxy falls on other cells), so it is not walked.
+    if doubt(&best) && model.mesh.reduction().is_none() {
         for fixed in &modes {
             let mut back = unsmooth::Unsmoothing::new(&model.adjacency, fixed, positions);
             let mut previous = f64::INFINITY;
