@@ -298,29 +298,42 @@ fn marking_opens_no_crack_where_a_file_splits_a_vertex() {
 /// A copy smoothed as a whole reads blind: the reader walks it back one smoothing step at a time
 /// (docs/algorithm.md, reading a suspect alone). Before, a per-patch guess of what smoothing
 /// shrinks read fandisk smoothed 5 times with 29–31 bits wrong, and DamagedHelmet, whose open
-/// borders the benchmark's smoothing holds, with 29–37.
+/// borders the benchmark's smoothing holds, with 29–37. Smoothed and then turned, DamagedHelmet
+/// (mirror halves: a turn can reorder its patches) needs both the walk and the other patch orders
+/// at each step; read in its own order only, it had 32–33 bits wrong. Rounding or noise after the
+/// smoothing (the walk amplifies what it adds at high frequencies) leaves the read exact.
 #[test]
 fn smoothed_copies_read_blind() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
-    for (path, iterations) in [("meshes/fandisk.obj", 10), ("meshes/fandisk.obj", 30), ("assets/DamagedHelmet.glb", 10)]
-    {
+    // The smoothing, then what else happened to the copy (attack, level, seed).
+    let cases = [
+        ("meshes/fandisk.obj", 10, None),
+        ("meshes/fandisk.obj", 30, None),
+        ("meshes/fandisk.obj", 10, Some(("quantize", 12.0, 0))),
+        ("meshes/fandisk.obj", 10, Some(("noise", 0.02, 1))),
+        ("assets/DamagedHelmet.glb", 10, None),
+        ("assets/DamagedHelmet.glb", 10, Some(("similarity", 0.0, 2))),
+    ];
+    for (path, iterations, then) in cases {
         let name = path.rsplit('/').next().unwrap();
         let raw = meshmark::io::read(name, &std::fs::read(root.join(path)).unwrap()).unwrap().mesh().clone();
-        let opts =
-            EmbedOptions { key: "smoothed".into(), message: "hex:0ddba11cafe51234".into(), ..Default::default() };
+        let opts = EmbedOptions { key: "k1".into(), message: "hex:0123456789abcdef".into(), ..Default::default() };
         let (positions, _) = meshmark::pipeline::embed_mesh(&raw, &opts).unwrap();
         let marked = meshmark::mesh::RawMesh { positions, triangles: raw.triangles.clone() };
-        let smoothed = meshmark::attack::apply("smooth", iterations as f64, &marked, 0).unwrap();
+        let mut smoothed = meshmark::attack::apply("smooth", iterations as f64, &marked, 0).unwrap();
+        if let Some((attack, level, seed)) = then {
+            smoothed = meshmark::attack::apply(attack, level, &smoothed, seed).unwrap();
+        }
         let x = meshmark::pipeline::extract_mesh(
             &smoothed,
             None,
-            &ExtractOptions { key: "smoothed".into(), message: Some(opts.message.clone()), ..Default::default() },
+            &ExtractOptions { key: "k1".into(), message: Some(opts.message.clone()), ..Default::default() },
         )
         .unwrap();
         assert_eq!(
             (x.evidence.as_str(), x.bit_errors, x.detected),
             ("blind", Some(0), true),
-            "{path} smoothed {iterations}: {x:?}"
+            "{path} smoothed {iterations}, then {then:?}: {x:?}"
         );
     }
 }

@@ -368,16 +368,28 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let step_weight = 0.5 / (unsmooth::STEPS * modes.len()) as f64;
     let coeffs = all_band_coefficients(model, positions);
     let scale = scale_of(positions).max(1e-300);
-    let dealt = Dealt::new(model, key, &own);
-    let mut best = read_ordered(&dealt, &coeffs, scale, own_weight * as_is_weight);
+    let mut orders = vec![(Dealt::new(model, key, &own), own_weight)];
+    let mut best = read_ordered(&orders[0].0, &coeffs, scale, own_weight * as_is_weight);
     let default_soft = best.0.default_soft.clone();
-    // The candidate the best reading was taken at, for the other patch orders.
-    let mut best_at = (coeffs, scale, as_is_weight);
+    if tied && doubt(&best) {
+        let others = model.turned_orders();
+        let order_weight = (1.0 - OWN_ORDER_WEIGHT) / others.len().max(1) as f64;
+        for order in others {
+            let dealt = Dealt::new(model, key, order);
+            let r = read_ordered(&dealt, &coeffs, scale, order_weight * as_is_weight);
+            if r.2 < best.2 {
+                best = r;
+            }
+            orders.push((dealt, order_weight));
+        }
+    }
     // A copy smoothed as a whole shrinks the features by more than a quantizer step, and
     // undoing it per patch in the spectrum (each harmonic grown by `exp(t·μ_k)`) misses what
     // the smoothing exchanged across patch borders: fandisk smoothed 5 times read with 29–31
-    // bits wrong that way and with 0 after undoing the smoothing of the whole mesh.
-    // A proxy carries no blind layer (a copy's proxy falls on other cells), so it is not walked.
+    // bits wrong that way and with 0 after undoing the smoothing of the whole mesh. Every step
+    // is read in every patch order (a turned and smoothed copy needs both; the coefficients,
+    // the costly part, are shared). A proxy carries no blind layer (a copy's proxy falls on
+    // other cells), so it is not walked.
     if doubt(&best) && model.mesh.reduction().is_none() {
         for fixed in &modes {
             let mut back = unsmooth::Unsmoothing::new(&model.adjacency, fixed, positions);
@@ -386,30 +398,22 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
                 let x = back.step_back();
                 let coeffs = all_band_coefficients(model, x);
                 let scale = scale_of(x).max(1e-300);
-                let r = read_ordered(&dealt, &coeffs, scale, own_weight * step_weight);
-                let worse = r.2 > previous;
-                previous = r.2;
-                if r.2 < best.2 {
-                    best = r;
-                    best_at = (coeffs, scale, step_weight);
+                let mut step_best = f64::INFINITY;
+                for (dealt, weight) in &orders {
+                    let r = read_ordered(dealt, &coeffs, scale, weight * step_weight);
+                    step_best = step_best.min(r.2);
+                    if r.2 < best.2 {
+                        best = r;
+                    }
                 }
+                let worse = step_best > previous;
+                previous = step_best;
                 if best.2 < FOUND_LN_P && worse {
                     break;
                 }
             }
             if best.2 < FOUND_LN_P {
                 break;
-            }
-        }
-    }
-    if tied && doubt(&best) {
-        let others = model.turned_orders();
-        let (coeffs, scale, weight) = &best_at;
-        for order in others {
-            let order_weight = (1.0 - OWN_ORDER_WEIGHT) / others.len() as f64;
-            let r = read_ordered(&Dealt::new(model, key, order), coeffs, *scale, order_weight * weight);
-            if r.2 < best.2 {
-                best = r;
             }
         }
     }
