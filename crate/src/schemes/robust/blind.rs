@@ -456,6 +456,8 @@ fn read_ordered(dealt: &Dealt, coeffs: &[Vec<[f64; 3]>], scale: f64, weight: f64
     } else {
         &[(Features::PerEigenspace, 1.0)]
     };
+    // The smallest sum of offsets read so far at each prior weight.
+    let mut smallest: Vec<(f64, f64)> = Vec::with_capacity(2);
     for &(how, how_weight) in readings {
         let u = project(model, bits, coeffs, scale, how);
         for level in LEVELS {
@@ -484,6 +486,16 @@ fn read_ordered(dealt: &Dealt, coeffs: &[Vec<[f64; 3]>], scale: f64, weight: f64
             };
             if level == default_level && how == Features::PerEigenspace {
                 default_soft = r.soft();
+            }
+            // The bound grows with the sum of the offsets, so a candidate of a prior weight
+            // already read with a smaller sum cannot win: its bound (a search over θ) is not
+            // worked out. At every step of a smoothing walk, in every patch order, that search
+            // was most of a blind read's time.
+            let sum: f64 = r.offsets.iter().sum();
+            match smallest.iter_mut().find(|(w, _)| *w == prior_weight) {
+                Some((_, least)) if sum >= *least => continue,
+                Some((_, least)) => *least = sum,
+                None => smallest.push((prior_weight, sum)),
             }
             let lp = r.ln_p_value() - prior_weight.ln();
             if best.as_ref().is_none_or(|b| lp < b.2) {
