@@ -346,8 +346,10 @@ const OWN_ORDER_WEIGHT: f64 = 0.9;
 const FOUND_LN_P: f64 = -46.0; // ln 1e-20
 
 /// Reads the blind layer from a suspect's own positions (welded order of `model`, which must be
-/// built from the suspect itself), trying every quantizer level; returns the level whose lattice
-/// fits best, its p-value already corrected for the number of levels tried.
+/// built from the suspect itself), trying every quantizer level, the other patch orders a turned
+/// copy can have and, where the copy as it is leaves a doubt, each step of a smoothing walked
+/// back ([`unsmooth`]); returns the level whose lattice fits best, its p-value already corrected
+/// for every candidate the reader could have tried.
 pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32, f64) {
     // A copy rotated before it was welded can have its patches in another order where colour
     // refinement leaves ties (see `Ties`): on such a mesh the model's own order is read at 0.9 of
