@@ -365,9 +365,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let own: Vec<usize> = (0..model.bases.len()).collect();
     // Half the prior on the positions as they are, half shared by every step back of every
     // border mode: the likely reading pays little for the search.
-    let modes = unsmooth::border_modes(&model.adjacency, &model.mesh.triangles);
     let as_is_weight = 0.5;
-    let step_weight = 0.5 / (unsmooth::STEPS * modes.len()) as f64;
     let coeffs = all_band_coefficients(model, positions);
     let scale = scale_of(positions).max(1e-300);
     let mut orders = vec![(Dealt::new(model, key, &own), own_weight)];
@@ -393,6 +391,9 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     // the costly part, are shared). A proxy carries no blind layer (a copy's proxy falls on
     // other cells), so it is not walked.
     if doubt(&best) && model.mesh.reduction().is_none() {
+        // The border modes (an edge topology of the whole mesh) only where a walk is taken.
+        let modes = unsmooth::border_modes(&model.adjacency, &model.mesh.triangles);
+        let step_weight = 0.5 / (unsmooth::STEPS * modes.len()) as f64;
         for fixed in &modes {
             let mut back = unsmooth::Unsmoothing::new(&model.adjacency, fixed, positions);
             let mut previous = f64::INFINITY;
