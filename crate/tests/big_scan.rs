@@ -24,7 +24,7 @@ fn a_scan_is_marked_through_its_proxy_and_read_against_its_original() {
     let opts = EmbedOptions { key: "scan key".into(), message: "buyer007".into(), strength: None, scheme: None };
     let (positions, report) = embed_mesh(&raw, &opts).unwrap();
     assert!(report.welded_vertices < 600_000, "proxy of {} vertices", report.welded_vertices);
-    assert!(report.mrms_percent <= 0.0081 && report.hausdorff_percent <= 0.1, "{report:?}");
+    assert!(report.mrms_percent <= 0.0086 && report.hausdorff_percent <= 0.1, "{report:?}");
     assert!(report.warnings.iter().any(|w| w.contains("proxy")), "{:?}", report.warnings);
     // Every vertex moved, continuously: no crack at the cells' faces.
     assert!(positions.iter().zip(&raw.positions).filter(|(a, b)| a == b).count() < raw.positions.len() / 100);

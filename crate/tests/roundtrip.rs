@@ -295,6 +295,46 @@ fn marking_opens_no_crack_where_a_file_splits_a_vertex() {
     assert!(checked >= 10, "only {checked} fixtures marked");
 }
 
+/// A fixture marked under key "k1" with a fixed message, and the message.
+fn marked_fixture(path: &str) -> (meshmark::mesh::RawMesh, String) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
+    let name = path.rsplit('/').next().unwrap();
+    let raw = meshmark::io::read(name, &std::fs::read(root.join(path)).unwrap()).unwrap().mesh().clone();
+    let opts = EmbedOptions { key: "k1".into(), message: "hex:0123456789abcdef".into(), ..Default::default() };
+    let (positions, _) = meshmark::pipeline::embed_mesh(&raw, &opts).unwrap();
+    (meshmark::mesh::RawMesh { positions, triangles: raw.triangles.clone() }, opts.message)
+}
+
+/// Reads a copy alone under key "k1", testing `message`.
+fn read_alone(copy: &meshmark::mesh::RawMesh, message: &str) -> meshmark::pipeline::ExtractReport {
+    let opts = ExtractOptions { key: "k1".into(), message: Some(message.into()), ..Default::default() };
+    meshmark::pipeline::extract_mesh(copy, None, &opts).unwrap()
+}
+
+#[test]
+fn simplified_copies_read_blind() {
+    // A simplification gives the copy other patches and other bases, so the spectral blind layer
+    // reads noise; the radial layer's vertices that the collapses kept still sit on their
+    // lattices, and the centroid and the scale are integrals over the surface.
+    let cases = [
+        ("meshes/fandisk.obj", 10.0),
+        ("meshes/fandisk.obj", 30.0),
+        ("meshes/spot.obj", 10.0),
+        ("assets/DamagedHelmet.glb", 10.0),
+    ];
+    for (path, percent) in cases {
+        let (marked, message) = marked_fixture(path);
+        let copy = meshmark::attack::apply("reorder", 0.0, &marked, 3).unwrap();
+        let copy = meshmark::attack::apply("simplify", percent, &copy, 0).unwrap();
+        let x = read_alone(&copy, &message);
+        assert_eq!(
+            (x.evidence.as_str(), x.bit_errors, x.detected),
+            ("blind", Some(0), true),
+            "{path} simplified {percent} %: {x:?}"
+        );
+    }
+}
+
 /// A copy smoothed as a whole reads blind: the reader walks it back one smoothing step at a time
 /// (docs/algorithm.md, reading a suspect alone). Before, a per-patch guess of what smoothing
 /// shrinks read fandisk smoothed 5 times with 29–31 bits wrong, and DamagedHelmet, whose open
@@ -304,7 +344,6 @@ fn marking_opens_no_crack_where_a_file_splits_a_vertex() {
 /// smoothing (the walk amplifies what it adds at high frequencies) leaves the read exact.
 #[test]
 fn smoothed_copies_read_blind() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
     // The smoothing, then what else happened to the copy (attack, level, seed).
     let cases = [
         ("meshes/fandisk.obj", 10, None),
@@ -315,21 +354,12 @@ fn smoothed_copies_read_blind() {
         ("assets/DamagedHelmet.glb", 10, Some(("similarity", 0.0, 2))),
     ];
     for (path, iterations, then) in cases {
-        let name = path.rsplit('/').next().unwrap();
-        let raw = meshmark::io::read(name, &std::fs::read(root.join(path)).unwrap()).unwrap().mesh().clone();
-        let opts = EmbedOptions { key: "k1".into(), message: "hex:0123456789abcdef".into(), ..Default::default() };
-        let (positions, _) = meshmark::pipeline::embed_mesh(&raw, &opts).unwrap();
-        let marked = meshmark::mesh::RawMesh { positions, triangles: raw.triangles.clone() };
+        let (marked, message) = marked_fixture(path);
         let mut smoothed = meshmark::attack::apply("smooth", iterations as f64, &marked, 0).unwrap();
         if let Some((attack, level, seed)) = then {
             smoothed = meshmark::attack::apply(attack, level, &smoothed, seed).unwrap();
         }
-        let x = meshmark::pipeline::extract_mesh(
-            &smoothed,
-            None,
-            &ExtractOptions { key: "k1".into(), message: Some(opts.message.clone()), ..Default::default() },
-        )
-        .unwrap();
+        let x = read_alone(&smoothed, &message);
         assert_eq!(
             (x.evidence.as_str(), x.bit_errors, x.detected),
             ("blind", Some(0), true),

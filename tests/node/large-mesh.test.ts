@@ -68,7 +68,7 @@ describe('a 2.2-million-vertex scan', () => {
     const { bytes: marked, report } = await embedFile(bytes, 'scan.ply', options);
     expect(report.vertices).toBeGreaterThan(1_500_000);
     expect(report.weldedVertices).toBeLessThan(600_000);
-    expect(report.mrmsPercent).toBeLessThanOrEqual(0.0081);
+    expect(report.mrmsPercent).toBeLessThanOrEqual(0.0086);
     expect(report.hausdorffPercent).toBeLessThanOrEqual(0.1);
     expect(report.warnings.join(' ')).toMatch(/proxy/);
     const informed = await extractFile(marked, 'scan.ply', {

@@ -73,7 +73,7 @@ export function setupMark(onMarked: (marked: Marked) => void): {
   let diagonal: number | undefined;
   let vertices: number | undefined;
 
-  const strength = (): number => STRENGTHS[ui.strength.valueAsNumber] ?? 0.008;
+  const strength = (): number => STRENGTHS[ui.strength.valueAsNumber] ?? 0.0085;
   const describeStrength = (): void => {
     const words = strengthWords(strength(), diagonal, vertices);
     ui.strengthWords.textContent = words.distortion;

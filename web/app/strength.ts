@@ -3,9 +3,9 @@
 // Pure functions, so the wording is testable without a page.
 
 /** The strengths the slider offers (the robust scheme's RMS displacement, % of the diagonal). */
-export const STRENGTHS = [0.002, 0.003, 0.004, 0.006, 0.008, 0.012, 0.016, 0.024, 0.032, 0.05];
+export const STRENGTHS = [0.002, 0.003, 0.004, 0.006, 0.0085, 0.012, 0.016, 0.024, 0.032, 0.05];
 
-/** The slider position of the core's default strength (0.008 %). */
+/** The slider position of the core's default strength (0.0085 %). */
 export const DEFAULT_STRENGTH_INDEX = 4;
 
 /** The two lines shown under the slider. */

@@ -67,22 +67,26 @@ fn main() {
             // anything a key could find.
             let smoothed_marked =
                 (scheme == "robust").then(|| attack::apply("smooth", 30.0, &marked, 0).expect("attack"));
-            let mut suspects: Vec<(String, RawMesh, bool)> =
-                vec![("unmarked".into(), raw.clone(), true), ("marked, wrong key".into(), marked, true)];
+            // A simplified copy keeps most of its vertices where they were, which the radial
+            // layer reads blind: a marked one under wrong keys checks that it finds nothing there.
+            let simplified_marked =
+                (scheme == "robust").then(|| attack::apply("simplify", 10.0, &marked, 0).expect("attack"));
+            let mut suspects: Vec<(String, RawMesh)> =
+                vec![("unmarked".into(), raw.clone()), ("marked, wrong key".into(), marked)];
             if scheme == "robust" {
                 for (attack, level) in [("noise", 0.1), ("simplify", 50.0), ("crop", 30.0), ("smooth", 30.0)] {
                     let m = attack::apply(attack, level, &raw, rng.next_u64()).expect("attack");
-                    suspects.push((format!("unmarked, {attack} {level}"), m, attack == "noise" || attack == "smooth"));
+                    suspects.push((format!("unmarked, {attack} {level}"), m));
                 }
             }
             if let Some(m) = smoothed_marked {
-                suspects.push(("marked, smooth 30, wrong key".into(), m, true));
+                suspects.push(("marked, smooth 30, wrong key".into(), m));
             }
-            for (label, suspect, blind_too) in &suspects {
+            if let Some(m) = simplified_marked {
+                suspects.push(("marked, simplify 10, wrong key".into(), m));
+            }
+            for (label, suspect) in &suspects {
                 for informed in [false, true] {
-                    if !informed && !blind_too {
-                        continue;
-                    }
                     let against = informed.then_some(&original);
                     let prepared = match prepare_suspect(suspect, against, Some(scheme)) {
                         Ok(p) => p,

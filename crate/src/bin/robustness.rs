@@ -137,10 +137,11 @@ fn main() {
                                 continue;
                             }
                         };
-                        // Blind reading needs the connectivity the mark was made on.
+                        // The classic scheme's blind reading needs the connectivity the mark was
+                        // made on; the robust scheme's radial layer reads without it.
                         let keeps_connectivity = spec.name == "reorder" || attack::moves_vertices_only(spec.name);
                         for informed in [false, true] {
-                            if !informed && !keeps_connectivity {
+                            if !informed && !keeps_connectivity && scheme != "robust" {
                                 continue;
                             }
                             let xo = ExtractOptions {

@@ -231,6 +231,31 @@ fn majority_mean(n: u64) -> f64 {
     majority_pmf(n).iter().enumerate().map(|(i, &p)| (n.div_ceil(2) as usize + i) as f64 * p).sum()
 }
 
+/// `ln` of an upper bound on the chance that `offsets`, each uniform on [0, 1] and independent
+/// (a dithered quantizer's distances to its nearer lattice, in quarter steps, on an unmarked mesh
+/// or under a wrong key), sum to as little as they do: by Chernoff,
+/// `P(Σ offsets ≤ s) ≤ min_θ e^{θs} ((1 − e^{−θ})/θ)^n`.
+pub fn uniform_offsets_ln_p(offsets: &[f64]) -> f64 {
+    let s: f64 = offsets.iter().sum();
+    let n = offsets.len() as f64;
+    if s >= n / 2.0 {
+        return 0.0;
+    }
+    let f = |theta: f64| theta * s + n * ((1.0 - (-theta).exp()) / theta).ln();
+    // f is convex in θ; golden-section search on a wide bracket.
+    let (mut la, mut lb) = (1e-6f64.ln(), 1e6f64.ln());
+    for _ in 0..200 {
+        let m1 = la + (lb - la) * 0.382;
+        let m2 = la + (lb - la) * 0.618;
+        if f(m1.exp()) < f(m2.exp()) {
+            lb = m2;
+        } else {
+            la = m1;
+        }
+    }
+    f(0.5 * (la.exp() + lb.exp())).min(0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

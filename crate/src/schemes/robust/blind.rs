@@ -5,11 +5,11 @@
 //! Harmonics that share an eigenvalue (a ring- or tube-shaped patch has pairs) are read through
 //! the norm of their whole eigenspace, the only part of them that does not depend on numbering.
 
-use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH};
-use super::unsmooth;
+use super::params::{blind_band, BLIND_SHARE, DEFAULT_STRENGTH, RADIAL_SHARE};
+use super::{radial, unsmooth};
 use crate::mesh::centroid;
 use crate::schemes::key::Key;
-use crate::schemes::payload::{bit, DETECTION_P, PAYLOAD_BITS};
+use crate::schemes::payload::{bit, uniform_offsets_ln_p, DETECTION_P, PAYLOAD_BITS};
 use crate::spectral::{Model, PatchBasis};
 
 /// One feature: a patch harmonic, the bit it serves and its keyed projection weight (±1).
@@ -129,10 +129,11 @@ fn step(model: &Model, level: i32) -> f64 {
 const DIAGONAL_PER_SCALE: f64 = 3.46;
 
 /// The level the robust scheme uses at `strength` (RMS displacement in % of the diagonal): the
-/// largest whose RMS displacement stays within the blind layer's share of it, on a mesh of
-/// typical proportions. A function of the strength alone, so a reader knows the default's level.
+/// largest whose RMS displacement stays within the blind layer's share of it (of what the radial
+/// layer leaves), on a mesh of typical proportions. A function of the strength alone, so a
+/// reader knows the default's level.
 pub fn level_for_strength(strength: f64) -> i32 {
-    let ratio = BLIND_SHARE.sqrt() * strength / 100.0 * DIAGONAL_PER_SCALE / 1e-3;
+    let ratio = (BLIND_SHARE * (1.0 - RADIAL_SHARE)).sqrt() * strength / 100.0 * DIAGONAL_PER_SCALE / 1e-3;
     if ratio <= 0.0 {
         return *LEVELS.start();
     }
@@ -311,32 +312,16 @@ impl BlindRead {
     }
 
     /// `ln` of an upper bound on the chance that an unmarked mesh or a wrong key lands this close
-    /// to the lattices: with a uniformly random dither each offset is uniform on [0, 1] and
-    /// independent, so by Chernoff `P(Σ offsets ≤ s) ≤ min_θ e^{θs} ((1 − e^{−θ})/θ)^64`.
+    /// to the lattices ([`uniform_offsets_ln_p`]).
     pub fn ln_p_value(&self) -> f64 {
-        let s: f64 = self.offsets.iter().sum();
-        let n = self.offsets.len() as f64;
-        if s >= n / 2.0 {
-            return 0.0;
-        }
-        let f = |theta: f64| theta * s + n * ((1.0 - (-theta).exp()) / theta).ln();
-        // f is convex in θ; golden-section search on a wide bracket.
-        let (mut a, mut b) = (1e-6f64, 1e6f64);
-        let (mut la, mut lb) = (a.ln(), b.ln());
-        for _ in 0..200 {
-            let m1 = la + (lb - la) * 0.382;
-            let m2 = la + (lb - la) * 0.618;
-            if f(m1.exp()) < f(m2.exp()) {
-                lb = m2;
-            } else {
-                la = m1;
-            }
-        }
-        a = la.exp();
-        b = lb.exp();
-        f(0.5 * (a + b)).min(0.0)
+        uniform_offsets_ln_p(&self.offsets)
     }
 }
+
+/// The prior weight of the radial layer's readings among a blind read's candidates: half, and
+/// the spectral layer's readings share the other half (a quarter as the copy is, a quarter on
+/// the smoothing walk).
+const RADIAL_WEIGHT: f64 = 0.5;
 
 /// The prior weight of a mesh's own patch order where a rotated copy could have others.
 const OWN_ORDER_WEIGHT: f64 = 0.9;
@@ -365,12 +350,34 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     let own: Vec<usize> = (0..model.bases.len()).collect();
     // Half the prior on the positions as they are, half shared by every step back of every
     // border mode: the likely reading pays little for the search.
-    let as_is_weight = 0.5;
+    let as_is_weight = 0.25;
+    // The radial layer ([`radial`]) takes the other half: cheap to read, and where it finds
+    // the mark beyond doubt (an untouched or re-exported copy) nothing else is tried. A proxy
+    // carries no radial layer (its vertices are cell means).
+    let radial_read = if model.mesh.reduction().is_none() {
+        radial::read(key, positions, &model.mesh.triangles, RADIAL_WEIGHT).map(|r| {
+            let read = BlindRead {
+                payload: r.payload,
+                offsets: r.offsets,
+                features: PAYLOAD_BITS,
+                prior_weight: r.prior_weight,
+                default_soft: Vec::new(),
+            };
+            (read, r.level, r.ln_p)
+        })
+    } else {
+        None
+    };
     let coeffs = all_band_coefficients(model, positions);
     let scale = scale_of(positions).max(1e-300);
     let mut orders = vec![(Dealt::new(model, key, &own), own_weight)];
     let mut best = read_ordered(&orders[0].0, &coeffs, scale, own_weight * as_is_weight);
     let default_soft = best.0.default_soft.clone();
+    if let Some(r) = radial_read {
+        if r.2 < best.2 {
+            best = r;
+        }
+    }
     if tied && doubt(&best) {
         let others = model.turned_orders();
         let order_weight = (1.0 - OWN_ORDER_WEIGHT) / others.len().max(1) as f64;
@@ -393,7 +400,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     if doubt(&best) && model.mesh.reduction().is_none() {
         // The border modes (an edge topology of the whole mesh) only where a walk is taken.
         let modes = unsmooth::border_modes(&model.adjacency, &model.mesh.triangles);
-        let step_weight = 0.5 / (unsmooth::STEPS * modes.len()) as f64;
+        let step_weight = 0.25 / (unsmooth::STEPS * modes.len()) as f64;
         for fixed in &modes {
             let mut back = unsmooth::Unsmoothing::new(&model.adjacency, fixed, positions);
             let mut previous = f64::INFINITY;

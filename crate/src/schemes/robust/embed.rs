@@ -1,8 +1,9 @@
-//! The robust scheme's embed: both layers within one distortion budget, the informed layer first
-//! and the blind layer on top, so the blind quantizers hold exactly in the output.
+//! The robust scheme's embed: three layers within one distortion budget, the informed layer
+//! first, the spectral blind layer on top, so its quantizers hold exactly in the output, and the
+//! radial layer last.
 
-use super::params::BLIND_SHARE;
-use super::{blind, informed};
+use super::params::{BLIND_SHARE, RADIAL_SHARE};
+use super::{blind, informed, radial};
 use crate::error::{MeshmarkError, Result};
 use crate::numeric::vec3::dist2;
 use crate::schemes::code::CODED_BITS;
@@ -20,8 +21,9 @@ pub struct RobustEmbed {
 }
 
 /// Embeds `payload` with a total RMS displacement of `strength` % of the bounding-box diagonal:
-/// first the informed layer (normal displacements), then the blind layer on top, so that the
-/// blind quantizers hold exactly in the output.
+/// first the informed layer (normal displacements), then the spectral blind layer on top, so
+/// its quantizers hold exactly in the output, and last the radial layer, whose per-vertex
+/// lattices the others would blur.
 pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<RobustEmbed> {
     if !(strength > 0.0 && strength <= 1.0) {
         return Err(MeshmarkError::InvalidArgument(format!(
@@ -41,13 +43,15 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
         });
     }
     let original = &model.mesh.positions;
-    let target = strength / 100.0 * model.mesh.bbox_diagonal();
+    let whole = strength / 100.0 * model.mesh.bbox_diagonal();
     // A proxy's blind layer could not be read: a marked copy's own proxy falls on other cells,
     // so it would get other patches. The informed layer takes the whole budget there.
     if model.mesh.reduction().is_some() {
-        let positions = informed::displace_along_normals(model, &lay, payload, target);
+        let positions = informed::displace_along_normals(model, &lay, payload, whole);
         return Ok(RobustEmbed { positions, capacity });
     }
+    // The radial layer's share aside, the informed and the spectral blind layer share the rest.
+    let target = whole * (1.0 - RADIAL_SHARE).sqrt();
     // The blind layer's level follows from the strength alone (so a reader can guess it); its
     // real cost, measured, is capped and decides what is left for the informed layer.
     let mut level = blind::level_for_strength(strength);
@@ -65,6 +69,13 @@ pub fn embed(model: &Model, key: &Key, payload: u64, strength: f64) -> Result<Ro
     let informed_mrms = (target * target - blind_mrms * blind_mrms).max((0.3 * target).powi(2)).sqrt();
     let mut positions = informed::displace_along_normals(model, &lay, payload, informed_mrms);
     blind::embed(model, key, payload, &mut positions, level);
+    // The radial layer last: it snaps each vertex's distance onto a lattice, which the other
+    // layers' moves (of 0.005 % of the diagonal and more) would blur, while its own moves, a
+    // fine noise of 0.0025 %, change their readings by much less than an attack of noise 0.05 %.
+    let triangles = &model.mesh.triangles;
+    if let Some(radial_level) = radial::level_for_strength(strength, &positions, triangles) {
+        radial::embed(key, payload, &mut positions, triangles, radial_level);
+    }
     Ok(RobustEmbed { positions, capacity })
 }
 

@@ -9,6 +9,7 @@ pub mod blind;
 mod embed;
 pub mod informed;
 pub mod params;
+pub mod radial;
 pub mod unsmooth;
 
 pub use embed::{embed, rms_displacement, RobustEmbed};

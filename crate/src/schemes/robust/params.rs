@@ -1,12 +1,21 @@
-//! The robust scheme's parameters, the ones both layers and the reader agree on: the default
-//! strength and the blind layer's share of it, and which harmonics of a patch each layer uses.
+//! The robust scheme's parameters, the ones its layers and their readers agree on: the default
+//! strength and each layer's share of it, and which harmonics of a patch each layer uses.
 
 use crate::schemes::payload::PAYLOAD_BITS;
 
 /// Default strength: the RMS displacement in % of the bounding-box diagonal.
-pub const DEFAULT_STRENGTH: f64 = 0.008;
+pub const DEFAULT_STRENGTH: f64 = 0.0085;
 
-/// Share of the distortion energy (MRMS²) spent on the blind layer; the informed layer gets the rest.
+/// Share of the distortion energy (MRMS²) spent on the radial layer ([`super::radial`]). The
+/// other two layers share the rest as they shared the whole of the former default strength,
+/// 0.008 %: `0.0085² · (1 − 0.114) ≈ 0.008²`, so they spend what they did. At 0.29 (a default
+/// of 0.0095 %) the radial layer's moves, a fine noise to the others, cost cells of the
+/// robustness table that were at 0 (noise 0.05 % blind on the cow, quantization 9 informed on
+/// DamagedHelmet).
+pub const RADIAL_SHARE: f64 = 0.114;
+
+/// Share of what the radial layer leaves (MRMS²) spent on the spectral blind layer; the
+/// informed layer gets the rest.
 pub const BLIND_SHARE: f64 = 0.4;
 
 /// Lowest harmonics per patch that carry the mark (k = 1..=HARMONICS; k = 0 is the patch's
