@@ -158,7 +158,7 @@ describe('the app', () => {
     await expect.poll(() => page.textContent('#mark-file-name')).toContain('spot.obj');
     expect(await page.isEnabled('#mark-button')).toBe(true);
     await expect.poll(async () => (await canvasInk('mark-canvas')).painted).toBeGreaterThan(0.03);
-    expect(await page.textContent('#strength-words')).toMatch(/0\.008 % of the bounding-box/);
+    expect(await page.textContent('#strength-words')).toMatch(/0\.0085 % of the bounding-box/);
     await screenshot('1-opened');
   });
 
