@@ -15,7 +15,7 @@ use crate::schemes::robust::{self, blind};
 use crate::schemes::trace::Evidence;
 use crate::spectral::Model;
 use crate::verify::register::{Reference, RegisterOptions};
-use crate::verify::{correspond, pieces, resample};
+use crate::verify::{copies, correspond, pieces, resample};
 
 /// What a scheme's reader found, before it becomes a report.
 struct Reading {
@@ -205,9 +205,9 @@ pub fn best_of_parts(
         let decisive =
             |first: &[Place]| first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P);
         let mut n = first.len();
-        for (k, (name, faces)) in without_repeats(raw, parts, &part_faces).into_iter().enumerate() {
+        for (name, faces, always) in without_repeats(raw, parts, &part_faces) {
             n += 1;
-            if k > 0 && decisive(&first) {
+            if !always && decisive(&first) {
                 continue;
             }
             first.extend(read_place(raw, &name, &faces, &mut read).map(|r| Place { report: r, faces: Some(faces) }));
@@ -277,7 +277,8 @@ pub fn best_of_parts(
 }
 
 /// The suspect without the parts that repeat another part moved (the same corners shifted by
-/// one translation, in any order), each with its name; empty when no part repeats another.
+/// one translation, in any order), each with its name and whether it is read even once the mark
+/// is found beyond doubt (the first only); empty when no part repeats another.
 /// A glTF mesh shown twice through one accessor is read once, where its first instance puts it;
 /// a tool that gives each instance its own copy of the accessor (glTF-Transform's `weld` and
 /// `optimize`, gltfpack, Blender's export) makes it two parts, and the whole then holds a copy
@@ -289,7 +290,13 @@ pub fn best_of_parts(
 /// another order: the truck's USD, FBX and 3DS exports list the other axle's wheels first), so
 /// the first place keeps the first copy of each, and up to [`OTHER_COPIES`] more keep the second,
 /// third and fourth (or the last a part has).
-fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Vec<(String, Vec<u32>)> {
+///
+/// A tool may also join the instances into one part (glTF-Transform's `optimize` joins the two
+/// vases of GlassVaseFlowers into one primitive per material), which no part-level comparison
+/// can split: then two more places keep the first and the last of the copies side by side
+/// ([`copies::joined_copies`]), each with the part copies that lie on its side of their shift,
+/// read only while no place has found the mark beyond doubt.
+fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -> Vec<(String, Vec<u32>, bool)> {
     // Each part's corners centred on their centroid and sorted, gathered once and only for parts
     // whose triangle count another part shares (no other part can repeat them).
     let corners: Vec<Option<(Vec<[f64; 3]>, f64)>> = part_faces
@@ -316,7 +323,17 @@ fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -
     }
     groups.retain(|g| g.len() > 1);
     let most = groups.iter().map(Vec::len).max().unwrap_or(0).min(1 + OTHER_COPIES);
-    (0..most)
+    // The whole without some parts and triangles, named for the parts it leaves out.
+    let without = |dropped_parts: &[usize], dropped_faces: &[u32]| {
+        let mut dropped = vec![false; raw.triangles.len()];
+        for &t in dropped_parts.iter().flat_map(|&j| &part_faces[j]).chain(dropped_faces) {
+            dropped[t as usize] = true;
+        }
+        let names: Vec<&str> = dropped_parts.iter().map(|&j| parts[j].name.as_str()).collect();
+        let faces: Vec<u32> = (0..raw.triangles.len() as u32).filter(|&t| !dropped[t as usize]).collect();
+        (names.join(", "), faces)
+    };
+    let mut places: Vec<(String, Vec<u32>, bool)> = (0..most)
         .map(|kept| {
             let dropped_parts: Vec<usize> = groups
                 .iter()
@@ -325,17 +342,46 @@ fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -
                     g.iter().copied().filter(move |&j| j != keep)
                 })
                 .collect();
-            let mut dropped = vec![false; raw.triangles.len()];
-            for &j in &dropped_parts {
-                for &t in &part_faces[j] {
-                    dropped[t as usize] = true;
-                }
-            }
-            let names: Vec<&str> = dropped_parts.iter().map(|&j| parts[j].name.as_str()).collect();
-            let faces: Vec<u32> = (0..raw.triangles.len() as u32).filter(|&t| !dropped[t as usize]).collect();
-            (format!("all but repeated copies ({})", names.join(", ")), faces)
+            let (names, faces) = without(&dropped_parts, &[]);
+            (format!("all but repeated copies ({names})"), faces, kept == 0)
         })
-        .collect()
+        .collect();
+    // Copies a tool joined into one part (glTF-Transform's `join` merges the instances of a
+    // mesh that share a material): the first copy along their shift and the last, each with
+    // the part copies above that lie on its side (a draco round trip unshares GlassVaseFlowers'
+    // glass, which `optimize` left one accessor, so its copies are parts).
+    if raw.positions.len() <= crate::mesh::REDUCE_ABOVE {
+        if let Some(joined) = copies::joined_copies(&raw.positions, &raw.triangles, part_faces) {
+            // Where each part lies along the shift: its corners' centroid projected on it.
+            let along: Vec<f64> = part_faces
+                .iter()
+                .map(|faces| {
+                    let corners: Vec<[f64; 3]> = faces
+                        .iter()
+                        .flat_map(|&t| raw.triangles[t as usize])
+                        .map(|v| raw.positions[v as usize])
+                        .collect();
+                    let centre = crate::mesh::centroid(&corners);
+                    (0..3).map(|k| centre[k] * joined.shift[k]).sum::<f64>()
+                })
+                .collect();
+            for (which, dropped_faces) in [("first", &joined.repeats), ("last", &joined.repeated)] {
+                let dropped_parts: Vec<usize> = groups
+                    .iter()
+                    .flat_map(|g| {
+                        let by_place = |a: &&usize, b: &&usize| along[**a].total_cmp(&along[**b]);
+                        let keep = if which == "first" { g.iter().min_by(by_place) } else { g.iter().max_by(by_place) };
+                        let keep = keep.copied();
+                        g.iter().copied().filter(move |&j| Some(j) != keep)
+                    })
+                    .collect();
+                let (names, faces) = without(&dropped_parts, dropped_faces);
+                let also = if names.is_empty() { String::new() } else { format!(", without {names}") };
+                places.push((format!("the {which} of copies side by side{also}"), faces, false));
+            }
+        }
+    }
+    places
 }
 
 /// Most places [`without_repeats`] gives besides the one keeping every first copy: each is a read
@@ -981,11 +1027,9 @@ mod part_tests {
         }
     }
 
-    #[test]
-    fn a_part_copied_by_a_tool_is_left_out_of_one_more_place() {
-        // The model marked is two objects, one mesh; a tool then gave the second object a moved
-        // copy of its own (as glTF tools unshare an accessor two instances show). The whole
-        // holds a copy the mark was not made with, and neither object carries the mark alone.
+    /// A model of two objects, fandisk and a half-size cow beside it, marked as one mesh with
+    /// key `k` and message `owner001`: the objects unmarked, then marked.
+    fn two_object_model() -> (RawMesh, RawMesh, RawMesh, RawMesh) {
         let fandisk = fixture("fandisk.obj");
         let cow = fixture("cow.obj");
         let cow = RawMesh {
@@ -1000,6 +1044,15 @@ mod part_tests {
         let (positions, _) = crate::pipeline::embed_mesh(&model, &embed).unwrap();
         let a = RawMesh { positions: positions[..base as usize].to_vec(), triangles: fandisk.triangles.clone() };
         let b = RawMesh { positions: positions[base as usize..].to_vec(), triangles: cow.triangles.clone() };
+        (fandisk, cow, a, b)
+    }
+
+    #[test]
+    fn a_part_copied_by_a_tool_is_left_out_of_one_more_place() {
+        // The model marked is two objects, one mesh; a tool then gave the second object a moved
+        // copy of its own (as glTF tools unshare an accessor two instances show). The whole
+        // holds a copy the mark was not made with, and neither object carries the mark alone.
+        let (_, _, a, b) = two_object_model();
         let copy = RawMesh {
             positions: b.positions.iter().map(|p| [p[0] + 2.0, p[1] - 1.0, p[2]]).collect(),
             triangles: b.triangles.clone(),
@@ -1028,6 +1081,55 @@ mod part_tests {
         let file = obj_text(&[("body", &a), ("cow", &b)]);
         let report = extract_file("model.obj", &file, &opts).unwrap();
         assert_eq!((report.bit_errors, report.part.as_deref()), (Some(0), None), "{report:?}");
+    }
+
+    #[test]
+    fn copies_joined_into_the_same_parts_are_read_one_at_a_time() {
+        // The model marked is two objects; a tool showing it twice then joined each object's
+        // two instances into one part (glTF-Transform's `join`), so no part and not the whole
+        // is the model the mark was made on.
+        let (fandisk, cow, a, b) = two_object_model();
+        // Each object with a copy of itself `shift` away, listed before or after it.
+        let joined = |m: &RawMesh, shift: [f64; 3], copy_first: bool| {
+            let moved: Vec<[f64; 3]> =
+                m.positions.iter().map(|p| [p[0] + shift[0], p[1] + shift[1], p[2] + shift[2]]).collect();
+            let (first, second) = if copy_first { (&moved, &m.positions) } else { (&m.positions, &moved) };
+            let n = m.positions.len() as u32;
+            RawMesh {
+                positions: first.iter().chain(second).copied().collect(),
+                triangles: m.triangles.iter().copied().chain(m.triangles.iter().map(|t| t.map(|v| v + n))).collect(),
+            }
+        };
+        let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
+        for (shift, copy_first, place) in [
+            ([6.0, 0.5, 0.0], false, "the first of copies side by side"),
+            ([6.0, 0.5, 0.0], true, "the first of copies side by side"),
+            // The copy lies first along the shift: it reads as well as the one marked where it was.
+            ([-6.0, 0.0, 1.0], false, "the first of copies side by side"),
+        ] {
+            let file = obj_text(&[("body", &joined(&a, shift, copy_first)), ("cow", &joined(&b, shift, copy_first))]);
+            let report = extract_file("joined.obj", &file, &opts).unwrap();
+            assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{shift:?}: {report:?}");
+            assert_eq!(report.part.as_deref(), Some(place));
+        }
+        // One object's copies joined, the other's left apart as two parts (a draco round trip
+        // unshares an accessor the join did not merge): the place keeping the first copy
+        // keeps the part copy on its side.
+        let moved = |m: &RawMesh, shift: [f64; 3]| RawMesh {
+            positions: m.positions.iter().map(|p| [p[0] + shift[0], p[1] + shift[1], p[2] + shift[2]]).collect(),
+            triangles: m.triangles.clone(),
+        };
+        let shift = [6.0, 0.5, 0.0];
+        let file = obj_text(&[("cow copy", &moved(&b, shift)), ("body", &joined(&a, shift, false)), ("cow", &b)]);
+        let report = extract_file("joined.obj", &file, &opts).unwrap();
+        assert_eq!((report.bit_errors, report.message_found), (Some(0), Some(true)), "{report:?}");
+        assert_eq!(report.part.as_deref(), Some("the first of copies side by side, without cow copy"));
+        // The same file unmarked shows nothing.
+        let a = RawMesh { positions: fandisk.positions.clone(), triangles: fandisk.triangles.clone() };
+        let file =
+            obj_text(&[("body", &joined(&a, [6.0, 0.5, 0.0], false)), ("cow", &joined(&cow, [6.0, 0.5, 0.0], false))]);
+        let report = extract_file("clean.obj", &file, &opts).unwrap();
+        assert!(!report.detected && report.message_found == Some(false), "{report:?}");
     }
 
     #[test]

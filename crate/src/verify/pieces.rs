@@ -41,14 +41,14 @@ const REACH_MARGIN: f64 = 1.15;
 const AREA_RANGE: (f64, f64) = (0.5, 3.0);
 
 /// A connected piece of a mesh.
-struct Component {
+pub(super) struct Component {
     /// Its triangles, ascending.
-    triangles: Vec<u32>,
+    pub(super) triangles: Vec<u32>,
     /// One vertex index per distinct position in it.
     vertices: Vec<u32>,
-    moments: Moments,
+    pub(super) moments: Moments,
     /// Largest distance of its vertices from its centroid.
-    radius: f64,
+    pub(super) radius: f64,
 }
 
 /// Whether the triangles form one piece through their vertex indices alone: then they are one
@@ -84,7 +84,7 @@ fn root(parent: &mut [u32], mut i: u32) -> u32 {
 
 /// The connected pieces of a mesh with positions joined where they coincide exactly, in order
 /// of their first triangle; pieces without area are left out.
-fn components(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Component> {
+pub(super) fn components(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<Component> {
     // Distinct positions: -0.0 and 0.0 are one position.
     let mut ids: HashMap<[u64; 3], u32> = HashMap::new();
     let mut position_of = vec![u32::MAX; positions.len()];
