@@ -1,7 +1,9 @@
 // The web's everyday glTF tools as clients of a marked file: gltf-transform's `optimize` with its
 // defaults (it welds, simplifies within its error bound and quantizes), its `simplify`, and
 // gltfpack with its defaults, each run for real on a marked asset, whose copy must then read
-// back blind, the mark found with 0 bit errors (the radial layer).
+// back blind, the mark found with 0 bit errors (the radial layer). GlassVaseFlowers shows one
+// mesh twice, and `optimize` joins the two instances into one primitive: read blind, it needs
+// the reader's copies side by side.
 
 import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -26,6 +28,7 @@ const tools: [string, (input: string, output: string) => [string, string[]]][] =
 describe.each([
   ['DamagedHelmet', join(root, 'tests', 'fixtures', 'assets', 'DamagedHelmet.glb')],
   ['Duck', join(root, 'tests', 'fixtures', 'meshes', 'Duck.glb')],
+  ['GlassVaseFlowers', join(root, 'tests', 'fixtures', 'assets', 'GlassVaseFlowers.glb')],
 ])('%s', (asset, path) => {
   let marked: string | undefined;
   const markedFile = async () => {
