@@ -329,13 +329,22 @@ mod tests {
         (p, t)
     }
 
-    #[test]
-    fn a_marked_surface_reads_back_and_an_unmarked_one_does_not() {
+    type Positions = Vec<[f64; 3]>;
+
+    /// The blob unmarked, marked with `payload` at `level` under the key `shells`, its triangles
+    /// and the key.
+    fn marked_blob(payload: u64, level: i32) -> (Positions, Positions, Vec<[u32; 3]>, Key) {
         let (p, t) = blob(5);
         let key = Key::from_passphrase("shells");
-        let payload = 0x0123_4567_89ab_cdef;
         let mut marked = p.clone();
-        embed(&key, payload, &mut marked, &t, -6);
+        embed(&key, payload, &mut marked, &t, level);
+        (p, marked, t, key)
+    }
+
+    #[test]
+    fn a_marked_surface_reads_back_and_an_unmarked_one_does_not() {
+        let payload = 0x0123_4567_89ab_cdef;
+        let (p, marked, t, key) = marked_blob(payload, -6);
         let r = read(&key, &marked, &t, 1.0).unwrap();
         assert_eq!(r.payload, payload);
         assert_eq!(r.level, -6, "the level it was marked at");
@@ -346,11 +355,8 @@ mod tests {
 
     #[test]
     fn a_renumbered_turned_and_scaled_copy_reads_alike() {
-        let (p, t) = blob(5);
-        let key = Key::from_passphrase("shells");
         let payload = 0xfedc_ba98_7654_3210;
-        let mut marked = p.clone();
-        embed(&key, payload, &mut marked, &t, -4);
+        let (_, marked, t, key) = marked_blob(payload, -4);
         // Vertices in reverse order, turned a quarter about z, doubled and moved.
         let n = marked.len() as u32;
         let q: Vec<[f64; 3]> = marked.iter().rev().map(|v| [-2.0 * v[1] + 5.0, 2.0 * v[0] - 1.0, 2.0 * v[2]]).collect();
