@@ -335,6 +335,30 @@ fn simplified_copies_read_blind() {
     }
 }
 
+/// A read of the copy as it is ([`Search::AsIs`], what a file's parts get once another place
+/// has found the mark beyond doubt) is the full read's first candidate, at the same prior
+/// weight: the same reading of an untouched copy, and no search for a smoothed one.
+#[test]
+fn a_read_as_is_is_the_first_candidate_of_the_full_search() {
+    use meshmark::schemes::robust::blind::{read, Search};
+    let key = meshmark::schemes::key::Key::from_passphrase("k1");
+    let (marked, _) = marked_fixture("meshes/fandisk.obj");
+    let smoothed = meshmark::attack::apply("smooth", 10.0, &marked, 0).unwrap();
+    let reads = |copy: &meshmark::mesh::RawMesh| {
+        let model = meshmark::pipeline::prepare_original(copy, None).unwrap();
+        [Search::Full, Search::AsIs].map(|s| {
+            let (r, level, ln_p) = read(&model, &key, &model.mesh.positions, s);
+            (r.payload, level, ln_p)
+        })
+    };
+    let [full, as_is] = reads(&marked);
+    assert_eq!(full, as_is);
+    assert!(full.2 < -46.0, "{full:?}");
+    let [full, as_is] = reads(&smoothed);
+    // The walk back finds the smoothed copy; as it is, it reads at chance.
+    assert!(full.2 < -46.0 && as_is.2 > (1e-6f64).ln(), "{full:?} {as_is:?}");
+}
+
 /// A copy smoothed as a whole reads blind: the reader walks it back one smoothing step at a time
 /// (docs/algorithm.md, reading a suspect alone). Before, a per-patch guess of what smoothing
 /// shrinks read fandisk smoothed 5 times with 29–31 bits wrong, and DamagedHelmet, whose open

@@ -11,7 +11,7 @@ use crate::numeric::similarity::Similarity;
 use crate::schemes::classic;
 use crate::schemes::key::Key;
 use crate::schemes::payload::{self, PAYLOAD_BITS};
-use crate::schemes::robust::{self, blind};
+use crate::schemes::robust::{self, blind, blind::Search};
 use crate::schemes::trace::Evidence;
 use crate::spectral::Model;
 use crate::verify::register::{Reference, RegisterOptions};
@@ -57,8 +57,9 @@ pub fn extract_files(
     // original, registration finds the mesh wherever it is.
     let placements = if original.is_none() { suspect.other_placements() } else { Vec::new() };
     let places = Places { parts: suspect.parts(), placements: &placements, pieces: &pieces };
-    best_of_parts(None, suspect.mesh(), &places, welded.map(|w| w.vertex_count()), opts, |part| {
-        extract_prepared(part, original.as_ref(), opts)
+    best_of_parts(None, suspect.mesh(), &places, welded.map(|w| w.vertex_count()), opts, |part, search| {
+        let prepared = prepare_suspect(part, original.as_ref(), opts.scheme.as_deref())?;
+        read_prepared_searching(&prepared, original.as_ref(), opts, search)
     })
 }
 
@@ -118,8 +119,8 @@ fn part_faces(part: &io::Part) -> Vec<u32> {
 
 /// A read of a suspect that may hold more than the model: a marked model packed beside others in
 /// one file keeps its own patches only when read alone, and registers onto the original only
-/// without the others. `read` reads the suspect or a piece of it; `whole` is the whole suspect's
-/// report when the caller has it already.
+/// without the others. `read` reads the suspect or a piece of it, a blind read searching as
+/// told; `whole` is the whole suspect's report when the caller has it already.
 ///
 /// - The whole and each named part (OBJ objects and groups, glTF meshes) are read, and the most
 ///   significant reading kept.
@@ -132,6 +133,8 @@ fn part_faces(part: &io::Part) -> Vec<u32> {
 /// - Once the mark is found in a part or piece, the pieces not read yet that could be other
 ///   copies of it (apart from it, of 0.5–2 times its triangles) are read too, and every other
 ///   place that holds this key's mark (the message asked for or another) is listed in `copies`.
+/// - Places read after one found the mark with p < [`DECISIVE_LOG10_P`] are read as they are
+///   ([`Search::AsIs`]): they can only add a copy to the list.
 ///
 /// The reading reported names the part or piece it came from, and its p-values pay for the
 /// readings of its kind (a weighted union bound fixed before any reading: the whole and its parts
@@ -143,13 +146,13 @@ pub fn best_of_parts(
     places: &Places,
     original_vertices: Option<usize>,
     opts: &ExtractOptions,
-    mut read: impl FnMut(&RawMesh) -> Result<ExtractReport>,
+    mut read: impl FnMut(&RawMesh, Search) -> Result<ExtractReport>,
 ) -> Result<ExtractReport> {
     let Places { parts, placements, pieces } = *places;
     if parts.is_empty() && pieces.is_empty() && placements.is_empty() {
         return match whole {
             Some(r) => Ok(r),
-            None => read(raw),
+            None => read(raw, Search::Full),
         };
     }
     let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
@@ -160,10 +163,13 @@ pub fn best_of_parts(
     let pieces_first = original_vertices.is_some();
     let mut places: Vec<Place> = Vec::new();
     let mut piece_read = vec![false; pieces.len()];
-    let read_piece = |i: usize, read: &mut dyn FnMut(&RawMesh) -> Result<ExtractReport>, piece_read: &mut [bool]| {
+    let read_piece = |i: usize,
+                      search: Search,
+                      read: &mut dyn FnMut(&RawMesh, Search) -> Result<ExtractReport>,
+                      piece_read: &mut [bool]| {
         piece_read[i] = true;
         let p = &pieces[i];
-        read_place(raw, &p.name, &p.triangles, read).map(|r| Place {
+        read_place(raw, &p.name, &p.triangles, search, read).map(|r| Place {
             report: adjusted(r, pieces.len(), PIECE_SHARE, expected),
             faces: Some(p.triangles.clone()),
         })
@@ -173,7 +179,7 @@ pub fn best_of_parts(
         let complete =
             |r: &ExtractReport| r.erased_vertices.is_some_and(|e| e as f64 <= (1.0 - COMPLETE_PIECE) * n as f64);
         for i in 0..pieces.len() {
-            if let Some(place) = read_piece(i, &mut read, &mut piece_read) {
+            if let Some(place) = read_piece(i, Search::Full, &mut read, &mut piece_read) {
                 let found = settled(&place.report);
                 done = found && complete(&place.report);
                 places.push(place);
@@ -184,17 +190,24 @@ pub fn best_of_parts(
         }
     }
     if !done {
+        let decisive =
+            |first: &[Place]| first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P);
+        // Once a place has found the mark beyond doubt, the parts after it are still read (each
+        // may hold a copy to list), but only as they are: the search for a turned or smoothed
+        // copy costs an unmarked part seconds and could only add a copy to the list.
+        let search = |first: &[Place]| if decisive(first) { Search::AsIs } else { Search::Full };
         let mut first = vec![Place {
             report: match whole {
                 Some(r) => r,
-                None => read(raw)?,
+                None => read(raw, Search::Full)?,
             },
             faces: None,
         }];
         for (part, faces) in parts.iter().zip(&part_faces) {
             if !(pieces_first && pieces.iter().any(|p| &p.triangles == faces)) {
+                let s = search(&first);
                 first.extend(
-                    read_place(raw, &part.name, faces, &mut read)
+                    read_place(raw, &part.name, faces, s, &mut read)
                         .map(|r| Place { report: r, faces: Some(faces.clone()) }),
                 );
             }
@@ -202,22 +215,21 @@ pub fn best_of_parts(
         // Beyond the first copy kept, another copy kept or another placement is a read more, so
         // it is skipped once a place has found the mark beyond doubt; it is counted in the union
         // all the same, so skipping costs nothing.
-        let decisive =
-            |first: &[Place]| first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P);
         let mut n = first.len();
         for (name, faces, always) in without_repeats(raw, parts, &part_faces) {
             n += 1;
             if !always && decisive(&first) {
                 continue;
             }
-            first.extend(read_place(raw, &name, &faces, &mut read).map(|r| Place { report: r, faces: Some(faces) }));
+            let s = search(&first);
+            first.extend(read_place(raw, &name, &faces, s, &mut read).map(|r| Place { report: r, faces: Some(faces) }));
         }
         for (name, moved) in placements {
             n += 1;
             if decisive(&first) {
                 continue;
             }
-            first.extend(read(moved).ok().map(|mut r| {
+            first.extend(read(moved, Search::Full).ok().map(|mut r| {
                 r.part = Some(name.clone());
                 Place { report: r, faces: None }
             }));
@@ -230,7 +242,7 @@ pub fn best_of_parts(
         if !pieces_first && !places.iter().any(|p| settled(&p.report)) {
             // The pieces that are parts were read with them.
             for i in (0..pieces.len()).filter(|&i| !piece_is_part[i]) {
-                if let Some(place) = read_piece(i, &mut read, &mut piece_read) {
+                if let Some(place) = read_piece(i, Search::Full, &mut read, &mut piece_read) {
                     let found = settled(&place.report);
                     places.push(place);
                     if found {
@@ -243,6 +255,8 @@ pub fn best_of_parts(
     // Other copies: the unread pieces apart from the best find and of a size like it.
     places.sort_by(|a, b| strength(&a.report).total_cmp(&strength(&b.report)));
     if let Some(faces) = places.first().filter(|p| settled(&p.report)).and_then(|p| p.faces.clone()) {
+        // Read for the list of copies only, so as they are once the find is beyond doubt.
+        let search = if places[0].report.log10_p_value < DECISIVE_LOG10_P { Search::AsIs } else { Search::Full };
         for i in 0..pieces.len() {
             let size = pieces[i].triangles.len() as f64 / faces.len() as f64;
             // Apart from every part or piece the mark was found in (the whole holds them all).
@@ -253,7 +267,7 @@ pub fn best_of_parts(
             // A piece that is a part was read with the parts unless pieces came first.
             let unread = !piece_read[i] && (pieces_first || !piece_is_part[i]);
             if unread && (0.5..=2.0).contains(&size) && apart {
-                places.extend(read_piece(i, &mut read, &mut piece_read));
+                places.extend(read_piece(i, search, &mut read, &mut piece_read));
             }
         }
         places.sort_by(|a, b| strength(&a.report).total_cmp(&strength(&b.report)));
@@ -453,10 +467,11 @@ fn read_place(
     raw: &RawMesh,
     name: &str,
     faces: &[u32],
-    read: &mut dyn FnMut(&RawMesh) -> Result<ExtractReport>,
+    search: Search,
+    read: &mut dyn FnMut(&RawMesh, Search) -> Result<ExtractReport>,
 ) -> Option<ExtractReport> {
     let triangles: Vec<[u32; 3]> = faces.iter().map(|&t| raw.triangles[t as usize]).collect();
-    read(&RawMesh::compact(&raw.positions, &triangles)).ok().map(|mut r| {
+    read(&RawMesh::compact(&raw.positions, &triangles), search).ok().map(|mut r| {
         r.part = Some(name.to_string());
         r
     })
@@ -642,11 +657,23 @@ pub fn read_prepared(
     original: Option<&Model>,
     opts: &ExtractOptions,
 ) -> Result<ExtractReport> {
+    read_prepared_searching(prepared, original, opts, Search::Full)
+}
+
+/// [`read_prepared`] with a blind read's `search` chosen: [`Search::AsIs`] reads a blind
+/// suspect through its current structure only (the legacy one, like the turned orders and the
+/// smoothing walk, is a search for a copy the current reading missed).
+pub(crate) fn read_prepared_searching(
+    prepared: &PreparedSuspect,
+    original: Option<&Model>,
+    opts: &ExtractOptions,
+    search: Search,
+) -> Result<ExtractReport> {
     let expected = opts.message.as_deref().map(payload::parse_message).transpose()?;
     let scheme = prepared.scheme;
-    let first = read_evidence(scheme, &prepared.evidence, original, opts, expected)?;
+    let first = read_evidence(scheme, &prepared.evidence, original, opts, expected, search)?;
     let has_legacy = match (&prepared.evidence, original) {
-        (SuspectEvidence::Blind(model), _) => model.has_legacy(),
+        (SuspectEvidence::Blind(model), _) => model.has_legacy() && search == Search::Full,
         (_, Some(model)) => model.has_legacy() && prepared.welded.is_some(),
         (_, None) => false,
     };
@@ -658,10 +685,12 @@ pub fn read_prepared(
         return Ok(first);
     }
     let second = match (&prepared.evidence, original) {
-        (SuspectEvidence::Blind(model), _) => model.legacy().map(|legacy| read_blind(scheme, legacy, opts, expected)),
+        (SuspectEvidence::Blind(model), _) => {
+            model.legacy().map(|legacy| read_blind(scheme, legacy, opts, expected, search))
+        }
         (_, Some(model)) => model.legacy().and_then(|legacy| {
             let evidence = prepared.legacy_evidence(legacy)?;
-            Some(read_evidence(scheme, evidence, Some(legacy), opts, expected))
+            Some(read_evidence(scheme, evidence, Some(legacy), opts, expected, search))
         }),
         (_, None) => None,
     };
@@ -699,6 +728,7 @@ fn read_evidence(
     original: Option<&Model>,
     opts: &ExtractOptions,
     expected: Option<u64>,
+    search: Search,
 ) -> Result<ExtractReport> {
     let key = Key::from_passphrase(&opts.key);
     let r = match (evidence, original) {
@@ -729,7 +759,7 @@ fn read_evidence(
             let [first, second] = [first, second].map(|r| among_readings(adjusted(r, 2, 1.0, expected), 2));
             return Ok(if strength(&second) < strength(&first) { second } else { first });
         }
-        (SuspectEvidence::Blind(model), _) => return read_blind(scheme, model, opts, expected),
+        (SuspectEvidence::Blind(model), _) => return read_blind(scheme, model, opts, expected, search),
         (_, None) => {
             return Err(MeshmarkError::InvalidArgument(
                 "this suspect was prepared against an original; pass the same original to read it".into(),
@@ -765,19 +795,20 @@ fn informed_reading(
     }
 }
 
-/// Reads a suspect's own `model` blind.
+/// Reads a suspect's own `model` blind, searching as `search` says.
 fn read_blind(
     scheme: &'static str,
     model: &Model,
     opts: &ExtractOptions,
     expected: Option<u64>,
+    search: Search,
 ) -> Result<ExtractReport> {
     let key = Key::from_passphrase(&opts.key);
     let r = if scheme == "classic" {
         let positions = model.mesh.positions.clone();
         classic_reading(classic::extract(model, &positions, &key, false, None), expected, "blind")
     } else {
-        let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions);
+        let (read, _level, ln_p) = blind::read(model, &key, &model.mesh.positions, search);
         let values = read.soft();
         // The candidate is tested at the reading the decoder chose, which was picked among
         // several: the bound pays that choice's prior weight.

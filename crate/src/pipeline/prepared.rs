@@ -227,8 +227,9 @@ impl Prepared {
         };
         let pieces = super::extract::pieces_of(raw, parts, None);
         let places = super::extract::Places { parts, placements: &placements, pieces: &pieces };
-        super::extract::best_of_parts(Some(report?), raw, &places, None, opts, |part| {
-            super::extract::extract_mesh(part, None, opts)
+        super::extract::best_of_parts(Some(report?), raw, &places, None, opts, |part, search| {
+            let prepared = super::extract::prepare_suspect(part, None, opts.scheme.as_deref())?;
+            super::extract::read_prepared_searching(&prepared, None, opts, search)
         })
     }
 
@@ -272,7 +273,7 @@ impl Prepared {
         let model = self.model(progress)?;
         let n = Some(model.mesh.vertex_count());
         let places = super::extract::Places { parts: suspect.parts(), placements: &[], pieces: &pieces };
-        super::extract::best_of_parts(None, suspect.mesh(), &places, n, opts, |part| {
+        super::extract::best_of_parts(None, suspect.mesh(), &places, n, opts, |part, _| {
             read_prepared(&prepare_suspect_against(part, Some(&model.mesh), scheme)?, Some(model), opts)
         })
     }

@@ -330,12 +330,28 @@ const OWN_ORDER_WEIGHT: f64 = 0.9;
 /// step reads worse: the mark is found beyond doubt, and further steps only cost time.
 const FOUND_LN_P: f64 = -46.0; // ln 1e-20
 
+/// How far a blind read searches beyond the copy as it is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Search {
+    /// Every candidate: where the copy as it is leaves a doubt, the other patch orders a turned
+    /// copy can have and each step of a smoothing walked back.
+    #[default]
+    Full,
+    /// The copy as it is only (the radial layer and the own patch order): the places of a file
+    /// read after another place found the mark beyond doubt, where the search of an unmarked
+    /// part (up to 256 partitions for its turned orders and 50 steps of smoothing walked back)
+    /// cost seconds and could only list a further copy. Each candidate keeps the prior weight it
+    /// has in a full search, so the bound stands as it is.
+    AsIs,
+}
+
 /// Reads the blind layer from a suspect's own positions (welded order of `model`, which must be
-/// built from the suspect itself), trying every quantizer level, the other patch orders a turned
-/// copy can have and, where the copy as it is leaves a doubt, each step of a smoothing walked
-/// back ([`unsmooth`]); returns the level whose lattice fits best, its p-value already corrected
-/// for every candidate the reader could have tried.
-pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32, f64) {
+/// built from the suspect itself), trying every quantizer level and, when `search` is
+/// [`Search::Full`] and the copy as it is leaves a doubt, the other patch orders a turned copy
+/// can have and each step of a smoothing walked back ([`unsmooth`]); returns the level whose
+/// lattice fits best, its p-value already corrected for every candidate the reader could have
+/// tried.
+pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) -> (BlindRead, i32, f64) {
     // A copy rotated before it was welded can have its patches in another order where colour
     // refinement leaves ties (see `Ties`): on such a mesh the model's own order is read at 0.9 of
     // the prior and every other order it can have shares the rest (at half each, the wrong
@@ -346,13 +362,17 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]]) -> (BlindRead, i32
     // reading stands whichever others were read.
     let tied = model.has_ties();
     let own_weight = if tied { OWN_ORDER_WEIGHT } else { 1.0 };
-    let doubt = |r: &(BlindRead, i32, f64)| r.2 > DETECTION_P.ln() || r.0.offsets.iter().any(|&o| o >= 0.5);
+    let doubt = |r: &(BlindRead, i32, f64)| {
+        search == Search::Full && (r.2 > DETECTION_P.ln() || r.0.offsets.iter().any(|&o| o >= 0.5))
+    };
     let own: Vec<usize> = (0..model.bases.len()).collect();
     // Half the prior on the positions as they are, half shared by every step back of every
     // border mode: the likely reading pays little for the search.
     let as_is_weight = 0.25;
     // The radial layer ([`radial`]) takes the other half: cheap to read, and where it finds
-    // the mark beyond doubt (an untouched or re-exported copy) nothing else is tried. A proxy
+    // the mark beyond doubt (an untouched or re-exported copy) no other order or step of a
+    // walk is tried (the spectral layer's reading of the copy as it is, which gives the soft
+    // values reported, always is). A proxy
     // carries no radial layer (its vertices are cell means).
     let radial_read = if model.mesh.reduction().is_none() {
         radial::read(key, positions, &model.mesh.triangles, RADIAL_WEIGHT).map(|r| {
