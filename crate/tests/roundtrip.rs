@@ -335,6 +335,28 @@ fn simplified_copies_read_blind() {
     }
 }
 
+/// A bit of the radial layer whose eight keyed shells hold no vertex (Spot under the key below:
+/// bit 55's shells all fall where the surface has none) has no radial evidence. The blind read
+/// used to report the radial reading's 0 for it, one bit wrong at p 1e-56 (the CLI contract
+/// check's rare failure); the bit now comes from the spectral reading of the copy as it is.
+#[test]
+fn a_radial_bit_without_vertices_is_read_from_the_spectral_layer() {
+    let (key, payload) = ("fz1705x8", "5db12e2a465ee3fa");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/meshes/spot.obj");
+    let src = std::fs::read(root).unwrap();
+    let eo = EmbedOptions { key: key.into(), message: format!("hex:{payload}"), ..Default::default() };
+    let (out, _) = embed_file("spot.obj", &src, &eo).unwrap();
+    let written = meshmark::io::read("spot.obj", &out).unwrap();
+    let model = meshmark::pipeline::prepare_original(written.mesh(), None).unwrap();
+    let k = meshmark::schemes::key::Key::from_passphrase(key);
+    let radial =
+        meshmark::schemes::robust::radial::read(&k, &model.mesh.positions, &model.mesh.triangles, 0.5).unwrap();
+    assert_eq!(radial.empty, 1 << (63 - 55), "the case this test is for: {radial:?}");
+    let opts = ExtractOptions { key: key.into(), message: Some(format!("hex:{payload}")), ..Default::default() };
+    let x = extract_file("spot.obj", &out, &opts).unwrap();
+    assert_eq!((x.payload.as_str(), x.bit_errors, x.detected), (payload, Some(0), true), "{x:?}");
+}
+
 /// A read of the copy as it is ([`Search::AsIs`], what a file's parts get once another place
 /// has found the mark beyond doubt) is the full read's first candidate, at the same prior
 /// weight: the same reading of an untouched copy, and no search for a smoothed one.

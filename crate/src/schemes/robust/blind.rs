@@ -383,7 +383,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
                 prior_weight: r.prior_weight,
                 default_soft: Vec::new(),
             };
-            (read, r.level, r.ln_p)
+            ((read, r.level, r.ln_p), r.empty)
         })
     } else {
         None
@@ -393,9 +393,13 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
     let mut orders = vec![(Dealt::new(model, key, &own), own_weight)];
     let mut best = read_ordered(&orders[0].0, &coeffs, scale, own_weight * as_is_weight);
     let default_soft = best.0.default_soft.clone();
-    if let Some(r) = radial_read {
+    let as_is_payload = best.0.payload;
+    // The bits of the best reading that hold no evidence (see `RadialRead::empty`).
+    let mut empty = 0u64;
+    if let Some((r, e)) = radial_read {
         if r.2 < best.2 {
             best = r;
+            empty = e;
         }
     }
     if tied && doubt(&best) {
@@ -406,6 +410,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
             let r = read_ordered(&dealt, &coeffs, scale, order_weight * as_is_weight);
             if r.2 < best.2 {
                 best = r;
+                empty = 0;
             }
             orders.push((dealt, order_weight));
         }
@@ -434,6 +439,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
                     step_best = step_best.min(r.2);
                     if r.2 < best.2 {
                         best = r;
+                        empty = 0;
                     }
                 }
                 let worse = step_best > previous;
@@ -448,6 +454,11 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
         }
     }
     best.0.default_soft = default_soft;
+    // A radial reading's empty bits are taken from the spectral reading of the copy as it is,
+    // not left at the 0 read from nothing: a marked Spot under one key in about 700 read back
+    // blind with one bit wrong (p 1e-56) that way. The bound does not change: those bits'
+    // offsets stay 1, as far as an offset can be.
+    best.0.payload = (best.0.payload & !empty) | (as_is_payload & empty);
     best
 }
 

@@ -235,6 +235,10 @@ pub struct RadialRead {
     pub prior_weight: f64,
     /// `ln` of the bound on the chance of offsets this small, paid for the choice.
     pub ln_p: f64,
+    /// The bits (payload order, most significant first) whose shells hold no vertex of the
+    /// surface: their bit in `payload` is a 0 read from nothing, their offset 1. A bit's eight
+    /// keyed shells can all fall where the surface has none (Spot, under about one key in 700).
+    pub empty: u64,
 }
 
 /// Reads the lattices of a suspect's surface (`positions` welded, with `triangles`) under `key`
@@ -260,9 +264,11 @@ pub fn read(key: &Key, positions: &[[f64; 3]], triangles: &[[u32; 3]], weight: f
             sums[b].1 += phase.sin();
         }
         let mut value = 0u64;
+        let mut empty = 0u64;
         let mut offsets = vec![1.0; PAYLOAD_BITS];
         for (b, &(x, y)) in sums.iter().enumerate() {
             if x == 0.0 && y == 0.0 {
+                empty |= 1u64 << (63 - b);
                 continue;
             }
             // The phase in turns, its distance to the lattice of a 0 (at 0) and of a 1.
@@ -280,7 +286,7 @@ pub fn read(key: &Key, positions: &[[f64; 3]], triangles: &[[u32; 3]], weight: f
         let prior_weight = weight * if level == default_level { 0.5 } else { 0.5 / others };
         let ln_p = (uniform_offsets_ln_p(&offsets) - prior_weight.ln()).min(0.0);
         if best.as_ref().is_none_or(|b| ln_p < b.ln_p) {
-            best = Some(RadialRead { payload: value, offsets, level, prior_weight, ln_p });
+            best = Some(RadialRead { payload: value, offsets, level, prior_weight, ln_p, empty });
         }
     }
     best
