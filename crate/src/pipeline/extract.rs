@@ -58,8 +58,7 @@ pub fn extract_files(
     let placements = if original.is_none() { suspect.other_placements() } else { Vec::new() };
     let places = Places { parts: suspect.parts(), placements: &placements, pieces: &pieces };
     best_of_parts(None, suspect.mesh(), &places, welded.map(|w| w.vertex_count()), opts, |part, search| {
-        let prepared = prepare_suspect(part, original.as_ref(), opts.scheme.as_deref())?;
-        read_prepared_searching(&prepared, original.as_ref(), opts, search)
+        extract_prepared_searching(part, original.as_ref(), opts, search)
     })
 }
 
@@ -190,12 +189,11 @@ pub fn best_of_parts(
         }
     }
     if !done {
-        let decisive =
-            |first: &[Place]| first.iter().any(|p| settled(&p.report) && p.report.log10_p_value < DECISIVE_LOG10_P);
+        let any_decisive = |first: &[Place]| first.iter().any(|p| decisive(&p.report));
         // Once a place has found the mark beyond doubt, the parts after it are still read (each
         // may hold a copy to list), but only as they are: the search for a turned or smoothed
         // copy costs an unmarked part seconds and could only add a copy to the list.
-        let search = |first: &[Place]| if decisive(first) { Search::AsIs } else { Search::Full };
+        let search = |first: &[Place]| if any_decisive(first) { Search::AsIs } else { Search::Full };
         let mut first = vec![Place {
             report: match whole {
                 Some(r) => r,
@@ -218,7 +216,7 @@ pub fn best_of_parts(
         let mut n = first.len();
         for (name, faces, always) in without_repeats(raw, parts, &part_faces) {
             n += 1;
-            if !always && decisive(&first) {
+            if !always && any_decisive(&first) {
                 continue;
             }
             let s = search(&first);
@@ -226,7 +224,7 @@ pub fn best_of_parts(
         }
         for (name, moved) in placements {
             n += 1;
-            if decisive(&first) {
+            if any_decisive(&first) {
                 continue;
             }
             first.extend(read(moved, Search::Full).ok().map(|mut r| {
@@ -256,7 +254,7 @@ pub fn best_of_parts(
     places.sort_by(|a, b| strength(&a.report).total_cmp(&strength(&b.report)));
     if let Some(faces) = places.first().filter(|p| settled(&p.report)).and_then(|p| p.faces.clone()) {
         // Read for the list of copies only, so as they are once the find is beyond doubt.
-        let search = if places[0].report.log10_p_value < DECISIVE_LOG10_P { Search::AsIs } else { Search::Full };
+        let search = if decisive(&places[0].report) { Search::AsIs } else { Search::Full };
         for i in 0..pieces.len() {
             let size = pieces[i].triangles.len() as f64 / faces.len() as f64;
             // Apart from every part or piece the mark was found in (the whole holds them all).
@@ -461,6 +459,12 @@ fn settled(r: &ExtractReport) -> bool {
     r.detected && r.message_found != Some(false)
 }
 
+/// Whether a reading found the mark beyond doubt ([`DECISIVE_LOG10_P`]): no other candidate
+/// could matter but as a copy to list.
+fn decisive(r: &ExtractReport) -> bool {
+    settled(r) && r.log10_p_value < DECISIVE_LOG10_P
+}
+
 /// Reads the triangles `faces` of `raw` on their own, named `name`; `None` when the scheme cannot
 /// read them (a part too small or too flat carries no mark of its own).
 fn read_place(
@@ -527,8 +531,18 @@ pub fn prepare_original(raw: &RawMesh, scheme: Option<&str>) -> Result<Model> {
 
 /// [`extract_mesh`] with the original already prepared by [`prepare_original`] for the same scheme.
 pub fn extract_prepared(suspect: &RawMesh, original: Option<&Model>, opts: &ExtractOptions) -> Result<ExtractReport> {
+    extract_prepared_searching(suspect, original, opts, Search::Full)
+}
+
+/// [`extract_prepared`] with a blind read's `search` chosen (informed reads have none).
+pub(crate) fn extract_prepared_searching(
+    suspect: &RawMesh,
+    original: Option<&Model>,
+    opts: &ExtractOptions,
+    search: Search,
+) -> Result<ExtractReport> {
     let prepared = prepare_suspect(suspect, original, opts.scheme.as_deref())?;
-    read_prepared(&prepared, original, opts)
+    read_prepared_searching(&prepared, original, opts, search)
 }
 
 /// A suspect with everything that does not depend on the key done: welded and decomposed (blind)
@@ -681,7 +695,7 @@ pub(crate) fn read_prepared_searching(
         return Ok(first);
     }
     let first = chosen_among_two(adjusted(first, 2, 1.0, expected));
-    if settled(&first) && first.log10_p_value < DECISIVE_LOG10_P {
+    if decisive(&first) {
         return Ok(first);
     }
     let second = match (&prepared.evidence, original) {

@@ -228,8 +228,7 @@ impl Prepared {
         let pieces = super::extract::pieces_of(raw, parts, None);
         let places = super::extract::Places { parts, placements: &placements, pieces: &pieces };
         super::extract::best_of_parts(Some(report?), raw, &places, None, opts, |part, search| {
-            let prepared = super::extract::prepare_suspect(part, None, opts.scheme.as_deref())?;
-            super::extract::read_prepared_searching(&prepared, None, opts, search)
+            super::extract::extract_prepared_searching(part, None, opts, search)
         })
     }
 

@@ -372,8 +372,8 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
     // The radial layer ([`radial`]) takes the other half: cheap to read, and where it finds
     // the mark beyond doubt (an untouched or re-exported copy) no other order or step of a
     // walk is tried (the spectral layer's reading of the copy as it is, which gives the soft
-    // values reported, always is). A proxy
-    // carries no radial layer (its vertices are cell means).
+    // values reported, always is). A proxy carries no radial layer (its vertices are cell
+    // means).
     let radial_read = if model.mesh.reduction().is_none() {
         radial::read(key, positions, &model.mesh.triangles, RADIAL_WEIGHT).map(|r| {
             let read = BlindRead {
@@ -393,13 +393,14 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
     let mut orders = vec![(Dealt::new(model, key, &own), own_weight)];
     let mut best = read_ordered(&orders[0].0, &coeffs, scale, own_weight * as_is_weight);
     let default_soft = best.0.default_soft.clone();
-    let as_is_payload = best.0.payload;
-    // The bits of the best reading that hold no evidence (see `RadialRead::empty`).
-    let mut empty = 0u64;
-    if let Some((r, e)) = radial_read {
+    if let Some((mut r, empty)) = radial_read {
         if r.2 < best.2 {
+            // The radial reading's empty bits are taken from the spectral reading of the copy
+            // as it is, not left at the 0 read from nothing: a marked Spot under one key in
+            // about 700 read back blind with one bit wrong (p 1e-56) that way. The bound does
+            // not change: those bits' offsets stay 1, as far as an offset can be.
+            r.0.payload = (r.0.payload & !empty) | (best.0.payload & empty);
             best = r;
-            empty = e;
         }
     }
     if tied && doubt(&best) {
@@ -410,7 +411,6 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
             let r = read_ordered(&dealt, &coeffs, scale, order_weight * as_is_weight);
             if r.2 < best.2 {
                 best = r;
-                empty = 0;
             }
             orders.push((dealt, order_weight));
         }
@@ -439,7 +439,6 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
                     step_best = step_best.min(r.2);
                     if r.2 < best.2 {
                         best = r;
-                        empty = 0;
                     }
                 }
                 let worse = step_best > previous;
@@ -454,11 +453,6 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
         }
     }
     best.0.default_soft = default_soft;
-    // A radial reading's empty bits are taken from the spectral reading of the copy as it is,
-    // not left at the 0 read from nothing: a marked Spot under one key in about 700 read back
-    // blind with one bit wrong (p 1e-56) that way. The bound does not change: those bits'
-    // offsets stay 1, as far as an offset can be.
-    best.0.payload = (best.0.payload & !empty) | (as_is_payload & empty);
     best
 }
 
