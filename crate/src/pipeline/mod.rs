@@ -11,6 +11,7 @@ mod embed;
 mod extract;
 pub(crate) mod heap;
 mod options;
+mod places;
 mod prepared;
 pub mod profile;
 mod report;
@@ -19,10 +20,10 @@ mod trace;
 pub use admit::{load, DEFAULT_SCHEME, WASM_RAW_VERTEX_LIMIT, WASM_VERTEX_LIMITS};
 pub use embed::{embed_file, embed_files, embed_mesh, marked_name};
 pub use extract::{
-    best_of_parts, extract_file, extract_files, extract_mesh, extract_prepared, pieces_of, prepare_original,
-    prepare_suspect, read_prepared, Places, PreparedSuspect, COMPLETE_PIECE, DECISIVE_LOG10_P, PIECE_SHARE,
+    extract_mesh, extract_prepared, prepare_original, prepare_suspect, read_prepared, PreparedSuspect, DECISIVE_LOG10_P,
 };
 pub use options::{EmbedOptions, ExtractOptions, Progress};
+pub use places::{best_of_parts, extract_file, extract_files, pieces_of, Places, COMPLETE_PIECE, PIECE_SHARE};
 pub use prepared::Prepared;
 pub use report::{CopyReport, EmbedReport, ExtractReport, QuantizationCheck, SoftReport, TransformReport};
 pub use trace::{

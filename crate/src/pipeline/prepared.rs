@@ -3,7 +3,7 @@
 
 use super::admit::{legacy_for, plan_for, scheme_name, weld_for};
 use super::embed::{embed_model, write_marked};
-use super::extract::{prepare_suspect_against, PreparedSuspect, SuspectEvidence};
+use super::extract::{prepare_suspect, prepare_suspect_against, PreparedSuspect, SuspectEvidence};
 use super::{read_prepared, EmbedOptions, EmbedReport, ExtractOptions, ExtractReport, Progress};
 use crate::error::{MeshmarkError, Result};
 use crate::io;
@@ -216,20 +216,22 @@ impl Prepared {
         // Lent to the reader and taken back, not cloned: a model holds every patch's basis.
         let model = self.model.take().expect("finished above");
         let prepared = PreparedSuspect::new(scheme, SuspectEvidence::Blind(Box::new(model)), None);
-        let report = read_prepared(&prepared, None, opts);
+        let report = match (&self.doc, &self.raw) {
+            (Some(doc), _) => Ok((doc.mesh(), doc.parts(), doc.other_placements())),
+            (None, Some(raw)) => Ok((raw, &[][..], Vec::new())),
+            (None, None) => Err(released()),
+        }
+        .and_then(|(raw, parts, placements)| {
+            let pieces = super::places::pieces_of(raw, parts, None);
+            let places = super::places::Places { parts, placements: &placements, pieces: &pieces };
+            super::places::best_of_parts(Some(&prepared), raw, &places, None, opts, |part| {
+                prepare_suspect(part, None, Some(scheme))
+            })
+        });
         if let SuspectEvidence::Blind(model) = prepared.evidence {
             self.model = Some(*model);
         }
-        let (raw, parts, placements) = match (&self.doc, &self.raw) {
-            (Some(doc), _) => (doc.mesh(), doc.parts(), doc.other_placements()),
-            (None, Some(raw)) => (raw, &[][..], Vec::new()),
-            (None, None) => return Err(released()),
-        };
-        let pieces = super::extract::pieces_of(raw, parts, None);
-        let places = super::extract::Places { parts, placements: &placements, pieces: &pieces };
-        super::extract::best_of_parts(Some(report?), raw, &places, None, opts, |part, search| {
-            super::extract::extract_prepared_searching(part, None, opts, search)
-        })
+        report
     }
 
     /// Reads `suspect` against this mesh as the original (informed).
@@ -263,17 +265,16 @@ impl Prepared {
         progress: Progress,
     ) -> Result<ExtractReport> {
         self.keep_legacy();
-        let pieces = super::extract::pieces_of(suspect.mesh(), suspect.parts(), Some(self.welded()));
+        let pieces = super::places::pieces_of(suspect.mesh(), suspect.parts(), Some(self.welded()));
         if suspect.parts().is_empty() && pieces.is_empty() {
             return self.extract_against(suspect.mesh(), opts, progress);
         }
         let scheme = self.scheme;
         // The model holds the welded original every place registers onto.
         let model = self.model(progress)?;
-        let n = Some(model.mesh.vertex_count());
-        let places = super::extract::Places { parts: suspect.parts(), placements: &[], pieces: &pieces };
-        super::extract::best_of_parts(None, suspect.mesh(), &places, n, opts, |part, _| {
-            read_prepared(&prepare_suspect_against(part, Some(&model.mesh), scheme)?, Some(model), opts)
+        let places = super::places::Places { parts: suspect.parts(), placements: &[], pieces: &pieces };
+        super::places::best_of_parts(None, suspect.mesh(), &places, Some(model), opts, |part| {
+            prepare_suspect_against(part, Some(&model.mesh), scheme)
         })
     }
 }
