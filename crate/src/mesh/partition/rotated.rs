@@ -80,11 +80,12 @@ impl<'a> Ties<'a> {
             if let Some(o) = order_along(d) {
                 if o != own && !orders.contains(&o) {
                     orders.push(o);
+                    // Orders only accumulate, so the search can stop at the first one past half.
+                    if orders.len() > count / 2 {
+                        return Vec::new();
+                    }
                 }
             }
-        }
-        if orders.len() > count / 2 {
-            return Vec::new();
         }
         orders
     }
