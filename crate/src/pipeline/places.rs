@@ -457,8 +457,7 @@ fn without_repeats(raw: &RawMesh, parts: &[io::Part], part_faces: &[Vec<u32>]) -
         let Some((b, _)) = &corners[j] else { continue };
         let same = |i: usize| {
             let Some((a, diagonal)) = corners[i].as_ref().filter(|(a, _)| a.len() == b.len()) else { return false };
-            let tol = REPEAT_TOLERANCE * diagonal.max(f64::MIN_POSITIVE);
-            a.iter().zip(b).all(|(p, q)| (0..3).all(|k| (q[k] - p[k]).abs() <= tol))
+            same_corners(a, b, REPEAT_TOLERANCE * diagonal.max(f64::MIN_POSITIVE))
         };
         match groups.iter_mut().find(|g| same(g[0])) {
             Some(g) => g.push(j),
@@ -552,6 +551,49 @@ fn centred_corners(raw: &RawMesh, faces: &[u32]) -> (Vec<[f64; 3]>, f64) {
     c.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).then(a[2].total_cmp(&b[2])));
     let diagonal = crate::mesh::bbox_diagonal(&c);
     (c, diagonal)
+}
+
+/// Whether two parts' centred corners, sorted ([`centred_corners`]), are the same points within
+/// `tol` in every coordinate: side by side, or else as sets, every corner of each within `tol`
+/// of one of the other's. The sets are needed where a rounding reordered the sort: coordinates
+/// that tie in one copy differ by a rounding in the other, and the sort interleaves those corners
+/// another way (Blender's OBJ export of GlassVaseFlowers' two vases, whose rings of corners
+/// share coordinates, lay up to 0.016 apart side by side, a tenth of their size, and 1e-6 apart as
+/// sets).
+fn same_corners(a: &[[f64; 3]], b: &[[f64; 3]], tol: f64) -> bool {
+    let near = |p: &[f64; 3], q: &[f64; 3]| (0..3).all(|k| (q[k] - p[k]).abs() <= tol);
+    if a.len() != b.len() {
+        return false;
+    }
+    if a.iter().zip(b).all(|(p, q)| near(p, q)) {
+        return true;
+    }
+    let extent = |c: &[[f64; 3]]| {
+        c.iter().fold([[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]], |[lo, hi], p| {
+            [[0, 1, 2].map(|k| lo[k].min(p[k])), [0, 1, 2].map(|k| hi[k].max(p[k]))]
+        })
+    };
+    let ([la, ha], [lb, hb]) = (extent(a), extent(b));
+    near(&la, &lb) && near(&ha, &hb) && covered(a, b, tol) && covered(b, a, tol)
+}
+
+/// Whether every point of `a` lies within `tol` in every coordinate of a point of `b`, looked up
+/// in a grid of cells `tol` wide over `b`: a point's match lies in its cell or a neighbour.
+fn covered(a: &[[f64; 3]], b: &[[f64; 3]], tol: f64) -> bool {
+    let cell = |p: &[f64; 3]| p.map(|x| (x / tol).floor() as i64);
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = std::collections::HashMap::new();
+    for (i, q) in b.iter().enumerate() {
+        grid.entry(cell(q)).or_default().push(i as u32);
+    }
+    let near = |p: &[f64; 3], q: &[f64; 3]| (0..3).all(|k| (q[k] - p[k]).abs() <= tol);
+    a.iter().all(|p| {
+        let c = cell(p);
+        (0..27).any(|n| {
+            let at = [n % 3, n / 3 % 3, n / 9].map(|d| d as i64 - 1);
+            let key = [0, 1, 2].map(|k| c[k].saturating_add(at[k]));
+            grid.get(&key).is_some_and(|v| v.iter().any(|&i| near(p, &b[i as usize])))
+        })
+    })
 }
 
 /// The places of a suspect [`best_of_parts`] reads besides the whole.
@@ -837,5 +879,25 @@ mod part_tests {
             assert_eq!((copy.message.as_deref(), copy.message_found), (Some("buyer001"), Some(false)));
             assert!(copy.part.starts_with("connected piece") && Some(&copy.part) != report.part.as_ref());
         }
+    }
+
+    #[test]
+    fn copies_a_rounding_sorts_apart_are_still_copies() {
+        // Two corners tie in x in one copy and, rounded after the shift, not in the other (as
+        // a text export's six decimals do): the sort puts them the other way round.
+        let one = [[0.1, 0.5, 0.0], [0.1, 0.2, 0.0], [0.6, 0.9, 0.3]];
+        let other = [[0.35, 0.5, 0.0], [0.350001, 0.2, 0.0], [0.85, 0.9, 0.3]];
+        let mesh =
+            RawMesh { positions: one.iter().chain(&other).copied().collect(), triangles: vec![[0, 1, 2], [3, 4, 5]] };
+        let (a, diagonal) = centred_corners(&mesh, &[0]);
+        let (b, _) = centred_corners(&mesh, &[1]);
+        assert!(a.iter().zip(&b).any(|(p, q)| (p[1] - q[1]).abs() > 0.1), "{a:?} {b:?}");
+        let tol = REPEAT_TOLERANCE * diagonal;
+        assert!(same_corners(&a, &b, tol));
+        // A corner moved by more than the tolerance makes it another part.
+        let mut moved = mesh.clone();
+        moved.positions[5][2] += 100.0 * tol;
+        let (c, _) = centred_corners(&moved, &[1]);
+        assert!(!same_corners(&a, &c, tol));
     }
 }
