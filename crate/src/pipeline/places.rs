@@ -196,7 +196,9 @@ pub fn best_of_parts(
         // places so prepared are kept for the full search while they are small.
         // `None`: not read so; `Some(None)`: the scheme cannot read the place.
         let mut as_is: Vec<Option<Option<Read>>> = Vec::new();
-        if original.is_none() {
+        // The whole alone (a file whose only places are pieces) gains nothing from it: its full
+        // search starts with the same reading.
+        if original.is_none() && sites.len() > 1 {
             let mut held = 0usize;
             for site in &sites {
                 if !site.read_after_find() && as_is.iter().flatten().flatten().any(|r| decisive(&r.report)) {
