@@ -501,13 +501,19 @@ mod tests {
         assert!(extract_mesh(&suspect, None, &opts).unwrap().transform.is_none());
     }
 
-    #[test]
-    fn a_near_message_is_not_found_where_another_one_decodes() {
+    /// The cow and its copy marked under key "k" with the message "buyer001".
+    fn marked_cow() -> (RawMesh, RawMesh) {
         let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
         let original = io::read("cow.obj", &std::fs::read(path).unwrap()).unwrap().mesh().clone();
         let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "buyer001".into(), ..Default::default() };
         let (positions, _) = crate::pipeline::embed_mesh(&original, &embed).unwrap();
         let marked = RawMesh { positions, triangles: original.triangles.clone() };
+        (original, marked)
+    }
+
+    #[test]
+    fn a_near_message_is_not_found_where_another_one_decodes() {
+        let (original, marked) = marked_cow();
         let read = |m: &str| {
             let opts = ExtractOptions { key: "k".into(), message: Some(m.into()), ..Default::default() };
             extract_mesh(&marked, Some(&original), &opts).unwrap()
@@ -522,11 +528,7 @@ mod tests {
 
     #[test]
     fn a_read_as_is_pays_for_both_structures_as_the_full_search_does() {
-        let path = format!("{}/../tests/fixtures/meshes/cow.obj", env!("CARGO_MANIFEST_DIR"));
-        let original = io::read("cow.obj", &std::fs::read(path).unwrap()).unwrap().mesh().clone();
-        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "buyer001".into(), ..Default::default() };
-        let (positions, _) = crate::pipeline::embed_mesh(&original, &embed).unwrap();
-        let marked = RawMesh { positions, triangles: original.triangles.clone() };
+        let (_, marked) = marked_cow();
         let prepared = prepare_suspect(&marked, None, None).unwrap();
         let SuspectEvidence::Blind(model) = &prepared.evidence else { panic!("a blind suspect") };
         assert!(model.has_legacy());

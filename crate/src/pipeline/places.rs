@@ -639,6 +639,13 @@ mod part_tests {
         io::fresh::obj_objects(objects)
     }
 
+    /// `mesh` marked under key "k" with the message "owner001".
+    fn marked(mesh: &RawMesh) -> RawMesh {
+        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
+        let (positions, _) = crate::pipeline::embed_mesh(mesh, &embed).unwrap();
+        RawMesh { positions, triangles: mesh.triangles.clone() }
+    }
+
     fn fixture(name: &str) -> RawMesh {
         let path = format!("{}/../tests/fixtures/meshes/{name}", env!("CARGO_MANIFEST_DIR"));
         io::read(name, &std::fs::read(path).unwrap()).unwrap().mesh().clone()
@@ -649,9 +656,7 @@ mod part_tests {
         // The truck's wheels are identical parts: the welded numbering orders them by position,
         // so a copy turned before it was welded has its patches in another order.
         let truck = fixture("CesiumMilkTruck.glb");
-        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
-        let (positions, _) = crate::pipeline::embed_mesh(&truck, &embed).unwrap();
-        let marked = RawMesh { positions, triangles: truck.triangles.clone() };
+        let marked = marked(&truck);
         let opts = ExtractOptions { key: "k".into(), message: Some("owner001".into()), ..Default::default() };
         // Before the reader tried the orders a turn can give, the first of these read with 33
         // bit errors and no mark found (the wheels' patches swapped).
@@ -665,9 +670,7 @@ mod part_tests {
     #[test]
     fn a_marked_object_beside_another_reads_blind_on_its_own() {
         let fandisk = fixture("fandisk.obj");
-        let embed = crate::pipeline::EmbedOptions { key: "k".into(), message: "owner001".into(), ..Default::default() };
-        let (positions, _) = crate::pipeline::embed_mesh(&fandisk, &embed).unwrap();
-        let marked = RawMesh { positions, triangles: fandisk.triangles.clone() };
+        let marked = marked(&fandisk);
         // The other model sits apart, 3 times the size: together they make other patches.
         let cow = fixture("cow.obj");
         let other = RawMesh {
