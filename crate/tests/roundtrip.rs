@@ -357,8 +357,8 @@ fn a_radial_bit_without_vertices_is_read_from_the_spectral_layer() {
     assert_eq!((x.payload.as_str(), x.bit_errors, x.detected), (payload, Some(0), true), "{x:?}");
 }
 
-/// A read of the copy as it is ([`Search::AsIs`], what a file's parts get once another place
-/// has found the mark beyond doubt) is the full read's first candidate, at the same prior
+/// A read of the copy as it is ([`Search::AsIs`], what every place of a file with parts gets
+/// before any is searched in full) is the full read's first candidate, at the same prior
 /// weight: the same reading of an untouched copy, and no search for a smoothed one.
 #[test]
 fn a_read_as_is_is_the_first_candidate_of_the_full_search() {

@@ -156,7 +156,8 @@ pub fn best_of_parts(
         piece_read[i] = true;
         let p = &pieces[i];
         let site = Site::Faces { name: p.name.clone(), faces: p.triangles.clone(), part: false, always: true };
-        reader.prepare(&site).and_then(|prepared| reader.read(&prepared, &site, search)).map(|r| Place {
+        let read = reader.prepare(&site).and_then(|prepared| reader.read(&prepared, &site, search));
+        read.ok().map(|r| Place {
             report: adjusted(r, pieces.len(), PIECE_SHARE, expected),
             faces: Some(p.triangles.clone()),
         })
@@ -198,16 +199,18 @@ pub fn best_of_parts(
         let mut as_is: Vec<Option<Option<Read>>> = Vec::new();
         // The whole alone (a file whose only places are pieces) gains nothing from it: its full
         // search starts with the same reading.
+        let mut found_as_is = false;
         if original.is_none() && sites.len() > 1 {
             let mut held = 0usize;
             for site in &sites {
-                if !site.read_after_find() && as_is.iter().flatten().flatten().any(|r| decisive(&r.report)) {
+                if found_as_is && !site.read_after_find() {
                     as_is.push(None);
                     continue;
                 }
                 let mut read = reader.read_site(site, Search::AsIs, None)?;
                 if let Some(r) = read.as_mut() {
-                    held += r.vertices;
+                    found_as_is |= decisive(&r.report);
+                    held += r.prepared.as_ref().map_or(0, PreparedSuspect::vertices);
                     if held > KEPT_VERTICES {
                         r.prepared = None;
                     }
@@ -216,7 +219,6 @@ pub fn best_of_parts(
             }
         }
         as_is.resize_with(sites.len(), || None);
-        let found_as_is = as_is.iter().flatten().flatten().any(|r| decisive(&r.report));
         let mut first: Vec<Place> = Vec::new();
         // The union counts the whole, the parts the scheme can read, and every other place,
         // whether it is read or skipped.
@@ -234,11 +236,7 @@ pub fn best_of_parts(
                 }
                 earlier => {
                     let search = if any_decisive { Search::AsIs } else { Search::Full };
-                    match reader.read_site(site, search, earlier.flatten().and_then(|r| r.prepared)) {
-                        Ok(r) => r,
-                        Err(e) if matches!(site, Site::Whole) => return Err(e),
-                        Err(_) => None,
-                    }
+                    reader.read_site(site, search, earlier.flatten().and_then(|r| r.prepared))?
                 }
             };
             match read {
@@ -347,7 +345,6 @@ impl Site<'_> {
 struct Read {
     report: ExtractReport,
     prepared: Option<PreparedSuspect>,
-    vertices: usize,
 }
 
 /// Prepares and reads the places of one suspect.
@@ -363,62 +360,55 @@ impl<F: FnMut(&RawMesh) -> Result<PreparedSuspect>> Reader<'_, F> {
     /// The whole suspect's reading.
     fn read_whole(&mut self, search: Search) -> Result<ExtractReport> {
         match self.whole {
-            Some(prepared) => read_prepared_searching(prepared, self.original, self.opts, search),
+            Some(prepared) => self.read(prepared, &Site::Whole, search),
             None => {
-                let prepared = (self.prepare)(self.raw)?;
-                read_prepared_searching(&prepared, self.original, self.opts, search)
+                let prepared = self.prepare(&Site::Whole)?;
+                self.read(&prepared, &Site::Whole, search)
             }
         }
     }
 
-    /// A place prepared on its own (not the whole); `None` when the scheme cannot read it (a part
-    /// too small or too flat carries no mark of its own).
-    fn prepare(&mut self, site: &Site) -> Option<PreparedSuspect> {
-        let mesh = match site {
-            Site::Whole => return (self.prepare)(self.raw).ok(),
+    /// A place prepared on its own; an error where the scheme cannot read it (a part too small
+    /// or too flat carries no mark of its own).
+    fn prepare(&mut self, site: &Site) -> Result<PreparedSuspect> {
+        match site {
+            Site::Whole => (self.prepare)(self.raw),
             Site::Faces { faces, .. } => {
                 let triangles: Vec<[u32; 3]> = faces.iter().map(|&t| self.raw.triangles[t as usize]).collect();
-                RawMesh::compact(&self.raw.positions, &triangles)
+                (self.prepare)(&RawMesh::compact(&self.raw.positions, &triangles))
             }
-            Site::Moved { mesh, .. } => return (self.prepare)(mesh).ok(),
-        };
-        (self.prepare)(&mesh).ok()
+            Site::Moved { mesh, .. } => (self.prepare)(mesh),
+        }
     }
 
     /// A prepared place's reading, named for the place.
-    fn read(&self, prepared: &PreparedSuspect, site: &Site, search: Search) -> Option<ExtractReport> {
-        let mut r = read_prepared_searching(prepared, self.original, self.opts, search).ok()?;
+    fn read(&self, prepared: &PreparedSuspect, site: &Site, search: Search) -> Result<ExtractReport> {
+        let mut r = read_prepared_searching(prepared, self.original, self.opts, search)?;
         match site {
             Site::Whole => {}
             Site::Faces { name, .. } | Site::Moved { name, .. } => r.part = Some(name.clone()),
         }
-        Some(r)
+        Ok(r)
     }
 
     /// A place read (`prepared`, when it was prepared already), its preparation kept with it;
     /// `Ok(None)` when the scheme cannot read it, and an error only from the whole.
     fn read_site(&mut self, site: &Site, search: Search, prepared: Option<PreparedSuspect>) -> Result<Option<Read>> {
-        if let (Site::Whole, Some(whole)) = (site, self.whole) {
-            let report = read_prepared_searching(whole, self.original, self.opts, search)?;
-            return Ok(Some(Read { report, prepared: None, vertices: 0 }));
+        if let (Site::Whole, None) = (site, &prepared) {
+            if self.whole.is_some() {
+                return self.read_whole(search).map(|report| Some(Read { report, prepared: None }));
+            }
         }
-        let prepared = match (prepared, site) {
-            (Some(p), _) => p,
-            (None, Site::Whole) => (self.prepare)(self.raw)?,
-            (None, _) => match self.prepare(site) {
-                Some(p) => p,
-                None => return Ok(None),
-            },
-        };
-        let vertices = prepared.vertices();
-        let report = match site {
-            Site::Whole => read_prepared_searching(&prepared, self.original, self.opts, search)?,
-            _ => match self.read(&prepared, site, search) {
-                Some(r) => r,
-                None => return Ok(None),
-            },
-        };
-        Ok(Some(Read { report, prepared: Some(prepared), vertices }))
+        let read = match prepared {
+            Some(p) => Ok(p),
+            None => self.prepare(site),
+        }
+        .and_then(|p| Ok(Read { report: self.read(&p, site, search)?, prepared: Some(p) }));
+        match (read, site) {
+            (Ok(r), _) => Ok(Some(r)),
+            (Err(e), Site::Whole) => Err(e),
+            (Err(_), _) => Ok(None),
+        }
     }
 }
 
@@ -563,7 +553,7 @@ fn centred_corners(raw: &RawMesh, faces: &[u32]) -> (Vec<[f64; 3]>, f64) {
 /// share coordinates, lay up to 0.016 apart side by side, a tenth of their size, and 1e-6 apart as
 /// sets).
 fn same_corners(a: &[[f64; 3]], b: &[[f64; 3]], tol: f64) -> bool {
-    let near = |p: &[f64; 3], q: &[f64; 3]| (0..3).all(|k| (q[k] - p[k]).abs() <= tol);
+    let near = |p: &[f64; 3], q: &[f64; 3]| within(p, q, tol);
     if a.len() != b.len() {
         return false;
     }
@@ -587,15 +577,19 @@ fn covered(a: &[[f64; 3]], b: &[[f64; 3]], tol: f64) -> bool {
     for (i, q) in b.iter().enumerate() {
         grid.entry(cell(q)).or_default().push(i as u32);
     }
-    let near = |p: &[f64; 3], q: &[f64; 3]| (0..3).all(|k| (q[k] - p[k]).abs() <= tol);
     a.iter().all(|p| {
         let c = cell(p);
         (0..27).any(|n| {
             let at = [n % 3, n / 3 % 3, n / 9].map(|d| d as i64 - 1);
             let key = [0, 1, 2].map(|k| c[k].saturating_add(at[k]));
-            grid.get(&key).is_some_and(|v| v.iter().any(|&i| near(p, &b[i as usize])))
+            grid.get(&key).is_some_and(|v| v.iter().any(|&i| within(p, &b[i as usize], tol)))
         })
     })
+}
+
+/// Whether `p` and `q` are within `tol` of each other in every coordinate.
+fn within(p: &[f64; 3], q: &[f64; 3], tol: f64) -> bool {
+    (0..3).all(|k| (q[k] - p[k]).abs() <= tol)
 }
 
 /// The places of a suspect [`best_of_parts`] reads besides the whole.
