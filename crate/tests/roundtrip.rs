@@ -315,12 +315,15 @@ fn read_alone(copy: &meshmark::mesh::RawMesh, message: &str) -> meshmark::pipeli
 fn simplified_copies_read_blind() {
     // A simplification gives the copy other patches and other bases, so the spectral blind layer
     // reads noise; the radial layer's vertices that the collapses kept still sit on their
-    // lattices, and the centroid and the scale are integrals over the surface.
+    // lattices, and the centroid and the scale are integrals over the surface. By 30 % those
+    // moved by about a lattice step on Spot and DamagedHelmet, and the frame is searched for.
     let cases = [
         ("meshes/fandisk.obj", 10.0),
         ("meshes/fandisk.obj", 30.0),
         ("meshes/spot.obj", 10.0),
+        ("meshes/spot.obj", 30.0),
         ("assets/DamagedHelmet.glb", 10.0),
+        ("assets/DamagedHelmet.glb", 30.0),
     ];
     for (path, percent) in cases {
         let (marked, message) = marked_fixture(path);

@@ -318,9 +318,10 @@ impl BlindRead {
     }
 }
 
-/// The prior weight of the radial layer's readings among a blind read's candidates: half, and
-/// the spectral layer's readings share the other half (a quarter as the copy is, a quarter on
-/// the smoothing walk).
+/// The prior weight of the radial layer's readings among a blind read's candidates: half (a
+/// quarter in the copy's own frame, a quarter in the frame searched for), and the spectral
+/// layer's readings share the other half (a quarter as the copy is, a quarter on the smoothing
+/// walk).
 const RADIAL_WEIGHT: f64 = 0.5;
 
 /// The prior weight of a mesh's own patch order where a rotated copy could have others.
@@ -375,16 +376,7 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
     // values reported, always is). A proxy carries no radial layer (its vertices are cell
     // means).
     let radial_read = if model.mesh.reduction().is_none() {
-        radial::read(key, positions, &model.mesh.triangles, RADIAL_WEIGHT).map(|r| {
-            let read = BlindRead {
-                payload: r.payload,
-                offsets: r.offsets,
-                features: PAYLOAD_BITS,
-                prior_weight: r.prior_weight,
-                default_soft: Vec::new(),
-            };
-            ((read, r.level, r.ln_p), r.empty)
-        })
+        radial::read(key, positions, &model.mesh.triangles, RADIAL_WEIGHT / 2.0).map(radial_candidate)
     } else {
         None
     };
@@ -393,14 +385,27 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
     let mut orders = vec![(Dealt::new(model, key, &own), own_weight)];
     let mut best = read_ordered(&orders[0].0, &coeffs, scale, own_weight * as_is_weight);
     let default_soft = best.0.default_soft.clone();
-    if let Some((mut r, empty)) = radial_read {
+    // The radial reading's empty bits are taken from the spectral reading of the copy as it
+    // is, not left at the 0 read from nothing: a marked Spot under one key in about 700 read
+    // back blind with one bit wrong (p 1e-56) that way. The bound does not change: those bits'
+    // offsets stay 1, as far as an offset can be.
+    let as_is_payload = best.0.payload;
+    let take_radial = |best: &mut (BlindRead, i32, f64), (mut r, empty): ((BlindRead, i32, f64), u64)| {
         if r.2 < best.2 {
-            // The radial reading's empty bits are taken from the spectral reading of the copy
-            // as it is, not left at the 0 read from nothing: a marked Spot under one key in
-            // about 700 read back blind with one bit wrong (p 1e-56) that way. The bound does
-            // not change: those bits' offsets stay 1, as far as an offset can be.
-            r.0.payload = (r.0.payload & !empty) | (best.0.payload & empty);
-            best = r;
+            r.0.payload = (r.0.payload & !empty) | (as_is_payload & empty);
+            *best = r;
+        }
+    };
+    if let Some(r) = radial_read {
+        take_radial(&mut best, r);
+    }
+    // A copy that lost part of its surface (a simplification) moved its frame by a few of the
+    // radial lattice's steps, and its kept vertices miss their lattices in its own: the frame
+    // the mark was made in is searched for ([`radial::read_resynchronised`]) before the costlier
+    // candidates below.
+    if doubt(&best) && model.mesh.reduction().is_none() {
+        if let Some(r) = radial::read_resynchronised(key, positions, &model.mesh.triangles, RADIAL_WEIGHT / 2.0) {
+            take_radial(&mut best, radial_candidate(r));
         }
     }
     if tied && doubt(&best) {
@@ -454,6 +459,18 @@ pub fn read(model: &Model, key: &Key, positions: &[[f64; 3]], search: Search) ->
     }
     best.0.default_soft = default_soft;
     best
+}
+
+/// A radial reading as a blind candidate, with the bits it read from nothing.
+fn radial_candidate(r: radial::RadialRead) -> ((BlindRead, i32, f64), u64) {
+    let read = BlindRead {
+        payload: r.payload,
+        offsets: r.offsets,
+        features: PAYLOAD_BITS,
+        prior_weight: r.prior_weight,
+        default_soft: Vec::new(),
+    };
+    ((read, r.level, r.ln_p), r.empty)
 }
 
 /// What every candidate of one key and patch order shares: the features dealt out over the

@@ -4,6 +4,12 @@
 //! surface, not sums over vertices, and a tool that welds, splits, reorders or simplifies by
 //! collapsing edges onto their ends (meshoptimizer, behind gltf-transform and gltfpack) keeps
 //! the positions of the vertices it keeps, so each of them still sits on its bit's lattice.
+//! Where the copy lost part of its surface, its frame moved by a few steps, and [`sync`] finds
+//! the frame the mark was made in again.
+
+pub mod sync;
+
+pub use sync::read_resynchronised;
 
 use super::params::{DEFAULT_STRENGTH, RADIAL_SHARE};
 use crate::numeric::vec3::{cross, dot, norm, sub};
@@ -62,10 +68,13 @@ const QUADRATURE: [(f64, [f64; 3]); 2] = [
     (0.109_951_743_655_322, [0.816_847_572_980_459, 0.091_576_213_509_771, 0.091_576_213_509_771]),
 ];
 
+/// A surface's frame: its centroid, its scale and the spread of its squared distances.
+type Frame = ([f64; 3], f64, f64);
+
 /// A surface's own frame: its area centroid, its scale (RMS distance of the surface to the
 /// centroid) and the spread of its squared distances to the centroid (in units of the scale
 /// squared, their mean being 1), all exact integrals over the triangles.
-fn frame(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Option<([f64; 3], f64, f64)> {
+fn frame(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Option<Frame> {
     let mut area = 0.0;
     let mut c = [0.0; 3];
     for t in triangles {
@@ -112,7 +121,12 @@ fn frame(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Option<([f64; 3], f6
 /// Where each vertex of a surface stands: its bit (by its shell) and its distance to the
 /// centroid in units of the scale; `None` for a vertex no triangle uses.
 fn stations(positions: &[[f64; 3]], triangles: &[[u32; 3]], bits: &[u32]) -> Option<Stations> {
-    let (c, scale, spread) = frame(positions, triangles)?;
+    Some(stations_in(positions, triangles, bits, frame(positions, triangles)?))
+}
+
+/// [`stations`] in a given frame (centroid, scale, spread), not the surface's own.
+fn stations_in(positions: &[[f64; 3]], triangles: &[[u32; 3]], bits: &[u32], frame: Frame) -> Stations {
+    let (c, scale, spread) = frame;
     let mut used = vec![false; positions.len()];
     for t in triangles {
         for &i in t {
@@ -124,12 +138,18 @@ fn stations(positions: &[[f64; 3]], triangles: &[[u32; 3]], bits: &[u32]) -> Opt
         .zip(&used)
         .map(|(p, &u)| {
             let rho = norm(sub(*p, c)) / scale;
-            let from_middle = ((rho * rho - 1.0) / (spread * SHELL_WIDTH)).floor() + (SHELLS / 2) as f64;
-            let shell = from_middle.clamp(0.0, (SHELLS - 1) as f64) as usize;
-            u.then(|| (bits[shell] as usize % PAYLOAD_BITS, rho))
+            u.then(|| (bit_at(rho, spread, bits), rho))
         })
         .collect();
-    Some(Stations { centroid: c, scale, at })
+    Stations { centroid: c, scale, at }
+}
+
+/// The bit a vertex at distance `rho` (in units of the scale) serves, by its shell of `rho²`
+/// in a surface of `spread`, under the keyed shell order `bits`.
+fn bit_at(rho: f64, spread: f64, bits: &[u32]) -> usize {
+    let from_middle = ((rho * rho - 1.0) / (spread * SHELL_WIDTH)).floor() + (SHELLS / 2) as f64;
+    let shell = from_middle.clamp(0.0, (SHELLS - 1) as f64) as usize;
+    bits[shell] as usize % PAYLOAD_BITS
 }
 
 /// See [`stations`].
@@ -253,43 +273,49 @@ pub fn read(key: &Key, positions: &[[f64; 3]], triangles: &[[u32; 3]], weight: f
     let (bits, dither) = keyed(key);
     let now = stations(positions, triangles, &bits)?;
     let others = (LEVELS.clone().count() - 1) as f64;
-    let tau = std::f64::consts::TAU;
     let mut best: Option<RadialRead> = None;
     for level in LEVELS {
-        let delta = step(level);
-        let mut sums = vec![(0.0f64, 0.0f64); PAYLOAD_BITS];
-        for &(b, rho) in now.at.iter().flatten() {
-            let phase = tau * ((rho / delta - dither[b]).rem_euclid(1.0));
-            sums[b].0 += phase.cos();
-            sums[b].1 += phase.sin();
-        }
-        let mut value = 0u64;
-        let mut empty = 0u64;
-        let mut offsets = vec![1.0; PAYLOAD_BITS];
-        for (b, &(x, y)) in sums.iter().enumerate() {
-            if x == 0.0 && y == 0.0 {
-                empty |= 1u64 << (63 - b);
-                continue;
-            }
-            // The phase in turns, its distance to the lattice of a 0 (at 0) and of a 1.
-            let phi = (y.atan2(x) / tau).rem_euclid(1.0);
-            let around = |at: f64| {
-                let d = (phi - at).rem_euclid(1.0);
-                d.min(1.0 - d)
-            };
-            let (d0, d1) = (around(0.0), around(ONE_AT));
-            if d1 < d0 {
-                value |= 1u64 << (63 - b);
-            }
-            offsets[b] = uniform_offset(d0.min(d1));
-        }
         let prior_weight = weight * if level == default_level { 0.5 } else { 0.5 / others };
-        let ln_p = (uniform_offsets_ln_p(&offsets) - prior_weight.ln()).min(0.0);
-        if best.as_ref().is_none_or(|b| ln_p < b.ln_p) {
-            best = Some(RadialRead { payload: value, offsets, level, prior_weight, ln_p, empty });
+        let r = read_level(&now, &dither, level, prior_weight);
+        if best.as_ref().is_none_or(|b| r.ln_p < b.ln_p) {
+            best = Some(r);
         }
     }
     best
+}
+
+/// The reading of `now` at one quantizer `level`, its bound paid for `prior_weight`.
+fn read_level(now: &Stations, dither: &[f64], level: i32, prior_weight: f64) -> RadialRead {
+    let tau = std::f64::consts::TAU;
+    let delta = step(level);
+    let mut sums = vec![(0.0f64, 0.0f64); PAYLOAD_BITS];
+    for &(b, rho) in now.at.iter().flatten() {
+        let phase = tau * ((rho / delta - dither[b]).rem_euclid(1.0));
+        sums[b].0 += phase.cos();
+        sums[b].1 += phase.sin();
+    }
+    let mut payload = 0u64;
+    let mut empty = 0u64;
+    let mut offsets = vec![1.0; PAYLOAD_BITS];
+    for (b, &(x, y)) in sums.iter().enumerate() {
+        if x == 0.0 && y == 0.0 {
+            empty |= 1u64 << (63 - b);
+            continue;
+        }
+        // The phase in turns, its distance to the lattice of a 0 (at 0) and of a 1.
+        let phi = (y.atan2(x) / tau).rem_euclid(1.0);
+        let around = |at: f64| {
+            let d = (phi - at).rem_euclid(1.0);
+            d.min(1.0 - d)
+        };
+        let (d0, d1) = (around(0.0), around(ONE_AT));
+        if d1 < d0 {
+            payload |= 1u64 << (63 - b);
+        }
+        offsets[b] = uniform_offset(d0.min(d1));
+    }
+    let ln_p = (uniform_offsets_ln_p(&offsets) - prior_weight.ln()).min(0.0);
+    RadialRead { payload, offsets, level, prior_weight, ln_p, empty }
 }
 
 #[cfg(test)]
@@ -297,7 +323,7 @@ mod tests {
     use super::*;
 
     /// An octahedron subdivided `n` times at its midpoints and pushed out onto a lopsided blob.
-    fn blob(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    pub(super) fn blob(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         let mut p = vec![
             [1.0, 0.0, 0.0],
             [-1.0, 0.0, 0.0],
