@@ -38,11 +38,13 @@ const FINER: [f64; 5] = [0.5, 0.25, 0.125, 0.0625, 0.0313];
 /// Points of the coarse grid carried to the finer ones: the best, apart from each other.
 const CANDIDATES: usize = 4;
 
-/// Most vertex pairs the coarse grids sum over (a sample of the vertices beyond that).
+/// Most vertices, and most pairs of them, the pair grids sum over (every so many vertices
+/// beyond that): the whole span's grid has 9⁴ points, and each deals every vertex again.
+const MOST_PAIRED: usize = 3_000;
 const MOST_PAIRS: usize = 40_000;
 
 /// Most vertices the fine grids sum over (every so many beyond that).
-const MOST_VERTICES: usize = 20_000;
+const MOST_VERTICES: usize = 5_000;
 
 /// A vertex as the search sees it: its direction from the centroid and its distance (in units
 /// of the scale) in the copy's own frame, `k`. A frame moved by `θ` steps (the centroid by
@@ -63,12 +65,13 @@ struct Lattices<'a> {
 }
 
 impl Lattices<'_> {
-    /// A probe's distance to its bit's lattice of a 0, in steps, in the frame moved by `theta`,
-    /// its bit dealt by its shell there.
-    fn psi(&self, p: &Probe, theta: &[f64; 4]) -> f64 {
+    /// A probe's bit, dealt by its shell in the frame moved by `theta`, and its distance there
+    /// to that bit's lattice of a 0, in steps.
+    fn bit_and_psi(&self, p: &Probe, theta: &[f64; 4]) -> (usize, f64) {
         let shift = p.k[0] * theta[0] + p.k[1] * theta[1] + p.k[2] * theta[2] + p.k[3] * theta[3];
         let rho = p.k[3] - self.delta * shift;
-        rho / self.delta - self.dither[bit_at(rho, self.spread, self.bits)]
+        let bit = bit_at(rho, self.spread, self.bits);
+        (bit, rho / self.delta - self.dither[bit])
     }
 }
 
@@ -135,13 +138,15 @@ impl Grid {
 /// How well the probes' phases agree at each point of `grid`, `|Σ_v exp(2πi psi_v(θ))|²`: high
 /// only near the frame the mark was made in, where every vertex sits on the lattice of a 0 or
 /// of a 1 (a third of a step on), so the phases of a copy whose payload has as many 1s as 0s
-/// still add to half their count. The bits are dealt in the grid's centre; the other points'
-/// phases follow to first order, by products of per-axis factors.
+/// still add to half their count. Summed bit by bit, as the reading does, the peak would be 16
+/// times lower against the same noise: a bit's vertices are a 64th of them. The bits are dealt
+/// in the grid's centre; the other points' phases follow to first order, by products of
+/// per-axis factors.
 fn agreement(probes: &[Probe], lattices: &Lattices, grid: &Grid) -> Vec<f64> {
     let m = grid.side();
     let mut acc = vec![(0.0, 0.0); grid.len()];
     for p in probes {
-        let z = turn(lattices.psi(p, &grid.centre));
+        let z = turn(lattices.bit_and_psi(p, &grid.centre).1);
         let axis = |j: usize| -> Vec<C> {
             (0..m).map(|i| turn(p.k[j] * (grid.half as f64 - i as f64) * grid.spacing)).collect()
         };
@@ -260,13 +265,13 @@ fn pairs(probes: &[Probe], reach: f64) -> (Vec<Probe>, Pairs, Pairs) {
         nearest.sort_unstable();
         (near, nearest)
     };
-    let (near, _) = find(probes);
+    let sample: Vec<Probe> = probes.iter().copied().step_by(probes.len().div_ceil(MOST_PAIRED).max(1)).collect();
+    let (near, nearest) = find(&sample);
     let stride = ((near.len() as f64 / MOST_PAIRS as f64).sqrt().ceil() as usize).max(1);
     if stride == 1 {
-        let (near, nearest) = find(probes);
-        return (probes.to_vec(), near, nearest);
+        return (sample, near, nearest);
     }
-    let sample: Vec<Probe> = probes.iter().copied().step_by(stride).collect();
+    let sample: Vec<Probe> = sample.into_iter().step_by(stride).collect();
     let (near, nearest) = find(&sample);
     (sample, near, nearest)
 }
@@ -353,7 +358,9 @@ pub fn read_resynchronised(
     let mut best: Option<RadialRead> = None;
     for theta in found {
         // The reading is on the grid the bound pays for, at the point nearest the search's and
-        // its neighbours.
+        // its neighbours: the phases' peak and the reading's best point can be a grid step
+        // apart (Spot simplified by 30 % read 39 bits wrong at the best candidate's nearest
+        // point alone, under one key of three).
         let snapped = Grid { centre: theta.map(|x| (x / GRID).round() * GRID), spacing: GRID, half: 1 };
         for i in 0..snapped.len() {
             let point = snapped.point(i);
