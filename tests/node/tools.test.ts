@@ -26,19 +26,19 @@ const tools: [string, (input: string, output: string) => [string, string[]]][] =
   ['gltfpack', (i, o) => [bin('gltfpack'), ['-i', i, '-o', o]]],
 ];
 
-const assets: Record<string, string> = {
-  DamagedHelmet: join(root, 'tests', 'fixtures', 'assets', 'DamagedHelmet.glb'),
-  Duck: join(root, 'tests', 'fixtures', 'meshes', 'Duck.glb'),
-  GlassVaseFlowers: join(root, 'tests', 'fixtures', 'assets', 'GlassVaseFlowers.glb'),
-};
+const assets: [string, string][] = [
+  ['DamagedHelmet', join(root, 'tests', 'fixtures', 'assets', 'DamagedHelmet.glb')],
+  ['Duck', join(root, 'tests', 'fixtures', 'meshes', 'Duck.glb')],
+  ['GlassVaseFlowers', join(root, 'tests', 'fixtures', 'assets', 'GlassVaseFlowers.glb')],
+];
 
 /** The asset marked once, written to the work folder; its path. */
 const markedFiles = new Map<string, Promise<string>>();
-const markedFile = (asset: string): Promise<string> => {
+const markedFile = (asset: string, source: string): Promise<string> => {
   let file = markedFiles.get(asset);
   if (!file) {
     file = (async () => {
-      const out = await embedFile(new Uint8Array(readFileSync(assets[asset])), `${asset}.glb`, {
+      const out = await embedFile(new Uint8Array(readFileSync(source)), `${asset}.glb`, {
         key,
         message,
       });
@@ -53,11 +53,11 @@ const markedFile = (asset: string): Promise<string> => {
 
 /** Runs `tool` on the marked asset and reads the output back blind. */
 async function throughTool(
-  asset: string,
+  [asset, source]: [string, string],
   tool: string,
   command: (i: string, o: string) => [string, string[]],
 ) {
-  const input = await markedFile(asset);
+  const input = await markedFile(asset, source);
   const output = join(work, `${asset}.${tool.replace(/\W+/g, '-')}.glb`);
   const [exe, args] = command(input, output);
   const run = spawnSync(exe, args, { encoding: 'utf8' });
@@ -67,9 +67,9 @@ async function throughTool(
   return extractFile(new Uint8Array(readFileSync(output)), 'copy.glb', { key, message });
 }
 
-describe.each(Object.keys(assets))('%s', (asset) => {
+describe.each(assets)('%s', (asset, source) => {
   it.each(tools)('reads back blind after %s', async (tool, command) => {
-    expect(await throughTool(asset, tool, command)).toMatchObject({
+    expect(await throughTool([asset, source], tool, command)).toMatchObject({
       detected: true,
       bitErrors: 0,
       message,
@@ -81,9 +81,9 @@ describe.each(Object.keys(assets))('%s', (asset) => {
 // keeps but moves the surface's centroid and scale by a few of the radial lattice's steps: the
 // reader searches for the frame the mark was made in. The vase is left out: its file's frame
 // moves far more after it (docs/algorithm.md).
-describe.each(['DamagedHelmet', 'Duck'])('%s', (asset) => {
+describe.each(assets.filter(([name]) => name !== 'GlassVaseFlowers'))('%s', (asset, source) => {
   it('reads back blind after gltfpack -si 0.5', async () => {
-    const found = await throughTool(asset, 'gltfpack -si 0.5', (i, o) => [
+    const found = await throughTool([asset, source], 'gltfpack -si 0.5', (i, o) => [
       bin('gltfpack'),
       ['-i', i, '-o', o, '-si', '0.5'],
     ]);
