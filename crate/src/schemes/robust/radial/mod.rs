@@ -121,21 +121,28 @@ fn frame(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Option<Frame> {
 /// Where each vertex of a surface stands: its bit (by its shell) and its distance to the
 /// centroid in units of the scale; `None` for a vertex no triangle uses.
 fn stations(positions: &[[f64; 3]], triangles: &[[u32; 3]], bits: &[u32]) -> Option<Stations> {
-    Some(stations_in(positions, triangles, bits, frame(positions, triangles)?))
+    let own = frame(positions, triangles)?;
+    Some(stations_in(positions, &used(positions.len(), triangles), bits, own))
 }
 
-/// [`stations`] in a given frame (centroid, scale, spread), not the surface's own.
-fn stations_in(positions: &[[f64; 3]], triangles: &[[u32; 3]], bits: &[u32], frame: Frame) -> Stations {
-    let (c, scale, spread) = frame;
-    let mut used = vec![false; positions.len()];
+/// Which of `count` vertices a triangle uses.
+fn used(count: usize, triangles: &[[u32; 3]]) -> Vec<bool> {
+    let mut used = vec![false; count];
     for t in triangles {
         for &i in t {
             used[i as usize] = true;
         }
     }
+    used
+}
+
+/// [`stations`] in a given frame (centroid, scale, spread), not the surface's own, of the
+/// vertices `used` marks.
+fn stations_in(positions: &[[f64; 3]], used: &[bool], bits: &[u32], frame: Frame) -> Stations {
+    let (c, scale, spread) = frame;
     let at = positions
         .iter()
-        .zip(&used)
+        .zip(used)
         .map(|(p, &u)| {
             let rho = norm(sub(*p, c)) / scale;
             u.then(|| (bit_at(rho, spread, bits), rho))

@@ -3,7 +3,9 @@
 //! the vertices it kept, still where the mark put them, then miss their lattices in the copy's
 //! own frame. This finds the frame the mark was made in again, from the copy alone.
 
-use super::{bit_at, frame, keyed, level_for_strength, read_level, stations_in, step, Frame, RadialRead, Stations};
+use super::{
+    bit_at, frame, keyed, level_for_strength, read_level, stations_in, step, used, Frame, RadialRead, Stations,
+};
 use crate::numeric::vec3::{norm, sub};
 use crate::schemes::key::Key;
 use crate::schemes::robust::params::DEFAULT_STRENGTH;
@@ -122,6 +124,13 @@ impl Grid {
         self.side().pow(4)
     }
 
+    /// Per axis `j` and grid index `i`, `exp(−2πi k_j (θ_j − centre_j))`: what a point's phase
+    /// is, to first order, times its phase at the centre.
+    fn factors(&self, k: &[f64; 4]) -> [Vec<C>; 4] {
+        let offset = |i: usize| (i as f64 - self.half as f64) * self.spacing;
+        [0, 1, 2, 3].map(|j| (0..self.side()).map(|i| turn(-k[j] * offset(i))).collect())
+    }
+
     /// The offset at flat index `i` (the last axis fastest).
     fn point(&self, i: usize) -> [f64; 4] {
         let m = self.side();
@@ -143,14 +152,10 @@ impl Grid {
 /// in the grid's centre; the other points' phases follow to first order, by products of
 /// per-axis factors.
 fn agreement(probes: &[Probe], lattices: &Lattices, grid: &Grid) -> Vec<f64> {
-    let m = grid.side();
     let mut acc = vec![(0.0, 0.0); grid.len()];
     for p in probes {
         let z = turn(lattices.bit_and_psi(p, &grid.centre).1);
-        let axis = |j: usize| -> Vec<C> {
-            (0..m).map(|i| turn(p.k[j] * (grid.half as f64 - i as f64) * grid.spacing)).collect()
-        };
-        let (a0, a1, a2, a3) = (axis(0), axis(1), axis(2), axis(3));
+        let [a0, a1, a2, a3] = grid.factors(&p.k);
         let mut i = 0;
         for f0 in &a0 {
             let z0 = mul(z, *f0);
@@ -178,17 +183,17 @@ fn agreement(probes: &[Probe], lattices: &Lattices, grid: &Grid) -> Vec<f64> {
 /// A phase is the product of per-axis factors of its distance and its bit's dither.
 fn pair_agreement(probes: &[Probe], pairs: &[(u32, u32)], lattices: &Lattices, grid: &Grid) -> Vec<f64> {
     let m = grid.side();
-    let at = |i: usize| (i as f64 - grid.half as f64) * grid.spacing;
     let dithers: Vec<C> = lattices.dither.iter().map(|d| turn(-d)).collect();
-    // Per probe and axis, `exp(2πi · (−k_j · θ_j))`; the distance's own phase in the first.
+    // Per probe, the grid's per-axis factors, the first times the distance's own phase at the
+    // centre.
     let axes: Vec<[Vec<C>; 4]> = probes
         .iter()
         .map(|p| {
             let base =
                 turn(p.k[3] / lattices.delta - p.k[0..4].iter().zip(&grid.centre).map(|(k, c)| k * c).sum::<f64>());
-            [0, 1, 2, 3].map(|j| {
-                (0..m).map(|i| if j == 0 { mul(base, turn(-p.k[j] * at(i))) } else { turn(-p.k[j] * at(i)) }).collect()
-            })
+            let mut axes = grid.factors(&p.k);
+            axes[0].iter_mut().for_each(|f| *f = mul(base, *f));
+            axes
         })
         .collect();
     let mut z012 = vec![(0.0, 0.0); probes.len()];
@@ -329,7 +334,9 @@ pub fn read_resynchronised(
     let delta = step(level);
     let own = frame(positions, triangles)?;
     let (bits, dither) = keyed(key);
-    let all = probes(positions, &stations_in(positions, triangles, &bits, own));
+    // Which vertices the surface uses, for every frame the search reads.
+    let used = used(positions.len(), triangles);
+    let all = probes(positions, &stations_in(positions, &used, &bits, own));
     if all.is_empty() {
         return None;
     }
@@ -367,7 +374,7 @@ pub fn read_resynchronised(
             if point.iter().any(|x| (x / GRID).round().abs() > limit) {
                 continue;
             }
-            let now = stations_in(positions, triangles, &bits, moved(own, point, delta));
+            let now = stations_in(positions, &used, &bits, moved(own, point, delta));
             let mut r = read_level(&now, &dither, level, weight);
             r.ln_p = (r.ln_p + ln_frames).min(0.0);
             if best.as_ref().is_none_or(|b| r.ln_p < b.ln_p) {
